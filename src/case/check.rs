@@ -1,0 +1,440 @@
+//! Checks of every value in a case file, each failing with the file, the key and what was expected.
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::schema::{Analysis, CaseFile, CylinderSide, LawKind, Motion, WallShape, CASE_VERSION};
+use super::{InitialSphere, MaterialModel};
+use crate::error::{Error, Result};
+use crate::geometry::mesh::{TriMesh, TriangleGrid};
+use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
+use crate::geometry::Vec3;
+
+/// Where errors point: the case file.
+pub struct Ctx {
+    /// The case file.
+    pub file: PathBuf,
+}
+
+impl Ctx {
+    /// A context for `file`.
+    pub fn new(file: &Path) -> Ctx {
+        Ctx {
+            file: file.to_path_buf(),
+        }
+    }
+
+    /// An input error at `key`.
+    pub fn err(&self, key: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::input(&self.file, key, message)
+    }
+
+    /// `v` must be a finite number.
+    pub fn finite(&self, key: &str, v: f64) -> Result<f64> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number, got {v}")))
+        }
+    }
+
+    /// `v` must be finite and > 0.
+    pub fn positive(&self, key: &str, v: f64) -> Result<f64> {
+        self.finite(key, v)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be > 0, got {v}")))
+        }
+    }
+
+    /// `v` must be finite and ≥ 0.
+    pub fn non_negative(&self, key: &str, v: f64) -> Result<f64> {
+        self.finite(key, v)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be ≥ 0, got {v}")))
+        }
+    }
+
+    /// Every component finite.
+    pub fn vector(&self, key: &str, v: [f64; 3]) -> Result<Vec3> {
+        for (k, c) in v.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(self.err(
+                    key,
+                    format!("component {k} must be a finite number, got {c}"),
+                ));
+            }
+        }
+        Ok(Vec3::new(v[0], v[1], v[2]))
+    }
+
+    /// A finite, non-zero direction, returned normalised.
+    pub fn direction(&self, key: &str, v: [f64; 3]) -> Result<Vec3> {
+        let d = self.vector(key, v)?;
+        let l = d.norm();
+        if l > 0.0 {
+            Ok(d / l)
+        } else {
+            Err(self.err(key, "must be a non-zero vector"))
+        }
+    }
+
+    /// A path in the case, relative to the case file's folder.
+    pub fn relative(&self, p: &str) -> PathBuf {
+        let dir = self.file.parent().unwrap_or(Path::new("."));
+        dir.join(p)
+    }
+}
+
+/// Names that become file names and deck identifiers: letters, digits, `-`, `_`, `.`.
+pub fn check_name(ctx: &Ctx, key: &str, name: &str) -> Result<()> {
+    if name.is_empty() || name.len() > 64 {
+        return Err(ctx.err(key, "must be 1 to 64 characters"));
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')))
+    {
+        return Err(ctx.err(
+            key,
+            format!(
+                "{name:?} contains {c:?}: names may hold only letters, digits, '-', '_' and '.' \
+                 (they name files and appear in LIGGGHTS decks and YADE scripts)"
+            ),
+        ));
+    }
+    if name.starts_with('.') {
+        return Err(ctx.err(key, "must not start with '.'"));
+    }
+    Ok(())
+}
+
+/// Checks the top-level and simulation settings.
+pub fn check_file(ctx: &Ctx, f: &CaseFile) -> Result<()> {
+    if f.version != CASE_VERSION {
+        return Err(ctx.err(
+            "version",
+            format!(
+                "this demx reads case version {CASE_VERSION}, got {}",
+                f.version
+            ),
+        ));
+    }
+    check_name(ctx, "name", &f.name)?;
+    let s = &f.simulation;
+    ctx.positive("simulation.duration", s.duration)?;
+    match (s.dt, s.dt_fraction) {
+        (Some(dt), None) => {
+            ctx.positive("simulation.dt", dt)?;
+        }
+        (None, Some(fr)) => {
+            ctx.positive("simulation.dt_fraction", fr)?;
+            if fr > 1.0 {
+                return Err(ctx.err("simulation.dt_fraction", format!("must be ≤ 1, got {fr}")));
+            }
+        }
+        (Some(_), Some(_)) => {
+            return Err(ctx.err("simulation.dt", "give either dt or dt_fraction, not both"))
+        }
+        (None, None) => {
+            return Err(ctx.err(
+                "simulation.dt",
+                "missing: give dt (s) or dt_fraction (of the collision time)",
+            ))
+        }
+    }
+    ctx.vector("simulation.gravity", s.gravity)?;
+    if let Some(skin) = s.skin {
+        ctx.non_negative("simulation.skin", skin)?;
+    }
+    if let Some(o) = s.max_initial_overlap {
+        ctx.non_negative("simulation.max_initial_overlap", o)?;
+    }
+    if f.materials.is_empty() {
+        return Err(ctx.err("material", "a case needs at least one [[material]]"));
+    }
+    Ok(())
+}
+
+/// Checks the materials.
+pub fn materials(ctx: &Ctx, f: &CaseFile) -> Result<Vec<MaterialModel>> {
+    let mut seen = HashSet::new();
+    let mut out = Vec::new();
+    for (k, m) in f.materials.iter().enumerate() {
+        let key = |s: &str| format!("material[{k}].{s}");
+        check_name(ctx, &key("name"), &m.name)?;
+        if !seen.insert(m.name.clone()) {
+            return Err(ctx.err(
+                key("name"),
+                format!("material {:?} is defined twice", m.name),
+            ));
+        }
+        ctx.positive(&key("density"), m.density)?;
+        if let Some(e) = m.youngs_modulus {
+            ctx.positive(&key("youngs_modulus"), e)?;
+        }
+        if let Some(nu) = m.poisson_ratio {
+            ctx.finite(&key("poisson_ratio"), nu)?;
+            if !(-1.0..0.5).contains(&nu) {
+                return Err(ctx.err(
+                    key("poisson_ratio"),
+                    format!("must lie in [-1, 0.5), got {nu}"),
+                ));
+            }
+        }
+        if f.contact.law == LawKind::Hertz {
+            if m.youngs_modulus.is_none() {
+                return Err(ctx.err(key("youngs_modulus"), "missing: the hertz law needs E (Pa)"));
+            }
+            if m.poisson_ratio.is_none() {
+                return Err(ctx.err(key("poisson_ratio"), "missing: the hertz law needs ν"));
+            }
+        }
+        out.push(MaterialModel {
+            name: m.name.clone(),
+            density: m.density,
+            youngs_modulus: m.youngs_modulus,
+            poisson_ratio: m.poisson_ratio,
+        });
+    }
+    Ok(out)
+}
+
+/// Index of a material by name.
+pub fn material_index(
+    ctx: &Ctx,
+    key: &str,
+    materials: &[MaterialModel],
+    name: &str,
+) -> Result<u32> {
+    materials
+        .iter()
+        .position(|m| m.name == name)
+        .map(|i| i as u32)
+        .ok_or_else(|| {
+            let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            ctx.err(
+                key,
+                format!("unknown material {name:?} (defined: {names:?})"),
+            )
+        })
+}
+
+/// Checks and builds the walls, reading their meshes.
+pub fn walls(ctx: &Ctx, f: &CaseFile, materials: &[MaterialModel]) -> Result<Vec<WallBody>> {
+    let mut names = HashSet::new();
+    let mut out = Vec::new();
+    for (k, w) in f.walls.iter().enumerate() {
+        let key = |s: &str| format!("wall[{k}].{s}");
+        check_name(ctx, &key("name"), &w.name)?;
+        if !names.insert(w.name.clone()) {
+            return Err(ctx.err(key("name"), format!("wall {:?} is defined twice", w.name)));
+        }
+        let material = material_index(ctx, &key("material"), materials, &w.material)?;
+        let geometry = match &w.shape {
+            WallShape::Plane { point, normal } => WallGeometry::Plane {
+                point: ctx.vector(&key("shape.point"), *point)?,
+                normal: ctx.direction(&key("shape.normal"), *normal)?,
+            },
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+                side,
+            } => WallGeometry::Cylinder {
+                point: ctx.vector(&key("shape.point"), *point)?,
+                axis: ctx.direction(&key("shape.axis"), *axis)?,
+                radius: ctx.positive(&key("shape.radius"), *radius)?,
+                inner: *side == CylinderSide::Inner,
+            },
+            WallShape::Mesh {
+                file,
+                scale: s,
+                translate,
+            } => {
+                let s = ctx.positive(&key("shape.scale"), *s)?;
+                let t = ctx.vector(&key("shape.translate"), *translate)?;
+                let path = ctx.relative(file);
+                if !path.is_file() {
+                    return Err(ctx.err(
+                        key("shape.file"),
+                        format!("mesh file {} does not exist", path.display()),
+                    ));
+                }
+                let tris = crate::geometry::stl::read_stl(&path)
+                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?;
+                let tris: Vec<[Vec3; 3]> = tris
+                    .iter()
+                    .map(|t3| [0, 1, 2].map(|v| t3[v] * s + t))
+                    .collect();
+                let mesh = TriMesh::from_triangles(&tris)
+                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?;
+                let (lo, hi) = mesh.bounding_box();
+                let cell = ((hi - lo).norm() / 64.0).max(1e-9);
+                let grid = TriangleGrid::new(&mesh, cell);
+                WallGeometry::Mesh {
+                    mesh: Arc::new(mesh),
+                    grid: Arc::new(grid),
+                    source: path,
+                }
+            }
+        };
+        let motion = match &w.motion {
+            Motion::Fixed => WallMotion::Fixed,
+            Motion::Translate { velocity } => WallMotion::Translate {
+                velocity: ctx.vector(&key("motion.velocity"), *velocity)?,
+            },
+            Motion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => WallMotion::Rotate {
+                origin: ctx.vector(&key("motion.origin"), *origin)?,
+                axis: ctx.direction(&key("motion.axis"), *axis)?,
+                omega: ctx.finite(&key("motion.omega"), *omega)?,
+            },
+        };
+        out.push(WallBody::new(w.name.clone(), material, geometry, motion));
+    }
+    Ok(out)
+}
+
+/// No two particles, and no particle and wall, may start overlapping by more than the allowed
+/// fraction of the smaller radius (default 1 %): such a start releases a spurious burst of energy.
+pub fn initial_overlaps(
+    ctx: &Ctx,
+    f: &CaseFile,
+    spheres: &[InitialSphere],
+    walls: &[WallBody],
+) -> Result<()> {
+    let allowed = f.simulation.max_initial_overlap.unwrap_or(0.01);
+    if spheres.is_empty() {
+        return Ok(());
+    }
+    let rmax = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+    let cell = 2.0 * rmax;
+    let key = |p: &[f64; 3]| -> (i64, i64, i64) {
+        (
+            (p[0] / cell).floor() as i64,
+            (p[1] / cell).floor() as i64,
+            (p[2] / cell).floor() as i64,
+        )
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    for (i, s) in spheres.iter().enumerate() {
+        grid.entry(key(&s.position)).or_default().push(i);
+    }
+    for (i, s) in spheres.iter().enumerate() {
+        let (cx, cy, cz) = key(&s.position);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) else {
+                        continue;
+                    };
+                    for &j in list {
+                        if j <= i {
+                            continue;
+                        }
+                        let o = &spheres[j];
+                        let d = ((s.position[0] - o.position[0]).powi(2)
+                            + (s.position[1] - o.position[1]).powi(2)
+                            + (s.position[2] - o.position[2]).powi(2))
+                        .sqrt();
+                        let overlap = s.radius + o.radius - d;
+                        let rmin = s.radius.min(o.radius);
+                        if overlap > allowed * rmin {
+                            return Err(ctx.err(
+                                "particles",
+                                format!(
+                                    "particles {} and {} start overlapping by {overlap:.4e} m \
+                                     ({:.2} % of the smaller radius; at most {:.2} % allowed, \
+                                     see simulation.max_initial_overlap)",
+                                    s.id,
+                                    o.id,
+                                    100.0 * overlap / rmin,
+                                    100.0 * allowed
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let mut contacts = Vec::new();
+    for s in spheres {
+        let c = Vec3::new(s.position[0], s.position[1], s.position[2]);
+        for w in walls {
+            w.contacts_brute(0.0, &c, s.radius, &mut contacts);
+            for k in &contacts {
+                if k.overlap > allowed * s.radius {
+                    return Err(ctx.err(
+                        "particles",
+                        format!(
+                            "particle {} starts overlapping wall {:?} by {:.4e} m ({:.2} % of its \
+                             radius; at most {:.2} % allowed)",
+                            s.id,
+                            w.name,
+                            k.overlap,
+                            100.0 * k.overlap / s.radius,
+                            100.0 * allowed
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks the output and analysis settings against the particles and walls.
+pub fn output(ctx: &Ctx, f: &CaseFile, spheres: &[InitialSphere]) -> Result<()> {
+    ctx.non_negative("output.snapshot_interval", f.output.snapshot_interval)?;
+    ctx.non_negative("output.series_interval", f.output.series_interval)?;
+    let ids: HashSet<u64> = spheres.iter().map(|s| s.id).collect();
+    for (k, p) in f.output.probes.iter().enumerate() {
+        if !ids.contains(p) {
+            return Err(ctx.err(
+                format!("output.probes[{k}]"),
+                format!("no particle has id {p}"),
+            ));
+        }
+    }
+    if let Some(Analysis::Impact {
+        particle,
+        wall,
+        other,
+    }) = &f.analysis
+    {
+        if !ids.contains(particle) {
+            return Err(ctx.err(
+                "analysis.particle",
+                format!("no particle has id {particle}"),
+            ));
+        }
+        match (wall, other) {
+            (Some(w), None) => {
+                if !f.walls.iter().any(|x| &x.name == w) {
+                    return Err(ctx.err("analysis.wall", format!("no wall is named {w:?}")));
+                }
+            }
+            (None, Some(o)) => {
+                if !ids.contains(o) || o == particle {
+                    return Err(ctx.err("analysis.other", format!("no other particle has id {o}")));
+                }
+            }
+            _ => {
+                return Err(ctx.err(
+                    "analysis",
+                    "an impact names exactly one target: `wall` or `other`",
+                ))
+            }
+        }
+    }
+    Ok(())
+}

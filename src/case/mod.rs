@@ -1,0 +1,179 @@
+//! A case: the one description of a simulation that every engine translates.
+//!
+//! `Case::load` reads the TOML file ([`schema`]), checks every value with an error that names the
+//! file and the key ([`check`]), generates inserted particles ([`insert`]), converts the contact
+//! targets into the law's parameters ([`resolve`]) and fixes the time step ([`timestep`]).
+
+pub mod check;
+pub mod insert;
+pub mod resolve;
+pub mod schema;
+pub mod timestep;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::geometry::walls::WallBody;
+pub use resolve::{PairParams, PairTable};
+pub use schema::{Analysis, CaseFile, Integrator, LawKind, Output, Settle};
+pub use timestep::TimestepReport;
+
+/// One sphere of the initial state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialSphere {
+    /// Identifier, unique and positive.
+    pub id: u64,
+    /// Index into [`Case::materials`].
+    pub material: u32,
+    /// Radius, m.
+    pub radius: f64,
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    pub spin: [f64; 3],
+}
+
+/// A material after checking.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialModel {
+    /// Name.
+    pub name: String,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Young's modulus, Pa (Hertz).
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio (Hertz).
+    pub poisson_ratio: Option<f64>,
+}
+
+/// A checked, resolved case, ready for an engine.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// The case file.
+    pub path: PathBuf,
+    /// Its text as given (copied into every run folder).
+    pub source: String,
+    /// The parsed file.
+    pub file: CaseFile,
+    /// Materials, in file order.
+    pub materials: Vec<MaterialModel>,
+    /// The initial particles, sorted by id.
+    pub spheres: Vec<InitialSphere>,
+    /// Settling of inserted particles before the run, if asked for.
+    pub settle: Option<Settle>,
+    /// Walls, in file order.
+    pub walls: Vec<WallBody>,
+    /// The contact law.
+    pub law: LawKind,
+    /// Whether the normal force may turn attractive.
+    pub attraction: bool,
+    /// Contact parameters for every pair that can touch.
+    pub pairs: PairTable,
+    /// Time step, s.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: u64,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Gravity, m/s².
+    pub gravity: [f64; 3],
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// How the time step compares with the collision time.
+    pub timestep: TimestepReport,
+}
+
+impl Case {
+    /// Reads, checks and resolves a case file.
+    pub fn load(path: &Path) -> Result<Case> {
+        let source = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            file: path.to_path_buf(),
+            message: format!("cannot read the case file: {e}"),
+        })?;
+        Case::from_str(path, &source)
+    }
+
+    /// Checks and resolves a case given as text; `path` names it in errors and anchors relative
+    /// paths.
+    pub fn from_str(path: &Path, source: &str) -> Result<Case> {
+        let file: CaseFile = toml::from_str(source).map_err(|e| toml_error(path, source, e))?;
+        Case::from_file(path, source, file)
+    }
+
+    /// Checks and resolves an already parsed case.
+    pub fn from_file(path: &Path, source: &str, file: CaseFile) -> Result<Case> {
+        let ctx = check::Ctx::new(path);
+        check::check_file(&ctx, &file)?;
+        let materials = check::materials(&ctx, &file)?;
+        let walls = check::walls(&ctx, &file, &materials)?;
+        let (spheres, settle) = insert::initial_spheres(&ctx, &file, &materials, &walls)?;
+        let pairs = resolve::pair_table(&ctx, &file, &materials, &spheres, &walls)?;
+        let skin = match file.simulation.skin {
+            Some(s) => s,
+            None => {
+                let dmin = spheres
+                    .iter()
+                    .map(|s| 2.0 * s.radius)
+                    .fold(f64::INFINITY, f64::min);
+                if dmin.is_finite() {
+                    0.1 * dmin
+                } else {
+                    0.0
+                }
+            }
+        };
+        let timestep = timestep::choose(&ctx, &file, &materials, &spheres, &walls, &pairs)?;
+        let dt = timestep.dt;
+        let steps = (file.simulation.duration / dt).round().max(1.0) as u64;
+        check::initial_overlaps(&ctx, &file, &spheres, &walls)?;
+        check::output(&ctx, &file, &spheres)?;
+        Ok(Case {
+            path: path.to_path_buf(),
+            source: source.to_string(),
+            materials,
+            spheres,
+            settle,
+            walls,
+            law: file.contact.law,
+            attraction: file.contact.attraction,
+            pairs,
+            dt,
+            steps,
+            integrator: file.simulation.integrator,
+            gravity: file.simulation.gravity,
+            skin,
+            timestep,
+            file,
+        })
+    }
+
+    /// The case's name.
+    pub fn name(&self) -> &str {
+        &self.file.name
+    }
+
+    /// The folder the case file is in (relative paths in the case are relative to it).
+    pub fn dir(&self) -> PathBuf {
+        self.path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."))
+    }
+}
+
+/// Turns a TOML/serde error into one that names the file, the line and the key.
+fn toml_error(path: &Path, source: &str, e: toml::de::Error) -> Error {
+    let line = e
+        .span()
+        .map(|s| source[..s.start.min(source.len())].lines().count().max(1));
+    let message = e.message().trim().to_string();
+    Error::Parse {
+        file: path.to_path_buf(),
+        message: match line {
+            Some(l) => format!("line {l}: {message}"),
+            None => message,
+        },
+    }
+}

@@ -1,0 +1,391 @@
+//! The case file as written by a user: versioned TOML, SI units, unknown keys rejected.
+//!
+//! These types mirror the file one to one; `case::validate` checks every value and `case::resolve`
+//! turns them into the engine's terms. The reference for every key is in the README.
+
+use serde::{Deserialize, Serialize};
+
+/// The case-file format this build reads.
+pub const CASE_VERSION: u32 = 1;
+
+/// A whole case file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    /// Format version; must equal [`CASE_VERSION`].
+    pub version: u32,
+    /// A short name for the case: letters, digits, `-`, `_`, `.` (it names files and decks).
+    pub name: String,
+    /// Free text for the reader.
+    #[serde(default)]
+    pub description: String,
+    /// Time stepping and global settings.
+    pub simulation: Simulation,
+    /// The contact law and its options.
+    pub contact: Contact,
+    /// Materials, referenced by name from particles and walls.
+    #[serde(rename = "material")]
+    pub materials: Vec<Material>,
+    /// Contact parameters for each pair of materials that can touch.
+    #[serde(rename = "interaction")]
+    pub interactions: Vec<Interaction>,
+    /// Particle sets.
+    #[serde(rename = "particles", default)]
+    pub particles: Vec<ParticleSet>,
+    /// Walls: planes, cylinders, meshes.
+    #[serde(rename = "wall", default)]
+    pub walls: Vec<Wall>,
+    /// What to record and how often.
+    #[serde(default)]
+    pub output: Output,
+    /// What to measure from the run.
+    #[serde(default)]
+    pub analysis: Option<Analysis>,
+}
+
+/// Time stepping and global settings.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Fixed time step, s. Give this or `dt_fraction`.
+    pub dt: Option<f64>,
+    /// Time step as a fraction of the smallest collision time of the case.
+    pub dt_fraction: Option<f64>,
+    /// Allow a step above t_c/10 (refused otherwise).
+    #[serde(default)]
+    pub allow_large_dt: bool,
+    /// The integrator.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// Gravity, m/s².
+    #[serde(default)]
+    pub gravity: [f64; 3],
+    /// Verlet skin added to the contact distance, m; default 0.1 × the smallest diameter.
+    pub skin: Option<f64>,
+    /// Largest allowed initial overlap as a fraction of the smaller radius (default 0.01).
+    pub max_initial_overlap: Option<f64>,
+}
+
+/// Time integration scheme.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Velocity Verlet, as LIGGGHTS' `fix nve/sphere` (second order).
+    #[default]
+    VelocityVerlet,
+    /// The seed's explicit scheme, eqs. 10–12 (first order, symplectic Euler).
+    Euler,
+}
+
+/// Which contact law, and its options.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// `linear` (the seed's spring–dashpot) or `hertz` (Hertz–Mindlin, LIGGGHTS' definitions).
+    pub law: LawKind,
+    /// Whether the normal force may turn attractive at the end of a contact (the seed's eq. 1 and
+    /// LIGGGHTS' default allow it; YADE never does). `false` clips it at zero.
+    pub attraction: bool,
+}
+
+/// The contact laws demx implements.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// Linear spring–dashpot with a tangential spring and Coulomb limit (seed eqs. 1–6).
+    Linear,
+    /// Hertz–Mindlin with LIGGGHTS' `model hertz tangential history` definitions.
+    Hertz,
+}
+
+/// A material.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Name, referenced by particles, walls and interactions.
+    pub name: String,
+    /// Density, kg/m³ (particles; ignored for walls, which have infinite mass).
+    pub density: f64,
+    /// Young's modulus, Pa (Hertz law).
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio (Hertz law).
+    pub poisson_ratio: Option<f64>,
+}
+
+/// The contact parameters of one pair of materials.
+///
+/// Linear law: the normal stiffness is `kn` or follows from `collision_time`; the normal damping is
+/// `damping_n` (N·s/m) or follows from `restitution`; `kt` or `kt_ratio` × kn (default 2/7);
+/// `damping_t` or the same damping ratio as the normal one. Hertz law: `restitution` (with E, ν of
+/// the materials). Targets are converted with the reduced mass of the pair (see `reference_radius`).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Interaction {
+    /// The two materials.
+    pub materials: [String; 2],
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Normal stiffness, N/m (linear).
+    pub kn: Option<f64>,
+    /// Tangential stiffness, N/m (linear).
+    pub kt: Option<f64>,
+    /// kt / kn (linear; default 2/7).
+    pub kt_ratio: Option<f64>,
+    /// Normal dashpot coefficient η_n, N·s/m (linear).
+    pub damping_n: Option<f64>,
+    /// Tangential dashpot coefficient η_t, N·s/m (linear).
+    pub damping_t: Option<f64>,
+    /// Target coefficient of normal restitution, in (0, 1].
+    pub restitution: Option<f64>,
+    /// Target collision time, s (linear: sets kn).
+    pub collision_time: Option<f64>,
+    /// Radius used for the reduced mass when converting targets for polydisperse particles, m.
+    pub reference_radius: Option<f64>,
+}
+
+/// A set of particles: an explicit list, a file, or an insertion.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ParticleSet {
+    /// Particles given one by one.
+    List {
+        /// Material name.
+        material: String,
+        /// The spheres.
+        spheres: Vec<Sphere>,
+    },
+    /// Particles from a packing file written by `demx pack` (CSV: id,radius,x,y,z,vx,vy,vz,wx,wy,wz).
+    File {
+        /// Material name.
+        material: String,
+        /// Path, relative to the case file.
+        path: String,
+    },
+    /// `count` particles inserted without overlap in a region from a seed, optionally settled.
+    Insert {
+        /// Material name.
+        material: String,
+        /// Number of particles.
+        count: usize,
+        /// Random seed (same seed, same particles).
+        seed: u64,
+        /// Radius distribution.
+        radius: RadiusDistribution,
+        /// Where to put them.
+        region: Region,
+        /// Initial velocity, m/s.
+        #[serde(default)]
+        velocity: [f64; 3],
+        /// Settle under gravity before the run.
+        settle: Option<Settle>,
+    },
+}
+
+/// One sphere of an explicit list.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sphere {
+    /// Identifier (positive, unique in the case).
+    pub id: u64,
+    /// Radius, m.
+    pub radius: f64,
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    #[serde(default)]
+    pub spin: [f64; 3],
+}
+
+/// A radius distribution for insertion.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RadiusDistribution {
+    /// All the same radius.
+    Constant {
+        /// Radius, m.
+        value: f64,
+    },
+    /// Uniform between min and max.
+    Uniform {
+        /// Smallest radius, m.
+        min: f64,
+        /// Largest radius, m.
+        max: f64,
+    },
+}
+
+/// An insertion region.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Region {
+    /// An axis-aligned box.
+    Box {
+        /// Lower corner, m.
+        min: [f64; 3],
+        /// Upper corner, m.
+        max: [f64; 3],
+    },
+    /// A cylinder along z.
+    Cylinder {
+        /// Centre of the bottom disc, m.
+        base: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+        /// Height, m.
+        height: f64,
+    },
+}
+
+/// Settling of an inserted packing before the run.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settle {
+    /// Stop once the kinetic energy per particle falls below this, J.
+    pub kinetic_energy_per_particle: f64,
+    /// Give up after this much simulated time, s.
+    pub max_time: f64,
+}
+
+/// A wall: a body of infinite mass.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// Name (letters, digits, `-`, `_`, `.`).
+    pub name: String,
+    /// Material name.
+    pub material: String,
+    /// Shape.
+    pub shape: WallShape,
+    /// Motion (default fixed).
+    #[serde(default)]
+    pub motion: Motion,
+}
+
+/// The shape of a wall.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WallShape {
+    /// An infinite plane; particles live on the side the normal points to.
+    Plane {
+        /// A point on the plane, m.
+        point: [f64; 3],
+        /// Normal, towards the particles.
+        normal: [f64; 3],
+    },
+    /// An infinite circular cylinder.
+    Cylinder {
+        /// A point on the axis, m.
+        point: [f64; 3],
+        /// Axis direction.
+        axis: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+        /// `inner`: particles inside; `outer`: particles outside.
+        side: CylinderSide,
+    },
+    /// A triangle mesh from an STL file (ASCII or binary).
+    Mesh {
+        /// Path, relative to the case file.
+        file: String,
+        /// Scale applied to the file's coordinates (e.g. 0.001 for mm).
+        #[serde(default = "one")]
+        scale: f64,
+        /// Translation applied after scaling, m.
+        #[serde(default)]
+        translate: [f64; 3],
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Which side of a cylinder the particles are on.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CylinderSide {
+    /// Particles inside (a drum).
+    Inner,
+    /// Particles outside (a post).
+    Outer,
+}
+
+/// How a wall moves. Its surface velocity enters every contact on it.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Motion {
+    /// Does not move.
+    #[default]
+    Fixed,
+    /// Translates at a constant velocity.
+    Translate {
+        /// Velocity, m/s.
+        velocity: [f64; 3],
+    },
+    /// Rotates about an axis through `origin` at a constant angular speed.
+    Rotate {
+        /// A point on the axis, m.
+        origin: [f64; 3],
+        /// Axis direction (right-hand rule).
+        axis: [f64; 3],
+        /// Angular speed, rad/s.
+        omega: f64,
+    },
+}
+
+/// What to record.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Simulated time between snapshots (HDF5 and VTK), s; 0 = first and last only.
+    #[serde(default)]
+    pub snapshot_interval: f64,
+    /// Simulated time between rows of the time series, s; 0 = every step.
+    #[serde(default)]
+    pub series_interval: f64,
+    /// Particle ids whose full state is recorded in `series/probes.csv`.
+    #[serde(default)]
+    pub probes: Vec<u64>,
+    /// Write VTK files for ParaView.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// Write HDF5 snapshots.
+    #[serde(default = "yes")]
+    pub hdf5: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            snapshot_interval: 0.0,
+            series_interval: 0.0,
+            probes: Vec::new(),
+            vtk: true,
+            hdf5: true,
+        }
+    }
+}
+
+/// What to measure from a run.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Analysis {
+    /// A single impact of `particle` against a wall or another particle.
+    Impact {
+        /// The impacting particle's id (it must be a probe; demx adds it).
+        particle: u64,
+        /// The name of the wall it hits, or none when it hits `other`.
+        wall: Option<String>,
+        /// The other particle's id, for a sphere–sphere impact.
+        other: Option<u64>,
+    },
+}

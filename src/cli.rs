@@ -1,0 +1,188 @@
+//! The command line: `demx run`, `demx pack`, `demx check`.
+//!
+//! Exit codes: 0 ok, 1 the run failed, 2 bad input.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+use serde_json::json;
+
+use crate::case::Case;
+use crate::engine::native;
+use crate::error::{Error, Result};
+use crate::io::packing::write_packing;
+use crate::metrics::impact;
+use crate::run_folder::RunFolder;
+
+/// demx: a DEM solver for spheres and a cross-validation harness for LIGGGHTS and YADE.
+#[derive(Parser, Debug)]
+#[command(name = "demx", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The verbs.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a case and write its run folder (case, log, metrics.json, series, snapshots, VTK).
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// The run folder (default: runs/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads for the native engine (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print only errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Generate (and settle, if the case asks) a case's particles and save them as a packing
+    /// file that a case can load with `kind = "file"`.
+    Pack {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// The packing file to write (CSV).
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads for settling.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Check a case file and print its time-step report, without running it.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+    },
+}
+
+/// Runs the command line and returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match execute(cli.command) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("demx: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+fn threads_or_default(t: Option<usize>) -> Result<usize> {
+    match t {
+        Some(0) => Err(Error::input(
+            Path::new("--threads"),
+            "--threads",
+            "must be ≥ 1",
+        )),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
+/// Executes one verb.
+pub fn execute(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Run {
+            case,
+            out,
+            threads,
+            quiet,
+        } => {
+            let threads = threads_or_default(threads)?;
+            let case = Case::load(&case)?;
+            let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
+            run_native(&case, &dir, threads, quiet)
+        }
+        Command::Pack { case, out, threads } => {
+            let threads = threads_or_default(threads)?;
+            let case = Case::load(&case)?;
+            let tmp = tempdir_for(&out)?;
+            let folder = RunFolder::create(&tmp, false)?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| Error::Run(e.to_string()))?;
+            let settled = pool.install(|| native::settle(&case, &folder))?;
+            write_packing(&out, &settled.spheres).map_err(|e| Error::io(&out, e))?;
+            drop(folder);
+            let _ = std::fs::remove_dir_all(&tmp);
+            eprintln!(
+                "wrote {} particles to {}",
+                settled.spheres.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Check { case } => {
+            let case = Case::load(&case)?;
+            println!(
+                "{}: {} particles, {} walls, {} steps; {}",
+                case.name(),
+                case.spheres.len(),
+                case.walls.len(),
+                case.steps,
+                case.timestep.describe()
+            );
+            Ok(())
+        }
+    }
+}
+
+fn tempdir_for(out: &Path) -> Result<PathBuf> {
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let dir = parent.join(format!(".demx-pack-{}", std::process::id()));
+    Ok(dir)
+}
+
+/// Runs a case natively into `dir` and writes `metrics.json`.
+pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Result<()> {
+    let folder = RunFolder::create(dir, quiet)?;
+    let (traj, stats) = native::run(case, &folder, threads)?;
+    let mut metrics = json!({
+        "engine": "native",
+        "case": case.name(),
+        "dt": case.dt,
+        "collision_time": case.timestep.collision_time,
+        "timestep_controlled_by": case.timestep.controlling,
+        "attraction": case.attraction,
+        "run": stats,
+    });
+    match impact::measure_case(case, &traj) {
+        Ok(Some(m)) => {
+            metrics["impact"] = serde_json::to_value(m).map_err(|e| Error::Run(e.to_string()))?;
+            folder.log(&format!(
+                "impact: e_n = {:.6}, e_t = {:.6}, rebound angle {:.4}°, spin after {:.6} rad/s, \
+                 contact time {:.6e} s, max overlap {:.6e} m, max force {:.6e} N",
+                m.restitution_normal,
+                m.restitution_tangential,
+                m.rebound_angle_deg,
+                m.spin_after,
+                m.contact_time,
+                m.max_overlap,
+                m.max_force
+            ));
+        }
+        Ok(None) => {}
+        Err(e) => {
+            folder.log(&format!("impact metrics not available: {e}"));
+            metrics["impact_error"] = json!(e);
+        }
+    }
+    folder.write_json("metrics.json", &metrics)?;
+    folder.log(&format!("run folder: {}", dir.display()));
+    Ok(())
+}

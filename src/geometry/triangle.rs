@@ -1,0 +1,358 @@
+//! Closest point on a triangle to a point, classified by the feature of the
+//! triangle (face interior, edge or vertex) on which it lies.
+//!
+//! The feature matters as much as the point: the sphere–mesh contact routine
+//! uses it to count exactly one contact per physical surface when a sphere
+//! touches several triangles that share an edge or a vertex. For that to work
+//! two triangles sharing an edge must agree that a point projecting onto the
+//! edge lies *on the edge*, even when rounding puts the projection a hair
+//! inside one of them. The classification therefore snaps points that are
+//! within a small tolerance, relative to the triangle size, of an edge or a
+//! vertex onto that edge or vertex.
+
+use nalgebra::Vector3;
+
+type Vec3 = Vector3<f64>;
+
+/// Relative tolerance used to snap a closest point onto an edge or a vertex.
+///
+/// It is a fraction of the longest edge of the triangle: large enough to absorb
+/// the rounding of the barycentric computation (a few ulps of the coordinates),
+/// small enough that no physically meaningful position is reclassified.
+const SNAP_REL_TOL: f64 = 1e-12;
+
+/// Rounding allowance, in units of `f64::EPSILON` times the largest coordinate
+/// magnitude involved, added to the snapping tolerance.
+const SNAP_ABS_ULPS: f64 = 64.0;
+
+/// The feature of a triangle on which a closest point lies.
+///
+/// Local vertex `k` is the `k`-th corner passed to
+/// [`closest_point_on_triangle`] (`a` = 0, `b` = 1, `c` = 2); local edge `k`
+/// joins local vertices `k` and `(k + 1) % 3`, i.e. edge 0 = ab, edge 1 = bc,
+/// edge 2 = ca.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TriFeature {
+    /// The point lies strictly inside the triangle.
+    Face,
+    /// The point lies on the interior of local edge `k` (vertices `k`, `(k+1)%3`).
+    Edge(u8),
+    /// The point is local vertex `k`.
+    Vertex(u8),
+}
+
+/// Closest point on segment `[p0, p1]` to `p`, as the point and its parameter
+/// `t ∈ [0, 1]` (0 at `p0`). A zero-length segment returns `p0`, `t = 0`.
+fn closest_on_segment(p: &Vec3, p0: &Vec3, p1: &Vec3) -> (Vec3, f64) {
+    let d = p1 - p0;
+    let len2 = d.norm_squared();
+    if len2.is_nan() || len2 <= 0.0 {
+        return (*p0, 0.0);
+    }
+    let t = ((p - p0).dot(&d) / len2).clamp(0.0, 1.0);
+    (p0 + d * t, t)
+}
+
+/// Turns a point at parameter `t` on local edge `k` (of length `len`) into an
+/// edge or vertex result, snapping onto an end vertex when within `tol`.
+///
+/// Snapping is done on the distance along the edge (`t · len`), which depends
+/// only on the edge itself, so two triangles sharing the edge make the same
+/// decision up to rounding.
+fn classify_on_edge(
+    k: u8,
+    t: f64,
+    len: f64,
+    tol: f64,
+    corners: [&Vec3; 3],
+    q: Vec3,
+) -> (Vec3, TriFeature) {
+    let k1 = (k + 1) % 3;
+    if t * len <= tol {
+        (*corners[usize::from(k)], TriFeature::Vertex(k))
+    } else if (1.0 - t) * len <= tol {
+        (*corners[usize::from(k1)], TriFeature::Vertex(k1))
+    } else {
+        (q, TriFeature::Edge(k))
+    }
+}
+
+/// Fallback for (near-)degenerate triangles, where the barycentric method would
+/// divide by a vanishing area: the closest point is then on one of the edges.
+fn closest_on_degenerate(p: &Vec3, corners: [&Vec3; 3], tol: f64) -> (Vec3, TriFeature) {
+    let mut best: Option<(f64, Vec3, TriFeature)> = None;
+    for k in 0..3u8 {
+        let p0 = corners[usize::from(k)];
+        let p1 = corners[usize::from((k + 1) % 3)];
+        let (q, t) = closest_on_segment(p, p0, p1);
+        let len = (p1 - p0).norm();
+        let (q, f) = classify_on_edge(k, t, len, tol, corners, q);
+        let d2 = (p - q).norm_squared();
+        // Strict comparison keeps the first (lowest-index) feature on ties, so
+        // the result is deterministic.
+        if best.as_ref().is_none_or(|(bd, _, _)| d2 < *bd) {
+            best = Some((d2, q, f));
+        }
+    }
+    match best {
+        Some((_, q, f)) => (q, f),
+        None => (*corners[0], TriFeature::Vertex(0)),
+    }
+}
+
+/// Closest point on triangle `abc` to point `p`, with the feature it lies on.
+///
+/// This is the Voronoi-region method of Ericson, *Real-Time Collision
+/// Detection* (2005), §5.1.5 "Closest point on triangle to point": the regions
+/// of the three vertices, then of the three edges, are tested with dot
+/// products, and only a point in none of them is projected onto the face.
+///
+/// On top of Ericson's exact region tests, a point whose closest point lies
+/// within `1e-12 × (longest edge)` (plus a few ulps of the coordinates'
+/// magnitude) of an edge is reported as that edge, and
+/// within the same distance of a vertex (along the edge, or of two edges) as
+/// that vertex. This makes two coplanar triangles that share an edge both
+/// report [`TriFeature::Edge`] for a point projecting onto the edge, instead of
+/// one of them reporting [`TriFeature::Face`] because of rounding. The returned
+/// point is then the point on that edge (or the vertex itself), so both report
+/// the same location.
+///
+/// Degenerate (zero-area) triangles do not panic or produce NaN: the closest
+/// point over the three edges is returned instead. Non-finite inputs give
+/// non-finite outputs.
+pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> (Vec3, TriFeature) {
+    let corners = [a, b, c];
+    let ab = b - a;
+    let ac = c - a;
+    let bc = c - b;
+    let len_ab = ab.norm();
+    let len_bc = bc.norm();
+    let len_ca = ac.norm();
+    let lmax = len_ab.max(len_bc).max(len_ca);
+    // The second term covers meshes far from the origin (or points far from
+    // the triangle), where the rounding of the differences `p - a` etc.
+    // exceeds the size-relative term.
+    let scale = p.amax().max(a.amax()).max(b.amax()).max(c.amax());
+    let tol = SNAP_REL_TOL * lmax + SNAP_ABS_ULPS * f64::EPSILON * scale;
+
+    // Twice the area; the barycentric denominators below are its square.
+    let area2 = ab.cross(&ac).norm();
+    if area2.is_nan() || area2 <= SNAP_REL_TOL * lmax * lmax {
+        return closest_on_degenerate(p, corners, tol);
+    }
+
+    // Vertex region of a.
+    let ap = p - a;
+    let d1 = ab.dot(&ap);
+    let d2 = ac.dot(&ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (*a, TriFeature::Vertex(0));
+    }
+
+    // Vertex region of b.
+    let bp = p - b;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (*b, TriFeature::Vertex(1));
+    }
+
+    // Edge region of ab.
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let t = d1 / (d1 - d3);
+        return classify_on_edge(0, t, len_ab, tol, corners, a + ab * t);
+    }
+
+    // Vertex region of c.
+    let cp = p - c;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (*c, TriFeature::Vertex(2));
+    }
+
+    // Edge region of ca (Ericson's "ac"; parameterised from c to a here so the
+    // parameter runs along local edge 2 = c → a).
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return classify_on_edge(2, 1.0 - w, len_ca, tol, corners, a + ac * w);
+    }
+
+    // Edge region of bc.
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return classify_on_edge(1, w, len_bc, tol, corners, b + bc * w);
+    }
+
+    // Inside the face: barycentric coordinates (u, v, w) of a, b, c.
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    let u = 1.0 - v - w;
+    let q = a + ab * v + ac * w;
+
+    // Distance from the projection to each edge: the barycentric coordinate of
+    // the opposite vertex times the altitude onto that edge (= area2 / len).
+    let dist_ab = w * area2 / len_ab;
+    let dist_bc = u * area2 / len_bc;
+    let dist_ca = v * area2 / len_ca;
+    let near = [dist_ab <= tol, dist_bc <= tol, dist_ca <= tol];
+    match near {
+        [false, false, false] => (q, TriFeature::Face),
+        // Near two edges: the vertex they share.
+        [true, false, true] => (*a, TriFeature::Vertex(0)),
+        [true, true, false] => (*b, TriFeature::Vertex(1)),
+        [false, true, true] => (*c, TriFeature::Vertex(2)),
+        // Only possible for slivers, which were sent to the degenerate path;
+        // the nearest vertex is still the right answer.
+        [true, true, true] => closest_on_degenerate(p, corners, tol),
+        _ => {
+            let k: u8 = if near[0] {
+                0
+            } else if near[1] {
+                1
+            } else {
+                2
+            };
+            let p0 = corners[usize::from(k)];
+            let p1 = corners[usize::from((k + 1) % 3)];
+            let (qe, t) = closest_on_segment(p, p0, p1);
+            let len = (p1 - p0).norm();
+            classify_on_edge(k, t, len, tol, corners, qe)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64, z: f64) -> Vec3 {
+        Vec3::new(x, y, z)
+    }
+
+    fn tri() -> [Vec3; 3] {
+        [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0)]
+    }
+
+    #[test]
+    fn face_region() {
+        let [a, b, c] = tri();
+        let (q, f) = closest_point_on_triangle(&v(0.25, 0.25, 2.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Face);
+        assert!((q - v(0.25, 0.25, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn vertex_regions() {
+        let [a, b, c] = tri();
+        let cases = [
+            (v(-1.0, -1.0, 0.5), 0u8, a),
+            (v(2.0, -0.5, 0.0), 1, b),
+            (v(-0.5, 2.0, -1.0), 2, c),
+        ];
+        for (p, k, corner) in cases {
+            let (q, f) = closest_point_on_triangle(&p, &a, &b, &c);
+            assert_eq!(f, TriFeature::Vertex(k));
+            assert_eq!(q, corner);
+        }
+    }
+
+    #[test]
+    fn edge_regions() {
+        let [a, b, c] = tri();
+        let (q, f) = closest_point_on_triangle(&v(0.5, -1.0, 1.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Edge(0));
+        assert!((q - v(0.5, 0.0, 0.0)).norm() < 1e-15);
+        let (q, f) = closest_point_on_triangle(&v(1.0, 1.0, 0.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Edge(1));
+        assert!((q - v(0.5, 0.5, 0.0)).norm() < 1e-15);
+        let (q, f) = closest_point_on_triangle(&v(-1.0, 0.3, 0.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Edge(2));
+        assert!((q - v(0.0, 0.3, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn projection_on_edge_is_edge_for_both_neighbours() {
+        // Two coplanar triangles sharing the diagonal (1,0)-(0,1) of the unit
+        // square; a point above the diagonal must be Edge for both.
+        let a = v(0.0, 0.0, 0.0);
+        let b = v(1.0, 0.0, 0.0);
+        let c = v(0.0, 1.0, 0.0);
+        let d = v(1.0, 1.0, 0.0);
+        for s in [0.1, 0.3, 0.5, 0.7, 0.9] {
+            let p = v(1.0 - s, s, 0.7);
+            let (q1, f1) = closest_point_on_triangle(&p, &a, &b, &c);
+            let (q2, f2) = closest_point_on_triangle(&p, &b, &d, &c);
+            assert_eq!(f1, TriFeature::Edge(1), "s = {s}");
+            assert_eq!(f2, TriFeature::Edge(2), "s = {s}");
+            assert!((q1 - q2).norm() < 1e-15);
+        }
+        // A projection 1e-14 inside the first triangle is still the edge.
+        let p = v(0.5 - 1e-14, 0.5 - 1e-14, 0.3);
+        let (_, f) = closest_point_on_triangle(&p, &a, &b, &c);
+        assert_eq!(f, TriFeature::Edge(1));
+        // But 1e-9 inside it is the face.
+        let p = v(0.5 - 1e-9, 0.5 - 1e-9, 0.3);
+        let (_, f) = closest_point_on_triangle(&p, &a, &b, &c);
+        assert_eq!(f, TriFeature::Face);
+    }
+
+    #[test]
+    fn near_vertex_snaps_to_vertex() {
+        let [a, b, c] = tri();
+        let (q, f) = closest_point_on_triangle(&v(1e-14, 1e-14, 1.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Vertex(0));
+        assert_eq!(q, a);
+        let (q, f) = closest_point_on_triangle(&v(1.0 - 1e-14, -0.5, 1.0), &a, &b, &c);
+        assert_eq!(f, TriFeature::Vertex(1));
+        assert_eq!(q, b);
+    }
+
+    #[test]
+    fn degenerate_triangle_does_not_produce_nan() {
+        let a = v(0.0, 0.0, 0.0);
+        let b = v(1.0, 0.0, 0.0);
+        let c = v(2.0, 0.0, 0.0);
+        let (q, _) = closest_point_on_triangle(&v(0.5, 1.0, 0.0), &a, &b, &c);
+        assert!((q - v(0.5, 0.0, 0.0)).norm() < 1e-15);
+        let (q, f) = closest_point_on_triangle(&v(0.5, 1.0, 0.0), &a, &a, &a);
+        assert_eq!(q, a);
+        assert!(matches!(f, TriFeature::Vertex(_)));
+    }
+
+    #[test]
+    fn matches_brute_force_distance() {
+        // Deterministic LCG; compares the distance with a dense sampling of
+        // the triangle, which can only be farther than the true minimum.
+        let mut s: u64 = 12345;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0
+        };
+        let a = v(0.1, -0.2, 0.3);
+        let b = v(1.2, 0.1, -0.4);
+        let c = v(-0.3, 0.9, 0.2);
+        for _ in 0..200 {
+            let p = v(rnd(), rnd(), rnd());
+            let (q, _) = closest_point_on_triangle(&p, &a, &b, &c);
+            let d = (p - q).norm();
+            let n = 60;
+            let mut best = f64::INFINITY;
+            for i in 0..=n {
+                for j in 0..=(n - i) {
+                    let (s1, s2) = (i as f64 / n as f64, j as f64 / n as f64);
+                    let x = a + (b - a) * s1 + (c - a) * s2;
+                    best = best.min((p - x).norm());
+                }
+            }
+            assert!(d <= best + 1e-12);
+            assert!(best - d < 0.05);
+        }
+    }
+}

@@ -1,0 +1,433 @@
+//! Walls: bodies of infinite mass (the seed: "replace the other particle by the wall") with a
+//! shape and a prescribed motion. A moving wall contributes its surface velocity at the contact
+//! point.
+//!
+//! Each wall is described in its own body frame (its position at t = 0). A contact is found by
+//! taking the sphere's centre into the body frame, testing it against the fixed shape, and taking
+//! the contact back; a mesh's triangle grid therefore never has to be rebuilt as it moves.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, TriMesh, TriangleGrid};
+use super::Vec3;
+use crate::case::InitialSphere;
+
+/// A wall's shape in its body frame.
+#[derive(Clone, Debug)]
+pub enum WallGeometry {
+    /// Infinite plane; particles on the side `normal` points to.
+    Plane {
+        /// A point on the plane.
+        point: Vec3,
+        /// Unit normal towards the particles.
+        normal: Vec3,
+    },
+    /// Infinite circular cylinder.
+    Cylinder {
+        /// A point on the axis.
+        point: Vec3,
+        /// Unit axis.
+        axis: Vec3,
+        /// Radius.
+        radius: f64,
+        /// Particles inside (a drum) rather than outside.
+        inner: bool,
+    },
+    /// Triangle mesh.
+    Mesh {
+        /// The mesh with its topology.
+        mesh: Arc<TriMesh>,
+        /// Its triangle grid.
+        grid: Arc<TriangleGrid>,
+        /// The file it came from.
+        source: PathBuf,
+    },
+}
+
+/// A wall's prescribed motion.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WallMotion {
+    /// Fixed.
+    Fixed,
+    /// Constant velocity.
+    Translate {
+        /// m/s.
+        velocity: Vec3,
+    },
+    /// Rotation about the axis through `origin` (unit `axis`) at `omega` rad/s.
+    Rotate {
+        /// A point on the axis.
+        origin: Vec3,
+        /// Unit axis.
+        axis: Vec3,
+        /// rad/s.
+        omega: f64,
+    },
+}
+
+/// A contact between a sphere and a wall.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallContact {
+    /// Contact point on the wall surface (world frame).
+    pub point: Vec3,
+    /// Unit vector from the sphere's centre towards the wall (the contact normal `n`).
+    pub normal: Vec3,
+    /// Overlap δ = r − distance > 0.
+    pub overlap: f64,
+    /// Which feature of the wall (0 for planes and cylinders; an encoded mesh feature otherwise),
+    /// used to carry the tangential spring from step to step.
+    pub key: u64,
+}
+
+/// A wall of the case.
+#[derive(Clone, Debug)]
+pub struct WallBody {
+    /// Name.
+    pub name: String,
+    /// Material index.
+    pub material: u32,
+    /// Shape in the body frame.
+    pub geometry: WallGeometry,
+    /// Motion.
+    pub motion: WallMotion,
+}
+
+/// Rotates `v` about the unit `axis` by `angle` (Rodrigues' formula).
+pub fn rotate(v: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
+    let (s, c) = angle.sin_cos();
+    v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
+}
+
+/// Encodes a mesh feature as a history key.
+fn feature_key(f: Feature) -> u64 {
+    match f {
+        Feature::Face(t) => t as u64,
+        Feature::Edge(e) => (1u64 << 32) | e as u64,
+        Feature::Vertex(v) => (2u64 << 32) | v as u64,
+    }
+}
+
+impl WallBody {
+    /// A wall.
+    pub fn new(name: String, material: u32, geometry: WallGeometry, motion: WallMotion) -> Self {
+        WallBody {
+            name,
+            material,
+            geometry,
+            motion,
+        }
+    }
+
+    /// World point → body frame at time t.
+    pub fn to_body(&self, t: f64, p: &Vec3) -> Vec3 {
+        match &self.motion {
+            WallMotion::Fixed => *p,
+            WallMotion::Translate { velocity } => p - velocity * t,
+            WallMotion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => rotate(&(p - origin), axis, -omega * t) + origin,
+        }
+    }
+
+    /// Body-frame point → world at time t.
+    pub fn to_world(&self, t: f64, p: &Vec3) -> Vec3 {
+        match &self.motion {
+            WallMotion::Fixed => *p,
+            WallMotion::Translate { velocity } => p + velocity * t,
+            WallMotion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => rotate(&(p - origin), axis, omega * t) + origin,
+        }
+    }
+
+    /// Body-frame direction → world at time t.
+    pub fn direction_to_world(&self, t: f64, d: &Vec3) -> Vec3 {
+        match &self.motion {
+            WallMotion::Rotate { axis, omega, .. } => rotate(d, axis, omega * t),
+            _ => *d,
+        }
+    }
+
+    /// Velocity of the wall's surface at world point p.
+    pub fn surface_velocity(&self, p: &Vec3) -> Vec3 {
+        match &self.motion {
+            WallMotion::Fixed => Vec3::zeros(),
+            WallMotion::Translate { velocity } => *velocity,
+            WallMotion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => (axis * *omega).cross(&(p - origin)),
+        }
+    }
+
+    /// An upper bound of the wall's surface speed where particles within `reach` of any of the
+    /// given centres can touch it (used for the neighbour-list rebuild criterion).
+    pub fn surface_speed_bound<'a>(
+        &self,
+        centres: impl Iterator<Item = &'a [f64; 3]>,
+        reach: f64,
+    ) -> f64 {
+        match &self.motion {
+            WallMotion::Fixed => 0.0,
+            WallMotion::Translate { velocity } => velocity.norm(),
+            WallMotion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => {
+                let rmax = centres
+                    .map(|c| {
+                        let d = Vec3::new(c[0], c[1], c[2]) - origin;
+                        (d - axis * axis.dot(&d)).norm()
+                    })
+                    .fold(0.0, f64::max);
+                omega.abs() * (rmax + reach)
+            }
+        }
+    }
+
+    /// The largest surface speed the initial particles can meet (for the time-step report).
+    pub fn max_surface_speed(&self, spheres: &[InitialSphere]) -> f64 {
+        let reach = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+        self.surface_speed_bound(spheres.iter().map(|s| &s.position), reach)
+    }
+
+    /// Whether a sphere centre (world) lies within `reach` of the wall at time t; for a mesh,
+    /// fills `triangles` with the triangles within reach.
+    pub fn candidates(&self, t: f64, centre: &Vec3, reach: f64, triangles: &mut Vec<u32>) -> bool {
+        triangles.clear();
+        let c = self.to_body(t, centre);
+        match &self.geometry {
+            WallGeometry::Plane { point, normal } => (c - point).dot(normal) < reach,
+            WallGeometry::Cylinder {
+                point,
+                axis,
+                radius,
+                inner,
+            } => {
+                let d = c - point;
+                let rho = (d - axis * axis.dot(&d)).norm();
+                if *inner {
+                    radius - rho < reach
+                } else {
+                    rho - radius < reach
+                }
+            }
+            WallGeometry::Mesh { mesh, grid, .. } => {
+                grid.query(mesh, &c, reach, triangles);
+                !triangles.is_empty()
+            }
+        }
+    }
+
+    /// The contacts of a sphere with this wall at time t (world frame). For a mesh, only the
+    /// `triangles` given are tested (from [`WallBody::candidates`]). `scratch` is reused storage.
+    pub fn contacts(
+        &self,
+        t: f64,
+        centre: &Vec3,
+        radius: f64,
+        triangles: &[u32],
+        scratch: &mut Vec<MeshContact>,
+        out: &mut Vec<WallContact>,
+    ) {
+        out.clear();
+        let c = self.to_body(t, centre);
+        match &self.geometry {
+            WallGeometry::Plane { point, normal } => {
+                let dist = (c - point).dot(normal);
+                if dist < radius {
+                    let p = c - normal * dist;
+                    out.push(WallContact {
+                        point: self.to_world(t, &p),
+                        normal: -self.direction_to_world(t, normal),
+                        overlap: radius - dist,
+                        key: 0,
+                    });
+                }
+            }
+            WallGeometry::Cylinder {
+                point,
+                axis,
+                radius: rc,
+                inner,
+            } => {
+                let d = c - point;
+                let radial = d - axis * axis.dot(&d);
+                let rho = radial.norm();
+                if rho <= 0.0 {
+                    // On the axis: no defined normal (only reachable for an outer cylinder, which
+                    // the sphere then overlaps deeply; the run's overlap guard reports it).
+                    return;
+                }
+                let u = radial / rho;
+                let (dist, n_body) = if *inner {
+                    (rc - rho, u)
+                } else {
+                    (rho - rc, -u)
+                };
+                if dist < radius {
+                    let p = c - radial + u * *rc;
+                    out.push(WallContact {
+                        point: self.to_world(t, &p),
+                        normal: self.direction_to_world(t, &n_body),
+                        overlap: radius - dist,
+                        key: 0,
+                    });
+                }
+            }
+            WallGeometry::Mesh { mesh, .. } => {
+                sphere_mesh_contacts(mesh, &c, radius, triangles, scratch);
+                for m in scratch.iter() {
+                    out.push(WallContact {
+                        point: self.to_world(t, &m.point),
+                        normal: -self.direction_to_world(t, &m.normal),
+                        overlap: radius - m.distance,
+                        key: feature_key(m.feature),
+                    });
+                }
+            }
+        }
+    }
+
+    /// Contacts tested against the whole wall (every triangle of a mesh): for input checks.
+    pub fn contacts_brute(&self, t: f64, centre: &Vec3, radius: f64, out: &mut Vec<WallContact>) {
+        let mut tris = Vec::new();
+        let mut scratch = Vec::new();
+        if self.candidates(t, centre, radius, &mut tris) {
+            self.contacts(t, centre, radius, &tris, &mut scratch, out);
+        } else {
+            out.clear();
+        }
+    }
+
+    /// Signed distance from a sphere centre to the wall surface minus nothing (the gap plus the
+    /// radius): the smallest distance over the wall's contacts within `reach`. For metrics.
+    pub fn distance(&self, t: f64, centre: &Vec3, reach: f64) -> Option<f64> {
+        let mut out = Vec::new();
+        self.contacts_brute(t, centre, reach, &mut out);
+        out.iter().map(|c| reach - c.overlap).reduce(f64::min)
+    }
+
+    /// The wall's triangles in the world frame at time t, for output (planes and cylinders are
+    /// tessellated over `extent` around `centre`).
+    pub fn surface_triangles(&self, t: f64, centre: &Vec3, extent: f64) -> Vec<[Vec3; 3]> {
+        let body: Vec<[Vec3; 3]> = match &self.geometry {
+            WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
+            WallGeometry::Plane { point, normal } => {
+                let a = if normal.x.abs() < 0.9 {
+                    Vec3::x()
+                } else {
+                    Vec3::y()
+                };
+                let u = normal.cross(&a).normalize() * extent;
+                let v = normal.cross(&u);
+                let o = point + (self.to_body(t, centre) - point)
+                    - normal * normal.dot(&(self.to_body(t, centre) - point));
+                vec![
+                    [o - u - v, o + u - v, o + u + v],
+                    [o - u - v, o + u + v, o - u + v],
+                ]
+            }
+            WallGeometry::Cylinder {
+                point,
+                axis,
+                radius,
+                ..
+            } => {
+                let a = if axis.x.abs() < 0.9 {
+                    Vec3::x()
+                } else {
+                    Vec3::y()
+                };
+                let u = axis.cross(&a).normalize();
+                let v = axis.cross(&u);
+                let c = self.to_body(t, centre);
+                let mid = point + axis * axis.dot(&(c - point));
+                let segments = 48;
+                let mut tris = Vec::new();
+                for k in 0..segments {
+                    let t0 = k as f64 / segments as f64 * std::f64::consts::TAU;
+                    let t1 = (k + 1) as f64 / segments as f64 * std::f64::consts::TAU;
+                    let p0 = (u * t0.cos() + v * t0.sin()) * *radius;
+                    let p1 = (u * t1.cos() + v * t1.sin()) * *radius;
+                    let lo = mid - axis * extent;
+                    let hi = mid + axis * extent;
+                    tris.push([lo + p0, lo + p1, hi + p1]);
+                    tris.push([lo + p0, hi + p1, hi + p0]);
+                }
+                tris
+            }
+        };
+        body.iter()
+            .map(|tr| [0, 1, 2].map(|k| self.to_world(t, &tr[k])))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plane(motion: WallMotion) -> WallBody {
+        WallBody::new(
+            "floor".into(),
+            0,
+            WallGeometry::Plane {
+                point: Vec3::zeros(),
+                normal: Vec3::z(),
+            },
+            motion,
+        )
+    }
+
+    #[test]
+    fn plane_contact_normal_points_into_the_wall() {
+        let w = plane(WallMotion::Fixed);
+        let mut out = Vec::new();
+        w.contacts_brute(0.0, &Vec3::new(0.0, 0.0, 0.9), 1.0, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!((out[0].overlap - 0.1).abs() < 1e-15);
+        assert_eq!(out[0].normal, -Vec3::z());
+    }
+
+    #[test]
+    fn inner_cylinder_contact() {
+        let w = WallBody::new(
+            "drum".into(),
+            0,
+            WallGeometry::Cylinder {
+                point: Vec3::zeros(),
+                axis: Vec3::z(),
+                radius: 1.0,
+                inner: true,
+            },
+            WallMotion::Fixed,
+        );
+        let mut out = Vec::new();
+        w.contacts_brute(0.0, &Vec3::new(0.95, 0.0, 3.0), 0.1, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!((out[0].overlap - 0.05).abs() < 1e-12);
+        assert!((out[0].normal - Vec3::x()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn rotating_wall_round_trip_and_surface_speed() {
+        let w = plane(WallMotion::Rotate {
+            origin: Vec3::new(1.0, 0.0, 0.0),
+            axis: Vec3::z(),
+            omega: 2.0,
+        });
+        let p = Vec3::new(0.3, -0.2, 0.5);
+        let back = w.to_world(0.7, &w.to_body(0.7, &p));
+        assert!((back - p).norm() < 1e-15);
+        let v = w.surface_velocity(&Vec3::new(2.0, 0.0, 0.0));
+        assert!((v - Vec3::new(0.0, 2.0, 0.0)).norm() < 1e-15);
+    }
+}

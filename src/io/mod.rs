@@ -1,0 +1,9 @@
+//! Files: the common snapshot type, atomic writes, HDF5 snapshots, VTK for ParaView, CSV time
+//! series and packing files.
+
+pub mod atomic;
+pub mod frame;
+pub mod packing;
+pub mod series;
+pub mod snapshot;
+pub mod vtk;

@@ -1,0 +1,5 @@
+//! The `demx` command.
+
+fn main() {
+    std::process::exit(demx::cli::main());
+}

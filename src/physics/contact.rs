@@ -1,0 +1,217 @@
+//! Contact laws, composed from small stateless parts run in a fixed order (as LAMMPS
+//! `pair_style granular`): overlap → elastic normal force and damping → Coulomb limit →
+//! tangential spring force.
+//!
+//! Conventions. For a contact between particle i and a body j (particle or wall), `n` is the unit
+//! vector from i's centre towards the contact, δ > 0 the overlap, and `v_rel` the velocity of i's
+//! surface relative to j's at the contact point (seed eq. 3):
+//! v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, with lever arms c = r − δ/2 (the contact point in
+//! the middle of the overlap, as LIGGGHTS `surface_model_default.h`; a wall has c_j = 0 and
+//! contributes its surface velocity instead).
+//!
+//! - Normal (seed eq. 1): F_n = k_n δ + η_n v_n with v_n = v_ij·n (> 0 approaching), pushing i
+//!   along −n. When attraction is not allowed the force is clipped at zero (LIGGGHTS `limitForce`).
+//! - Tangential (seed eq. 2): the spring ξ accumulates v_t Δt and is kept in the current tangent
+//!   plane; F_t = −k_t ξ − η_t v_t.
+//! - Coulomb (seed eqs. 4–6): when k_t|ξ| > μ|F_n| the contact slides: the spring is rescaled so
+//!   that k_t|ξ| = μ|F_n| and the force is −k_t ξ (no dashpot while sliding), exactly as LIGGGHTS
+//!   `tangential_model_history.h`. The direction is the spring's, which equals the seed's
+//!   t = v_s/|v_s| whenever the slip direction is steady.
+
+use super::conversions::SQRT_FIVE_OVER_SIX;
+
+/// The coefficients a normal law gives at one overlap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    /// Elastic normal force, N (k_n δ for the linear law).
+    pub elastic: f64,
+    /// Normal dashpot, N·s/m.
+    pub gamma_n: f64,
+    /// Tangential stiffness, N/m.
+    pub k_t: f64,
+    /// Tangential dashpot, N·s/m.
+    pub gamma_t: f64,
+}
+
+/// Parameters of one material pair under the linear law (all absolute, SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearParams {
+    /// Normal stiffness, N/m.
+    pub k_n: f64,
+    /// Tangential stiffness, N/m.
+    pub k_t: f64,
+    /// Normal dashpot, N·s/m.
+    pub eta_n: f64,
+    /// Tangential dashpot, N·s/m.
+    pub eta_t: f64,
+}
+
+/// Parameters of one material pair under the Hertz law (LIGGGHTS `model hertz`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HertzParams {
+    /// Effective Young's modulus E*, Pa.
+    pub e_star: f64,
+    /// Effective shear modulus G*, Pa.
+    pub g_star: f64,
+    /// β = ln e / √(ln² e + π²) (≤ 0).
+    pub beta: f64,
+}
+
+/// Linear normal part (seed eq. 1): elastic force k_n δ and a constant dashpot.
+pub fn linear_coefficients(p: &LinearParams, overlap: f64) -> Coefficients {
+    Coefficients {
+        elastic: p.k_n * overlap,
+        gamma_n: p.eta_n,
+        k_t: p.k_t,
+        gamma_t: p.eta_t,
+    }
+}
+
+/// Hertz–Mindlin part with LIGGGHTS' definitions (LIGGGHTS-PUBLIC `src/normal_model_hertz.h`):
+/// S_n = 2E*√(R*δ), S_t = 8G*√(R*δ), F_el = 4/3 E*√(R*δ) δ, k_t = S_t,
+/// γ_n = −2√(5/6) β √(S_n m*), γ_t = −2√(5/6) β √(S_t m*).
+pub fn hertz_coefficients(p: &HertzParams, overlap: f64, r_eff: f64, m_eff: f64) -> Coefficients {
+    let root = (r_eff * overlap).sqrt();
+    let s_n = 2.0 * p.e_star * root;
+    let s_t = 8.0 * p.g_star * root;
+    Coefficients {
+        elastic: 4.0 / 3.0 * p.e_star * root * overlap,
+        gamma_n: -2.0 * SQRT_FIVE_OVER_SIX * p.beta * (s_n * m_eff).sqrt(),
+        k_t: s_t,
+        gamma_t: -2.0 * SQRT_FIVE_OVER_SIX * p.beta * (s_t * m_eff).sqrt(),
+    }
+}
+
+/// Normal force magnitude F_n = elastic + γ_n v_n (positive = repulsive), clipped at zero when
+/// attraction is not allowed.
+#[inline(always)]
+pub fn normal_force(c: &Coefficients, v_n: f64, attraction: bool) -> f64 {
+    let f = c.elastic + c.gamma_n * v_n;
+    if attraction || f > 0.0 {
+        f
+    } else {
+        0.0
+    }
+}
+
+/// Advances the tangential spring and returns the tangential force on i.
+///
+/// `shear` is the spring (m), `n` the contact normal, `v_t` the tangential slip velocity,
+/// `f_n` the normal force magnitude, `mu` the friction coefficient. With `update` false the spring
+/// is read but not advanced (used when re-evaluating a contact without moving time).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn tangential_force(
+    c: &Coefficients,
+    shear: &mut [f64; 3],
+    n: &[f64; 3],
+    v_t: &[f64; 3],
+    f_n: f64,
+    mu: f64,
+    dt: f64,
+    update: bool,
+) -> [f64; 3] {
+    if update {
+        for k in 0..3 {
+            shear[k] += v_t[k] * dt;
+        }
+        // Keep the spring in the current tangent plane (LIGGGHTS projects without rescaling).
+        let along = shear[0] * n[0] + shear[1] * n[1] + shear[2] * n[2];
+        for k in 0..3 {
+            shear[k] -= along * n[k];
+        }
+    }
+    let mut f = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
+    let spring = c.k_t * (shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]).sqrt();
+    let limit = mu * f_n.abs();
+    if spring > limit {
+        // Sliding (seed eqs. 4–6): cap at μ|F_n| and reset the spring to match.
+        if spring > 0.0 {
+            let ratio = limit / spring;
+            for k in 0..3 {
+                f[k] *= ratio;
+            }
+            if update && c.k_t > 0.0 {
+                for k in 0..3 {
+                    shear[k] = -f[k] / c.k_t;
+                }
+            }
+        } else {
+            f = [0.0; 3];
+        }
+    } else {
+        for k in 0..3 {
+            f[k] -= c.gamma_t * v_t[k];
+        }
+    }
+    f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clipping_only_when_asked() {
+        let c = Coefficients {
+            elastic: 1.0,
+            gamma_n: 2.0,
+            k_t: 0.0,
+            gamma_t: 0.0,
+        };
+        assert_eq!(normal_force(&c, -1.0, true), -1.0);
+        assert_eq!(normal_force(&c, -1.0, false), 0.0);
+        assert_eq!(normal_force(&c, 1.0, false), 3.0);
+    }
+
+    #[test]
+    fn coulomb_cap_and_reset() {
+        let c = Coefficients {
+            elastic: 10.0,
+            gamma_n: 0.0,
+            k_t: 100.0,
+            gamma_t: 1.0,
+        };
+        let mut shear = [0.5, 0.0, 0.0];
+        let f = tangential_force(
+            &c,
+            &mut shear,
+            &[0.0, 0.0, 1.0],
+            &[0.0; 3],
+            10.0,
+            0.5,
+            1e-3,
+            true,
+        );
+        // |F_t| = μ F_n = 5 along −ξ; spring reset to 0.05.
+        assert!((f[0] + 5.0).abs() < 1e-12);
+        assert!((shear[0] - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn spring_stays_in_tangent_plane() {
+        let c = Coefficients {
+            elastic: 10.0,
+            gamma_n: 0.0,
+            k_t: 1.0,
+            gamma_t: 0.0,
+        };
+        let mut shear = [0.0, 0.0, 0.3];
+        let n = [0.0, 0.0, 1.0];
+        tangential_force(&c, &mut shear, &n, &[1.0, 0.0, 0.0], 10.0, 1.0, 0.1, true);
+        assert_eq!(shear, [0.1, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn hertz_elastic_part() {
+        let p = HertzParams {
+            e_star: 1e9,
+            g_star: 4e8,
+            beta: 0.0,
+        };
+        let c = hertz_coefficients(&p, 1e-6, 1e-2, 1.0);
+        let expect = 4.0 / 3.0 * 1e9 * (1e-8f64).sqrt() * 1e-6;
+        assert!((c.elastic - expect).abs() < 1e-12 * expect);
+        assert_eq!(c.gamma_n, 0.0);
+    }
+}

@@ -1,0 +1,4 @@
+//! The particle model: contact laws and every parameter conversion.
+
+pub mod contact;
+pub mod conversions;

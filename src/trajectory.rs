@@ -1,0 +1,87 @@
+//! The common form of what a run produced, whatever the engine: probe particles' states over
+//! time, global time series, wall loads, and the last snapshot. Metrics read only this, so a
+//! difference between engines is a difference in physics, not in bookkeeping.
+
+use serde::Serialize;
+
+use crate::io::frame::Frame;
+
+/// One sample of a probe particle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ProbeSample {
+    /// Time, s.
+    pub time: f64,
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    pub spin: [f64; 3],
+    /// Contact force on the particle, N.
+    pub force: [f64; 3],
+}
+
+/// The history of one probe particle.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Probe {
+    /// The particle's id.
+    pub id: u64,
+    /// Its radius, m.
+    pub radius: f64,
+    /// Its mass, kg.
+    pub mass: f64,
+    /// Samples in time order.
+    pub samples: Vec<ProbeSample>,
+}
+
+/// One row of the global time series.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SeriesRow {
+    /// Time, s.
+    pub time: f64,
+    /// Translational kinetic energy, J.
+    pub kinetic: f64,
+    /// Rotational kinetic energy, J.
+    pub rotational: f64,
+    /// Gravitational potential energy −Σ m g·x, J.
+    pub potential: f64,
+    /// Particle–particle contacts.
+    pub particle_contacts: u64,
+    /// Particle–wall contacts.
+    pub wall_contacts: u64,
+}
+
+/// Force and torque on one wall at one time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct WallSample {
+    /// Time, s.
+    pub time: f64,
+    /// Force on the wall, N.
+    pub force: [f64; 3],
+    /// Torque on the wall about its rotation origin (or the world origin), N·m.
+    pub torque: [f64; 3],
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    /// Which engine produced it.
+    pub engine: String,
+    /// The time step, s.
+    pub dt: f64,
+    /// The probe particles.
+    pub probes: Vec<Probe>,
+    /// Global series.
+    pub series: Vec<SeriesRow>,
+    /// Wall loads by wall (in case order), each a time series.
+    pub walls: Vec<(String, Vec<WallSample>)>,
+    /// The last snapshot.
+    pub last: Option<Frame>,
+}
+
+impl Trajectory {
+    /// The probe of a particle id.
+    pub fn probe(&self, id: u64) -> Option<&Probe> {
+        self.probes.iter().find(|p| p.id == id)
+    }
+}
