@@ -100,7 +100,18 @@ pub fn execute(cmd: Command) -> Result<()> {
             quiet,
         } => {
             let threads = threads_or_default(threads)?;
-            let case = Case::load(&case)?;
+            let case = match Case::load(&case) {
+                Ok(c) => c,
+                Err(e) => {
+                    // A user who named a run folder finds the reason there too, and nothing else.
+                    if let Some(dir) = &out {
+                        if std::fs::create_dir_all(dir).is_ok() {
+                            let _ = std::fs::write(dir.join("run.log"), format!("demx: {e}\n"));
+                        }
+                    }
+                    return Err(e);
+                }
+            };
             let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
             run_native(&case, &dir, threads, quiet)
         }

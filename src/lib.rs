@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod io;
 pub mod metrics;
 pub mod physics;
+pub mod plot;
 pub mod progress;
 pub mod run_folder;
 pub mod trajectory;

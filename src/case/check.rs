@@ -179,10 +179,11 @@ pub fn materials(ctx: &Ctx, f: &CaseFile) -> Result<Vec<MaterialModel>> {
         }
         if let Some(nu) = m.poisson_ratio {
             ctx.finite(&key("poisson_ratio"), nu)?;
-            if !(-1.0..0.5).contains(&nu) {
+            // Both ends open: at ν = −1 the Hertz E* = E/(1 − ν²) is infinite (t_c = 0).
+            if !(nu > -1.0 && nu < 0.5) {
                 return Err(ctx.err(
                     key("poisson_ratio"),
-                    format!("must lie in [-1, 0.5), got {nu}"),
+                    format!("must lie in (-1, 0.5), got {nu}"),
                 ));
             }
         }

@@ -60,7 +60,8 @@ pub fn initial_spheres(
                     .map_err(|e| ctx.err(key("path"), format!("{}: {e}", full.display())))?;
                 for (j, mut s) in rows.into_iter().enumerate() {
                     s.material = m;
-                    let kk = format!("particles[{k}].path (row {})", j + 1);
+                    // The file's line (the header is line 1), as the reader's own errors say.
+                    let kk = format!("particles[{k}].path (line {})", j + 2);
                     if !(s.radius > 0.0 && s.radius.is_finite()) {
                         return Err(ctx.err(&kk, format!("radius must be > 0, got {}", s.radius)));
                     }

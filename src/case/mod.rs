@@ -167,7 +167,15 @@ impl Case {
 fn toml_error(path: &Path, source: &str, e: toml::de::Error) -> Error {
     let line = e
         .span()
-        .map(|s| source[..s.start.min(source.len())].lines().count().max(1));
+        // 1 + the newlines before the span: `lines().count()` would name the line above when the
+        // span starts a line (as it does for a misspelt key).
+        .map(|s| {
+            source.as_bytes()[..s.start.min(source.len())]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1
+        });
     let message = e.message().trim().to_string();
     Error::Parse {
         file: path.to_path_buf(),

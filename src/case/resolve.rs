@@ -64,6 +64,7 @@ pub fn pair_table(
     let n = materials.len();
     let mut given: Vec<Option<usize>> = vec![None; n * n];
     for (k, it) in f.interactions.iter().enumerate() {
+        check_values(ctx, &format!("interaction[{k}]"), it)?;
         let a = material_index(
             ctx,
             &format!("interaction[{k}].materials[0]"),
@@ -184,15 +185,9 @@ fn reference_mass(
     }
 }
 
-fn params(
-    ctx: &Ctx,
-    key: &str,
-    law: LawKind,
-    it: &Interaction,
-    ma: &MaterialModel,
-    mb: &MaterialModel,
-    m_eff: Option<f64>,
-) -> Result<PairParams> {
+/// The range of each value of an interaction; returns the friction coefficient. Run on every
+/// interaction, also on one no pair uses, so that no value in the file goes unchecked.
+fn check_values(ctx: &Ctx, key: &str, it: &Interaction) -> Result<f64> {
     let k = |s: &str| format!("{key}.{s}");
     let mu = ctx.non_negative(&k("friction"), it.friction)?;
     if let Some(e) = it.restitution {
@@ -206,6 +201,7 @@ fn params(
         ("kt", it.kt),
         ("kt_ratio", it.kt_ratio),
         ("collision_time", it.collision_time),
+        ("reference_radius", it.reference_radius),
     ] {
         if let Some(v) = v {
             ctx.positive(&k(name), v)?;
@@ -216,6 +212,20 @@ fn params(
             ctx.non_negative(&k(name), v)?;
         }
     }
+    Ok(mu)
+}
+
+fn params(
+    ctx: &Ctx,
+    key: &str,
+    law: LawKind,
+    it: &Interaction,
+    ma: &MaterialModel,
+    mb: &MaterialModel,
+    m_eff: Option<f64>,
+) -> Result<PairParams> {
+    let k = |s: &str| format!("{key}.{s}");
+    let mu = check_values(ctx, key, it)?;
     let mut derivation = Vec::new();
     let need_mass = |what: &str| -> Result<f64> {
         m_eff.ok_or_else(|| {

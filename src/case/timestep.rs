@@ -174,9 +174,24 @@ pub fn choose(
         rayleigh_time: rayleigh,
         hertz_speed: (f.contact.law == LawKind::Hertz).then_some(v_hertz),
     };
+    // Name the key the user wrote: the step comes from dt or from dt_fraction.
+    let dt_key = if f.simulation.dt.is_some() {
+        "simulation.dt"
+    } else {
+        "simulation.dt_fraction"
+    };
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(ctx.err(
+            dt_key,
+            format!(
+                "the time step must be finite and > 0, got {dt:e} s ({})",
+                report.describe()
+            ),
+        ));
+    }
     if dt > MAX_DT_FRACTION * t_c && !f.simulation.allow_large_dt {
         return Err(ctx.err(
-            "simulation.dt",
+            dt_key,
             format!(
                 "time step {dt:e} s is above t_c/10 = {:.6e} s ({}); lower it or set \
                  simulation.allow_large_dt = true",

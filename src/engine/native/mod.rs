@@ -108,9 +108,10 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
     let case = settle(case, folder)?;
     let mut sim = Simulation::new(&case);
     let mut rec = Recorder::new(&case, folder)?;
+    let start = Instant::now();
     sim.prepare();
     let out0 = Instant::now();
-    rec.record(&mut sim, true)?;
+    rec.record(&mut sim, false)?;
     let mut output_time = out0.elapsed().as_secs_f64();
     folder.log(&format!(
         "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s)",
@@ -120,7 +121,6 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
         case.dt
     ));
     let mut progress = Progress::new("run", case.steps);
-    let start = Instant::now();
     for k in 0..case.steps {
         sim.step();
         let t = Instant::now();

@@ -1,0 +1,233 @@
+//! Small PNG charts for verification artefacts: measured points against a reference line.
+//!
+//! One call draws one chart: [`line_chart`] takes a list of [`Series`], each drawn as a line or
+//! as markers, and writes a PNG with axes, axis labels, a title and a legend. The picture is
+//! rendered to a sibling temporary (a name from [`crate::io::atomic::temporary_path`] with `.png`
+//! appended, because the encoder picks the format from the extension) and renamed onto the final
+//! name with [`crate::io::atomic::commit`], so a reader never sees half a file. Every drawing
+//! error comes back as an [`std::io::Error`]; nothing here panics.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use crate::io::atomic::{commit, temporary_path};
+
+/// Width and height of every chart, pixels.
+pub const SIZE: (u32, u32) = (900, 600);
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// A polyline through the points in the order given (a reference curve).
+    Line,
+    /// A filled circle at each point (measurements).
+    Points,
+}
+
+/// One named set of (x, y) points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// The legend entry.
+    pub label: String,
+    /// The points; non-finite ones are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// Line or markers.
+    pub style: Style,
+}
+
+impl Series {
+    /// A series drawn as a line.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            points,
+            style: Style::Line,
+        }
+    }
+
+    /// A series drawn as markers.
+    pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            points,
+            style: Style::Points,
+        }
+    }
+}
+
+/// Colours given to the series in order (then repeated).
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
+];
+
+fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
+    io::Error::other(format!("plot: {e}"))
+}
+
+/// The range covering `values` with 5 % margins; a single value gets ±1 (or ±5 % of itself).
+fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= 1e-12 * lo.abs().max(hi.abs()) {
+        let half = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+        return (lo - half, hi + half);
+    }
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// Writes a chart of `series` to `path` as a PNG of [`SIZE`] pixels, atomically.
+///
+/// The axes cover all finite points with a 5 % margin. Lines are drawn first and markers on
+/// top, so measurements stay visible over a reference curve.
+pub fn line_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> io::Result<()> {
+    let mut tmp = temporary_path(path).into_os_string();
+    tmp.push(".png");
+    let tmp = PathBuf::from(tmp);
+    let result = draw(&tmp, title, x_label, y_label, series).and_then(|()| commit(&tmp, path));
+    if result.is_err() {
+        // The temporary may not exist (the drawing failed before saving); nothing to report.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn draw(
+    file: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> io::Result<()> {
+    let finite = |s: &Series| -> Vec<(f64, f64)> {
+        s.points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect()
+    };
+    let data: Vec<Vec<(f64, f64)>> = series.iter().map(finite).collect();
+    let (x0, x1) = padded_range(data.iter().flatten().map(|p| p.0));
+    let (y0, y1) = padded_range(data.iter().flatten().map(|p| p.1));
+
+    let root = BitMapBackend::new(file, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(to_io)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 26))
+        .margin(15)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(to_io)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style(("sans-serif", 20))
+        .label_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(to_io)?;
+
+    let order = series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.style == Style::Line)
+        .chain(
+            series
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.style == Style::Points),
+        );
+    for (k, s) in order {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pts = data[k].clone();
+        match s.style {
+            Style::Line => {
+                chart
+                    .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                    .map_err(to_io)?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+                    });
+            }
+            Style::Points => {
+                chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
+                    .map_err(to_io)?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 12, y), 4, colour.filled()));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 17))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(to_io)?;
+    root.present().map_err(to_io)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_a_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("chart.png");
+        let line: Vec<(f64, f64)> = (0..50)
+            .map(|k| (k as f64, (k as f64 / 8.0).sin()))
+            .collect();
+        let marks: Vec<(f64, f64)> = (0..10)
+            .map(|k| (5.0 * k as f64, (5.0 * k as f64 / 8.0).sin() + 0.05))
+            .chain([(f64::NAN, 0.0)])
+            .collect();
+        line_chart(
+            &path,
+            "test chart",
+            "x",
+            "y",
+            &[Series::line("sin", line), Series::points("marks", marks)],
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(&[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]));
+        // Only the final file is left in the folder.
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn degenerate_ranges() {
+        assert_eq!(padded_range([2.0, 2.0].into_iter()), (1.9, 2.1));
+        assert_eq!(padded_range([0.0].into_iter()), (-1.0, 1.0));
+        assert_eq!(padded_range(std::iter::empty()), (0.0, 1.0));
+        let (a, b) = padded_range([0.0, 10.0, f64::NAN].into_iter());
+        assert!((a + 0.5).abs() < 1e-12 && (b - 10.5).abs() < 1e-12);
+    }
+}
