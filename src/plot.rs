@@ -89,10 +89,37 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
+/// The corner of the plot whose box (40 % of the width, 30 % of the height) holds the fewest
+/// points, for the legend.
+fn emptiest_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let u = |v: f64, (a, b): (f64, f64)| (v - a) / (b - a);
+    let count = |left: bool, top: bool| {
+        points
+            .iter()
+            .filter(|p| {
+                let (px, py) = (u(p.0, x), u(p.1, y));
+                let in_x = if left { px < 0.4 } else { px > 0.6 };
+                let in_y = if top { py > 0.7 } else { py < 0.3 };
+                in_x && in_y
+            })
+            .count()
+    };
+    [
+        (false, true, SeriesLabelPosition::UpperRight),
+        (true, true, SeriesLabelPosition::UpperLeft),
+        (false, false, SeriesLabelPosition::LowerRight),
+        (true, false, SeriesLabelPosition::LowerLeft),
+    ]
+    .into_iter()
+    .min_by_key(|(l, t, _)| count(*l, *t))
+    .map_or(SeriesLabelPosition::UpperRight, |c| c.2)
+}
+
 /// Writes a chart of `series` to `path` as a PNG of [`SIZE`] pixels, atomically.
 ///
 /// The axes cover all finite points with a 5 % margin. Lines are drawn first and markers on
-/// top, so measurements stay visible over a reference curve.
+/// top, so measurements stay visible over a reference curve. The legend goes to the corner with
+/// the fewest points.
 pub fn line_chart(
     path: &Path,
     title: &str,
@@ -128,6 +155,7 @@ fn draw(
     let data: Vec<Vec<(f64, f64)>> = series.iter().map(finite).collect();
     let (x0, x1) = padded_range(data.iter().flatten().map(|p| p.0));
     let (y0, y1) = padded_range(data.iter().flatten().map(|p| p.1));
+    let all: Vec<(f64, f64)> = data.iter().flatten().copied().collect();
 
     let root = BitMapBackend::new(file, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(to_io)?;
@@ -182,7 +210,7 @@ fn draw(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(emptiest_corner(&all, (x0, x1), (y0, y1)))
         .label_font(("sans-serif", 17))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
@@ -220,6 +248,15 @@ mod tests {
         // Only the final file is left in the folder.
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1);
+    }
+
+    #[test]
+    fn legend_avoids_the_data() {
+        let pts = [(0.9, 0.9), (0.95, 0.95), (0.1, 0.1), (0.9, 0.1)];
+        assert!(matches!(
+            emptiest_corner(&pts, (0.0, 1.0), (0.0, 1.0)),
+            SeriesLabelPosition::UpperLeft
+        ));
     }
 
     #[test]

@@ -172,6 +172,7 @@ fn plane_case(
 }
 
 /// Two identical spheres (ids 1 at −x, 2 at +x) approaching along x at ±v with spins s1, s2.
+#[allow(clippy::too_many_arguments)]
 fn pair_case(
     name: &str,
     m: &Mat,
@@ -611,6 +612,10 @@ fn test4_oblique_impacts() {
 /// v_n = 5 m/s and v_t = 0.1…21 m/s, μ = 0.3, e = 1. With Ψ = v_t/(μ v_n),
 /// Ψ′ = v′_cp,t/(μ v′_n) and the spin scaled as Rω′/(μ v_n), gross sliding (Ψ > 3.5(1+e) = 7)
 /// gives Ψ′ = Ψ − 7 and Rω′/(μ v_n) = −5; within 2 % at the sliding points.
+///
+/// This pins the seed's lever arm (contact point at r from the centre, `lever_arm = "radius"`, the
+/// default): with LIGGGHTS' r − δ/2 (δ_max/R = 0.65 % here) the spin impulse is 0.26 % short,
+/// Rω′/(μv_n) = −4.987 and Ψ′ = Ψ − 7 + 0.013, 4 % off at Ψ = 7.33.
 #[test]
 fn test5_tangential_speed_sweep() {
     let (r, v_n, mu, e) = (10e-6, 5.0, 0.3, 1.0);
@@ -720,8 +725,20 @@ fn test5_tangential_speed_sweep() {
 ///
 /// Signs, all from the measured velocities: t₀ is the unit vector of the incoming contact-point
 /// velocity v_cp = v + R ω × n (n = −ẑ towards the wall; here v_cp = R ω₀ × n, |v_cp| = R ω₀),
-/// β = −(v′_cp · t₀)/(R ω₀) and x = 3.5 μ (1+e) v_n/(R ω₀). Friction opposes the slip, so in gross
-/// sliding (x < 1) v′_cp · t₀ = R ω₀ − 3.5 μ (1+e) v_n and β = x − 1, within 2 %.
+/// β = −(v′_cp · t₀)/(R ω₀) and x = 3.5 μ (1+e) v_n/(R ω₀) with e = v′_n/v_n the measured
+/// restitution. Friction opposes the slip, so in gross sliding (x < 1)
+/// v′_cp · t₀ = R ω₀ − 3.5 μ (1+e) v_n and β = x − 1, within 2 %.
+///
+/// Attraction is off here: the closed form has friction μ F_n act only while the surfaces press
+/// together, whereas with attraction allowed μ|F_n| keeps acting through the tensile end of the
+/// contact (+6.7 % tangential impulse at e = 0.5). Clipped, the input e = 0.5 gives e ≈ 0.550
+/// (VERIFICATION.md §2), which enters x.
+///
+/// This pins the seed's Coulomb limit on the whole tangential force (`coulomb_limit = "total"`,
+/// the default), with the spring reset to carry the capped force. With LIGGGHTS' rule (spring
+/// alone capped, dashpot added unchecked) |F_t| reaches 24 μ|F_n| over the first ~1 % of the
+/// contact and the friction impulse is 9 % too large; with the dashpot folded into the reset
+/// spring (LAMMPS) it comes out 16 % too small.
 #[test]
 fn test6_spinning_sphere_on_plane() {
     let (r, v_n, mu, e) = (0.1, 0.2, 0.4, 0.5);
@@ -743,7 +760,7 @@ fn test6_spinning_sphere_on_plane() {
                 [0.0, w0, 0.0],
                 mu,
                 e,
-                true,
+                false,
             ),
             1,
         );
@@ -751,47 +768,62 @@ fn test6_spinning_sphere_on_plane() {
         let s0 = norm(raw.cp);
         assert!(common::rel(s0, r * w0) < 1e-12);
         let t0 = scale(raw.cp, 1.0 / s0);
-        let x = 3.5 * mu * (1.0 + e) * raw.v_n / s0;
+        let e_out = raw.v_n_after / raw.v_n;
+        let x = 3.5 * mu * (raw.v_n + raw.v_n_after) / s0;
         let beta = -dot(raw.cp_after, t0) / s0;
         let sliding = x < 1.0;
         let beta_ref = x - 1.0;
         println!(
-            "  {w0:6.3} {x:8.4} {beta:8.4} {beta_ref:8.4} {:7.3} {}",
+            "  {w0:6.3} {x:8.4} {beta:8.4} {beta_ref:8.4} {:7.3} e {e_out:.5} {}",
             100.0 * (beta / beta_ref - 1.0),
             if sliding { "sliding" } else { "" }
         );
         if sliding && common::rel(beta, beta_ref) > 0.02 {
             failures.push(format!("x = {x:.4}: β = {beta:.6} against {beta_ref:.6}"));
         }
-        rows.push(vec![w0, x, beta, beta_ref, f64::from(u8::from(sliding))]);
+        rows.push(vec![
+            w0,
+            x,
+            beta,
+            beta_ref,
+            e_out,
+            f64::from(u8::from(sliding)),
+        ]);
     }
     write_csv(
         &dir.join("test6.csv"),
-        "omega0,x,beta,beta_sliding,sliding",
+        "omega0,x,beta,beta_sliding,e_out,sliding",
         &rows,
     );
-    let x_max = rows.iter().map(|r| r[1]).fold(0.0, f64::max);
-    let x_min = rows.iter().map(|r| r[1]).fold(f64::INFINITY, f64::min);
+    // β against log₁₀ x: the points span x = 0.2 … 25.
+    let lx_max = rows
+        .iter()
+        .map(|r| r[1].log10())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let lx_min = rows
+        .iter()
+        .map(|r| r[1].log10())
+        .fold(f64::INFINITY, f64::min);
     plot(
         &dir.join("test6_beta.png"),
         "Chung & Ooi test 6: spinning sphere on a plane",
-        "x = 3.5 μ (1+e) v_n / (R ω₀)",
+        "log₁₀ x,  x = 3.5 μ (1+e) v_n / (R ω₀)",
         "β = −v′_cp · t₀ / (R ω₀)",
         &[
             Series::line(
                 "sliding limit β = x − 1",
-                grid(x_min, 1.0, 100)
+                grid(lx_min, 0.0, 100)
                     .iter()
-                    .map(|&x| (x, x - 1.0))
+                    .map(|&l| (l, 10f64.powf(l) - 1.0))
                     .collect(),
             ),
             Series::line(
                 "rolling limit β = 0 (rigid body)",
-                grid(1.0, x_max, 100).iter().map(|&x| (x, 0.0)).collect(),
+                grid(0.0, lx_max, 100).iter().map(|&l| (l, 0.0)).collect(),
             ),
             Series::points(
-                "demx (Hertz–Mindlin)",
-                rows.iter().map(|r| (r[1], r[2])).collect(),
+                "demx (Hertz–Mindlin, attraction off)",
+                rows.iter().map(|r| (r[1].log10(), r[2])).collect(),
             ),
         ],
     );
@@ -832,85 +864,5 @@ fn test7_spheres_rolling_together() {
         assert!(dw1 <= 1e-6 && dw2 <= 1e-6, "spin changed");
         assert!(vt1 <= 1e-6 && vt2 <= 1e-6, "tangential velocity appeared");
         assert!((e1 - e).abs() <= 1e-3 && (im.restitution_normal - e).abs() <= 1e-3);
-    }
-}
-
-#[test]
-fn diag() {
-    let (r, v_n, mu, e) = (0.1, 0.2, 0.4, 0.5);
-    for att in [true, false] {
-        for w0 in [21.0, 10.0, 5.0] {
-            let run = common::run_toml(
-                &plane_case(
-                    "d6",
-                    &AL_ALLOY,
-                    r,
-                    [0.0, 0.0, -v_n],
-                    [0.0, w0, 0.0],
-                    mu,
-                    e,
-                    att,
-                ),
-                1,
-            );
-            let p = &run.traj.probes[0];
-            let dt = run.traj.dt;
-            let (mut jn, mut jabs, mut jt, mut jtor) = (0.0, 0.0, 0.0, 0.0);
-            for s in &p.samples {
-                let d = r - s.position[2];
-                if d > 0.0 {
-                    jn += s.force[2] * dt;
-                    jabs += s.force[2].abs() * dt;
-                    jt += s.force[0] * dt;
-                    jtor += (r - 0.5 * d) * s.force[0] * dt;
-                }
-            }
-            if w0 == 21.0 {
-                let mut k = 0;
-                for s in &p.samples {
-                    let d = r - s.position[2];
-                    if d > 0.0 {
-                        if k % 200 == 0 || k < 5 {
-                            println!("  k {k} δ {d:.4e} Fz {:.5e} Fx {:.5e} ratio {:.5} vx {:.5e} wy {:.5e}", s.force[2], s.force[0], s.force[0].abs() / (mu * s.force[2].abs()), s.velocity[0], s.spin[1]);
-                        }
-                        k += 1;
-                    }
-                }
-            }
-            let raw = plane_rebound(p);
-            let m = p.mass;
-            let i = 0.4 * m * r * r;
-            let e_out = raw.v_n_after / raw.v_n;
-            let s0 = norm(raw.cp);
-            let t0 = scale(raw.cp, 1.0 / s0);
-            let beta = -dot(raw.cp_after, t0) / s0;
-            let x_e = 3.5 * mu * (1.0 + e_out) * raw.v_n / s0;
-            let x_abs = 3.5 * mu * jabs / m / s0;
-            println!("att {att} w0 {w0}: e_out {e_out:.5} Jn/m(1+e)vn {:.5} Jabs/Jn {:.5} |Jt|/(mu Jabs) {:.5} mdv {:.6e} Jt {:.6e} IΔω {:.6e} ∫cF {:.6e}  beta {beta:.5} x_e-1 {:.5} x_abs-1 {:.5}",
-                jn / (m * (1.0 + e_out) * raw.v_n), jabs / jn, jt.abs() / (mu * jabs), m * (raw.v_after[0]-raw.v[0]), jt, i * (raw.w_after[1]-raw.w[1]), jtor, x_e - 1.0, x_abs - 1.0);
-        }
-    }
-    let (r, v_n, mu, e) = (10e-6, 5.0, 0.3, 1.0);
-    for v_t in [11.0, 21.0] {
-        let run = common::run_toml(
-            &plane_case("d5", &STEEL, r, [v_t, 0.0, -v_n], [0.0; 3], mu, e, true),
-            1,
-        );
-        let p = &run.traj.probes[0];
-        let dt = run.traj.dt;
-        let (mut jt, mut jtor, mut jtor_r, mut dmax) = (0.0, 0.0, 0.0, 0.0f64);
-        for s in &p.samples {
-            let d = r - s.position[2];
-            if d > 0.0 {
-                jt += s.force[0] * dt;
-                jtor += (r - 0.5 * d) * s.force[0] * dt;
-                jtor_r += r * s.force[0] * dt;
-                dmax = dmax.max(d);
-            }
-        }
-        let raw = plane_rebound(p);
-        let m = p.mass;
-        let i = 0.4 * m * r * r;
-        println!("t5 v_t {v_t}: dmax/R {:.5} m dv {:.6e} Jt {:.6e} IΔω {:.6e} ∫(R-δ/2)F {:.6e} ∫RF {:.6e}", dmax / r, m*(raw.v_after[0]-raw.v[0]), jt, i*(raw.w_after[1]-raw.w[1]), jtor, jtor_r);
     }
 }

@@ -88,6 +88,14 @@ pub struct Contact {
     /// Whether the normal force may turn attractive at the end of a contact (the seed's eq. 1 and
     /// LIGGGHTS' default allow it; YADE never does). `false` clips it at zero.
     pub attraction: bool,
+    /// What the Coulomb limit caps: `total` (spring and dashpot; the seed, default) or `spring`
+    /// (LIGGGHTS 3.8).
+    #[serde(default)]
+    pub coulomb_limit: crate::physics::contact::CoulombLimit,
+    /// The contact point's distance from the centres: `radius` (the seed, default) or
+    /// `overlap_midpoint` (r − δ/2, LIGGGHTS).
+    #[serde(default)]
+    pub lever_arm: crate::physics::contact::LeverArm,
 }
 
 /// The contact laws demx implements.

@@ -5,20 +5,32 @@
 //! Conventions. For a contact between particle i and a body j (particle or wall), `n` is the unit
 //! vector from i's centre towards the contact, δ > 0 the overlap, and `v_rel` the velocity of i's
 //! surface relative to j's at the contact point (seed eq. 3):
-//! v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, with lever arms c = r − δ/2 (the contact point in
-//! the middle of the overlap, as LIGGGHTS `surface_model_default.h`; a wall has c_j = 0 and
-//! contributes its surface velocity instead).
+//! v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, with lever arms c = r (the seed; the default) or
+//! c = r − δ/2 (the contact point in the middle of the overlap, as LIGGGHTS
+//! `surface_model_default.h`; [`LeverArm`]). A wall has c_j = 0 and contributes its surface
+//! velocity instead. The torque on i is c_i n × F_t.
 //!
 //! - Normal (seed eq. 1): F_n = k_n δ + η_n v_n with v_n = v_ij·n (> 0 approaching), pushing i
 //!   along −n. When attraction is not allowed the force is clipped at zero (LIGGGHTS `limitForce`).
 //! - Tangential (seed eq. 2): the spring ξ accumulates v_t Δt and is kept in the current tangent
 //!   plane; F_t = −k_t ξ − η_t v_t.
-//! - Coulomb (seed eqs. 4–6): when k_t|ξ| > μ|F_n| the contact slides: the spring is rescaled so
-//!   that k_t|ξ| = μ|F_n| and the force is −k_t ξ (no dashpot while sliding), exactly as LIGGGHTS
-//!   `tangential_model_history.h`. The direction is the spring's, which equals the seed's
-//!   t = v_s/|v_s| whenever the slip direction is steady.
+//! - Coulomb (seed eqs. 4–6): when |F_t| > μ|F_n| the contact slides: the force is scaled to
+//!   μ|F_n| and the spring reset to match ([`CoulombLimit`]: the whole force, as the seed and
+//!   LAMMPS, or the spring alone, as LIGGGHTS 3.8). The direction is the trial force's, which
+//!   equals the seed's t = v_s/|v_s| whenever the slip direction is steady.
 
 use super::conversions::SQRT_FIVE_OVER_SIX;
+
+/// Where the contact point lies, for the slip velocity and the torque.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LeverArm {
+    /// At distance r from each centre (the seed's eq. 3 and torque; rigid-body impact theory).
+    #[default]
+    Radius,
+    /// In the middle of the overlap, r − δ/2 (LIGGGHTS 3.8, YADE facets).
+    OverlapMidpoint,
+}
 
 /// The coefficients a normal law gives at one overlap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,11 +106,26 @@ pub fn normal_force(c: &Coefficients, v_n: f64, attraction: bool) -> f64 {
     }
 }
 
+/// How the Coulomb limit caps the tangential force.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoulombLimit {
+    /// The whole tangential force, spring and dashpot, is capped at μ|F_n| (the seed's eqs. 4–6;
+    /// as LAMMPS `gran/hooke/history`, but with the spring reset to carry the capped force). The
+    /// default.
+    #[default]
+    Total,
+    /// Only the spring force k_t|ξ| is compared with μ|F_n|; the dashpot is added, uncapped, while
+    /// the contact sticks (LIGGGHTS 3.8 `tangential_model_history.h`, YADE ViscElPhys).
+    Spring,
+}
+
 /// Advances the tangential spring and returns the tangential force on i.
 ///
 /// `shear` is the spring (m), `n` the contact normal, `v_t` the tangential slip velocity,
-/// `f_n` the normal force magnitude, `mu` the friction coefficient. With `update` false the spring
-/// is read but not advanced (used when re-evaluating a contact without moving time).
+/// `f_n` the normal force magnitude, `mu` the friction coefficient. While sliding the spring is
+/// reset so that the force it gives (with the dashpot, for [`CoulombLimit::Total`]) is the capped
+/// force (seed eq. 5).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn tangential_force(
@@ -109,42 +136,64 @@ pub fn tangential_force(
     f_n: f64,
     mu: f64,
     dt: f64,
-    update: bool,
+    limit_rule: CoulombLimit,
 ) -> [f64; 3] {
-    if update {
-        for k in 0..3 {
-            shear[k] += v_t[k] * dt;
-        }
-        // Keep the spring in the current tangent plane (LIGGGHTS projects without rescaling).
-        let along = shear[0] * n[0] + shear[1] * n[1] + shear[2] * n[2];
-        for k in 0..3 {
-            shear[k] -= along * n[k];
-        }
+    for k in 0..3 {
+        shear[k] += v_t[k] * dt;
     }
-    let mut f = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
-    let spring = c.k_t * (shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]).sqrt();
+    // Keep the spring in the current tangent plane (LIGGGHTS projects without rescaling).
+    let along = shear[0] * n[0] + shear[1] * n[1] + shear[2] * n[2];
+    for k in 0..3 {
+        shear[k] -= along * n[k];
+    }
     let limit = mu * f_n.abs();
-    if spring > limit {
-        // Sliding (seed eqs. 4–6): cap at μ|F_n| and reset the spring to match.
-        if spring > 0.0 {
-            let ratio = limit / spring;
+    match limit_rule {
+        CoulombLimit::Total => {
+            let mut f = [0.0; 3];
             for k in 0..3 {
-                f[k] *= ratio;
+                f[k] = -c.k_t * shear[k] - c.gamma_t * v_t[k];
             }
-            if update && c.k_t > 0.0 {
+            let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            if size > limit {
+                let ratio = if size > 0.0 { limit / size } else { 0.0 };
                 for k in 0..3 {
-                    shear[k] = -f[k] / c.k_t;
+                    f[k] *= ratio;
+                }
+                // The spring alone carries the limited force (DESIGN.md: "the spring is reset to
+                // match the limited force"). Folding the dashpot in as well (LAMMPS, Luding 2008)
+                // leaves a spring pulling along the slip whenever γ_t|v_t| > μ|F_n| — the first
+                // steps of every Hertz contact — and the next step then sticks below the limit,
+                // losing 16 % of the friction impulse in Chung & Ooi's test 6.
+                if c.k_t > 0.0 {
+                    for k in 0..3 {
+                        shear[k] = -f[k] / c.k_t;
+                    }
                 }
             }
-        } else {
-            f = [0.0; 3];
+            f
         }
-    } else {
-        for k in 0..3 {
-            f[k] -= c.gamma_t * v_t[k];
+        CoulombLimit::Spring => {
+            let mut f = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
+            let spring =
+                c.k_t * (shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]).sqrt();
+            if spring > limit {
+                let ratio = if spring > 0.0 { limit / spring } else { 0.0 };
+                for k in 0..3 {
+                    f[k] *= ratio;
+                }
+                if c.k_t > 0.0 {
+                    for k in 0..3 {
+                        shear[k] = -f[k] / c.k_t;
+                    }
+                }
+            } else {
+                for k in 0..3 {
+                    f[k] -= c.gamma_t * v_t[k];
+                }
+            }
+            f
         }
     }
-    f
 }
 
 #[cfg(test)]
@@ -172,20 +221,38 @@ mod tests {
             k_t: 100.0,
             gamma_t: 1.0,
         };
-        let mut shear = [0.5, 0.0, 0.0];
-        let f = tangential_force(
-            &c,
-            &mut shear,
-            &[0.0, 0.0, 1.0],
-            &[0.0; 3],
-            10.0,
-            0.5,
-            1e-3,
-            true,
+        for rule in [CoulombLimit::Total, CoulombLimit::Spring] {
+            let mut shear = [0.5, 0.0, 0.0];
+            let n = [0.0, 0.0, 1.0];
+            let f = tangential_force(&c, &mut shear, &n, &[0.0; 3], 10.0, 0.5, 1e-3, rule);
+            // |F_t| = μ F_n = 5 along −ξ; spring reset to 0.05.
+            assert!((f[0] + 5.0).abs() < 1e-12);
+            assert!((shear[0] - 0.05).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn total_rule_caps_the_dashpot_too() {
+        // A fresh contact (no spring) slipping fast: the dashpot alone exceeds μ F_n.
+        let c = Coefficients {
+            elastic: 1.0,
+            gamma_n: 0.0,
+            k_t: 100.0,
+            gamma_t: 10.0,
+        };
+        let v_t = [1.0, 0.0, 0.0];
+        let n = [0.0, 0.0, 1.0];
+        let mut s1 = [0.0; 3];
+        let total = tangential_force(&c, &mut s1, &n, &v_t, 1.0, 0.5, 1e-6, CoulombLimit::Total);
+        assert!((total[0] + 0.5).abs() < 1e-12, "{total:?}");
+        // The reset spring alone carries the capped force.
+        assert!((-c.k_t * s1[0] - total[0]).abs() < 1e-12);
+        let mut s2 = [0.0; 3];
+        let spring = tangential_force(&c, &mut s2, &n, &v_t, 1.0, 0.5, 1e-6, CoulombLimit::Spring);
+        assert!(
+            spring[0] < -9.0,
+            "LIGGGHTS' rule leaves the dashpot uncapped: {spring:?}"
         );
-        // |F_t| = μ F_n = 5 along −ξ; spring reset to 0.05.
-        assert!((f[0] + 5.0).abs() < 1e-12);
-        assert!((shear[0] - 0.05).abs() < 1e-12);
     }
 
     #[test]
@@ -198,7 +265,16 @@ mod tests {
         };
         let mut shear = [0.0, 0.0, 0.3];
         let n = [0.0, 0.0, 1.0];
-        tangential_force(&c, &mut shear, &n, &[1.0, 0.0, 0.0], 10.0, 1.0, 0.1, true);
+        tangential_force(
+            &c,
+            &mut shear,
+            &n,
+            &[1.0, 0.0, 0.0],
+            10.0,
+            1.0,
+            0.1,
+            CoulombLimit::Total,
+        );
         assert_eq!(shear, [0.1, 0.0, 0.0]);
     }
 

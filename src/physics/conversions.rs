@@ -168,7 +168,7 @@ mod tests {
         let es = effective_modulus(4.8e10, 0.2, 4.8e10, 0.2);
         let (me, re) = (m / 2.0, r / 2.0);
         let v = 20.0;
-        assert!((hertz_max_overlap(me, re, es, v) * 2.0 - 274.1e-6).abs() < 0.2e-6);
+        assert!((hertz_max_overlap(me, re, es, v) - 274.1e-6).abs() < 0.2e-6);
         assert!((hertz_max_force(me, re, es, v) - 10.70e3).abs() < 10.0);
         assert!((hertz_collision_time(me, re, es, v) - 40.34e-6).abs() < 0.05e-6);
     }

@@ -11,6 +11,13 @@ use rayon::prelude::*;
 /// Rows of particles handled together; fixed so that results never depend on the thread count.
 pub const BLOCK: usize = 512;
 
+/// Rows per block of the pair-force pass, a function of the particle count only (never of the
+/// thread count, so that sums keep their order). Large blocks keep most partners j inside the
+/// block, where their share is added directly; about 16 blocks leave work for every thread.
+pub fn pair_block(n: usize) -> usize {
+    (n / 16).clamp(256, 4096).next_multiple_of(64)
+}
+
 /// A uniform cell grid over the particles' bounding box.
 #[derive(Clone, Debug)]
 pub struct CellGrid {
@@ -85,7 +92,10 @@ pub struct PairList {
     pub row_start: Vec<u32>,
     /// The partner j of each pair (j > row).
     pub j: Vec<u32>,
-    /// For each particle k, the pairs where k is the partner j: starts (len n + 1) into `rev_pair`.
+    /// Rows per block of the pair-force pass ([`pair_block`]).
+    pub block: usize,
+    /// For each particle k, the pairs whose row lies in another pair block than k (their share
+    /// for k is stored per pair and gathered): starts (len n + 1) into `rev_pair`.
     pub rev_start: Vec<u32>,
     /// Pair indices, grouped by partner.
     pub rev_pair: Vec<u32>,
@@ -201,23 +211,35 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
         }
         j.extend_from_slice(&js);
     }
-    // Reverse index: for each particle, the pairs where it is the partner, in pair order.
+    // Reverse index of the pairs that cross a pair block: for each partner, in pair order.
+    let block = pair_block(n);
+    let crosses = |row: usize, jj: u32| row / block != jj as usize / block;
     let mut rev_start = vec![0u32; n + 1];
-    for &jj in &j {
-        rev_start[jj as usize + 1] += 1;
+    for row in 0..n {
+        for &jj in &j[row_start[row] as usize..row_start[row + 1] as usize] {
+            if crosses(row, jj) {
+                rev_start[jj as usize + 1] += 1;
+            }
+        }
     }
     for k in 1..=n {
         rev_start[k] += rev_start[k - 1];
     }
     let mut fill = rev_start.clone();
-    let mut rev_pair = vec![0u32; j.len()];
-    for (p, &jj) in j.iter().enumerate() {
-        rev_pair[fill[jj as usize] as usize] = p as u32;
-        fill[jj as usize] += 1;
+    let mut rev_pair = vec![0u32; rev_start[n] as usize];
+    for row in 0..n {
+        for p in row_start[row] as usize..row_start[row + 1] as usize {
+            let jj = j[p];
+            if crosses(row, jj) {
+                rev_pair[fill[jj as usize] as usize] = p as u32;
+                fill[jj as usize] += 1;
+            }
+        }
     }
     PairList {
         row_start,
         j,
+        block,
         rev_start,
         rev_pair,
     }
@@ -258,10 +280,19 @@ mod tests {
             }
         }
         assert_eq!(brute, list.len());
+        let mut crossing = 0;
         for k in 0..n {
             for r in list.rev_start[k]..list.rev_start[k + 1] {
                 assert_eq!(list.j[list.rev_pair[r as usize] as usize] as usize, k);
             }
         }
+        for i in 0..n {
+            for p in list.row_start[i]..list.row_start[i + 1] {
+                if i / list.block != list.j[p as usize] as usize / list.block {
+                    crossing += 1;
+                }
+            }
+        }
+        assert_eq!(crossing, list.rev_pair.len());
     }
 }

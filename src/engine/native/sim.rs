@@ -3,7 +3,8 @@
 //!
 //! Determinism: all work is split into fixed blocks of [`BLOCK`] particles, independent of the
 //! thread count. A pair's force is computed once (half list); the row's particle i adds it
-//! directly, the partner j's share is stored per pair and gathered afterwards in pair order. Sums
+//! directly, and so does the partner j when it lies in the same pair block; otherwise j's share
+//! is stored per pair and gathered afterwards in pair order. Sums
 //! over particles (energies, wall loads) are reduced block by block in block order. Hence the same
 //! case gives bitwise the same result on any number of threads.
 
@@ -12,6 +13,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::neighbor::{build, cell_order, CellGrid, PairList, BLOCK};
+
+/// Particles near walls handled together in the wall pass (fixed, for determinism).
+const WALL_BLOCK: usize = 128;
 use super::store::Particles;
 use crate::case::{Case, Integrator, LawKind};
 use crate::geometry::mesh::MeshContact;
@@ -19,7 +23,7 @@ use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::physics::contact::{
     hertz_coefficients, linear_coefficients, normal_force, tangential_force, Coefficients,
-    HertzParams, LinearParams,
+    CoulombLimit, HertzParams, LeverArm, LinearParams,
 };
 
 /// The parameters of one material pair, flattened for the force loop.
@@ -140,6 +144,9 @@ pub struct Simulation {
     skin: f64,
     hertz: bool,
     attraction: bool,
+    coulomb: CoulombLimit,
+    /// 0.5 when the contact point is at the overlap's middle (c = r − δ/2), 0 for c = r.
+    lever: f64,
     n_materials: usize,
     pp: Vec<LawParams>,
     pw: Vec<LawParams>,
@@ -151,10 +158,15 @@ pub struct Simulation {
     pos_at_build: Vec<[f64; 3]>,
     time_at_build: f64,
     wall_speed: Vec<f64>,
+    /// Particles within reach of some wall at the last build, and for each (same order) its
+    /// candidate walls `cands[cand_start[c]..cand_start[c + 1]]` and wall springs.
+    wall_particles: Vec<u32>,
     cand_start: Vec<u32>,
     cands: Vec<WallCandidate>,
     cand_tris: Vec<u32>,
     wall_history: Vec<Vec<WallHistory>>,
+    wall_force: Vec<[f64; 3]>,
+    wall_torque: Vec<[f64; 3]>,
     forces_ready: bool,
 }
 
@@ -221,6 +233,7 @@ fn contact(
     m_eff: f64,
     shear: &mut [f64; 3],
     dt: f64,
+    coulomb: CoulombLimit,
 ) -> ([f64; 3], [f64; 3], f64) {
     let v_n = dot(v_rel, n);
     let v_t = [
@@ -230,7 +243,7 @@ fn contact(
     ];
     let c = law.coefficients(hertz, overlap, r_eff, m_eff);
     let f_n = normal_force(&c, v_n, attraction);
-    let f_t = tangential_force(&c, shear, n, &v_t, f_n, law.mu, dt, true);
+    let f_t = tangential_force(&c, shear, n, &v_t, f_n, law.mu, dt, coulomb);
     let f = [
         -f_n * n[0] + f_t[0],
         -f_n * n[1] + f_t[1],
@@ -250,9 +263,7 @@ impl Simulation {
         let pw = (0..n * n)
             .map(|k| flatten(case.pairs.wall[k].as_ref()))
             .collect();
-        let count = particles.len();
         Simulation {
-            wall_history: vec![Vec::new(); count],
             particles,
             walls: case.walls.clone(),
             time: 0.0,
@@ -266,6 +277,11 @@ impl Simulation {
             skin: case.skin,
             hertz: case.law == LawKind::Hertz,
             attraction: case.attraction,
+            coulomb: case.file.contact.coulomb_limit,
+            lever: match case.file.contact.lever_arm {
+                LeverArm::Radius => 0.0,
+                LeverArm::OverlapMidpoint => 0.5,
+            },
             n_materials: n,
             pp,
             pw,
@@ -277,9 +293,13 @@ impl Simulation {
             pos_at_build: Vec::new(),
             time_at_build: 0.0,
             wall_speed: vec![0.0; case.walls.len()],
+            wall_particles: Vec::new(),
             cand_start: vec![0],
             cands: Vec::new(),
             cand_tris: Vec::new(),
+            wall_history: Vec::new(),
+            wall_force: Vec::new(),
+            wall_torque: Vec::new(),
             forces_ready: false,
         }
     }
@@ -337,13 +357,13 @@ impl Simulation {
                 }
             }
         }
+        // Wall springs by old particle index, to be picked up in the new numbering.
+        let mut old_slot = vec![u32::MAX; n];
+        for (c, &i) in self.wall_particles.iter().enumerate() {
+            old_slot[i as usize] = c as u32;
+        }
+        let mut old_hist = std::mem::take(&mut self.wall_history);
         self.particles.permute(&order);
-        let old_hist = std::mem::take(&mut self.wall_history);
-        let mut old_hist: Vec<Option<Vec<WallHistory>>> = old_hist.into_iter().map(Some).collect();
-        self.wall_history = order
-            .iter()
-            .map(|&o| old_hist[o as usize].take().unwrap_or_default())
-            .collect();
         self.list = build(
             &grid,
             &self.particles.pos,
@@ -362,6 +382,17 @@ impl Simulation {
             }
         }
         self.build_wall_candidates();
+        // A particle out of reach of every wall at a build cannot touch one before the next.
+        self.wall_history = self
+            .wall_particles
+            .iter()
+            .map(|&k| match old_slot[order[k as usize] as usize] {
+                u32::MAX => Vec::new(),
+                c => std::mem::take(&mut old_hist[c as usize]),
+            })
+            .collect();
+        self.wall_force = vec![[0.0; 3]; self.wall_particles.len()];
+        self.wall_torque = vec![[0.0; 3]; self.wall_particles.len()];
         self.pos_at_build = self.particles.pos.clone();
         self.time_at_build = self.time;
         let reach = rmax + self.skin;
@@ -380,12 +411,12 @@ impl Simulation {
         let p = &self.particles;
         let t = self.time;
         let skin = self.skin;
-        let blocks: Vec<(Vec<u32>, Vec<WallCandidate>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+        type Found = (Vec<u32>, Vec<u32>, Vec<WallCandidate>, Vec<u32>);
+        let blocks: Vec<Found> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|b| {
-                let mut counts = Vec::new();
-                let mut cands = Vec::new();
-                let mut tris = Vec::new();
+                let (mut who, mut counts, mut cands, mut tris) =
+                    (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 let mut found = Vec::new();
                 for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                     let before = cands.len();
@@ -401,17 +432,21 @@ impl Simulation {
                             });
                         }
                     }
-                    counts.push((cands.len() - before) as u32);
+                    if cands.len() > before {
+                        who.push(i as u32);
+                        counts.push((cands.len() - before) as u32);
+                    }
                 }
-                (counts, cands, tris)
+                (who, counts, cands, tris)
             })
             .collect();
-        self.cand_start = Vec::with_capacity(n + 1);
-        self.cand_start.push(0);
+        self.wall_particles.clear();
+        self.cand_start = vec![0];
         self.cands.clear();
         self.cand_tris.clear();
-        for (counts, cands, tris) in blocks {
+        for (who, counts, cands, tris) in blocks {
             let offset = self.cand_tris.len() as u32;
+            self.wall_particles.extend_from_slice(&who);
             for c in counts {
                 let last = *self.cand_start.last().unwrap_or(&0);
                 self.cand_start.push(last + c);
@@ -436,15 +471,19 @@ impl Simulation {
         self.pair_forces();
         let t2 = Instant::now();
         self.timers.contacts += (t2 - t1).as_secs_f64();
-        self.gather_and_walls();
-        self.timers.walls += t2.elapsed().as_secs_f64();
+        self.gather();
+        let t3 = Instant::now();
+        self.timers.contacts += (t3 - t2).as_secs_f64();
+        self.wall_forces();
+        self.timers.walls += t3.elapsed().as_secs_f64();
         self.forces_ready = true;
     }
 
     /// Particle–particle contacts, one block of rows at a time.
     fn pair_forces(&mut self) {
         let n = self.particles.len();
-        let nblocks = n.div_ceil(BLOCK);
+        let block = self.list.block;
+        let nblocks = n.div_ceil(block);
         let Particles {
             pos,
             vel,
@@ -460,6 +499,7 @@ impl Simulation {
             (&*pos, &*vel, &*omega, &*radius, &*mass, &*material);
         let list = &self.list;
         let (hertz, attraction, dt, nm) = (self.hertz, self.attraction, self.dt, self.n_materials);
+        let (coulomb, lever) = (self.coulomb, self.lever);
         let pp = &self.pp;
         // Split the per-pair and per-particle outputs into the blocks' disjoint ranges.
         let mut jobs = Vec::with_capacity(nblocks);
@@ -471,8 +511,8 @@ impl Simulation {
             let mut force = force.as_mut_slice();
             let mut torque = torque.as_mut_slice();
             for b in 0..nblocks {
-                let lo = b * BLOCK;
-                let hi = ((b + 1) * BLOCK).min(n);
+                let lo = b * block;
+                let hi = ((b + 1) * block).min(n);
                 let pairs = (list.row_start[hi] - list.row_start[lo]) as usize;
                 let (s, rest) = std::mem::take(&mut shear).split_at_mut(pairs);
                 shear = rest;
@@ -494,6 +534,10 @@ impl Simulation {
             .map(|(lo, hi, shear, touch, fj, tj, force, torque)| {
                 let base = list.row_start[lo] as usize;
                 let mut contacts = 0u64;
+                // Partners inside the block get their share here, in row order; the others
+                // through the per-pair store and the gather.
+                force.fill([0.0; 3]);
+                torque.fill([0.0; 3]);
                 for i in lo..hi {
                     let pi = pos[i];
                     let vi = vel[i];
@@ -511,9 +555,13 @@ impl Simulation {
                         let rj = radius[j];
                         let rs = ri + rj;
                         if d2 >= rs * rs {
+                            // A contact that just ended: forget its spring and its share for j
+                            // (the gather adds every pair's share without testing).
                             if touch[k] != 0 {
                                 touch[k] = 0;
                                 shear[k] = [0.0; 3];
+                                fj[k] = [0.0; 3];
+                                tj[k] = [0.0; 3];
                             }
                             continue;
                         }
@@ -523,8 +571,8 @@ impl Simulation {
                         let inv = 1.0 / dist;
                         let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
                         let overlap = rs - dist;
-                        let ci = ri - 0.5 * overlap;
-                        let cj = rj - 0.5 * overlap;
+                        let ci = ri - lever * overlap;
+                        let cj = rj - lever * overlap;
                         let vj = vel[j];
                         let wj = omega[j];
                         let w = [
@@ -551,16 +599,24 @@ impl Simulation {
                             mi * mj / (mi + mj),
                             &mut shear[k],
                             dt,
+                            coulomb,
                         );
                         add_to(&mut fi, &f);
                         ti[0] += ci * nft[0];
                         ti[1] += ci * nft[1];
                         ti[2] += ci * nft[2];
-                        fj[k] = [-f[0], -f[1], -f[2]];
-                        tj[k] = [cj * nft[0], cj * nft[1], cj * nft[2]];
+                        let fjk = [-f[0], -f[1], -f[2]];
+                        let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+                        if j < hi {
+                            add_to(&mut force[j - lo], &fjk);
+                            add_to(&mut torque[j - lo], &tjk);
+                        } else {
+                            fj[k] = fjk;
+                            tj[k] = tjk;
+                        }
                     }
-                    force[i - lo] = fi;
-                    torque[i - lo] = ti;
+                    add_to(&mut force[i - lo], &fi);
+                    add_to(&mut torque[i - lo], &ti);
                 }
                 contacts
             })
@@ -568,8 +624,37 @@ impl Simulation {
         self.counts.particle_contacts = contacts;
     }
 
-    /// Adds the partners' shares of the pair forces, then the wall contacts, particle by particle.
-    fn gather_and_walls(&mut self) {
+    /// Adds the shares of pairs whose row lies in another pair block.
+    fn gather(&mut self) {
+        let list = &self.list;
+        let (fj, tj) = (&self.fj, &self.tj);
+        let p = &mut self.particles;
+        p.force
+            .par_chunks_mut(BLOCK)
+            .zip(p.torque.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (force, torque))| {
+                for (k, (f, tq)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
+                    let i = b * BLOCK + k;
+                    let pairs =
+                        &list.rev_pair[list.rev_start[i] as usize..list.rev_start[i + 1] as usize];
+                    if pairs.is_empty() {
+                        continue;
+                    }
+                    let (mut fs, mut ts) = (*f, *tq);
+                    for &q in pairs {
+                        add_to(&mut fs, &fj[q as usize]);
+                        add_to(&mut ts, &tj[q as usize]);
+                    }
+                    *f = fs;
+                    *tq = ts;
+                }
+            });
+    }
+
+    /// Particle–wall contacts of the particles within reach of a wall, in fixed blocks of that
+    /// list; their forces are then added to the particles in list order.
+    fn wall_forces(&mut self) {
         let nwalls = self.walls.len();
         let Particles {
             pos,
@@ -584,9 +669,12 @@ impl Simulation {
         } = &mut self.particles;
         let (pos, vel, omega, radius, mass, material) =
             (&*pos, &*vel, &*omega, &*radius, &*mass, &*material);
-        let list = &self.list;
-        let (touch, fj, tj) = (&self.touch, &self.fj, &self.tj);
-        let (cand_start, cands, cand_tris) = (&self.cand_start, &self.cands, &self.cand_tris);
+        let (who, cand_start, cands, cand_tris) = (
+            &self.wall_particles,
+            &self.cand_start,
+            &self.cands,
+            &self.cand_tris,
+        );
         let walls = &self.walls;
         let (hertz, attraction, dt, nm, t) = (
             self.hertz,
@@ -595,53 +683,39 @@ impl Simulation {
             self.n_materials,
             self.time,
         );
+        let (coulomb, lever) = (self.coulomb, self.lever);
         let pw = &self.pw;
-        let jobs: Vec<_> = force
-            .chunks_mut(BLOCK)
-            .zip(torque.chunks_mut(BLOCK))
-            .zip(self.wall_history.chunks_mut(BLOCK))
+        let per_block: Vec<(Vec<WallLoad>, u64)> = self
+            .wall_force
+            .par_chunks_mut(WALL_BLOCK)
+            .zip(self.wall_torque.par_chunks_mut(WALL_BLOCK))
+            .zip(self.wall_history.par_chunks_mut(WALL_BLOCK))
             .enumerate()
-            .collect();
-        let per_block: Vec<(Vec<WallLoad>, u64)> = jobs
-            .into_par_iter()
-            .map(|(b, ((force, torque), history))| {
-                let lo = b * BLOCK;
+            .map(|(b, ((wforce, wtorque), history))| {
                 let mut loads = vec![WallLoad::default(); nwalls];
                 let mut contacts = 0u64;
                 let mut scratch: Vec<MeshContact> = Vec::new();
                 let mut found: Vec<WallContact> = Vec::new();
                 let mut next: Vec<WallHistory> = Vec::new();
-                for (k, ((f, tq), hist)) in force
+                for (k, ((f, tq), hist)) in wforce
                     .iter_mut()
-                    .zip(torque.iter_mut())
+                    .zip(wtorque.iter_mut())
                     .zip(history.iter_mut())
                     .enumerate()
                 {
-                    let i = lo + k;
-                    for r in list.rev_start[i] as usize..list.rev_start[i + 1] as usize {
-                        let q = list.rev_pair[r] as usize;
-                        if touch[q] != 0 {
-                            add_to(f, &fj[q]);
-                            add_to(tq, &tj[q]);
-                        }
-                    }
-                    let (c0, c1) = (cand_start[i] as usize, cand_start[i + 1] as usize);
-                    if c0 == c1 {
-                        if !hist.is_empty() {
-                            hist.clear();
-                        }
-                        continue;
-                    }
+                    let slot = b * WALL_BLOCK + k;
+                    let i = who[slot] as usize;
+                    *f = [0.0; 3];
+                    *tq = [0.0; 3];
                     next.clear();
                     let centre = Vec3::new(pos[i][0], pos[i][1], pos[i][2]);
                     let ri = radius[i];
                     let law_row = &pw[material[i] as usize * nm..(material[i] as usize + 1) * nm];
-                    for cand in &cands[c0..c1] {
+                    for cand in &cands[cand_start[slot] as usize..cand_start[slot + 1] as usize] {
                         let wall = &walls[cand.wall as usize];
                         let tris = &cand_tris[cand.start as usize..cand.end as usize];
                         wall.contacts(t, &centre, ri, tris, &mut scratch, &mut found);
                         let law = &law_row[wall.material as usize];
-                        let unmatched_old = |key: u64| !found.iter().any(|c| c.key == key);
                         for c in &found {
                             contacts += 1;
                             // The spring of this feature; a contact that moved to a neighbouring
@@ -651,17 +725,16 @@ impl Simulation {
                                 .find(|h| h.wall == cand.wall && h.key == c.key)
                                 .map(|h| h.shear);
                             if shear.is_none() && found.len() == 1 {
-                                let olds: Vec<&WallHistory> = hist
-                                    .iter()
-                                    .filter(|h| h.wall == cand.wall && unmatched_old(h.key))
-                                    .collect();
-                                if olds.len() == 1 {
-                                    shear = Some(olds[0].shear);
+                                let mut olds = hist.iter().filter(|h| {
+                                    h.wall == cand.wall && !found.iter().any(|c| c.key == h.key)
+                                });
+                                if let (Some(h), None) = (olds.next(), olds.next()) {
+                                    shear = Some(h.shear);
                                 }
                             }
                             let mut shear = shear.unwrap_or([0.0; 3]);
                             let nv = [c.normal.x, c.normal.y, c.normal.z];
-                            let ci = ri - 0.5 * c.overlap;
+                            let ci = ri - lever * c.overlap;
                             let vw = wall.surface_velocity(&c.point);
                             let wxn =
                                 cross(&[ci * omega[i][0], ci * omega[i][1], ci * omega[i][2]], &nv);
@@ -672,7 +745,7 @@ impl Simulation {
                             ];
                             let (fc, nft, _) = contact(
                                 law, hertz, attraction, &nv, c.overlap, &v_rel, ri, mass[i],
-                                &mut shear, dt,
+                                &mut shear, dt, coulomb,
                             );
                             add_to(f, &fc);
                             tq[0] += ci * nft[0];
@@ -705,6 +778,10 @@ impl Simulation {
                 (loads, contacts)
             })
             .collect();
+        for (slot, &i) in who.iter().enumerate() {
+            add_to(&mut force[i as usize], &self.wall_force[slot]);
+            add_to(&mut torque[i as usize], &self.wall_torque[slot]);
+        }
         let mut loads = vec![WallLoad::default(); nwalls];
         let mut contacts = 0;
         for (block, c) in per_block {
