@@ -18,6 +18,9 @@ use crate::geometry::walls::WallBody;
 use crate::geometry::Vec3;
 use crate::io::packing;
 
+/// A cell of the insertion grid.
+type Cell = (i64, i64, i64);
+
 /// How many random positions insertion tries per particle before giving up.
 const ATTEMPTS_PER_PARTICLE: usize = 2000;
 
@@ -221,7 +224,7 @@ fn insert(
             (p[2] / cell).floor() as i64,
         )
     };
-    let mut grid: HashMap<(i64, i64, i64), Vec<([f64; 3], f64)>> = HashMap::new();
+    let mut grid: HashMap<Cell, Vec<([f64; 3], f64)>> = HashMap::new();
     for s in existing {
         grid.entry(key(&s.position))
             .or_default()

@@ -156,8 +156,8 @@ pub fn tangential_force(
             let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
             if size > limit {
                 let ratio = if size > 0.0 { limit / size } else { 0.0 };
-                for k in 0..3 {
-                    f[k] *= ratio;
+                for fk in &mut f {
+                    *fk *= ratio;
                 }
                 // The spring alone carries the limited force (DESIGN.md: "the spring is reset to
                 // match the limited force"). Folding the dashpot in as well (LAMMPS, Luding 2008)
@@ -178,8 +178,8 @@ pub fn tangential_force(
                 c.k_t * (shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]).sqrt();
             if spring > limit {
                 let ratio = if spring > 0.0 { limit / spring } else { 0.0 };
-                for k in 0..3 {
-                    f[k] *= ratio;
+                for fk in &mut f {
+                    *fk *= ratio;
                 }
                 if c.k_t > 0.0 {
                     for k in 0..3 {

@@ -228,8 +228,9 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
     let mut fill = rev_start.clone();
     let mut rev_pair = vec![0u32; rev_start[n] as usize];
     for row in 0..n {
-        for p in row_start[row] as usize..row_start[row + 1] as usize {
-            let jj = j[p];
+        let first = row_start[row] as usize;
+        for (p, &jj) in j[first..row_start[row + 1] as usize].iter().enumerate() {
+            let p = first + p;
             if crosses(row, jj) {
                 rev_pair[fill[jj as usize] as usize] = p as u32;
                 fill[jj as usize] += 1;

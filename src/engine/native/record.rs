@@ -152,11 +152,11 @@ impl<'a> Recorder<'a> {
     /// Records the current state if it is due (or if `last`).
     pub fn record(&mut self, sim: &mut Simulation, last: bool) -> Result<()> {
         let step = sim.step;
-        if step % self.series_every == 0 || last {
+        if step.is_multiple_of(self.series_every) || last {
             self.series(sim)?;
         }
         let snap_due = match self.snapshot_every {
-            Some(k) => step % k == 0,
+            Some(k) => step.is_multiple_of(k),
             None => step == 0,
         };
         if (snap_due || last) && self.last_snapshot != Some(step) {
