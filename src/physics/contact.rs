@@ -147,53 +147,37 @@ pub fn tangential_force(
         shear[k] -= along * n[k];
     }
     let limit = mu * f_n.abs();
-    match limit_rule {
-        CoulombLimit::Total => {
-            let mut f = [0.0; 3];
-            for k in 0..3 {
-                f[k] = -c.k_t * shear[k] - c.gamma_t * v_t[k];
-            }
-            let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-            if size > limit {
-                let ratio = if size > 0.0 { limit / size } else { 0.0 };
-                for fk in &mut f {
-                    *fk *= ratio;
-                }
-                // The spring alone carries the limited force (DESIGN.md: "the spring is reset to
-                // match the limited force"). Folding the dashpot in as well (LAMMPS, Luding 2008)
-                // leaves a spring pulling along the slip whenever γ_t|v_t| > μ|F_n| — the first
-                // steps of every Hertz contact — and the next step then sticks below the limit,
-                // losing 16 % of the friction impulse in Chung & Ooi's test 6.
-                if c.k_t > 0.0 {
-                    for k in 0..3 {
-                        shear[k] = -f[k] / c.k_t;
-                    }
-                }
-            }
-            f
-        }
-        CoulombLimit::Spring => {
-            let mut f = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
-            let spring =
-                c.k_t * (shear[0] * shear[0] + shear[1] * shear[1] + shear[2] * shear[2]).sqrt();
-            if spring > limit {
-                let ratio = if spring > 0.0 { limit / spring } else { 0.0 };
-                for fk in &mut f {
-                    *fk *= ratio;
-                }
-                if c.k_t > 0.0 {
-                    for k in 0..3 {
-                        shear[k] = -f[k] / c.k_t;
-                    }
-                }
-            } else {
-                for k in 0..3 {
-                    f[k] -= c.gamma_t * v_t[k];
-                }
-            }
-            f
-        }
+    // Written without data-dependent branches: in a dense packing sticking and sliding contacts
+    // alternate at random, and a mispredicted branch here cost more than the division.
+    let inv_kt = if c.k_t > 0.0 { 1.0 / c.k_t } else { 0.0 };
+    let spring = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
+    let trial = match limit_rule {
+        CoulombLimit::Total => [
+            spring[0] - c.gamma_t * v_t[0],
+            spring[1] - c.gamma_t * v_t[1],
+            spring[2] - c.gamma_t * v_t[2],
+        ],
+        CoulombLimit::Spring => spring,
+    };
+    let size = (trial[0] * trial[0] + trial[1] * trial[1] + trial[2] * trial[2]).sqrt();
+    let sliding = size > limit;
+    // Sliding (seed eqs. 4–6): scale to μ|F_n|; the spring alone then carries the limited force
+    // (DESIGN.md: "the spring is reset to match the limited force"). Folding the dashpot into the
+    // reset spring as well (LAMMPS, Luding 2008) leaves a spring pulling along the slip whenever
+    // γ_t|v_t| > μ|F_n| — the first steps of every Hertz contact — and the next step then sticks
+    // below the limit, losing 16 % of the friction impulse in Chung & Ooi's test 6.
+    let ratio = if sliding { limit / size } else { 1.0 };
+    let mut f = [0.0; 3];
+    for k in 0..3 {
+        let capped = trial[k] * ratio;
+        shear[k] = if sliding { -capped * inv_kt } else { shear[k] };
+        // Sticking under LIGGGHTS' rule: the dashpot is added to the spring, uncapped.
+        f[k] = match (limit_rule, sliding) {
+            (CoulombLimit::Spring, false) => spring[k] - c.gamma_t * v_t[k],
+            _ => capped,
+        };
     }
+    f
 }
 
 #[cfg(test)]

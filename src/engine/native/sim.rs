@@ -586,8 +586,13 @@ impl Simulation {
                             vi[1] - vj[1] + wxn[1],
                             vi[2] - vj[2] + wxn[2],
                         ];
-                        let mj = mass[j];
                         let law = &row_law[material[j] as usize];
+                        // Only Hertz needs R* and m* (two divisions per contact).
+                        let (r_eff, m_eff) = if hertz {
+                            (ri * rj / rs, mi * mass[j] / (mi + mass[j]))
+                        } else {
+                            (0.0, 0.0)
+                        };
                         let (f, nft, _) = contact(
                             law,
                             hertz,
@@ -595,8 +600,8 @@ impl Simulation {
                             &nv,
                             overlap,
                             &v_rel,
-                            ri * rj / rs,
-                            mi * mj / (mi + mj),
+                            r_eff,
+                            m_eff,
                             &mut shear[k],
                             dt,
                             coulomb,
