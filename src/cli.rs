@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use serde_json::json;
 
 use crate::case::Case;
-use crate::engine::native;
+use crate::engine::{liggghts, native};
 use crate::error::{Error, Result};
 use crate::io::packing::write_packing;
 use crate::metrics::impact;
@@ -39,6 +39,30 @@ pub enum Command {
         /// Print only errors.
         #[arg(long)]
         quiet: bool,
+        /// Which engine runs it.
+        #[arg(long, value_enum, default_value_t = EngineKind::Native)]
+        engine: EngineKind,
+        /// Wall-clock limit for an external engine, s.
+        #[arg(long, default_value_t = 3600)]
+        time_limit: u64,
+    },
+    /// Write another engine's input deck for a case (`demx gen liggghts CASE --out DIR`), or, with
+    /// `--check`, compare the committed decks in liggghts_inputs/ with what the generator writes.
+    Gen {
+        /// The engine (liggghts).
+        #[arg(value_enum)]
+        engine: Option<GenEngine>,
+        /// The case file (TOML).
+        case: Option<PathBuf>,
+        /// The folder to write the deck into.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Compare liggghts_inputs/ with the generator's output for every case in verification/cases.
+        #[arg(long)]
+        check: bool,
+        /// Rewrite liggghts_inputs/ from verification/cases.
+        #[arg(long, conflicts_with = "check")]
+        update: bool,
     },
     /// Generate (and settle, if the case asks) a case's particles and save them as a packing
     /// file that a case can load with `kind = "file"`.
@@ -57,6 +81,22 @@ pub enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+}
+
+/// The engines `demx run` can use.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EngineKind {
+    /// demx's own solver.
+    Native,
+    /// LIGGGHTS 3.8 (the `liggghts` executable).
+    Liggghts,
+}
+
+/// The engines `demx gen` writes decks for.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GenEngine {
+    /// LIGGGHTS 3.8.
+    Liggghts,
 }
 
 /// Runs the command line and returns the exit code.
@@ -98,6 +138,8 @@ pub fn execute(cmd: Command) -> Result<()> {
             out,
             threads,
             quiet,
+            engine,
+            time_limit,
         } => {
             let threads = threads_or_default(threads)?;
             let case = match Case::load(&case) {
@@ -113,7 +155,30 @@ pub fn execute(cmd: Command) -> Result<()> {
                 }
             };
             let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
-            run_native(&case, &dir, threads, quiet)
+            match engine {
+                EngineKind::Native => run_native(&case, &dir, threads, quiet),
+                EngineKind::Liggghts => {
+                    let runner = liggghts::Runner {
+                        timeout: std::time::Duration::from_secs(time_limit),
+                        ..liggghts::Runner::default()
+                    };
+                    run_liggghts(&case, &dir, &runner, quiet)
+                }
+            }
+        }
+        Command::Gen {
+            engine,
+            case,
+            out,
+            check,
+            update,
+        } => {
+            if update {
+                liggghts::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
+                println!("wrote {LIGGGHTS_INPUTS}/");
+                return Ok(());
+            }
+            gen(engine, case, out, check)
         }
         Command::Pack { case, out, threads } => {
             let threads = threads_or_default(threads)?;
@@ -163,8 +228,73 @@ fn tempdir_for(out: &Path) -> Result<PathBuf> {
 pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Result<()> {
     let folder = RunFolder::create(dir, quiet)?;
     let (traj, stats) = native::run(case, &folder, threads)?;
+    let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
+    write_metrics(case, &folder, &traj, "native", stats)?;
+    folder.log(&format!("run folder: {}", dir.display()));
+    Ok(())
+}
+
+/// Where `demx gen --check` finds the cases and the committed decks.
+pub const VERIFICATION_CASES: &str = "verification/cases";
+/// The committed LIGGGHTS decks, one folder per case.
+pub const LIGGGHTS_INPUTS: &str = "liggghts_inputs";
+
+fn gen(
+    engine: Option<GenEngine>,
+    case: Option<PathBuf>,
+    out: Option<PathBuf>,
+    check: bool,
+) -> Result<()> {
+    if check {
+        let diffs =
+            liggghts::check_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
+        if diffs.is_empty() {
+            println!("{LIGGGHTS_INPUTS}/ matches the generator");
+            return Ok(());
+        }
+        return Err(Error::Run(format!(
+            "{LIGGGHTS_INPUTS}/ differs from what the generator writes (regenerate with `demx gen --update`):\n  {}",
+            diffs.join("\n  ")
+        )));
+    }
+    let (Some(GenEngine::Liggghts), Some(case), Some(out)) = (engine, case, out) else {
+        return Err(Error::input(
+            Path::new("demx gen"),
+            "arguments",
+            "usage: demx gen liggghts CASE.toml --out DIR, or demx gen --check",
+        ));
+    };
+    let case = Case::load(&case)?;
+    let deck = liggghts::generate(&case, &out)?;
+    eprintln!("wrote {} files to {}", deck.files.len(), out.display());
+    Ok(())
+}
+
+/// Runs a case in LIGGGHTS into `dir` and writes `metrics.json` as [`run_native`] does.
+pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: bool) -> Result<()> {
+    let folder = RunFolder::create(dir, quiet)?;
+    let (traj, stats) = liggghts::run(case, &folder, runner)?;
+    write_metrics(
+        case,
+        &folder,
+        &traj,
+        "liggghts",
+        serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?,
+    )?;
+    folder.log(&format!("run folder: {}", dir.display()));
+    Ok(())
+}
+
+/// `metrics.json` of any engine's trajectory.
+fn write_metrics(
+    case: &Case,
+    folder: &RunFolder,
+    traj: &crate::trajectory::Trajectory,
+    engine: &str,
+    stats: serde_json::Value,
+) -> Result<()> {
     let mut metrics = json!({
-        "engine": "native",
+        "engine": engine,
         "case": case.name(),
         "dt": case.dt,
         "collision_time": case.timestep.collision_time,
@@ -172,7 +302,7 @@ pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Resul
         "attraction": case.attraction,
         "run": stats,
     });
-    match impact::measure_case(case, &traj) {
+    match impact::measure_case(case, traj) {
         Ok(Some(m)) => {
             metrics["impact"] = serde_json::to_value(m).map_err(|e| Error::Run(e.to_string()))?;
             folder.log(&format!(
@@ -194,6 +324,5 @@ pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Resul
         }
     }
     folder.write_json("metrics.json", &metrics)?;
-    folder.log(&format!("run folder: {}", dir.display()));
     Ok(())
 }

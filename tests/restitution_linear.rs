@@ -198,3 +198,26 @@ fn sphere_sphere_unequal_all_targets_both_speeds_both_tails() {
         }
     }
 }
+
+/// The seed's explicit scheme (eqs. 10–12: v = v₀ + aΔt, then r = r₀ + vΔt with the new v) is
+/// symplectic Euler. It generates the same positions as velocity Verlet with forces evaluated at
+/// the half-step velocity (LIGGGHTS' `nve/sphere`), only its velocities are the half-step ones;
+/// in free flight the two coincide, so it reproduces the linear law's e and t_c within 1e-3 at
+/// Δt = t_c/20000 (VERIFICATION.md §2) — and gives the same numbers as velocity Verlet.
+#[test]
+fn euler_integrator_reproduces_the_linear_law() {
+    for (e, attraction) in [(0.5, true), (0.5, false), (0.9, true)] {
+        let toml = plane_case(e, 1.0, attraction).replace(
+            "dt_fraction = 5.0e-5",
+            "dt_fraction = 5.0e-5\nintegrator = \"euler\"",
+        );
+        assert!(toml.contains("euler"));
+        check(
+            &format!("euler plane e={e} attraction={attraction}"),
+            &toml,
+            e,
+            attraction,
+            mass(2500.0, 0.005),
+        );
+    }
+}

@@ -75,7 +75,9 @@ pub enum Integrator {
     /// Velocity Verlet, as LIGGGHTS' `fix nve/sphere` (second order).
     #[default]
     VelocityVerlet,
-    /// The seed's explicit scheme, eqs. 10–12 (first order, symplectic Euler).
+    /// The seed's explicit scheme, eqs. 10–12 (symplectic Euler: forces at the step's start, the
+    /// new velocity moves the particle; the same positions as velocity Verlet, velocities reported
+    /// at the half step).
     Euler,
 }
 

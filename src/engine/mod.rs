@@ -2,4 +2,5 @@
 //! LIGGGHTS and YADE. Each turns a case into its own input, runs it, and reads the output back
 //! into the common trajectory.
 
+pub mod liggghts;
 pub mod native;

@@ -59,6 +59,18 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
         st.kinetic_energy_per_particle,
         st.max_time
     ));
+    // Particles inserted at rest start below any threshold: do not stop before they have had
+    // the time to fall through the packing's height.
+    let g = case.gravity;
+    let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    let (lo, hi) = case.spheres.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+        (a.min(s.position[2]), b.max(s.position[2]))
+    });
+    let min_time = if g > 0.0 && hi > lo {
+        (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
+    } else {
+        0.0
+    };
     let mut progress = Progress::new("settle", steps);
     let mut settled = false;
     for k in 0..steps {
@@ -66,7 +78,7 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
         if (k + 1) % check == 0 {
             let e = sim.energies();
             progress.set(k + 1);
-            if (e[0] + e[1]) / n < st.kinetic_energy_per_particle {
+            if sim.time >= min_time && (e[0] + e[1]) / n < st.kinetic_energy_per_particle {
                 settled = true;
                 break;
             }

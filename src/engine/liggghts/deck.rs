@@ -1,0 +1,611 @@
+//! The deck writer: a case → a LIGGGHTS 3.8 input deck (`in.liggghts`), its particle data
+//! (`data.liggghts`) and the STL files of its mesh walls (`wall_K.stl`).
+//!
+//! Atom types: every material that particles use gets a type, and every material that walls use
+//! gets another one, so that a particle–particle and a particle–wall contact of the same two
+//! materials can carry different parameters (their reduced masses differ, so the dashpot derived
+//! from one restitution differs). Every number derived from the case comes from the resolved
+//! [`crate::case::PairTable`] (so from `physics::conversions`); the deck repeats its derivation
+//! in a comment beside it. Type pairs that can never touch (two walls, or a material with a single
+//! particle against itself) get a copy of a real pair's values, so LIGGGHTS' range checks pass,
+//! and a comment saying so.
+//!
+//! Safety: nothing the user wrote is pasted into a command. Files and fixes get generated names
+//! (`wall_0.stl`, `w0`); user strings (case, material and wall names, derivations) appear only
+//! in comments, through [`comment`], which removes what LIGGGHTS would still interpret there (a
+//! line break would start a new command; a trailing `&` would join the next line to the comment).
+
+use std::fmt::Write as _;
+
+use crate::case::{Case, Integrator, LawKind, PairParams};
+use crate::error::{Error, Result};
+use crate::geometry::stl::write_stl_ascii;
+use crate::geometry::walls::{WallGeometry, WallMotion};
+use crate::geometry::Vec3;
+use crate::physics::contact::{CoulombLimit, LeverArm};
+
+/// The deck's file names.
+pub const DECK: &str = "in.liggghts";
+/// The particle data file.
+pub const DATA: &str = "data.liggghts";
+/// The probe dump (every `series_every` steps).
+pub const PROBE_DUMP: &str = "probes.dump";
+/// The dump of all particles (series and the last frame).
+pub const PARTICLE_DUMP: &str = "particles.dump";
+
+/// LIGGGHTS' sanity range for Young's modulus in SI units (`global_properties.cpp`): outside it
+/// the deck needs `soft_particles yes` / `hard_particles yes`.
+const E_SOFT: f64 = 5e6;
+const E_HARD: f64 = 1e9;
+
+/// How the case maps onto LIGGGHTS' atom types and outputs (the reader needs it too).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// Material of each atom type (index 0 is type 1).
+    pub type_material: Vec<u32>,
+    /// Whether each type is a wall type.
+    pub type_is_wall: Vec<bool>,
+    /// The probe particles' ids, in the order native records them.
+    pub probe_ids: Vec<u64>,
+    /// Steps between probe and particle dumps (native's series rate).
+    pub series_every: u64,
+}
+
+impl Layout {
+    /// The layout of a case.
+    pub fn of(case: &Case) -> Layout {
+        let n = case.materials.len();
+        let mut type_material = Vec::new();
+        let mut type_is_wall = Vec::new();
+        for m in 0..n as u32 {
+            if case.spheres.iter().any(|s| s.material == m) {
+                type_material.push(m);
+                type_is_wall.push(false);
+            }
+        }
+        for m in 0..n as u32 {
+            if case.walls.iter().any(|w| w.material == m) {
+                type_material.push(m);
+                type_is_wall.push(true);
+            }
+        }
+        // The same probe list and order as the native recorder.
+        let mut probe_ids = case.file.output.probes.clone();
+        if let Some(crate::case::Analysis::Impact {
+            particle, other, ..
+        }) = &case.file.analysis
+        {
+            for id in std::iter::once(particle).chain(other.iter()) {
+                if !probe_ids.contains(id) {
+                    probe_ids.push(*id);
+                }
+            }
+        }
+        let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
+        Layout {
+            type_material,
+            type_is_wall,
+            probe_ids,
+            series_every,
+        }
+    }
+
+    /// The atom type (1-based) of a particle of material m.
+    pub fn particle_type(&self, m: u32) -> usize {
+        self.find(m, false)
+    }
+
+    /// The atom type (1-based) of a wall of material m.
+    pub fn wall_type(&self, m: u32) -> usize {
+        self.find(m, true)
+    }
+
+    fn find(&self, m: u32, wall: bool) -> usize {
+        self.type_material
+            .iter()
+            .zip(&self.type_is_wall)
+            .position(|(&tm, &w)| tm == m && w == wall)
+            .expect("every used material has a type")
+            + 1
+    }
+}
+
+/// A generated deck: file names (all plain, in one folder) and contents.
+#[derive(Clone, Debug)]
+pub struct Deck {
+    /// The files, deck first.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// The type and output layout.
+    pub layout: Layout,
+}
+
+impl Deck {
+    /// Writes the files into `dir` (created if needed).
+    pub fn write_to(&self, dir: &std::path::Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        for (name, bytes) in &self.files {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).map_err(|e| Error::io(&p, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// A string made safe for a `#` comment: control characters (a newline would end the comment and
+/// start a command) become spaces, and `&` (at the end of a line it joins the next line) becomes
+/// `+`. Everything else after `#` is ignored by LIGGGHTS' parser.
+pub fn comment(s: &str) -> String {
+    s.chars()
+        .map(|c| match c {
+            c if c.is_control() => ' ',
+            '&' => '+',
+            c => c,
+        })
+        .collect()
+}
+
+/// Full precision: the shortest text that reads back as the same `f64` (Rust's `{:e}`), which
+/// LIGGGHTS' `atof` parses.
+fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+fn unsupported(case: &Case, key: &str, what: &str) -> Error {
+    Error::input(
+        &case.path,
+        key,
+        format!("LIGGGHTS 3.8 cannot express {what}"),
+    )
+}
+
+/// Refuses what LIGGGHTS cannot express (issue 3 item 7).
+fn check_expressible(case: &Case) -> Result<()> {
+    if case.integrator != Integrator::VelocityVerlet {
+        return Err(unsupported(
+            case,
+            "simulation.integrator",
+            "the `euler` integrator (its `fix nve/sphere` is velocity Verlet): use integrator = \"velocity_verlet\"",
+        ));
+    }
+    if case.file.contact.coulomb_limit != CoulombLimit::Spring {
+        return Err(unsupported(
+            case,
+            "contact.coulomb_limit",
+            "a Coulomb limit on the total tangential force (its `tangential history` caps the spring alone): use coulomb_limit = \"spring\"",
+        ));
+    }
+    if case.file.contact.lever_arm != LeverArm::OverlapMidpoint {
+        return Err(unsupported(
+            case,
+            "contact.lever_arm",
+            "the lever arm r (it puts the contact point in the middle of the overlap): use lever_arm = \"overlap_midpoint\"",
+        ));
+    }
+    if case.settle.is_some() {
+        return Err(unsupported(
+            case,
+            "particles.settle",
+            "demx's settling stage in the deck: `demx run --engine liggghts` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
+        ));
+    }
+    if case.spheres.is_empty() {
+        return Err(unsupported(case, "particles", "a case without particles"));
+    }
+    Ok(())
+}
+
+/// Which coordinate axis a unit vector lies along, if any.
+fn axis_index(v: &Vec3) -> Option<usize> {
+    let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
+    (nz.len() == 1).then(|| nz[0])
+}
+
+/// Centre and extent of the particles (as the native recorder tessellates planes and cylinders).
+fn particle_extent(case: &Case) -> (Vec3, f64) {
+    let n = case.spheres.len().max(1) as f64;
+    let c = case
+        .spheres
+        .iter()
+        .fold(Vec3::zeros(), |a, s| a + Vec3::from(s.position) / n);
+    let e = case
+        .spheres
+        .iter()
+        .map(|s| (Vec3::from(s.position) - c).norm() + 2.0 * s.radius)
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    (c, e)
+}
+
+/// One wall in LIGGGHTS terms.
+enum WallCmd {
+    /// `primitive type T STYLE ARGS`.
+    Primitive(String),
+    /// A mesh written to `wall_K.stl`.
+    Mesh(Vec<[Vec3; 3]>),
+}
+
+fn wall_command(case: &Case, k: usize) -> WallCmd {
+    let w = &case.walls[k];
+    let fixed = w.motion == WallMotion::Fixed;
+    let (centre, extent) = particle_extent(case);
+    let axes = ["x", "y", "z"];
+    match &w.geometry {
+        WallGeometry::Plane { point, normal } if fixed => match axis_index(normal) {
+            Some(a) => WallCmd::Primitive(format!("{}plane {}", axes[a], num(point[a]))),
+            None => WallCmd::Mesh(w.surface_triangles(0.0, &centre, extent)),
+        },
+        WallGeometry::Cylinder {
+            point,
+            axis,
+            radius,
+            ..
+        } if fixed => match axis_index(axis) {
+            Some(a) => {
+                // LIGGGHTS' primitive cylinders are two-sided (primitive_wall_definitions.h), so
+                // inner and outer are the same command; the two other coordinates follow in
+                // x, y, z order.
+                let others: Vec<String> =
+                    (0..3).filter(|&j| j != a).map(|j| num(point[j])).collect();
+                WallCmd::Primitive(format!(
+                    "{}cylinder {} {}",
+                    axes[a],
+                    num(*radius),
+                    others.join(" ")
+                ))
+            }
+            None => WallCmd::Mesh(w.surface_triangles(0.0, &centre, extent)),
+        },
+        WallGeometry::Mesh { mesh, .. } => WallCmd::Mesh(mesh.to_triangles()),
+        _ => WallCmd::Mesh(w.surface_triangles(0.0, &centre, extent)),
+    }
+}
+
+/// Writes the deck of a case.
+pub fn generate(case: &Case) -> Result<Deck> {
+    check_expressible(case)?;
+    let layout = Layout::of(case);
+    let nt = layout.type_material.len();
+    let mut files = Vec::new();
+    let mut d = String::new();
+    let w = &mut d;
+    // `writeln!` into a String cannot fail.
+    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(w, $($t)*); } }
+
+    l!(
+        "# LIGGGHTS 3.8 deck written by demx {} for case {}",
+        env!("CARGO_PKG_VERSION"),
+        comment(case.name())
+    );
+    l!("# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
+    l!("# Contact rules: Coulomb limit on the tangential spring only, contact point in the middle of");
+    l!("# the overlap (the case asks for coulomb_limit = \"spring\", lever_arm = \"overlap_midpoint\").");
+    l!("");
+    l!("units si");
+    l!("atom_style granular");
+    l!("atom_modify map array");
+    l!("# m: the box grows with the particles but never shrinks below the data file's box");
+    l!("boundary m m m");
+    l!("newton off");
+    l!("communicate single vel yes");
+    l!("read_data {DATA}");
+    l!("");
+    l!("# types:");
+    for (t, (&m, &wall)) in layout
+        .type_material
+        .iter()
+        .zip(&layout.type_is_wall)
+        .enumerate()
+    {
+        l!(
+            "#   {} = material {} ({})",
+            t + 1,
+            comment(&case.materials[m as usize].name),
+            if wall { "walls" } else { "particles" }
+        );
+    }
+    l!("neighbor {} bin", num(case.skin));
+    l!("neigh_modify delay 0");
+    l!("");
+
+    // Pair table.
+    let pair = |i: usize, j: usize| -> Option<&PairParams> {
+        let (mi, mj) = (layout.type_material[i], layout.type_material[j]);
+        match (layout.type_is_wall[i], layout.type_is_wall[j]) {
+            (false, false) => case.pairs.particle(mi, mj),
+            (false, true) => case.pairs.wall(mi, mj),
+            (true, false) => case.pairs.wall(mj, mi),
+            (true, true) => None,
+        }
+    };
+    let placeholder = (0..nt)
+        .flat_map(|i| (0..nt).map(move |j| (i, j)))
+        .find_map(|(i, j)| pair(i, j))
+        .ok_or_else(|| unsupported(case, "interaction", "a case in which nothing can touch"))?
+        .clone();
+    l!("# contact parameters per type pair (row-major, type 1 first):");
+    for i in 0..nt {
+        for j in i..nt {
+            match pair(i, j) {
+                Some(p) => {
+                    l!(
+                        "#   {}-{}: mu = {}{}",
+                        i + 1,
+                        j + 1,
+                        num(p.mu),
+                        p.reference_mass
+                            .map_or(String::new(), |m| format!(", m* = {} kg", num(m)))
+                    );
+                    for line in &p.derivation {
+                        l!("#       {}", comment(line));
+                    }
+                }
+                None => {
+                    l!("#   {}-{}: never in contact; values copied from a real pair to satisfy LIGGGHTS' checks", i + 1, j + 1);
+                }
+            }
+        }
+    }
+    let matrix = |f: &dyn Fn(&PairParams) -> f64| -> String {
+        let mut s = String::new();
+        for i in 0..nt {
+            for j in 0..nt {
+                let p = pair(i, j).unwrap_or(&placeholder);
+                let _ = write!(s, " {}", num(f(p)));
+            }
+        }
+        s
+    };
+    let limit = if case.attraction { "off" } else { "on" };
+    // (model, its keywords): the keywords must follow `primitive …` / `mesh …` in wall/gran.
+    let (model, opts) = match case.law {
+        LawKind::Linear => {
+            l!("# linear law: F_n = k_n δ − gamman_abs v_n (absolute damping, N·s/m), F_t = −k_t ξ − gammat_abs v_t");
+            let lin = |p: &PairParams| p.linear.expect("linear law");
+            l!(
+                "fix p_kn all property/global kn peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).k_n)
+            );
+            l!(
+                "fix p_kt all property/global kt peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).k_t)
+            );
+            l!(
+                "fix p_gn all property/global gamman_abs peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).eta_n)
+            );
+            l!(
+                "fix p_gt all property/global gammat_abs peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).eta_t)
+            );
+            (
+                "model hooke/stiffness tangential history".to_string(),
+                format!("absolute_damping on tangential_damping on limitForce {limit}"),
+            )
+        }
+        LawKind::Hertz => {
+            l!("# Hertz law: LIGGGHTS derives E*, G* from these per-type E, ν and β from e (normal_model_hertz.h)");
+            let mut ym = String::new();
+            let mut pr = String::new();
+            for &m in &layout.type_material {
+                let mat = &case.materials[m as usize];
+                let (e, nu) = (
+                    mat.youngs_modulus.ok_or_else(|| {
+                        unsupported(case, "material", "a Hertz material without youngs_modulus")
+                    })?,
+                    mat.poisson_ratio.ok_or_else(|| {
+                        unsupported(case, "material", "a Hertz material without poisson_ratio")
+                    })?,
+                );
+                let _ = write!(ym, " {}", num(e));
+                let _ = write!(pr, " {}", num(nu));
+            }
+            let es: Vec<f64> = layout
+                .type_material
+                .iter()
+                .filter_map(|&m| case.materials[m as usize].youngs_modulus)
+                .collect();
+            if es.iter().any(|&e| e < E_SOFT) {
+                l!("# a Young's modulus below 5e6 Pa: lift LIGGGHTS' sanity check");
+                l!("soft_particles yes");
+            }
+            if es.iter().any(|&e| e > E_HARD) {
+                l!("# a Young's modulus above 1e9 Pa: lift LIGGGHTS' sanity check");
+                l!("hard_particles yes");
+            }
+            let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
+            if let Some(e) = (0..nt)
+                .flat_map(|i| (0..nt).map(move |j| (i, j)))
+                .filter_map(|(i, j)| pair(i, j))
+                .map(rest)
+                .find(|&e| e <= 0.05)
+            {
+                return Err(unsupported(
+                    case,
+                    "interaction.restitution",
+                    &format!("a restitution of {e} (model hertz needs 0.05 < e ≤ 1)"),
+                ));
+            }
+            l!("fix p_E all property/global youngsModulus peratomtype{ym}");
+            l!("fix p_nu all property/global poissonsRatio peratomtype{pr}");
+            l!(
+                "fix p_e all property/global coefficientRestitution peratomtypepair {nt}{}",
+                matrix(&|p| rest(p))
+            );
+            (
+                "model hertz tangential history".to_string(),
+                format!("tangential_damping on limitForce {limit}"),
+            )
+        }
+    };
+    l!(
+        "fix p_mu all property/global coefficientFriction peratomtypepair {nt}{}",
+        matrix(&|p| p.mu)
+    );
+    l!(
+        "# normal force clipped at zero: {} (case attraction = {})",
+        !case.attraction,
+        case.attraction
+    );
+    l!("pair_style gran {model} {opts}");
+    l!("pair_coeff * *");
+    l!("");
+
+    // Walls.
+    let mut meshes = Vec::new();
+    for (k, wall) in case.walls.iter().enumerate() {
+        let t = layout.wall_type(wall.material);
+        l!(
+            "# wall {k}: {} (material {})",
+            comment(&wall.name),
+            comment(&case.materials[wall.material as usize].name)
+        );
+        match wall_command(case, k) {
+            WallCmd::Primitive(p) => {
+                l!("fix w{k} all wall/gran {model} primitive type {t} {p} {opts}");
+            }
+            WallCmd::Mesh(tris) => {
+                let file = format!("wall_{k}.stl");
+                let mut bytes = Vec::new();
+                write_stl_ascii(&mut bytes, &format!("wall_{k}"), &tris).map_err(|e| {
+                    Error::Run(format!("wall {}: cannot write its STL: {e}", wall.name))
+                })?;
+                files.push((file.clone(), bytes));
+                l!("fix w{k} all mesh/surface file {file} type {t}");
+                match &wall.motion {
+                    WallMotion::Fixed => {}
+                    WallMotion::Translate { velocity } => {
+                        l!(
+                            "fix mv{k} all move/mesh mesh w{k} linear {} {} {}",
+                            num(velocity.x),
+                            num(velocity.y),
+                            num(velocity.z)
+                        );
+                    }
+                    WallMotion::Rotate {
+                        origin,
+                        axis,
+                        omega,
+                    } => {
+                        // LIGGGHTS takes a period; a negative ω turns the axis round.
+                        let a = if *omega < 0.0 { -axis } else { *axis };
+                        let period = std::f64::consts::TAU / omega.abs();
+                        l!("# period = 2π/|ω| from ω = {} rad/s", num(*omega));
+                        l!("fix mv{k} all move/mesh mesh w{k} rotate origin {} {} {} axis {} {} {} period {}",
+                            num(origin.x), num(origin.y), num(origin.z), num(a.x), num(a.y), num(a.z), num(period));
+                    }
+                }
+                meshes.push(format!("w{k}"));
+            }
+        }
+    }
+    if !meshes.is_empty() {
+        // One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
+        l!(
+            "fix w_meshes all wall/gran {model} mesh n_meshes {} meshes {} {opts}",
+            meshes.len(),
+            meshes.join(" ")
+        );
+    }
+    l!("");
+    let g = Vec3::from(case.gravity);
+    if g.norm() > 0.0 {
+        let u = g / g.norm();
+        l!(
+            "fix grav all gravity {} vector {} {} {}",
+            num(g.norm()),
+            num(u.x),
+            num(u.y),
+            num(u.z)
+        );
+    }
+    l!("# velocity Verlet, as demx's velocity_verlet");
+    l!("fix integrate all nve/sphere");
+    l!("timestep {}", num(case.dt));
+    l!("");
+    let fmt = |cols: usize| format!("\"%d{}\"", " %.17g".repeat(cols));
+    let every = layout.series_every;
+    if !layout.probe_ids.is_empty() {
+        let ids: Vec<String> = layout.probe_ids.iter().map(u64::to_string).collect();
+        l!("group probes id {}", ids.join(" "));
+        l!("dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
+        l!("dump_modify d_probes sort id format {}", fmt(12));
+    }
+    l!("dump d_all all custom {every} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz");
+    l!(
+        "dump_modify d_all sort id format \"%d %d{}\"",
+        " %.17g".repeat(10)
+    );
+    l!("thermo_style custom step atoms ke");
+    l!("thermo {}", (case.steps / 10).max(1));
+    l!("run {}", case.steps);
+    files.insert(0, (DECK.to_string(), d.into_bytes()));
+    files.insert(1, (DATA.to_string(), data_file(case, &layout).into_bytes()));
+    Ok(Deck { files, layout })
+}
+
+/// The `read_data` file: `atom-ID atom-type diameter density x y z` and
+/// `atom-ID vx vy vz wx wy wz` (atom_vec_sphere.cpp), every number at full precision.
+fn data_file(case: &Case, layout: &Layout) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "LIGGGHTS data file written by demx\n");
+    let _ = writeln!(s, "{} atoms", case.spheres.len());
+    let _ = writeln!(s, "{} atom types\n", layout.type_material.len());
+    // The box: the particles and every mesh (LIGGGHTS loses mesh elements outside it), plus a margin.
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+    let rmax = case.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+    for sp in &case.spheres {
+        let p = Vec3::from(sp.position);
+        lo = lo.inf(&p);
+        hi = hi.sup(&p);
+    }
+    for (k, w) in case.walls.iter().enumerate() {
+        if let WallCmd::Mesh(tris) = wall_command(case, k) {
+            let pts = tris.iter().flatten();
+            match &w.motion {
+                WallMotion::Rotate { origin, .. } => {
+                    let r = pts.map(|p| (p - origin).norm()).fold(0.0, f64::max);
+                    lo = lo.inf(&(origin - Vec3::repeat(r)));
+                    hi = hi.sup(&(origin + Vec3::repeat(r)));
+                }
+                _ => {
+                    for p in pts {
+                        lo = lo.inf(p);
+                        hi = hi.sup(p);
+                    }
+                }
+            }
+        }
+    }
+    let margin = 4.0 * rmax + case.skin;
+    for (k, a) in ["x", "y", "z"].iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{} {} {a}lo {a}hi",
+            num(lo[k] - margin),
+            num(hi[k] + margin)
+        );
+    }
+    let _ = writeln!(s, "\nAtoms\n");
+    for sp in &case.spheres {
+        let rho = case.materials[sp.material as usize].density;
+        let _ = writeln!(
+            s,
+            "{} {} {} {} {} {} {}",
+            sp.id,
+            layout.particle_type(sp.material),
+            num(2.0 * sp.radius),
+            num(rho),
+            num(sp.position[0]),
+            num(sp.position[1]),
+            num(sp.position[2])
+        );
+    }
+    let _ = writeln!(s, "\nVelocities\n");
+    for sp in &case.spheres {
+        let [vx, vy, vz] = sp.velocity.map(num);
+        let [wx, wy, wz] = sp.spin.map(num);
+        let _ = writeln!(s, "{} {vx} {vy} {vz} {wx} {wy} {wz}", sp.id);
+    }
+    s
+}

@@ -1,0 +1,220 @@
+//! Reading LIGGGHTS' dumps back into the common [`Trajectory`].
+//!
+//! `dump custom` text: blocks of `ITEM: TIMESTEP` (the step), `ITEM: NUMBER OF ATOMS`,
+//! `ITEM: BOX BOUNDS` (three lines) and `ITEM: ATOMS col…` followed by one row per atom. A row's
+//! time is step × dt: the dump is written at the end of that step, after the second half-kick of
+//! `fix nve/sphere`, the same point in the step where the native engine records.
+
+use std::collections::HashMap;
+use std::io::BufRead;
+use std::path::Path;
+
+use super::deck::{Layout, PARTICLE_DUMP, PROBE_DUMP};
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::io::frame::Frame;
+use crate::physics::conversions::{sphere_inertia, sphere_mass};
+use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory};
+
+/// One dump frame: the step, the column names and the rows.
+pub struct DumpFrame {
+    /// Time-step index.
+    pub step: u64,
+    /// Column names of `ITEM: ATOMS`.
+    pub columns: Vec<String>,
+    /// One row per atom.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl DumpFrame {
+    /// The index of a column.
+    pub fn col(&self, name: &str) -> std::result::Result<usize, String> {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| format!("no column {name}"))
+    }
+}
+
+/// Calls `f` on every frame of a dump file, in order.
+pub fn for_each_frame(
+    path: &Path,
+    mut f: impl FnMut(DumpFrame) -> std::result::Result<(), String>,
+) -> Result<()> {
+    let bad = |line: usize, m: String| Error::Run(format!("{}: line {line}: {m}", path.display()));
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = std::io::BufReader::new(file).lines().enumerate();
+    let mut next = |what: &str| -> Result<(usize, String)> {
+        match lines.next() {
+            Some((k, Ok(l))) => Ok((k + 1, l)),
+            Some((k, Err(e))) => Err(bad(k + 1, e.to_string())),
+            None => Err(Error::Run(format!(
+                "{}: ends before {what}",
+                path.display()
+            ))),
+        }
+    };
+    loop {
+        let (k, head) = match next("") {
+            Ok(x) => x,
+            Err(_) => return Ok(()), // end of file between frames
+        };
+        if head.trim() != "ITEM: TIMESTEP" {
+            return Err(bad(k, format!("expected ITEM: TIMESTEP, got {head:?}")));
+        }
+        let (k, s) = next("the step")?;
+        let step: u64 = s
+            .trim()
+            .parse()
+            .map_err(|_| bad(k, format!("bad step {s:?}")))?;
+        next("NUMBER OF ATOMS")?;
+        let (k, s) = next("the number of atoms")?;
+        let n: usize = s
+            .trim()
+            .parse()
+            .map_err(|_| bad(k, format!("bad count {s:?}")))?;
+        for _ in 0..4 {
+            next("BOX BOUNDS")?;
+        }
+        let (k, s) = next("ITEM: ATOMS")?;
+        let columns: Vec<String> = s
+            .strip_prefix("ITEM: ATOMS")
+            .ok_or_else(|| bad(k, format!("expected ITEM: ATOMS, got {s:?}")))?
+            .split_whitespace()
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::with_capacity(n);
+        for _ in 0..n {
+            let (k, s) = next("an atom row")?;
+            let row: std::result::Result<Vec<f64>, _> =
+                s.split_whitespace().map(str::parse::<f64>).collect();
+            let row = row.map_err(|e| bad(k, format!("{e} in {s:?}")))?;
+            if row.len() != columns.len() {
+                return Err(bad(
+                    k,
+                    format!("{} values for {} columns", row.len(), columns.len()),
+                ));
+            }
+            rows.push(row);
+        }
+        f(DumpFrame {
+            step,
+            columns,
+            rows,
+        })
+        .map_err(|m| Error::Run(format!("{} (step {step}): {m}", path.display())))?;
+    }
+}
+
+fn v3(row: &[f64], at: usize) -> [f64; 3] {
+    [row[at], row[at + 1], row[at + 2]]
+}
+
+/// Reads the dumps in `dir` of a run of `case`.
+pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
+    let dt = case.dt;
+    let spheres: HashMap<u64, &crate::case::InitialSphere> =
+        case.spheres.iter().map(|s| (s.id, s)).collect();
+    let mass_of = |id: u64| {
+        spheres
+            .get(&id)
+            .map(|s| sphere_mass(case.materials[s.material as usize].density, s.radius))
+    };
+    let mut probes: Vec<Probe> = layout
+        .probe_ids
+        .iter()
+        .map(|&id| Probe {
+            id,
+            radius: spheres.get(&id).map_or(0.0, |s| s.radius),
+            mass: mass_of(id).unwrap_or(0.0),
+            samples: Vec::new(),
+        })
+        .collect();
+    if !probes.is_empty() {
+        let slot: HashMap<u64, usize> = layout
+            .probe_ids
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k))
+            .collect();
+        for_each_frame(&dir.join(PROBE_DUMP), |f| {
+            let (id, x, v, w, fc) = (
+                f.col("id")?,
+                f.col("x")?,
+                f.col("vx")?,
+                f.col("omegax")?,
+                f.col("fx")?,
+            );
+            for r in &f.rows {
+                if let Some(&k) = slot.get(&(r[id] as u64)) {
+                    probes[k].samples.push(ProbeSample {
+                        time: f.step as f64 * dt,
+                        position: v3(r, x),
+                        velocity: v3(r, v),
+                        spin: v3(r, w),
+                        force: v3(r, fc),
+                    });
+                }
+            }
+            Ok(())
+        })?;
+    }
+    let mut series = Vec::new();
+    let mut last = None;
+    let g = case.gravity;
+    for_each_frame(&dir.join(PARTICLE_DUMP), |f| {
+        let (id, ty, rad, x, v, w) = (
+            f.col("id")?,
+            f.col("type")?,
+            f.col("radius")?,
+            f.col("x")?,
+            f.col("vx")?,
+            f.col("omegax")?,
+        );
+        let mut row = SeriesRow {
+            time: f.step as f64 * dt,
+            ..SeriesRow::default()
+        };
+        let mut frame = Frame {
+            step: f.step,
+            time: row.time,
+            ..Frame::default()
+        };
+        for r in &f.rows {
+            let pid = r[id] as u64;
+            let t = r[ty] as usize;
+            let material = *layout
+                .type_material
+                .get(t.wrapping_sub(1))
+                .ok_or_else(|| format!("particle {pid} has unknown type {t}"))?;
+            let radius = r[rad];
+            let m = sphere_mass(case.materials[material as usize].density, radius);
+            let (p, vel, om) = (v3(r, x), v3(r, v), v3(r, w));
+            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            row.kinetic += 0.5 * m * dot(vel, vel);
+            row.rotational += 0.5 * sphere_inertia(m, radius) * dot(om, om);
+            row.potential -= m * dot(g, p);
+            frame.id.push(pid);
+            frame.material.push(material);
+            frame.radius.push(radius);
+            frame.position.push(p);
+            frame.velocity.push(vel);
+            frame.spin.push(om);
+        }
+        series.push(row);
+        last = Some(frame);
+        Ok(())
+    })?;
+    Ok(Trajectory {
+        engine: "liggghts".into(),
+        dt,
+        probes,
+        series,
+        walls: case
+            .walls
+            .iter()
+            .map(|w| (w.name.clone(), Vec::new()))
+            .collect(),
+        last,
+    })
+}

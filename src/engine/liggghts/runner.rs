@@ -1,0 +1,128 @@
+//! Starting LIGGGHTS: `liggghts -in in.liggghts` with an argument list (never a shell), in the
+//! run folder, standard output and error into `liggghts.log`, killed when it runs past its time
+//! limit. Every file it wrote is kept, whatever happened.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+
+/// The log LIGGGHTS' output goes to, in the run folder.
+pub const LOG: &str = "liggghts.log";
+
+/// How to start LIGGGHTS.
+#[derive(Clone, Debug)]
+pub struct Runner {
+    /// The executable (looked up on PATH when it has no slash).
+    pub binary: PathBuf,
+    /// Wall-clock limit.
+    pub timeout: Duration,
+}
+
+impl Default for Runner {
+    fn default() -> Self {
+        Runner {
+            binary: PathBuf::from("liggghts"),
+            timeout: Duration::from_secs(3600),
+        }
+    }
+}
+
+/// Whether `liggghts` can be found on PATH (for tests that skip without it).
+pub fn available() -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("liggghts").is_file()))
+}
+
+/// The last `n` lines of a file (for error messages).
+pub fn tail(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Finished {
+    /// Wall-clock time of the process, s.
+    pub wall_time_s: f64,
+    /// LIGGGHTS' own `Loop time of T`, s, when logged.
+    pub loop_time_s: Option<f64>,
+    /// `Dangerous builds = N` (neighbour lists rebuilt too late), when logged.
+    pub dangerous_builds: Option<u64>,
+}
+
+impl Runner {
+    /// Runs `deck` (a file name in `dir`) in `dir`.
+    pub fn run(&self, dir: &Path, deck: &str) -> Result<Finished> {
+        let log_path = dir.join(LOG);
+        let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
+        let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
+        let start = Instant::now();
+        // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (ENGINES.md): keep the screen
+        // output and send it to the log instead.
+        let mut child = Command::new(&self.binary)
+            .arg("-in")
+            .arg(deck)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| {
+                if e.kind() == std::io::ErrorKind::NotFound {
+                    Error::Run(format!(
+                        "cannot start {}: not found. Install LIGGGHTS 3.8 (Debian/Ubuntu package \
+                         `liggghts`: apt-get install liggghts)",
+                        self.binary.display()
+                    ))
+                } else {
+                    Error::Run(format!("cannot start {}: {e}", self.binary.display()))
+                }
+            })?;
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(s)) => break s,
+                Ok(None) => {}
+                Err(e) => return Err(Error::Run(format!("waiting for LIGGGHTS: {e}"))),
+            }
+            if start.elapsed() > self.timeout {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(Error::Run(format!(
+                    "LIGGGHTS ran past its time limit of {:.0} s and was stopped; files kept in {}; \
+                     last lines of {LOG}:\n{}",
+                    self.timeout.as_secs_f64(),
+                    dir.display(),
+                    tail(&log_path, 20)
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let wall_time_s = start.elapsed().as_secs_f64();
+        let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+        // LIGGGHTS can exit 0 after `ERROR:` on some paths; treat either as a failure.
+        if !status.success() || text.lines().any(|l| l.starts_with("ERROR")) {
+            return Err(Error::Run(format!(
+                "LIGGGHTS failed ({status}); files kept in {}; last lines of {LOG}:\n{}",
+                dir.display(),
+                tail(&log_path, 20)
+            )));
+        }
+        let loop_time_s = text
+            .lines()
+            .find_map(|l| l.strip_prefix("Loop time of "))
+            .and_then(|r| r.split_whitespace().next())
+            .and_then(|t| t.parse().ok());
+        let dangerous_builds = text
+            .lines()
+            .find_map(|l| l.strip_prefix("Dangerous builds = "))
+            .and_then(|t| t.trim().parse().ok());
+        Ok(Finished {
+            wall_time_s,
+            loop_time_s,
+            dangerous_builds,
+        })
+    }
+}
