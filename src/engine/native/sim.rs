@@ -547,9 +547,18 @@ impl Simulation {
                     let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
                     let mut fi = [0.0; 3];
                     let mut ti = [0.0; 3];
-                    for q in list.row_start[i] as usize..list.row_start[i + 1] as usize {
-                        let k = q - base;
-                        let j = list.j[q] as usize;
+                    let (q0, q1) = (list.row_start[i] as usize, list.row_start[i + 1] as usize);
+                    let row = list.j[q0..q1]
+                        .iter()
+                        .zip(shear[q0 - base..q1 - base].iter_mut())
+                        .zip(touch[q0 - base..q1 - base].iter_mut())
+                        .zip(
+                            fj[q0 - base..q1 - base]
+                                .iter_mut()
+                                .zip(tj[q0 - base..q1 - base].iter_mut()),
+                        );
+                    for (((&j, shear), touch), (fj, tj)) in row {
+                        let j = j as usize;
                         let d = sub(&pos[j], &pi);
                         let d2 = dot(&d, &d);
                         let rj = radius[j];
@@ -557,16 +566,16 @@ impl Simulation {
                         if d2 >= rs * rs {
                             // A contact that just ended: forget its spring and its share for j
                             // (the gather adds every pair's share without testing).
-                            if touch[k] != 0 {
-                                touch[k] = 0;
-                                shear[k] = [0.0; 3];
-                                fj[k] = [0.0; 3];
-                                tj[k] = [0.0; 3];
+                            if *touch != 0 {
+                                *touch = 0;
+                                *shear = [0.0; 3];
+                                *fj = [0.0; 3];
+                                *tj = [0.0; 3];
                             }
                             continue;
                         }
                         contacts += 1;
-                        touch[k] = 1;
+                        *touch = 1;
                         let dist = d2.sqrt();
                         let inv = 1.0 / dist;
                         let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
@@ -594,16 +603,7 @@ impl Simulation {
                             (0.0, 0.0)
                         };
                         let (f, nft, _) = contact(
-                            law,
-                            hertz,
-                            attraction,
-                            &nv,
-                            overlap,
-                            &v_rel,
-                            r_eff,
-                            m_eff,
-                            &mut shear[k],
-                            dt,
+                            law, hertz, attraction, &nv, overlap, &v_rel, r_eff, m_eff, shear, dt,
                             coulomb,
                         );
                         add_to(&mut fi, &f);
@@ -616,8 +616,8 @@ impl Simulation {
                             add_to(&mut force[j - lo], &fjk);
                             add_to(&mut torque[j - lo], &tjk);
                         } else {
-                            fj[k] = fjk;
-                            tj[k] = tjk;
+                            *fj = fjk;
+                            *tj = tjk;
                         }
                     }
                     add_to(&mut force[i - lo], &fi);
