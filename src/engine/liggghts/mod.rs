@@ -92,8 +92,13 @@ pub fn expected_inputs(path: &std::path::Path) -> Result<Vec<(String, Vec<u8>)>>
 pub fn write_inputs(cases: &std::path::Path, inputs: &std::path::Path) -> Result<()> {
     for t in case_files(cases)? {
         let dir = inputs.join(t.file_stem().unwrap_or_default());
+        let files = expected_inputs(&t)?;
+        // Start the case's folder afresh, so no stale file of an earlier deck stays behind.
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(|e| crate::error::Error::io(&dir, e))?;
+        }
         std::fs::create_dir_all(&dir).map_err(|e| crate::error::Error::io(&dir, e))?;
-        for (f, bytes) in expected_inputs(&t)? {
+        for (f, bytes) in files {
             let p = dir.join(f);
             std::fs::write(&p, bytes).map_err(|e| crate::error::Error::io(&p, e))?;
         }

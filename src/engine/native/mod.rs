@@ -63,9 +63,12 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
     // the time to fall through the packing's height.
     let g = case.gravity;
     let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-    let (lo, hi) = case.spheres.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-        (a.min(s.position[2]), b.max(s.position[2]))
-    });
+    let (lo, hi) = case
+        .spheres
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.position[2]), b.max(s.position[2]))
+        });
     let min_time = if g > 0.0 && hi > lo {
         (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
     } else {
