@@ -272,8 +272,13 @@ fn params(
                 }
                 (Some(_), Some(_)) => return Err(ctx.err(k("kt"), "give kt or kt_ratio, not both")),
             };
-            let (eta_n, zeta) = match (it.damping_n, it.restitution) {
-                (Some(d), None) => (d, None),
+            let eta_n = match (it.damping_n, it.restitution) {
+                (Some(d), None) => d,
+                (None, Some(e)) if e == 1.0 => {
+                    // No dissipation whatever the mass: polydisperse sets need no reference.
+                    derivation.push("η_n = 0 from e = 1".to_string());
+                    0.0
+                }
                 (None, Some(e)) => {
                     let m = need_mass("restitution")?;
                     let z = cv::damping_ratio_from_restitution(e);
@@ -281,7 +286,7 @@ fn params(
                     derivation.push(format!(
                         "η_n = 2ζ√(m* k_n) = {eta:.10e} N·s/m, ζ = −ln e/√(π²+ln²e) = {z:.10} from e = {e}, m* = {m:.10e} kg"
                     ));
-                    (eta, Some(z))
+                    eta
                 }
                 (Some(_), Some(_)) => {
                     return Err(ctx.err(k("damping_n"), "give damping_n or restitution, not both"))
@@ -304,7 +309,6 @@ fn params(
                     eta
                 }
             };
-            let _ = zeta;
             Ok(PairParams {
                 mu,
                 linear: Some(LinearParams {

@@ -165,7 +165,12 @@ pub fn choose(
             }
             fr * t_c
         }
-        (None, None) => unreachable!("checked in check_file"),
+        (None, None) => {
+            return Err(ctx.err(
+                "simulation.dt",
+                "missing: give dt (s) or dt_fraction (of the collision time)",
+            ))
+        }
     };
     let report = TimestepReport {
         dt,
