@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use serde_json::json;
 
 use crate::case::Case;
-use crate::engine::{liggghts, native};
+use crate::engine::{liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::packing::write_packing;
 use crate::metrics::impact;
@@ -45,6 +45,9 @@ pub enum Command {
         /// Wall-clock limit for an external engine, s.
         #[arg(long, default_value_t = 3600)]
         time_limit: u64,
+        /// MPI ranks for LIGGGHTS (more than one: `mpirun --allow-run-as-root -np N liggghts`).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        np: u64,
     },
     /// Write another engine's input deck for a case (`demx gen liggghts CASE --out DIR`), or, with
     /// `--check`, compare the committed decks in liggghts_inputs/ with what the generator writes.
@@ -90,6 +93,8 @@ pub enum EngineKind {
     Native,
     /// LIGGGHTS 3.8 (the `liggghts` executable).
     Liggghts,
+    /// YADE 2023.02 (the `yade` executable, one thread).
+    Yade,
 }
 
 /// The engines `demx gen` writes decks for.
@@ -97,6 +102,8 @@ pub enum EngineKind {
 pub enum GenEngine {
     /// LIGGGHTS 3.8.
     Liggghts,
+    /// YADE 2023.02 (script.py + case.json).
+    Yade,
 }
 
 /// Runs the command line and returns the exit code.
@@ -140,6 +147,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             quiet,
             engine,
             time_limit,
+            np,
         } => {
             let threads = threads_or_default(threads)?;
             let case = match Case::load(&case) {
@@ -160,9 +168,17 @@ pub fn execute(cmd: Command) -> Result<()> {
                 EngineKind::Liggghts => {
                     let runner = liggghts::Runner {
                         timeout: std::time::Duration::from_secs(time_limit),
+                        ranks: np as usize,
                         ..liggghts::Runner::default()
                     };
                     run_liggghts(&case, &dir, &runner, quiet)
+                }
+                EngineKind::Yade => {
+                    let runner = yade::Runner {
+                        timeout: std::time::Duration::from_secs(time_limit),
+                        ..yade::Runner::default()
+                    };
+                    run_yade(&case, &dir, &runner, quiet)
                 }
             }
         }
@@ -176,6 +192,8 @@ pub fn execute(cmd: Command) -> Result<()> {
             if update {
                 liggghts::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
                 println!("wrote {LIGGGHTS_INPUTS}/");
+                yade::write_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
+                println!("wrote {YADE_SCRIPTS}/");
                 return Ok(());
             }
             gen(engine, case, out, check)
@@ -248,20 +266,32 @@ fn gen(
     if check {
         let diffs =
             liggghts::check_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
-        if diffs.is_empty() {
-            println!("{LIGGGHTS_INPUTS}/ matches the generator");
+        let ydiffs = yade::check_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
+        if diffs.is_empty() && ydiffs.is_empty() {
+            println!("{LIGGGHTS_INPUTS}/ and {YADE_SCRIPTS}/ match the generators");
             return Ok(());
         }
+        let mut all: Vec<String> = diffs
+            .iter()
+            .map(|d| format!("{LIGGGHTS_INPUTS}/{d}"))
+            .collect();
+        all.extend(ydiffs.iter().map(|d| format!("{YADE_SCRIPTS}/{d}")));
         return Err(Error::Run(format!(
-            "{LIGGGHTS_INPUTS}/ differs from what the generator writes (regenerate with `demx gen --update`):\n  {}",
-            diffs.join("\n  ")
+            "{LIGGGHTS_INPUTS}/ or {YADE_SCRIPTS}/ differs from what the generators write (regenerate with `demx gen --update`):\n  {}",
+            all.join("\n  ")
         )));
+    }
+    if let (Some(GenEngine::Yade), Some(case), Some(out)) = (engine, &case, &out) {
+        let case = Case::load(case)?;
+        let s = yade::generate(&case, out)?;
+        eprintln!("wrote {} files to {}", s.files.len(), out.display());
+        return Ok(());
     }
     let (Some(GenEngine::Liggghts), Some(case), Some(out)) = (engine, case, out) else {
         return Err(Error::input(
             Path::new("demx gen"),
             "arguments",
-            "usage: demx gen liggghts CASE.toml --out DIR, or demx gen --check",
+            "usage: demx gen liggghts|yade CASE.toml --out DIR, or demx gen --check",
         ));
     };
     let case = Case::load(&case)?;
@@ -280,6 +310,25 @@ pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: b
         &traj,
         "liggghts",
         serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?,
+    )?;
+    folder.log(&format!("run folder: {}", dir.display()));
+    Ok(())
+}
+
+/// The committed YADE scripts, one folder per verification case.
+pub const YADE_SCRIPTS: &str = "yade_scripts";
+
+/// Runs a case in YADE into `dir` and writes `metrics.json` as [`run_native`] does (its `run`
+/// entry lists the script's caveats).
+pub fn run_yade(case: &Case, dir: &Path, runner: &yade::Runner, quiet: bool) -> Result<()> {
+    let folder = RunFolder::create(dir, quiet)?;
+    let (traj, report) = yade::run(case, &folder, runner)?;
+    write_metrics(
+        case,
+        &folder,
+        &traj,
+        "yade",
+        serde_json::to_value(report).map_err(|e| Error::Run(e.to_string()))?,
     )?;
     folder.log(&format!("run folder: {}", dir.display()));
     Ok(())

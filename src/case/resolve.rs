@@ -274,7 +274,7 @@ fn params(
             };
             let eta_n = match (it.damping_n, it.restitution) {
                 (Some(d), None) => d,
-                (None, Some(e)) if e == 1.0 => {
+                (None, Some(1.0)) => {
                     // No dissipation whatever the mass: polydisperse sets need no reference.
                     derivation.push("η_n = 0 from e = 1".to_string());
                     0.0

@@ -4,3 +4,4 @@
 
 pub mod liggghts;
 pub mod native;
+pub mod yade;

@@ -20,7 +20,7 @@ use std::fmt::Write as _;
 use crate::case::{Case, Integrator, LawKind, PairParams};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
-use crate::geometry::walls::{WallGeometry, WallMotion};
+use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
 use crate::physics::contact::{CoulombLimit, LeverArm};
 
@@ -32,6 +32,10 @@ pub const DATA: &str = "data.liggghts";
 pub const PROBE_DUMP: &str = "probes.dump";
 /// The dump of all particles (series and the last frame).
 pub const PARTICLE_DUMP: &str = "particles.dump";
+/// The wall loads and contact counts (`fix print`, every `series_every` steps): the step, nine
+/// numbers per wall (force on the wall, torque about the reference point, the reference point),
+/// then the number of particle–particle contacts.
+pub const LOADS: &str = "loads.txt";
 
 /// LIGGGHTS' sanity range for Young's modulus in SI units (`global_properties.cpp`): outside it
 /// the deck needs `soft_particles yes` / `hard_particles yes`.
@@ -49,6 +53,12 @@ pub struct Layout {
     pub probe_ids: Vec<u64>,
     /// Steps between probe and particle dumps (native's series rate).
     pub series_every: u64,
+    /// Per case wall, the point its torque is reported about (the rotation origin of a rotating
+    /// wall, else the world origin). [`LOADS`] gives LIGGGHTS' torque about its reference point
+    /// (which moves with a translating mesh); the reader moves it to this point.
+    pub torque_points: Vec<Vec3>,
+    /// MPI ranks the deck is written for (`processors * * *` when more than one).
+    pub ranks: usize,
 }
 
 impl Layout {
@@ -82,11 +92,14 @@ impl Layout {
             }
         }
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
+        let torque_points = case.walls.iter().map(torque_point).collect();
         Layout {
             type_material,
             type_is_wall,
             probe_ids,
             series_every,
+            torque_points,
+            ranks: 1,
         }
     }
 
@@ -216,6 +229,99 @@ fn particle_extent(case: &Case) -> (Vec3, f64) {
     (c, e)
 }
 
+/// The point a wall's torque is taken about: its rotation origin, else the world origin (as
+/// the native recorder and `WallSample` define it).
+pub fn torque_point(w: &WallBody) -> Vec3 {
+    match &w.motion {
+        WallMotion::Rotate { origin, .. } => *origin,
+        _ => Vec3::zeros(),
+    }
+}
+
+/// A number in parentheses, so that a negative one reads right inside a LIGGGHTS expression.
+fn par(x: f64) -> String {
+    format!("({})", num(x))
+}
+
+/// The per-atom variables and the compute that give a primitive wall's load: the force on the
+/// wall is minus the sum of the wall forces on the particles (`store_force yes` keeps each in
+/// `f_force_wK`), its torque about the world origin the sum of c × (−f) with c the contact
+/// point in the middle of the overlap, as the native engine and LIGGGHTS' own contact use it:
+/// with s the particle's nearest point on the surface (its projection onto the plane or the
+/// cylinder) and d = |s − x| = r − δ, c = x + (r + d)/(2d) (s − x), at r − δ/2 from the centre.
+/// Returns the deck lines; the compute `wK_sum` holds −F (1–3) and τ (4–6).
+fn primitive_load_lines(k: usize, geometry: &WallGeometry) -> Vec<String> {
+    let xyz = ["x", "y", "z"];
+    let f = |i: usize| format!("f_force_w{k}[{}]", i + 1);
+    let mut c: [String; 3] = xyz.map(str::to_string);
+    match geometry {
+        WallGeometry::Plane { point, normal } => {
+            if let Some(a) = axis_index(normal) {
+                c[a] = par(point[a]);
+            }
+        }
+        WallGeometry::Cylinder {
+            point,
+            axis,
+            radius,
+            ..
+        } => {
+            if let Some(a) = axis_index(axis) {
+                let others: Vec<usize> = (0..3).filter(|&j| j != a).collect();
+                // ρ + 1e-300: a particle on the axis (never in contact) gives 0, not NaN.
+                let rho = format!(
+                    "(sqrt(({x0}-{o0})^2+({x1}-{o1})^2)+1e-300)",
+                    x0 = xyz[others[0]],
+                    o0 = par(point[others[0]]),
+                    x1 = xyz[others[1]],
+                    o1 = par(point[others[1]])
+                );
+                for &j in &others {
+                    c[j] = format!(
+                        "({o}+{r}*({x}-{o})/{rho})",
+                        o = par(point[j]),
+                        r = par(*radius),
+                        x = xyz[j]
+                    );
+                }
+            }
+        }
+        _ => {}
+    }
+    let mut lines = Vec::new();
+    for (j, cj) in c.iter().enumerate() {
+        lines.push(format!("variable w{k}_s{} atom {cj}", xyz[j]));
+    }
+    // d + 1e-300: a particle centred on the surface (never in contact) gives no NaN.
+    lines.push(format!(
+        "variable w{k}_d atom sqrt((v_w{k}_sx-x)^2+(v_w{k}_sy-y)^2+(v_w{k}_sz-z)^2)+1e-300"
+    ));
+    lines.push(format!("variable w{k}_k atom (r+v_w{k}_d)/(2*v_w{k}_d)"));
+    for x in xyz {
+        lines.push(format!(
+            "variable w{k}_c{x} atom {x}+v_w{k}_k*(v_w{k}_s{x}-{x})"
+        ));
+    }
+    // τ = c × (−f)
+    for (j, (a, b)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        lines.push(format!(
+            "variable w{k}_t{} atom -(v_w{k}_c{}*{}-v_w{k}_c{}*{})",
+            xyz[j],
+            xyz[a],
+            f(b),
+            xyz[b],
+            f(a)
+        ));
+    }
+    lines.push(format!(
+        "compute w{k}_sum all reduce sum {} {} {} v_w{k}_tx v_w{k}_ty v_w{k}_tz",
+        f(0),
+        f(1),
+        f(2)
+    ));
+    lines
+}
+
 /// One wall in LIGGGHTS terms.
 enum WallCmd {
     /// `primitive type T STYLE ARGS`.
@@ -260,10 +366,17 @@ fn wall_command(case: &Case, k: usize) -> WallCmd {
     }
 }
 
-/// Writes the deck of a case.
+/// Writes the deck of a case for one MPI rank.
 pub fn generate(case: &Case) -> Result<Deck> {
+    generate_for(case, 1)
+}
+
+/// Writes the deck of a case for `ranks` MPI ranks (`processors * * *` before `read_data` when
+/// more than one; LIGGGHTS then splits the box among them).
+pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     check_expressible(case)?;
-    let layout = Layout::of(case);
+    let mut layout = Layout::of(case);
+    layout.ranks = ranks.max(1);
     let nt = layout.type_material.len();
     let mut files = Vec::new();
     let mut d = String::new();
@@ -287,6 +400,10 @@ pub fn generate(case: &Case) -> Result<Deck> {
     l!("boundary m m m");
     l!("newton off");
     l!("communicate single vel yes");
+    if layout.ranks > 1 {
+        l!("# {} MPI ranks: let LIGGGHTS split the box", layout.ranks);
+        l!("processors * * *");
+    }
     l!("read_data {DATA}");
     l!("");
     l!("# types:");
@@ -452,6 +569,9 @@ pub fn generate(case: &Case) -> Result<Deck> {
 
     // Walls.
     let mut meshes = Vec::new();
+    // Per wall, the nine `fix print` fields of LOADS.
+    let mut load_fields: Vec<[String; 9]> = Vec::new();
+    let mut load_lines: Vec<String> = Vec::new();
     for (k, wall) in case.walls.iter().enumerate() {
         let t = layout.wall_type(wall.material);
         l!(
@@ -461,7 +581,20 @@ pub fn generate(case: &Case) -> Result<Deck> {
         );
         match wall_command(case, k) {
             WallCmd::Primitive(p) => {
-                l!("fix w{k} all wall/gran {model} primitive type {t} {p} {opts}");
+                // store_force: the per-particle wall force, summed into the wall's load below.
+                l!("fix w{k} all wall/gran {model} primitive type {t} {p} store_force yes {opts}");
+                load_lines.extend(primitive_load_lines(k, &wall.geometry));
+                for i in 1..=6 {
+                    let sign = if i <= 3 { "-" } else { "" };
+                    load_lines.push(format!("variable L{k}_{i} equal {sign}c_w{k}_sum[{i}]"));
+                }
+                load_fields.push(std::array::from_fn(|i| {
+                    if i < 6 {
+                        format!("${{L{k}_{}}}", i + 1)
+                    } else {
+                        "0".to_string()
+                    }
+                }));
             }
             WallCmd::Mesh(tris) => {
                 let file = format!("wall_{k}.stl");
@@ -470,7 +603,19 @@ pub fn generate(case: &Case) -> Result<Deck> {
                     Error::Run(format!("wall {}: cannot write its STL: {e}", wall.name))
                 })?;
                 files.push((file.clone(), bytes));
-                l!("fix w{k} all mesh/surface file {file} type {t}");
+                // The stress module sums the force on the mesh and its torque about
+                // reference_point (f_wK[1–3], [4–6], the point itself in [7–9]).
+                let rp = torque_point(wall);
+                l!(
+                    "fix w{k} all mesh/surface/stress file {file} type {t} reference_point {} {} {}",
+                    num(rp.x),
+                    num(rp.y),
+                    num(rp.z)
+                );
+                for i in 1..=9 {
+                    load_lines.push(format!("variable L{k}_{i} equal f_w{k}[{i}]"));
+                }
+                load_fields.push(std::array::from_fn(|i| format!("${{L{k}_{}}}", i + 1)));
                 match &wall.motion {
                     WallMotion::Fixed => {}
                     WallMotion::Translate { velocity } => {
@@ -518,6 +663,26 @@ pub fn generate(case: &Case) -> Result<Deck> {
             num(u.z)
         );
     }
+    l!("# wall loads (force on the wall, torque about the reference point, the point) and the");
+    l!(
+        "# number of particle-particle contacts, every {} steps into {LOADS}",
+        layout.series_every
+    );
+    for line in &load_lines {
+        l!("{line}");
+    }
+    l!("compute n_pa all contact/atom");
+    l!("compute n_ps all reduce sum c_n_pa");
+    l!("variable n_pp equal c_n_ps/2");
+    l!("variable l_step equal step");
+    let fields: Vec<String> = load_fields.iter().flatten().cloned().collect();
+    l!(
+        "fix loads all print {} \"${{l_step}}{}{} ${{n_pp}}\" file {LOADS} screen no title \"# step, per wall fx fy fz tx ty tz rx ry rz, particle contacts\"",
+        layout.series_every,
+        if fields.is_empty() { "" } else { " " },
+        fields.join(" ")
+    );
+    l!("");
     l!("# velocity Verlet, as demx's velocity_verlet");
     l!("fix integrate all nve/sphere");
     l!("timestep {}", num(case.dt));

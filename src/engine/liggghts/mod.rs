@@ -47,11 +47,13 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     let mut case = crate::engine::native::settle(case, folder)?;
     case.settle = None;
     let dir = folder.dir.join(SUBDIR);
-    let deck = generate(&case, &dir)?;
+    let deck = deck::generate_for(&case, runner.ranks)?;
+    deck.write_to(&dir)?;
     folder.log(&format!(
-        "LIGGGHTS: {} steps of {:e} s, deck {}",
+        "LIGGGHTS: {} steps of {:e} s on {} MPI rank(s), deck {}",
         case.steps,
         case.dt,
+        runner.ranks.max(1),
         dir.join(deck::DECK).display()
     ));
     let finished = runner.run(&dir, deck::DECK)?;

@@ -9,12 +9,12 @@ use std::collections::HashMap;
 use std::io::BufRead;
 use std::path::Path;
 
-use super::deck::{Layout, PARTICLE_DUMP, PROBE_DUMP};
+use super::deck::{Layout, LOADS, PARTICLE_DUMP, PROBE_DUMP};
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::io::frame::Frame;
 use crate::physics::conversions::{sphere_inertia, sphere_mass};
-use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory};
+use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
 
 /// One dump frame: the step, the column names and the rows.
 pub struct DumpFrame {
@@ -110,6 +110,51 @@ fn v3(row: &[f64], at: usize) -> [f64; 3] {
     [row[at], row[at + 1], row[at + 2]]
 }
 
+/// Wall samples per wall, and particle–particle contact counts by step.
+type WallLoadsAndContacts = (Vec<Vec<WallSample>>, HashMap<u64, u64>);
+
+/// The wall loads of [`LOADS`]: per wall its samples (force on the wall; torque moved from
+/// LIGGGHTS' reference point r to the layout's point d: τ_d = τ_r + (r − d) × F), and the
+/// particle–particle contact count by step.
+pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndContacts> {
+    let nw = layout.torque_points.len();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut walls = vec![Vec::new(); nw];
+    let mut contacts = HashMap::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |m: String| Error::Run(format!("{}: line {}: {m}", path.display(), k + 1));
+        let vals: std::result::Result<Vec<f64>, _> =
+            line.split_whitespace().map(str::parse::<f64>).collect();
+        let vals = vals.map_err(|e| bad(format!("{e} in {line:?}")))?;
+        if vals.len() != 2 + 9 * nw {
+            return Err(bad(format!(
+                "{} values, expected {} for {nw} walls",
+                vals.len(),
+                2 + 9 * nw
+            )));
+        }
+        let step = vals[0] as u64;
+        for (w, samples) in walls.iter_mut().enumerate() {
+            let v = &vals[1 + 9 * w..10 + 9 * w];
+            let f = crate::geometry::Vec3::new(v[0], v[1], v[2]);
+            let tau = crate::geometry::Vec3::new(v[3], v[4], v[5]);
+            let r = crate::geometry::Vec3::new(v[6], v[7], v[8]);
+            let t = tau + (r - layout.torque_points[w]).cross(&f);
+            samples.push(WallSample {
+                time: step as f64 * dt,
+                force: [f.x, f.y, f.z],
+                torque: [t.x, t.y, t.z],
+            });
+        }
+        contacts.insert(step, vals[1 + 9 * nw].round() as u64);
+    }
+    Ok((walls, contacts))
+}
+
 /// Reads the dumps in `dir` of a run of `case`.
 pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
     let dt = case.dt;
@@ -159,6 +204,13 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             Ok(())
         })?;
     }
+    // Decks written before the loads existed have no LOADS file: their walls stay empty.
+    let loads_path = dir.join(LOADS);
+    let (wall_samples, contacts) = if loads_path.exists() {
+        read_loads(layout, dt, &loads_path)?
+    } else {
+        (vec![Vec::new(); case.walls.len()], HashMap::new())
+    };
     let mut series = Vec::new();
     let mut last = None;
     let g = case.gravity;
@@ -171,8 +223,10 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             f.col("vx")?,
             f.col("omegax")?,
         );
+        // `fix print` runs at the end of steps every, 2·every, …: step 0 has no count.
         let mut row = SeriesRow {
             time: f.step as f64 * dt,
+            particle_contacts: contacts.get(&f.step).copied().unwrap_or(0),
             ..SeriesRow::default()
         };
         let mut frame = Frame {
@@ -213,7 +267,8 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         walls: case
             .walls
             .iter()
-            .map(|w| (w.name.clone(), Vec::new()))
+            .map(|w| w.name.clone())
+            .zip(wall_samples)
             .collect(),
         last,
     })

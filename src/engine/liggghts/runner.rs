@@ -18,6 +18,11 @@ pub struct Runner {
     pub binary: PathBuf,
     /// Wall-clock limit.
     pub timeout: Duration,
+    /// MPI ranks: more than one runs `MPIRUN --allow-run-as-root -np N BINARY -in DECK` (the
+    /// deck then needs `processors * * *`, see `deck::generate_for`).
+    pub ranks: usize,
+    /// The MPI launcher (looked up on PATH when it has no slash).
+    pub mpirun: PathBuf,
 }
 
 impl Default for Runner {
@@ -25,14 +30,21 @@ impl Default for Runner {
         Runner {
             binary: PathBuf::from("liggghts"),
             timeout: Duration::from_secs(3600),
+            ranks: 1,
+            mpirun: PathBuf::from("mpirun"),
         }
     }
 }
 
 /// Whether `liggghts` can be found on PATH (for tests that skip without it).
 pub fn available() -> bool {
+    on_path("liggghts")
+}
+
+/// Whether an executable of this name is on PATH.
+pub fn on_path(name: &str) -> bool {
     std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("liggghts").is_file()))
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join(name).is_file()))
 }
 
 /// The last `n` lines of a file (for error messages).
@@ -62,7 +74,17 @@ impl Runner {
         let start = Instant::now();
         // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (ENGINES.md): keep the screen
         // output and send it to the log instead.
-        let mut child = Command::new(&self.binary)
+        let (program, mut cmd) = if self.ranks > 1 {
+            let mut c = Command::new(&self.mpirun);
+            c.arg("--allow-run-as-root")
+                .arg("-np")
+                .arg(self.ranks.to_string())
+                .arg(&self.binary);
+            (&self.mpirun, c)
+        } else {
+            (&self.binary, Command::new(&self.binary))
+        };
+        let mut child = cmd
             .arg("-in")
             .arg(deck)
             .current_dir(dir)
@@ -71,14 +93,20 @@ impl Runner {
             .stderr(err)
             .spawn()
             .map_err(|e| {
-                if e.kind() == std::io::ErrorKind::NotFound {
+                if e.kind() == std::io::ErrorKind::NotFound && self.ranks > 1 {
+                    Error::Run(format!(
+                        "cannot start {}: not found. Install Open MPI (Debian/Ubuntu package \
+                         `openmpi-bin`), or run with one rank",
+                        program.display()
+                    ))
+                } else if e.kind() == std::io::ErrorKind::NotFound {
                     Error::Run(format!(
                         "cannot start {}: not found. Install LIGGGHTS 3.8 (Debian/Ubuntu package \
                          `liggghts`: apt-get install liggghts)",
                         self.binary.display()
                     ))
                 } else {
-                    Error::Run(format!("cannot start {}: {e}", self.binary.display()))
+                    Error::Run(format!("cannot start {}: {e}", program.display()))
                 }
             })?;
         let status = loop {

@@ -1,0 +1,179 @@
+//! The YADE 2023.02 engine: write an equivalent script and its data ([`script`]), run Debian's
+//! `yade` on it ([`runner`]), read its CSV output back into the common trajectory ([`reader`]).
+//!
+//! What the script says, and why (ENGINES.md has the measurements behind it):
+//!
+//! - linear law → `ViscElMat` with explicit `kn`, `ks`, `cn`, `cs` (never the tc/en mode, which
+//!   gives a wall the sphere's mass), per-material values solved so that YADE's series
+//!   combination x₁x₂/(x₁+x₂) gives each pair's resolved value (2× for equal materials), and
+//!   `frictionAngle` = atan(μ) (never YADE's default 0.5 rad);
+//! - YADE always clips the normal force at zero: a case with `attraction = true` is refused as
+//!   not comparable, with the reason (`demx gen --update` writes it to `NOT_COMPARABLE.txt`);
+//! - ViscElPhys caps the shear spring alone (LIGGGHTS' rule) and facets put the contact point at
+//!   r − δ/2: a case asking for `coulomb_limit = "total"` or `lever_arm = "radius"` is refused.
+//!   Planes therefore become one large facet (not `utils.wall`, whose lever arm is r − δ, and not
+//!   two triangles, whose shared diagonal YADE would count twice); meshes and cylinders become
+//!   facets from the STL demx writes, moved by `TranslationEngine` / `RotationEngine`;
+//! - the Hertz law and the Euler integrator are not written (refused);
+//! - `NewtonIntegrator(damping=0)`, the case's gravity and fixed `O.dt`; the initial velocities
+//!   are shifted by −g Δt/2 because YADE's leapfrog takes them as v(−Δt/2);
+//! - recording by a `PyRunner` before `NewtonIntegrator` (see [`script`]'s header text for why it
+//!   is not first), full-precision CSV.
+//!
+//! A run goes into `RUN/yade/` (script, data, STL, CSV, `yade.log`); the trajectory feeds the
+//! same metrics as a native run, and `metrics.json` lists the script's caveats.
+
+pub mod reader;
+pub mod runner;
+pub mod script;
+
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::run_folder::RunFolder;
+use crate::trajectory::Trajectory;
+
+pub use runner::{Finished, Runner};
+
+/// The folder inside the run folder that holds YADE's files.
+pub const SUBDIR: &str = "yade";
+
+/// The file that stands for a script the generator refuses to write (the reason).
+pub const NOT_COMPARABLE: &str = "NOT_COMPARABLE.txt";
+
+/// Generates the script of `case` into `dir` (for `demx gen yade`).
+pub fn generate(case: &Case, dir: &std::path::Path) -> Result<script::Script> {
+    let s = script::generate(case)?;
+    s.write_to(dir)?;
+    Ok(s)
+}
+
+/// What a YADE run reports (the runner's numbers and the script's caveats).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RunReport {
+    /// The process.
+    #[serde(flatten)]
+    pub finished: Finished,
+    /// Where the comparison with the other engines needs care.
+    pub caveats: Vec<String>,
+    /// Why this run is not comparable with the other engines (empty: it is).
+    pub not_comparable: Vec<String>,
+}
+
+/// Runs a case in YADE: settles its particles natively first when the case asks, writes the
+/// script into `RUN/yade/`, runs it and reads the trajectory back.
+pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajectory, RunReport)> {
+    folder.write("case.toml", case.source.as_bytes())?;
+    let mut case = crate::engine::native::settle(case, folder)?;
+    case.settle = None;
+    let dir = folder.dir.join(SUBDIR);
+    let s = generate(&case, &dir)?;
+    folder.log(&format!(
+        "YADE: {} steps of {:e} s, script {}",
+        case.steps,
+        case.dt,
+        dir.join(script::SCRIPT).display()
+    ));
+    for c in &s.caveats {
+        folder.log(&format!("caveat: {c}"));
+    }
+    for c in &s.not_comparable {
+        folder.log(&format!("not comparable: {c}"));
+    }
+    let finished = runner.run(&dir, script::SCRIPT, script::DONE)?;
+    folder.log(&format!(
+        "YADE finished in {:.2} s (O.realtime {:?} s)",
+        finished.wall_time_s, finished.realtime_s
+    ));
+    let traj = reader::read(&case, &s.layout, &dir)?;
+    Ok((
+        traj,
+        RunReport {
+            finished,
+            caveats: s.caveats,
+            not_comparable: s.not_comparable,
+        },
+    ))
+}
+
+/// The files `demx gen` writes for the case file `path` into `yade_scripts/NAME/`: the script's
+/// files, or [`NOT_COMPARABLE`] with the reason when YADE cannot express the case.
+pub fn expected_inputs(path: &std::path::Path) -> Result<Vec<(String, Vec<u8>)>> {
+    let case = Case::load(path)?;
+    Ok(match script::generate(&case) {
+        Ok(s) if s.not_comparable.is_empty() => s.files,
+        // YADE runs it, but the comparison is void: the script and the reason.
+        Ok(s) => {
+            let mut files = s.files;
+            let reason: String = s
+                .not_comparable
+                .iter()
+                .map(|r| format!("not comparable: {r}\n"))
+                .collect();
+            files.push((NOT_COMPARABLE.to_string(), reason.into_bytes()));
+            files
+        }
+        Err(Error::Input { key, message, .. }) => vec![(
+            NOT_COMPARABLE.to_string(),
+            format!("not comparable: {key}: {message}\n").into_bytes(),
+        )],
+        Err(e) => return Err(e),
+    })
+}
+
+fn case_files(cases: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut tomls: Vec<_> = std::fs::read_dir(cases)
+        .map_err(|e| Error::io(cases, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    tomls.sort();
+    Ok(tomls)
+}
+
+/// Writes `scripts/NAME/` for every `cases/NAME.toml` (what `demx gen --check` expects).
+pub fn write_inputs(cases: &std::path::Path, scripts: &std::path::Path) -> Result<()> {
+    for t in case_files(cases)? {
+        let dir = scripts.join(t.file_stem().unwrap_or_default());
+        let files = expected_inputs(&t)?;
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        }
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        for (f, bytes) in files {
+            let p = dir.join(f);
+            std::fs::write(&p, bytes).map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Compares `scripts/NAME/` with what the generator writes for every `cases/NAME.toml`; one
+/// line per difference (empty: all match).
+pub fn check_inputs(cases: &std::path::Path, scripts: &std::path::Path) -> Result<Vec<String>> {
+    let mut diffs = Vec::new();
+    for t in &case_files(cases)? {
+        let name = t
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
+        let dir = scripts.join(&name);
+        let files = expected_inputs(t)?;
+        for (f, bytes) in &files {
+            match std::fs::read(dir.join(f)) {
+                Ok(b) if &b == bytes => {}
+                Ok(_) => diffs.push(format!("{name}/{f}: differs")),
+                Err(_) => diffs.push(format!("{name}/{f}: missing")),
+            }
+        }
+        if let Ok(rd) = std::fs::read_dir(&dir) {
+            for e in rd.flatten() {
+                let f = e.file_name().to_string_lossy().to_string();
+                if !files.iter().any(|(n, _)| *n == f) {
+                    diffs.push(format!("{name}/{f}: not written by the generator"));
+                }
+            }
+        }
+    }
+    Ok(diffs)
+}

@@ -1,0 +1,163 @@
+//! Reading the script's CSV files back into the common [`Trajectory`].
+//!
+//! Every file has a header line and rows that start with the step (`O.iter` when the recorder
+//! ran, so the time is step × Δt); numbers are Python `repr` (the shortest text that reads back
+//! as the same double). Velocities are already the full-step ones (see the script's header).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use super::script::{Layout, CONTACTS, PARTICLES, PROBES, WALLS};
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::io::frame::Frame;
+use crate::physics::conversions::{sphere_inertia, sphere_mass};
+use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
+
+/// The rows of one CSV file (header checked, each row parsed as numbers).
+fn rows(path: &Path, header: &str) -> Result<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = text.lines();
+    let bad = |k: usize, m: String| Error::Run(format!("{}: line {k}: {m}", path.display()));
+    match lines.next() {
+        Some(h) if h.trim() == header => {}
+        other => return Err(bad(1, format!("expected header {header:?}, got {other:?}"))),
+    }
+    let ncols = header.split(',').count();
+    let mut out = Vec::new();
+    for (k, l) in lines.enumerate() {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let r: std::result::Result<Vec<f64>, _> = l.split(',').map(|x| x.trim().parse()).collect();
+        let r = r.map_err(|e| bad(k + 2, format!("{e} in {l:?}")))?;
+        if r.len() != ncols {
+            return Err(bad(
+                k + 2,
+                format!("{} values for {ncols} columns", r.len()),
+            ));
+        }
+        out.push(r);
+    }
+    Ok(out)
+}
+
+fn v3(r: &[f64], at: usize) -> [f64; 3] {
+    [r[at], r[at + 1], r[at + 2]]
+}
+
+/// Reads the CSV files in `dir` of a run of `case`.
+pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
+    let dt = case.dt;
+    let spheres: HashMap<u64, &crate::case::InitialSphere> =
+        case.spheres.iter().map(|s| (s.id, s)).collect();
+    let mut probes: Vec<Probe> = layout
+        .probe_ids
+        .iter()
+        .map(|&id| Probe {
+            id,
+            radius: spheres.get(&id).map_or(0.0, |s| s.radius),
+            mass: spheres.get(&id).map_or(0.0, |s| {
+                sphere_mass(case.materials[s.material as usize].density, s.radius)
+            }),
+            samples: Vec::new(),
+        })
+        .collect();
+    let slot: HashMap<u64, usize> = layout
+        .probe_ids
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| (id, k))
+        .collect();
+    for r in rows(
+        &dir.join(PROBES),
+        "step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz",
+    )? {
+        if let Some(&k) = slot.get(&(r[1] as u64)) {
+            probes[k].samples.push(ProbeSample {
+                time: r[0] * dt,
+                position: v3(&r, 2),
+                velocity: v3(&r, 5),
+                spin: v3(&r, 8),
+                force: v3(&r, 11),
+            });
+        }
+    }
+    // Series and the last frame from the particle rows, grouped by step (written in order).
+    let g = case.gravity;
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut series: Vec<SeriesRow> = Vec::new();
+    let mut last: Option<Frame> = None;
+    for r in rows(
+        &dir.join(PARTICLES),
+        "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz",
+    )? {
+        let step = r[0] as u64;
+        if last.as_ref().is_none_or(|f| f.step != step) {
+            series.push(SeriesRow {
+                time: step as f64 * dt,
+                ..SeriesRow::default()
+            });
+            last = Some(Frame {
+                step,
+                time: step as f64 * dt,
+                ..Frame::default()
+            });
+        }
+        let (row, frame) = (series.last_mut().unwrap(), last.as_mut().unwrap());
+        let material = r[2] as u32;
+        let density = case
+            .materials
+            .get(material as usize)
+            .ok_or_else(|| Error::Run(format!("{PARTICLES}: unknown material {material}")))?
+            .density;
+        let radius = r[3];
+        let m = sphere_mass(density, radius);
+        let (p, v, w) = (v3(&r, 4), v3(&r, 7), v3(&r, 10));
+        row.kinetic += 0.5 * m * dot(v, v);
+        row.rotational += 0.5 * sphere_inertia(m, radius) * dot(w, w);
+        row.potential -= m * dot(g, p);
+        frame.id.push(r[1] as u64);
+        frame.material.push(material);
+        frame.radius.push(radius);
+        frame.position.push(p);
+        frame.velocity.push(v);
+        frame.spin.push(w);
+    }
+    let counts: HashMap<u64, (u64, u64)> =
+        rows(&dir.join(CONTACTS), "step,particle_contacts,wall_contacts")?
+            .into_iter()
+            .map(|r| (r[0] as u64, (r[1] as u64, r[2] as u64)))
+            .collect();
+    for row in &mut series {
+        let step = (row.time / dt).round() as u64;
+        if let Some(&(p, w)) = counts.get(&step) {
+            row.particle_contacts = p;
+            row.wall_contacts = w;
+        }
+    }
+    let mut walls: Vec<(String, Vec<WallSample>)> = case
+        .walls
+        .iter()
+        .map(|w| (w.name.clone(), Vec::new()))
+        .collect();
+    for r in rows(&dir.join(WALLS), "step,wall,fx,fy,fz,tx,ty,tz")? {
+        let k = r[1] as usize;
+        let w = walls
+            .get_mut(k)
+            .ok_or_else(|| Error::Run(format!("{WALLS}: unknown wall {k}")))?;
+        w.1.push(WallSample {
+            time: r[0] * dt,
+            force: v3(&r, 2),
+            torque: v3(&r, 5),
+        });
+    }
+    Ok(Trajectory {
+        engine: "yade".into(),
+        dt,
+        probes,
+        series,
+        walls,
+        last,
+    })
+}

@@ -1,0 +1,141 @@
+//! Starting YADE: `yade -n -j N -x script.py` with an argument list (never a shell), in the run
+//! folder, `OMP_WAIT_POLICY=PASSIVE` (with a busy core, OpenMP's default spinning made `-j 2` 12×
+//! slower than `-j 1`, ENGINES.md), standard output and error into `yade.log`, killed when it runs
+//! past its time limit. Every file it wrote is kept, whatever happened.
+//!
+//! Note for users who care about open ports: every `yade` process opens a TCP Python prompt on
+//! localhost (guarded by an auth cookie) and an XML-RPC info server while it runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+
+/// The log YADE's output goes to, in the run folder.
+pub const LOG: &str = "yade.log";
+
+/// How to start YADE.
+#[derive(Clone, Debug)]
+pub struct Runner {
+    /// The executable (looked up on PATH when it has no slash).
+    pub binary: PathBuf,
+    /// Wall-clock limit.
+    pub timeout: Duration,
+    /// OpenMP threads (`-j N`); capped at the cores this process may use.
+    pub threads: usize,
+}
+
+impl Default for Runner {
+    fn default() -> Self {
+        Runner {
+            binary: PathBuf::from("yade"),
+            timeout: Duration::from_secs(3600),
+            threads: 1,
+        }
+    }
+}
+
+/// Whether `yade` can be found on PATH (for tests that skip without it).
+pub fn available() -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("yade").is_file()))
+}
+
+/// The last `n` lines of a file (for error messages).
+pub fn tail(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Finished {
+    /// Wall-clock time of the process (start-up included, several seconds), s.
+    pub wall_time_s: f64,
+    /// YADE's own `O.realtime` after the run, s (from the script's completion file).
+    pub realtime_s: Option<f64>,
+    /// Threads YADE was given.
+    pub threads: usize,
+}
+
+impl Runner {
+    /// Runs `script` (a file name in `dir`) in `dir`. The script must write `done` (the
+    /// completion file named by the caller) when it reaches its end: YADE can exit 0 after an
+    /// exception in a `-x` script, so the exit status alone proves nothing.
+    pub fn run(&self, dir: &Path, script: &str, done: &str) -> Result<Finished> {
+        let log_path = dir.join(LOG);
+        let _ = std::fs::remove_file(dir.join(done));
+        let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
+        let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = self.threads.clamp(1, cores);
+        let start = Instant::now();
+        let mut child = Command::new(&self.binary)
+            .arg("-n")
+            .arg("-j")
+            .arg(threads.to_string())
+            .arg("-x")
+            .arg(script)
+            .current_dir(dir)
+            .env("OMP_WAIT_POLICY", "PASSIVE")
+            .env("OMP_NUM_THREADS", threads.to_string())
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| {
+                if e.kind() == std::io::ErrorKind::NotFound {
+                    Error::Run(format!(
+                        "cannot start {}: not found. Install YADE 2023.02 (Debian/Ubuntu package \
+                         `yade`: apt-get install yade)",
+                        self.binary.display()
+                    ))
+                } else {
+                    Error::Run(format!("cannot start {}: {e}", self.binary.display()))
+                }
+            })?;
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(s)) => break s,
+                Ok(None) => {}
+                Err(e) => return Err(Error::Run(format!("waiting for YADE: {e}"))),
+            }
+            if start.elapsed() > self.timeout {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(Error::Run(format!(
+                    "YADE ran past its time limit of {:.0} s and was stopped; files kept in {}; \
+                     last lines of {LOG}:\n{}",
+                    self.timeout.as_secs_f64(),
+                    dir.display(),
+                    tail(&log_path, 20)
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let wall_time_s = start.elapsed().as_secs_f64();
+        let done_text = std::fs::read_to_string(dir.join(done)).ok();
+        if !status.success() || done_text.is_none() {
+            return Err(Error::Run(format!(
+                "YADE failed ({status}{}); files kept in {}; last lines of {LOG}:\n{}",
+                if done_text.is_none() {
+                    ", the script did not reach its end"
+                } else {
+                    ""
+                },
+                dir.display(),
+                tail(&log_path, 20)
+            )));
+        }
+        let realtime_s = done_text
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["realtime"].as_f64());
+        Ok(Finished {
+            wall_time_s,
+            realtime_s,
+            threads,
+        })
+    }
+}

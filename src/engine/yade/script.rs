@@ -1,0 +1,914 @@
+//! The script writer: a case → a YADE 2023.02 script (`script.py`), the data it reads
+//! (`case.json`) and the STL files of its mesh walls (`wall_K.stl`).
+//!
+//! The script's Python text never holds a string from the case: it opens `case.json` (its name is
+//! the one literal, produced by [`py_str`]) and builds everything from it. User text (case,
+//! material and wall names, derivations) appears only in comments, through [`comment`], which
+//! removes line breaks (the only way out of a Python comment).
+//!
+//! Materials. YADE keeps parameters per material and combines the two materials of a contact in
+//! series (`Ip2_ViscElMat_ViscElMat_ViscElPhys`: k = k₁k₂/(k₁+k₂), the same for cn, ks, cs), while
+//! the case gives per-pair values. demx makes one YADE material per case material used by
+//! particles and one per case material used by walls ("slots", as LIGGGHTS' atom types), and
+//! solves, for each of k_n, k_t, η_n, η_t separately, the compliances c = 1/x of the slots so that
+//! c_a + c_b = 1/x_ab for every pair that can touch ([`solve_series`]): a pair of two equal slots
+//! gets 2× the pair value each; a slot that meets an already fixed one gets the rest,
+//! 1/(1/x_ab − 1/x_other); a pair of two free slots is split equally (2× each). A case whose pairs
+//! cannot all be met with positive values is refused, with the reason (e.g. a wall pair stiffer
+//! than twice the particles' own pair: a series combination is below its softer part). Friction:
+//! YADE's material rule tan(min(φ₁, φ₂)) cannot express every table, so the angle atan(μ) is given
+//! per pair through Ip2's `frictAngle` MatchMaker (keyed by material ids).
+
+use std::fmt::Write as _;
+
+use serde_json::json;
+
+use crate::case::{Case, Integrator, LawKind};
+use crate::error::{Error, Result};
+use crate::geometry::stl::write_stl_ascii;
+use crate::geometry::walls::{WallGeometry, WallMotion};
+use crate::geometry::Vec3;
+use crate::physics::contact::{CoulombLimit, LeverArm, LinearParams};
+
+/// The script's file name.
+pub const SCRIPT: &str = "script.py";
+/// The data file the script reads.
+pub const DATA: &str = "case.json";
+/// Probe samples written by the script.
+pub const PROBES: &str = "probes.csv";
+/// All particles every series step.
+pub const PARTICLES: &str = "particles.csv";
+/// Contact counts every series step.
+pub const CONTACTS: &str = "contacts.csv";
+/// Wall loads every series step.
+pub const WALLS: &str = "walls.csv";
+/// Written by the script when it reaches its end.
+pub const DONE: &str = "done.json";
+
+/// How the case maps onto YADE materials and outputs (the reader needs it too).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// Case material of each YADE material slot.
+    pub slot_material: Vec<u32>,
+    /// Whether each slot is a wall slot.
+    pub slot_is_wall: Vec<bool>,
+    /// The probe particles' ids, in the order native records them.
+    pub probe_ids: Vec<u64>,
+    /// Steps between records (native's series rate).
+    pub series_every: u64,
+}
+
+impl Layout {
+    /// The layout of a case.
+    pub fn of(case: &Case) -> Layout {
+        let n = case.materials.len() as u32;
+        let mut slot_material = Vec::new();
+        let mut slot_is_wall = Vec::new();
+        for m in 0..n {
+            if case.spheres.iter().any(|s| s.material == m) {
+                slot_material.push(m);
+                slot_is_wall.push(false);
+            }
+        }
+        for m in 0..n {
+            if case.walls.iter().any(|w| w.material == m) {
+                slot_material.push(m);
+                slot_is_wall.push(true);
+            }
+        }
+        // The same probe list and order as the native recorder.
+        let mut probe_ids = case.file.output.probes.clone();
+        if let Some(crate::case::Analysis::Impact {
+            particle, other, ..
+        }) = &case.file.analysis
+        {
+            for id in std::iter::once(particle).chain(other.iter()) {
+                if !probe_ids.contains(id) {
+                    probe_ids.push(*id);
+                }
+            }
+        }
+        let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
+        Layout {
+            slot_material,
+            slot_is_wall,
+            probe_ids,
+            series_every,
+        }
+    }
+
+    fn slot(&self, m: u32, wall: bool) -> usize {
+        self.slot_material
+            .iter()
+            .zip(&self.slot_is_wall)
+            .position(|(&sm, &w)| sm == m && w == wall)
+            .expect("every used material has a slot")
+    }
+}
+
+/// A generated script: file names (all plain, in one folder) and contents.
+#[derive(Clone, Debug)]
+pub struct Script {
+    /// The files, script first.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// The material and output layout.
+    pub layout: Layout,
+    /// Where the comparison with the other engines needs care (also in the script's header).
+    pub caveats: Vec<String>,
+    /// Why the run, though YADE can do it, cannot be compared with the other engines (also in
+    /// the script's header); empty when it can.
+    pub not_comparable: Vec<String>,
+}
+
+impl Script {
+    /// Writes the files into `dir` (created if needed).
+    pub fn write_to(&self, dir: &std::path::Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        for (name, bytes) in &self.files {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).map_err(|e| Error::io(&p, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// A string made safe for a Python `#` comment: a comment ends only at a line break, so every
+/// control character and Unicode line or paragraph separator becomes a space.
+pub fn comment(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{85}') {
+                ' '
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// A Python string literal that evaluates to `s`: single-quoted, pure ASCII, with backslash,
+/// quote and every non-printable or non-ASCII character escaped (`\xNN`, `\uNNNN`, `\UNNNNNNNN`).
+pub fn py_str(s: &str) -> String {
+    let mut out = String::from("'");
+    for c in s.chars() {
+        match c {
+            '\\' => out.push_str("\\\\"),
+            '\'' => out.push_str("\\'"),
+            ' '..='~' => out.push(c),
+            c if (c as u32) < 0x100 => {
+                let _ = write!(out, "\\x{:02x}", c as u32);
+            }
+            c if (c as u32) < 0x10000 => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => {
+                let _ = write!(out, "\\U{:08x}", c as u32);
+            }
+        }
+    }
+    out.push('\'');
+    out
+}
+
+fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+fn unsupported(case: &Case, key: &str, what: &str) -> Error {
+    Error::input(
+        &case.path,
+        key,
+        format!("YADE 2023.02 cannot express {what}"),
+    )
+}
+
+/// Refuses what YADE (through this writer) cannot express.
+fn check_expressible(case: &Case) -> Result<()> {
+    if case.law != LawKind::Linear {
+        return Err(unsupported(
+            case,
+            "contact.law",
+            "the Hertz law through demx yet (only the linear law via ViscElMat is written)",
+        ));
+    }
+    if case.attraction {
+        return Err(unsupported(
+            case,
+            "contact.attraction",
+            "an attractive normal force: Law2_ScGeom_ViscElPhys_Basic always clips F_n at zero, so a case with attraction = true is not comparable (use attraction = false)",
+        ));
+    }
+    if case.integrator != Integrator::VelocityVerlet {
+        return Err(unsupported(
+            case,
+            "simulation.integrator",
+            "the `euler` integrator (NewtonIntegrator is a leapfrog, equivalent to velocity Verlet): use integrator = \"velocity_verlet\"",
+        ));
+    }
+    if case.file.contact.coulomb_limit != CoulombLimit::Spring {
+        return Err(unsupported(
+            case,
+            "contact.coulomb_limit",
+            "a Coulomb limit on the total tangential force (ViscElPhys caps the shear spring alone): use coulomb_limit = \"spring\"",
+        ));
+    }
+    if case.file.contact.lever_arm != LeverArm::OverlapMidpoint {
+        return Err(unsupported(
+            case,
+            "contact.lever_arm",
+            "the lever arm r (facets put the contact point in the middle of the overlap, r − δ/2, utils.wall on the plane, r − δ; neither is r): use lever_arm = \"overlap_midpoint\"",
+        ));
+    }
+    if case.settle.is_some() {
+        return Err(unsupported(
+            case,
+            "particles.settle",
+            "demx's settling stage in the script: `demx run --engine yade` settles natively first; for a script, save the packing with `demx pack` and load it with kind = \"file\"",
+        ));
+    }
+    if case.spheres.is_empty() {
+        return Err(unsupported(case, "particles", "a case without particles"));
+    }
+    Ok(())
+}
+
+/// Centre and extent of the particles (as the native recorder and the LIGGGHTS deck tessellate).
+fn particle_extent(case: &Case) -> (Vec3, f64) {
+    let n = case.spheres.len().max(1) as f64;
+    let c = case
+        .spheres
+        .iter()
+        .fold(Vec3::zeros(), |a, s| a + Vec3::from(s.position) / n);
+    let e = case
+        .spheres
+        .iter()
+        .map(|s| (Vec3::from(s.position) - c).norm() + 2.0 * s.radius)
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    (c, e)
+}
+
+/// A plane as one triangle (no shared edge, which YADE would count twice) whose inscribed circle
+/// has radius `reach` around the particles' centroid projected on the plane. Vertex order gives
+/// the plane's normal by the right-hand rule.
+fn plane_triangle(point: &Vec3, normal: &Vec3, centre: &Vec3, reach: f64) -> [Vec3; 3] {
+    let n = normal.normalize();
+    let c = centre - n * (centre - point).dot(&n);
+    let helper = if n.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    let u = n.cross(&helper).normalize();
+    let v = n.cross(&u);
+    // Circumradius 2 × inradius for an equilateral triangle.
+    let corner = |deg: f64| {
+        let a = deg.to_radians();
+        c + (u * a.cos() + v * a.sin()) * (2.0 * reach)
+    };
+    [corner(90.0), corner(210.0), corner(330.0)]
+}
+
+/// One of the four linear quantities, for [`solve_series`].
+struct Quantity {
+    key: &'static str,
+    unit: &'static str,
+    get: fn(&LinearParams) -> f64,
+}
+
+const QUANTITIES: [Quantity; 4] = [
+    Quantity {
+        key: "kn",
+        unit: "N/m",
+        get: |p| p.k_n,
+    },
+    Quantity {
+        key: "ks",
+        unit: "N/m",
+        get: |p| p.k_t,
+    },
+    Quantity {
+        key: "cn",
+        unit: "N·s/m",
+        get: |p| p.eta_n,
+    },
+    Quantity {
+        key: "cs",
+        unit: "N·s/m",
+        get: |p| p.eta_t,
+    },
+];
+
+/// Per-slot values x_s with x_a x_b/(x_a + x_b) = target for every (a, b, target, label), and
+/// each value's derivation. A zero target needs zero on both sides (YADE gives 0 for a zero
+/// operand, checked on 2023.02). Errors: the reason no positive solution was found.
+pub fn solve_series(
+    nslots: usize,
+    pairs: &[(usize, usize, f64, String)],
+    unit: &str,
+) -> std::result::Result<Vec<(f64, String)>, String> {
+    let mut x: Vec<Option<(f64, String)>> = vec![None; nslots];
+    if pairs.iter().any(|p| p.2 == 0.0) {
+        if pairs.iter().all(|p| p.2 == 0.0) {
+            return Ok((0..nslots)
+                .map(|_| (0.0, "0 (every pair's value is 0)".to_string()))
+                .collect());
+        }
+        return Err(
+            "some pairs have a zero value and others not: a series combination cannot give both"
+                .into(),
+        );
+    }
+    // Pairs of a slot with itself fix it first.
+    for (a, b, t, l) in pairs {
+        if a == b && x[*a].is_none() {
+            x[*a] = Some((
+                2.0 * t,
+                format!(
+                    "2 × {} {unit} (series of two equal values gives the pair {l})",
+                    num(*t)
+                ),
+            ));
+        }
+    }
+    loop {
+        let mut changed = false;
+        for (a, b, t, l) in pairs {
+            let (a, b) = (*a, *b);
+            match (&x[a], &x[b]) {
+                (Some((xa, _)), None) | (None, Some((xa, _))) => {
+                    let other = if x[a].is_some() { b } else { a };
+                    let c = 1.0 / t - 1.0 / xa;
+                    if c <= 0.0 {
+                        return Err(format!(
+                            "pair {l} needs {} {unit} but its other material already gives {} {unit} in series (only a larger pair value than half of it can be met)",
+                            num(*t),
+                            num(*xa)
+                        ));
+                    }
+                    x[other] = Some((
+                        1.0 / c,
+                        format!(
+                            "1/(1/{} − 1/{}) {unit} (pair {l}: {} in series with the other material's {})",
+                            num(*t),
+                            num(*xa),
+                            num(*t),
+                            num(*xa)
+                        ),
+                    ));
+                    changed = true;
+                }
+                _ => {}
+            }
+        }
+        if changed {
+            continue;
+        }
+        // A pair of two free slots: split equally, then propagate again.
+        match pairs
+            .iter()
+            .find(|(a, b, _, _)| x[*a].is_none() && x[*b].is_none())
+        {
+            Some((a, b, t, l)) => {
+                for s in [*a, *b] {
+                    x[s] = Some((
+                        2.0 * t,
+                        format!(
+                            "2 × {} {unit} (pair {l} split equally between its two materials)",
+                            num(*t)
+                        ),
+                    ));
+                }
+            }
+            None => break,
+        }
+    }
+    for (a, b, t, l) in pairs {
+        let (xa, xb) = (x[*a].as_ref().unwrap().0, x[*b].as_ref().unwrap().0);
+        let got = xa * xb / (xa + xb);
+        if ((got - t) / t).abs() > 1e-12 {
+            return Err(format!(
+                "pair {l} needs {} {unit} but the per-material values give {} in series",
+                num(*t),
+                num(got)
+            ));
+        }
+    }
+    Ok(x.into_iter()
+        .map(|v| v.unwrap_or((1.0, "1 (never in contact: any value)".to_string())))
+        .collect())
+}
+
+/// The script, data and STL files of a case.
+pub fn generate(case: &Case) -> Result<Script> {
+    check_expressible(case)?;
+    let layout = Layout::of(case);
+    let ns = layout.slot_material.len();
+    let mname = |m: u32| case.materials[m as usize].name.clone();
+    // Every pair of slots that can touch, with its resolved parameters.
+    let mut pairs = Vec::new();
+    for a in 0..ns {
+        for b in a..ns {
+            let (ma, mb) = (layout.slot_material[a], layout.slot_material[b]);
+            let p = match (layout.slot_is_wall[a], layout.slot_is_wall[b]) {
+                (false, false) => {
+                    let n_a = case.spheres.iter().filter(|s| s.material == ma).count();
+                    if a == b && n_a < 2 {
+                        None
+                    } else {
+                        case.pairs.particle(ma, mb)
+                    }
+                }
+                (false, true) => case.pairs.wall(ma, mb),
+                (true, false) => case.pairs.wall(mb, ma),
+                (true, true) => None,
+            };
+            if let Some(p) = p {
+                let label = format!(
+                    "{}–{}{}",
+                    mname(ma),
+                    mname(mb),
+                    if layout.slot_is_wall[b] {
+                        " (wall)"
+                    } else {
+                        ""
+                    }
+                );
+                pairs.push((a, b, p, label));
+            }
+        }
+    }
+    if pairs.is_empty() {
+        return Err(unsupported(
+            case,
+            "interaction",
+            "a case in which nothing can touch",
+        ));
+    }
+    let mut values: Vec<Vec<(f64, String)>> = Vec::new();
+    for q in &QUANTITIES {
+        let list: Vec<(usize, usize, f64, String)> = pairs
+            .iter()
+            .map(|(a, b, p, l)| (*a, *b, (q.get)(&p.linear.expect("linear law")), l.clone()))
+            .collect();
+        values.push(solve_series(ns, &list, q.unit).map_err(|m| {
+            unsupported(
+                case,
+                "interaction",
+                &format!(
+                    "these pair values of {} with per-material parameters: {m}",
+                    q.key
+                ),
+            )
+        })?);
+    }
+    // Friction: per pair through Ip2's `frictAngle` MatchMaker (material ids → angle), since
+    // YADE's own rule tan(min(φ₁, φ₂)) cannot give, e.g., glass–glass 0.4 and glass–steel 0.5.
+    // Each material's frictionAngle (the largest atan(μ) of its pairs) is only the fallback of
+    // pairs that never touch.
+    let mut phi = vec![None::<f64>; ns];
+    for (a, b, p, _) in &pairs {
+        let f = p.mu.atan();
+        for s in [*a, *b] {
+            phi[s] = Some(phi[s].map_or(f, |x: f64| x.max(f)));
+        }
+    }
+    let phi: Vec<f64> = phi.into_iter().map(|f| f.unwrap_or(0.0)).collect();
+    let friction: Vec<_> = pairs
+        .iter()
+        .map(|(a, b, p, _)| json!([a, b, p.mu.atan()]))
+        .collect();
+
+    // Leapfrog: YADE takes a body's velocity as v(−Δt/2). With no contact at t = 0 the
+    // acceleration is g, so v(−Δt/2) = v(0) − g Δt/2 gives the velocity-Verlet v(Δt/2).
+    let g = Vec3::from(case.gravity);
+    let shift = -g * (0.5 * case.dt);
+    let mut caveats = Vec::new();
+    let (centre, extent) = particle_extent(case);
+    let reach = 100.0 * extent;
+    let mut walls_json = Vec::new();
+    let mut files = Vec::new();
+    let mut wall_lines = Vec::new();
+    for (k, w) in case.walls.iter().enumerate() {
+        let slot = layout.slot(w.material, true);
+        let (kind, tris) = match &w.geometry {
+            WallGeometry::Plane { point, normal } => {
+                wall_lines.push(format!(
+                    "wall {k} ({}): plane → one facet, inscribed radius {} m = 100 × the particles' extent {} m around their centroid (facets: lever arm r − δ/2 as the case asks; utils.wall would give r − δ)",
+                    w.name,
+                    num(reach),
+                    num(extent)
+                ));
+                (
+                    "triangles",
+                    vec![plane_triangle(point, normal, &centre, reach)],
+                )
+            }
+            WallGeometry::Cylinder { .. } => {
+                caveats.push(format!("wall {} is a cylinder tessellated into facets: YADE counts a contact on an edge shared by two facets twice", w.name));
+                wall_lines.push(format!(
+                    "wall {k} ({}): cylinder → facets of demx's tessellation, wall_{k}.stl",
+                    w.name
+                ));
+                ("stl", w.surface_triangles(0.0, &centre, extent))
+            }
+            WallGeometry::Mesh { mesh, .. } => {
+                caveats.push(format!("wall {} is a mesh: YADE counts a contact on an edge shared by two facets twice (LIGGGHTS and native once)", w.name));
+                wall_lines.push(format!(
+                    "wall {k} ({}): mesh → facets, wall_{k}.stl",
+                    w.name
+                ));
+                ("stl", mesh.to_triangles())
+            }
+        };
+        let motion = match &w.motion {
+            WallMotion::Fixed => json!({"kind": "fixed"}),
+            WallMotion::Translate { velocity } => {
+                let s = velocity.norm();
+                let axis = if s > 0.0 { velocity / s } else { Vec3::z() };
+                json!({"kind": "translate", "axis": [axis.x, axis.y, axis.z], "speed": s})
+            }
+            WallMotion::Rotate {
+                origin,
+                axis,
+                omega,
+            } => {
+                json!({"kind": "rotate", "axis": [axis.x, axis.y, axis.z], "omega": omega,
+                       "origin": [origin.x, origin.y, origin.z]})
+            }
+        };
+        let mut wj = json!({"name": w.name, "slot": slot, "kind": kind, "motion": motion});
+        if kind == "stl" {
+            let file = format!("wall_{k}.stl");
+            let mut bytes = Vec::new();
+            write_stl_ascii(&mut bytes, &format!("wall_{k}"), &tris)
+                .map_err(|e| Error::Run(format!("wall {}: cannot write its STL: {e}", w.name)))?;
+            files.push((file.clone(), bytes));
+            wj["stl"] = json!(file);
+        } else {
+            wj["triangles"] = json!(tris
+                .iter()
+                .map(|t| t.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>())
+                .collect::<Vec<_>>());
+        }
+        walls_json.push(wj);
+    }
+    // Initial contacts would add a force to the half-step shift: say so.
+    let touching = case.spheres.iter().any(|s| {
+        let p = Vec3::from(s.position);
+        case.walls
+            .iter()
+            .any(|w| w.distance(0.0, &p, s.radius).is_some_and(|d| d < 0.0))
+    }) || (case.spheres.len() <= 2000
+        && case.spheres.iter().enumerate().any(|(i, a)| {
+            case.spheres[i + 1..].iter().any(|b| {
+                (Vec3::from(a.position) - Vec3::from(b.position)).norm() < a.radius + b.radius
+            })
+        }));
+    if touching {
+        caveats.push("particles touch at t = 0: the leapfrog half-step shift of the initial velocities uses gravity alone, not the initial contact forces".to_string());
+    }
+
+    let not_comparable = shared_edge_hits(case);
+
+    let materials_json: Vec<_> = (0..ns)
+        .map(|s| {
+            json!({
+                "case_material": case.materials[layout.slot_material[s] as usize].name,
+                "walls": layout.slot_is_wall[s],
+                "kn": values[0][s].0, "ks": values[1][s].0, "cn": values[2][s].0, "cs": values[3][s].0,
+                "friction_angle": phi[s],
+                "density": case.materials[layout.slot_material[s] as usize].density,
+            })
+        })
+        .collect();
+    let spheres_json: Vec<_> = case
+        .spheres
+        .iter()
+        .map(|s| {
+            let v = Vec3::from(s.velocity) + shift;
+            json!({"id": s.id, "material": s.material, "slot": layout.slot(s.material, false),
+                   "radius": s.radius, "position": s.position, "velocity": [v.x, v.y, v.z],
+                   "spin": s.spin})
+        })
+        .collect();
+    let data = json!({
+        "demx_version": env!("CARGO_PKG_VERSION"),
+        "case": case.name(),
+        "dt": case.dt,
+        "steps": case.steps,
+        "series_every": layout.series_every,
+        "gravity": case.gravity,
+        "materials": materials_json,
+        "friction": friction,
+        "spheres": spheres_json,
+        "walls": walls_json,
+        "probes": layout.probe_ids,
+        "caveats": caveats,
+        "not_comparable": not_comparable,
+        "outputs": {"probes": PROBES, "particles": PARTICLES, "contacts": CONTACTS,
+                    "walls": WALLS, "done": DONE},
+    });
+    let data_bytes = serde_json::to_vec_pretty(&data).map_err(|e| Error::Run(e.to_string()))?;
+
+    // The script: comments (derivations), then fixed Python.
+    let mut s = String::new();
+    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(s, $($t)*); } }
+    l!("# -*- coding: utf-8 -*-");
+    l!(
+        "# YADE 2023.02 script written by demx {} for case {}",
+        env!("CARGO_PKG_VERSION"),
+        comment(case.name())
+    );
+    l!("# Run: OMP_WAIT_POLICY=PASSIVE yade -n -j 1 -x {SCRIPT}   (demx run --engine yade does this)");
+    l!("# Generated: edit the case, not this file. All data (particles, parameters, names, paths)");
+    l!("# is read from {DATA}; the numbers below are the derivations of what it holds.");
+    l!("#");
+    l!("# Contact law: linear spring-dashpot, ViscElMat + Ip2_ViscElMat_ViscElMat_ViscElPhys +");
+    l!("# Law2_ScGeom_ViscElPhys_Basic: F_n = kn δ + cn v_n, clipped at 0 (the case has");
+    l!("# attraction = false); F_s += ks Δt v_s, capped at tan(φ) F_n (the spring alone, as the");
+    l!("# case's coulomb_limit = \"spring\"), plus cs v_s while sticking. Walls are facets: contact");
+    l!("# point in the middle of the overlap, lever arm r − δ/2 (the case's lever_arm = \"overlap_midpoint\").");
+    l!("# YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),");
+    l!("# per-material values solved so that every pair gets the case's value; the friction angle");
+    l!("# is given per pair (Ip2 frictAngle = MatchMaker of material ids, algo 'min' for others):");
+    for (a, b, p, label) in &pairs {
+        l!(
+            "#   pair {} (materials {a} and {b}): mu = {}, friction angle atan(mu) = {} rad",
+            comment(label),
+            num(p.mu),
+            num(p.mu.atan())
+        );
+        for line in &p.derivation {
+            l!("#       {}", comment(line));
+        }
+    }
+    for slot in 0..ns {
+        l!(
+            "#   material {slot}: case material {} ({})",
+            comment(&mname(layout.slot_material[slot])),
+            if layout.slot_is_wall[slot] {
+                "walls"
+            } else {
+                "particles"
+            }
+        );
+        for (q, v) in QUANTITIES.iter().zip(&values) {
+            l!(
+                "#       {} = {} {} = {}",
+                q.key,
+                num(v[slot].0),
+                q.unit,
+                comment(&v[slot].1)
+            );
+        }
+        l!(
+            "#       frictionAngle = {} rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback; YADE's default 0.5 rad is never used)",
+            num(phi[slot])
+        );
+    }
+    l!("#");
+    for w in &wall_lines {
+        l!("# {}", comment(w));
+    }
+    l!("# Integrator: NewtonIntegrator(damping=0) (its default 0.2 would damp), gravity = ({}, {}, {}) m/s², O.dt = {} s fixed,", num(g.x), num(g.y), num(g.z), num(case.dt));
+    l!(
+        "# {} + 1 iterations (the last records step {}).",
+        case.steps,
+        case.steps
+    );
+    l!("# Leapfrog: YADE takes the initial velocity as v(−Δt/2); {DATA} holds v0 − g Δt/2 = v0 + ({}, {}, {}) m/s", num(shift.x), num(shift.y), num(shift.z));
+    l!("# so that v(+Δt/2) is velocity Verlet's (no contact force at t = 0).");
+    l!("# Recording at step 0, every {} steps (series_interval / dt = {} / {}) and at the last step, by a PyRunner after the", layout.series_every, num(case.file.output.series_interval), num(case.dt));
+    l!("# InteractionLoop and before NewtonIntegrator: there O.iter = i, positions are x(i Δt) and the");
+    l!("# forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes");
+    l!("# v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.");
+    l!("# (A PyRunner first in O.engines would see the previous step's forces.)");
+    for c in &not_comparable {
+        l!("# NOT COMPARABLE: {}", comment(c));
+    }
+    if caveats.is_empty() {
+        l!("# Caveats: none.");
+    } else {
+        for c in &caveats {
+            l!("# CAVEAT: {}", comment(c));
+        }
+    }
+    l!("");
+    l!("DATA_FILE = {}", py_str(DATA));
+    s.push_str(PY_BODY);
+    files.insert(0, (SCRIPT.to_string(), s.into_bytes()));
+    files.insert(1, (DATA.to_string(), data_bytes));
+    Ok(Script {
+        files,
+        layout,
+        caveats,
+        not_comparable,
+    })
+}
+
+/// Distance between segments [p0, p1] and [q0, q1].
+fn segment_distance(p0: &Vec3, p1: &Vec3, q0: &Vec3, q1: &Vec3) -> f64 {
+    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
+    let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
+    let (s, t) = if a <= 1e-300 && e <= 1e-300 {
+        (0.0, 0.0)
+    } else if a <= 1e-300 {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= 1e-300 {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let den = a * e - b * b;
+            let mut s = if den > 0.0 {
+                ((b * f - c * e) / den).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p0 + d1 * s) - (q0 + d2 * t)).norm()
+}
+
+/// The particles whose straight path over the run (initial velocity × duration; gravity and
+/// collisions ignored, so a heuristic meant for impact cases) passes within their radius of an
+/// edge that two facets of a mesh or tessellated wall share: YADE 2023.02 makes a contact with
+/// each facet there (e = 0.4455 instead of 0.5503 measured, ENGINES.md), LIGGGHTS and native one.
+/// Checked for cases of up to 200 particles (beyond, the walls' caveat says it in general).
+fn shared_edge_hits(case: &Case) -> Vec<String> {
+    let mut out = Vec::new();
+    if case.spheres.len() > 200 {
+        return out;
+    }
+    let (centre, extent) = particle_extent(case);
+    let duration = case.steps as f64 * case.dt;
+    for w in &case.walls {
+        let tris = match &w.geometry {
+            WallGeometry::Plane { .. } => continue,
+            WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
+            WallGeometry::Cylinder { .. } => w.surface_triangles(0.0, &centre, extent),
+        };
+        // Edges by their end points' exact coordinates.
+        let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+        let mut edges: std::collections::HashMap<_, (Vec3, Vec3, u32)> = Default::default();
+        for t in &tris {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let (ka, kb) = (key(&a), key(&b));
+                let e = edges
+                    .entry(if ka < kb { (ka, kb) } else { (kb, ka) })
+                    .or_insert((a, b, 0));
+                e.2 += 1;
+            }
+        }
+        for s in &case.spheres {
+            let p0 = Vec3::from(s.position);
+            let p1 = p0 + Vec3::from(s.velocity) * duration;
+            if let Some((a, b, _)) = edges
+                .values()
+                .find(|(a, b, n)| *n >= 2 && segment_distance(&p0, &p1, a, b) < s.radius)
+            {
+                out.push(format!(
+                    "particle {} heads for the edge ({}, {}, {})–({}, {}, {}) that two facets of wall {} share: YADE counts that contact twice, LIGGGHTS and native once",
+                    s.id, num(a.x), num(a.y), num(a.z), num(b.x), num(b.y), num(b.z), w.name
+                ));
+                if out.len() >= 5 {
+                    return out;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The fixed part of the script (no case data).
+const PY_BODY: &str = r#"
+import json
+from yade import ymport, utils
+
+with open(DATA_FILE, encoding='utf-8') as f:
+    D = json.load(f)
+
+O.dt = D['dt']
+mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
+                                     frictionAngle=m['friction_angle'], density=m['density']))
+        for m in D['materials']]
+
+body = {}        # case id -> YADE body id
+sphere_rows = []  # (case id, case material, radius, body id)
+for s in D['spheres']:
+    b = utils.sphere(Vector3(*s['position']), s['radius'], material=mats[s['slot']])
+    b.state.vel = Vector3(*s['velocity'])
+    b.state.angVel = Vector3(*s['spin'])
+    i = O.bodies.append(b)
+    body[s['id']] = i
+    sphere_rows.append((s['id'], s['material'], s['radius'], i))
+
+wall_ids = []    # per wall, its facets' body ids
+motion = []
+for w in D['walls']:
+    if w['kind'] == 'stl':
+        fs = ymport.stl(w['stl'], material=mats[w['slot']])
+    else:
+        fs = [utils.facet([Vector3(*p) for p in t], material=mats[w['slot']], fixed=True)
+              for t in w['triangles']]
+    ids = O.bodies.append(fs)
+    wall_ids.append(ids)
+    m = w['motion']
+    if m['kind'] == 'translate':
+        motion.append(TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
+                                        velocity=m['speed']))
+    elif m['kind'] == 'rotate':
+        motion.append(RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
+                                     angularVelocity=m['omega'], rotateAroundZero=True,
+                                     zeroPoint=Vector3(*m['origin'])))
+sphere_rows.sort()  # ids increasing, as a frame's
+facet_set = set(i for ids in wall_ids for i in ids)
+wall_origin = [Vector3(*w['motion'].get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
+
+out = D['outputs']
+f_probes = open(out['probes'], 'w')
+f_probes.write('step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz\n')
+f_parts = open(out['particles'], 'w')
+f_parts.write('step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz\n')
+f_contacts = open(out['contacts'], 'w')
+f_contacts.write('step,particle_contacts,wall_contacts\n')
+f_walls = open(out['walls'], 'w')
+f_walls.write('step,wall,fx,fy,fz,tx,ty,tz\n')
+probe_bodies = [(pid, body[pid]) for pid in D['probes'] if pid in body]
+GRAVITY = Vector3(*D['gravity'])
+
+def state_now(i):
+    # Velocities at the full step (see the header): v + (F/m + g) dt/2, w + T/I dt/2.
+    st = O.bodies[i].state
+    f = O.forces.f(i, sync=True)
+    t = O.forces.t(i, sync=True)
+    h = 0.5 * O.dt
+    v = st.vel + (f / st.mass + GRAVITY) * h
+    w = st.angVel + t * (h / st.inertia[0])
+    return st.pos, v, w, f
+
+def row(vals):
+    return ','.join(repr(float(x)) for x in vals)
+
+def demx_record():
+    step = O.iter
+    for pid, i in probe_bodies:
+        p, v, w, f = state_now(i)
+        f_probes.write('%d,%d,%s\n' % (step, pid, row(list(p) + list(v) + list(w) + list(f))))
+    for pid, mat, rad, i in sphere_rows:
+        p, v, w, f = state_now(i)
+        f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + list(p) + list(v) + list(w))))
+    npp = nw = 0
+    for I in O.interactions:
+        if not I.isReal:
+            continue
+        if I.id1 in facet_set or I.id2 in facet_set:
+            nw += 1
+        else:
+            npp += 1
+    f_contacts.write('%d,%d,%d\n' % (step, npp, nw))
+    for k, ids in enumerate(wall_ids):
+        F = Vector3(0, 0, 0)
+        T = Vector3(0, 0, 0)
+        for i in ids:
+            fi = O.forces.f(i, sync=True)
+            F += fi
+            T += O.forces.t(i, sync=True) + (O.bodies[i].state.pos - wall_origin[k]).cross(fi)
+        f_walls.write('%d,%d,%s\n' % (step, k, row(list(F) + list(T))))
+
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
+                    [Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=MatchMaker(
+                        matches=[(mats[a], mats[b], phi) for a, b, phi in D['friction']],
+                        algo='min'))],
+                    [Law2_ScGeom_ViscElPhys_Basic()]),
+] + motion + [
+    PyRunner(command='demx_record()', iterPeriod=D['series_every'], initRun=True,
+             label='demx_recorder'),
+    NewtonIntegrator(damping=0.0, gravity=GRAVITY),
+]
+
+# Steps 0 .. steps-1, then step `steps` itself recorded whatever its remainder (as native).
+O.run(D['steps'], True)
+demx_recorder.iterPeriod = 1
+O.run(1, True)
+for f in (f_probes, f_parts, f_contacts, f_walls):
+    f.close()
+with open(out['done'], 'w') as f:
+    json.dump({'steps': D['steps'], 'iterations': O.iter, 'realtime': O.realtime}, f)
+print('demx: YADE finished %d steps in %.3f s' % (D['steps'], O.realtime))
+"#;
