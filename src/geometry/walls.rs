@@ -307,8 +307,8 @@ impl WallBody {
         }
     }
 
-    /// Signed distance from a sphere centre to the wall surface minus nothing (the gap plus the
-    /// radius): the smallest distance over the wall's contacts within `reach`. For metrics.
+    /// Distance from a point to the wall surface (planes: signed, negative behind the plane),
+    /// the smallest over the wall's contacts within `reach`; `None` beyond reach.
     pub fn distance(&self, t: f64, centre: &Vec3, reach: f64) -> Option<f64> {
         let mut out = Vec::new();
         self.contacts_brute(t, centre, reach, &mut out);
