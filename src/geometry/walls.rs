@@ -93,6 +93,30 @@ pub struct WallBody {
     pub motion: WallMotion,
 }
 
+/// Centroid of spheres (centre, radius) and the largest distance from it to a sphere's far side
+/// plus one radius (at least 1 mm): the patch over which planes and cylinders are tessellated for
+/// output and for the engines that need them as meshes. One definition, so every engine gets the
+/// same surfaces.
+pub fn particle_spread<I>(spheres: I) -> (Vec3, f64)
+where
+    I: Iterator<Item = ([f64; 3], f64)> + Clone,
+{
+    let n = spheres.clone().count().max(1) as f64;
+    let c = spheres
+        .clone()
+        .fold(Vec3::zeros(), |a, (p, _)| a + Vec3::from(p) / n);
+    let e = spheres
+        .map(|(p, r)| (Vec3::from(p) - c).norm() + 2.0 * r)
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    (c, e)
+}
+
+/// The [`particle_spread`] of a case's initial particles.
+pub fn case_spread(case: &crate::case::Case) -> (Vec3, f64) {
+    particle_spread(case.spheres.iter().map(|s| (s.position, s.radius)))
+}
+
 /// Rotates `v` about the unit `axis` by `angle` (Rodrigues' formula).
 pub fn rotate(v: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
     let (s, c) = angle.sin_cos();

@@ -213,22 +213,6 @@ fn axis_index(v: &Vec3) -> Option<usize> {
     (nz.len() == 1).then(|| nz[0])
 }
 
-/// Centre and extent of the particles (as the native recorder tessellates planes and cylinders).
-fn particle_extent(case: &Case) -> (Vec3, f64) {
-    let n = case.spheres.len().max(1) as f64;
-    let c = case
-        .spheres
-        .iter()
-        .fold(Vec3::zeros(), |a, s| a + Vec3::from(s.position) / n);
-    let e = case
-        .spheres
-        .iter()
-        .map(|s| (Vec3::from(s.position) - c).norm() + 2.0 * s.radius)
-        .fold(0.0, f64::max)
-        .max(1e-3);
-    (c, e)
-}
-
 /// The point a wall's torque is taken about: its rotation origin, else the world origin (as
 /// the native recorder and `WallSample` define it).
 pub fn torque_point(w: &WallBody) -> Vec3 {
@@ -333,7 +317,7 @@ enum WallCmd {
 fn wall_command(case: &Case, k: usize) -> WallCmd {
     let w = &case.walls[k];
     let fixed = w.motion == WallMotion::Fixed;
-    let (centre, extent) = particle_extent(case);
+    let (centre, extent) = crate::geometry::walls::case_spread(case);
     let axes = ["x", "y", "z"];
     match &w.geometry {
         WallGeometry::Plane { point, normal } if fixed => match axis_index(normal) {

@@ -7,7 +7,7 @@ use super::sim::Simulation;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
-use crate::geometry::Vec3;
+use crate::geometry::walls::{case_spread, particle_spread};
 use crate::io::atomic::write_atomic;
 use crate::io::series::SeriesWriter;
 use crate::io::snapshot::write_snapshot;
@@ -101,7 +101,8 @@ impl<'a> Recorder<'a> {
         };
         // Walls in their starting position, as STL (the body frame every engine receives).
         for w in &case.walls {
-            let tris = w.surface_triangles(0.0, &centre_of(case), extent_of(case));
+            let (centre, extent) = case_spread(case);
+            let tris = w.surface_triangles(0.0, &centre, extent);
             let p = folder.path(&format!("walls/{}.stl", w.name))?;
             write_atomic(&p, |f| write_stl_ascii(f, &w.name, &tris)).map_err(io(p))?;
         }
@@ -247,7 +248,13 @@ impl<'a> Recorder<'a> {
             write_particles_vtu(&p, &frame).map_err(io(p))?;
             self.pvd.push((sim.time, rel));
             if !sim.walls.is_empty() {
-                let (centre, extent) = frame_extent(&frame);
+                let (centre, extent) = particle_spread(
+                    frame
+                        .position
+                        .iter()
+                        .copied()
+                        .zip(frame.radius.iter().copied()),
+                );
                 let mut vertices = Vec::new();
                 let mut triangles = Vec::new();
                 for w in &sim.walls {
@@ -294,40 +301,4 @@ impl<'a> Recorder<'a> {
         }
         Ok(traj)
     }
-}
-
-fn centre_of(case: &Case) -> Vec3 {
-    let n = case.spheres.len().max(1) as f64;
-    let mut c = Vec3::zeros();
-    for s in &case.spheres {
-        c += Vec3::new(s.position[0], s.position[1], s.position[2]) / n;
-    }
-    c
-}
-
-fn extent_of(case: &Case) -> f64 {
-    let c = centre_of(case);
-    case.spheres
-        .iter()
-        .map(|s| {
-            (Vec3::new(s.position[0], s.position[1], s.position[2]) - c).norm() + 2.0 * s.radius
-        })
-        .fold(0.0, f64::max)
-        .max(1e-3)
-}
-
-fn frame_extent(f: &crate::io::frame::Frame) -> (Vec3, f64) {
-    let n = f.len().max(1) as f64;
-    let mut c = Vec3::zeros();
-    for p in &f.position {
-        c += Vec3::new(p[0], p[1], p[2]) / n;
-    }
-    let e = f
-        .position
-        .iter()
-        .zip(&f.radius)
-        .map(|(p, r)| (Vec3::new(p[0], p[1], p[2]) - c).norm() + 2.0 * r)
-        .fold(0.0, f64::max)
-        .max(1e-3);
-    (c, e)
 }

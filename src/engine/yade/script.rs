@@ -232,22 +232,6 @@ fn check_expressible(case: &Case) -> Result<()> {
     Ok(())
 }
 
-/// Centre and extent of the particles (as the native recorder and the LIGGGHTS deck tessellate).
-fn particle_extent(case: &Case) -> (Vec3, f64) {
-    let n = case.spheres.len().max(1) as f64;
-    let c = case
-        .spheres
-        .iter()
-        .fold(Vec3::zeros(), |a, s| a + Vec3::from(s.position) / n);
-    let e = case
-        .spheres
-        .iter()
-        .map(|s| (Vec3::from(s.position) - c).norm() + 2.0 * s.radius)
-        .fold(0.0, f64::max)
-        .max(1e-3);
-    (c, e)
-}
-
 /// A plane as one triangle (no shared edge, which YADE would count twice) whose inscribed circle
 /// has radius `reach` around the particles' centroid projected on the plane. Vertex order gives
 /// the plane's normal by the right-hand rule.
@@ -484,7 +468,7 @@ pub fn generate(case: &Case) -> Result<Script> {
     let g = Vec3::from(case.gravity);
     let shift = -g * (0.5 * case.dt);
     let mut caveats = Vec::new();
-    let (centre, extent) = particle_extent(case);
+    let (centre, extent) = crate::geometry::walls::case_spread(case);
     let reach = 100.0 * extent;
     let mut walls_json = Vec::new();
     let mut files = Vec::new();
@@ -751,7 +735,7 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
     if case.spheres.len() > 200 {
         return out;
     }
-    let (centre, extent) = particle_extent(case);
+    let (centre, extent) = crate::geometry::walls::case_spread(case);
     let duration = case.steps as f64 * case.dt;
     for w in &case.walls {
         let tris = match &w.geometry {
