@@ -49,6 +49,9 @@ pub struct SeriesRow {
     pub particle_contacts: u64,
     /// Particle–wall contacts.
     pub wall_contacts: u64,
+    /// Rate at which contacts dissipate energy (dashpots and Coulomb sliding), W; `None` where
+    /// the engine does not report it.
+    pub dissipation: Option<f64>,
 }
 
 /// Force and torque on one wall at one time.
@@ -75,6 +78,9 @@ pub struct Trajectory {
     pub series: Vec<SeriesRow>,
     /// Wall loads by wall (in case order), each a time series.
     pub walls: Vec<(String, Vec<WallSample>)>,
+    /// Snapshots of every particle in time order (`output.snapshot_interval`; the first and
+    /// the last included).
+    pub frames: Vec<Frame>,
     /// The last snapshot.
     pub last: Option<Frame>,
 }

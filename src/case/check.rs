@@ -299,7 +299,11 @@ pub fn walls(ctx: &Ctx, f: &CaseFile, materials: &[MaterialModel]) -> Result<Vec
                 omega: ctx.finite(&key("motion.omega"), *omega)?,
             },
         };
-        out.push(WallBody::new(w.name.clone(), material, geometry, motion));
+        let mut body = WallBody::new(w.name.clone(), material, geometry, motion);
+        if let Some(t) = w.remove_at {
+            body.removed_at = Some(ctx.non_negative(&key("remove_at"), t)?);
+        }
+        out.push(body);
     }
     Ok(out)
 }

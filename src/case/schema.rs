@@ -274,6 +274,9 @@ pub struct Wall {
     /// Motion (default fixed).
     #[serde(default)]
     pub motion: Motion,
+    /// Run time at which the wall is removed, s (a gate closing an orifice while the packing
+    /// settles: 0 opens it as the run starts). Absent: the wall stays.
+    pub remove_at: Option<f64>,
 }
 
 /// The shape of a wall.

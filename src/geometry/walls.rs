@@ -91,6 +91,9 @@ pub struct WallBody {
     pub geometry: WallGeometry,
     /// Motion.
     pub motion: WallMotion,
+    /// The run time from which the wall is gone (a hopper's gate that opens the orifice); it
+    /// always takes part in settling.
+    pub removed_at: Option<f64>,
 }
 
 /// Centroid of spheres (centre, radius) and the largest distance from it to a sphere's far side
@@ -140,7 +143,13 @@ impl WallBody {
             material,
             geometry,
             motion,
+            removed_at: None,
         }
+    }
+
+    /// Whether the wall is gone at run time t.
+    pub fn removed_by(&self, t: f64) -> bool {
+        self.removed_at.is_some_and(|r| t >= r)
     }
 
     /// World point → body frame at time t.

@@ -212,7 +212,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         (vec![Vec::new(); case.walls.len()], HashMap::new())
     };
     let mut series = Vec::new();
-    let mut last = None;
+    let mut frames = Vec::new();
     let g = case.gravity;
     for_each_frame(&dir.join(PARTICLE_DUMP), |f| {
         let (id, ty, rad, x, v, w) = (
@@ -256,7 +256,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             frame.spin.push(om);
         }
         series.push(row);
-        last = Some(frame);
+        frames.push(frame);
         Ok(())
     })?;
     Ok(Trajectory {
@@ -270,6 +270,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             .map(|w| w.name.clone())
             .zip(wall_samples)
             .collect(),
-        last,
+        last: frames.last().cloned(),
+        frames,
     })
 }

@@ -49,6 +49,10 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
         return Ok(case.clone());
     };
     let mut sim = Simulation::new(case);
+    // Gates stay shut while the packing settles; `remove_at` counts from the run's start.
+    for w in &mut sim.walls {
+        w.removed_at = None;
+    }
     sim.prepare();
     let n = sim.particles.len().max(1) as f64;
     let steps = (st.max_time / case.dt).ceil() as u64;
@@ -123,6 +127,7 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
     let case = settle(case, folder)?;
     let mut sim = Simulation::new(&case);
     let mut rec = Recorder::new(&case, folder)?;
+    sim.measure_dissipation_every = rec.series_every();
     let start = Instant::now();
     sim.prepare();
     let out0 = Instant::now();

@@ -57,6 +57,7 @@ impl<'a> Recorder<'a> {
                 "potential_gravity",
                 "particle_contacts",
                 "wall_contacts",
+                "dissipation",
             ],
         )
         .map_err(io(p))?;
@@ -142,12 +143,18 @@ impl<'a> Recorder<'a> {
                     .iter()
                     .map(|w| (w.name.clone(), Vec::new()))
                     .collect(),
+                frames: Vec::new(),
                 last: None,
             },
             pvd: Vec::new(),
             walls_pvd: Vec::new(),
             last_snapshot: None,
         })
+    }
+
+    /// Steps between rows of the time series.
+    pub fn series_every(&self) -> u64 {
+        self.series_every
     }
 
     /// Records the current state if it is due (or if `last`).
@@ -176,6 +183,7 @@ impl<'a> Recorder<'a> {
             potential: e[2],
             particle_contacts: sim.counts.particle_contacts,
             wall_contacts: sim.counts.wall_contacts,
+            dissipation: sim.dissipation,
         };
         self.energy
             .row(&[
@@ -185,6 +193,7 @@ impl<'a> Recorder<'a> {
                 row.potential,
                 row.particle_contacts as f64,
                 row.wall_contacts as f64,
+                row.dissipation.unwrap_or(f64::NAN),
             ])
             .map_err(|e| Error::Run(format!("writing series/energy.csv: {e}")))?;
         self.traj.series.push(row);
@@ -270,6 +279,7 @@ impl<'a> Recorder<'a> {
                 self.walls_pvd.push((sim.time, rel));
             }
         }
+        self.traj.frames.push(frame.clone());
         self.traj.last = Some(frame);
         Ok(())
     }

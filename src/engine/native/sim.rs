@@ -139,6 +139,14 @@ pub struct Simulation {
     pub timers: Timers,
     /// Counters.
     pub counts: Counts,
+    /// Rate of energy dissipation in all contacts at the last force evaluation that measured it
+    /// (see [`Simulation::measure_dissipation_every`]), W.
+    pub dissipation: Option<f64>,
+    /// Measure [`Simulation::dissipation`] on force evaluations at multiples of this many steps
+    /// (0 = never): it costs a little in the pair loop, so only when it is recorded.
+    pub measure_dissipation_every: u64,
+    measuring: bool,
+    pair_dissipation: f64,
     integrator: Integrator,
     gravity: [f64; 3],
     skin: f64,
@@ -219,7 +227,7 @@ fn add_to(a: &mut [f64; 3], b: &[f64; 3]) {
 }
 
 /// The relative velocity split, the contact forces, and the torque arm of one contact.
-/// Returns (force on i, n × F_t, F_n).
+/// Returns (force on i, n × F_t, F_n, the law's coefficients at this overlap).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn contact(
@@ -234,7 +242,7 @@ fn contact(
     shear: &mut [f64; 3],
     dt: f64,
     coulomb: CoulombLimit,
-) -> ([f64; 3], [f64; 3], f64) {
+) -> ([f64; 3], [f64; 3], f64, Coefficients) {
     let v_n = dot(v_rel, n);
     let v_t = [
         v_rel[0] - v_n * n[0],
@@ -249,7 +257,33 @@ fn contact(
         -f_n * n[1] + f_t[1],
         -f_n * n[2] + f_t[2],
     ];
-    (f, cross(n, &f_t), f_n)
+    (f, cross(n, &f_t), f_n, c)
+}
+
+/// The rate at which one contact dissipates energy, W: the power the contact force takes out of
+/// the relative motion, less what goes into its springs. Normal: (F_n − F_elastic)·δ̇ (the dashpot,
+/// or the spring energy lost while the force is clipped at zero); tangential: −F_t·v_t less the
+/// change of the spring energy ½k_t|ξ|² over the step (the dashpot while sticking, Coulomb sliding
+/// when the spring is reset). At steady state in a mill their sum over all contacts balances the
+/// drive power τω (VERIFICATION.md §5), a check that the contact bookkeeping loses nothing.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn dissipation_rate(
+    f: &[f64; 3],
+    f_n: f64,
+    c: &Coefficients,
+    n: &[f64; 3],
+    v_rel: &[f64; 3],
+    shear_before: &[f64; 3],
+    shear_after: &[f64; 3],
+    dt: f64,
+) -> f64 {
+    let v_n = dot(v_rel, n);
+    // −F·v_rel over the contact: the normal part of F on i is −F_n n, so −F·v_rel = F_n v_n − F_t·v_t.
+    let work = -dot(f, v_rel);
+    let spring = 0.5 * c.k_t * (dot(shear_after, shear_after) - dot(shear_before, shear_before));
+    debug_assert!(f_n.is_finite());
+    work - c.elastic * v_n - spring / dt
 }
 
 impl Simulation {
@@ -272,6 +306,10 @@ impl Simulation {
             wall_loads: vec![WallLoad::default(); case.walls.len()],
             timers: Timers::default(),
             counts: Counts::default(),
+            dissipation: None,
+            measure_dissipation_every: 0,
+            measuring: false,
+            pair_dissipation: 0.0,
             integrator: case.integrator,
             gravity: case.gravity,
             skin: case.skin,
@@ -499,7 +537,7 @@ impl Simulation {
             (&*pos, &*vel, &*omega, &*radius, &*mass, &*material);
         let list = &self.list;
         let (hertz, attraction, dt, nm) = (self.hertz, self.attraction, self.dt, self.n_materials);
-        let (coulomb, lever) = (self.coulomb, self.lever);
+        let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
         let pp = &self.pp;
         // Split the per-pair and per-particle outputs into the blocks' disjoint ranges.
         let mut jobs = Vec::with_capacity(nblocks);
@@ -529,11 +567,12 @@ impl Simulation {
                 jobs.push((lo, hi, s, to, f, tq, fo, tor));
             }
         }
-        let contacts: u64 = jobs
+        let (contacts, power) = jobs
             .into_par_iter()
             .map(|(lo, hi, shear, touch, fj, tj, force, torque)| {
                 let base = list.row_start[lo] as usize;
                 let mut contacts = 0u64;
+                let mut power = 0.0;
                 // Partners inside the block get their share here, in row order; the others
                 // through the per-pair store and the gather.
                 force.fill([0.0; 3]);
@@ -567,6 +606,11 @@ impl Simulation {
                             // A contact that just ended: forget its spring and its share for j
                             // (the gather adds every pair's share without testing).
                             if *touch != 0 {
+                                if measuring && !hertz {
+                                    // The spring's energy is lost when the contact ends.
+                                    let k_t = row_law[material[j] as usize].k_t;
+                                    power += 0.5 * k_t * dot(shear, shear) / dt;
+                                }
                                 *touch = 0;
                                 *shear = [0.0; 3];
                                 *fj = [0.0; 3];
@@ -602,10 +646,14 @@ impl Simulation {
                         } else {
                             (0.0, 0.0)
                         };
-                        let (f, nft, _) = contact(
+                        let before = *shear;
+                        let (f, nft, f_n, c) = contact(
                             law, hertz, attraction, &nv, overlap, &v_rel, r_eff, m_eff, shear, dt,
                             coulomb,
                         );
+                        if measuring {
+                            power += dissipation_rate(&f, f_n, &c, &nv, &v_rel, &before, shear, dt);
+                        }
                         add_to(&mut fi, &f);
                         ti[0] += ci * nft[0];
                         ti[1] += ci * nft[1];
@@ -623,10 +671,14 @@ impl Simulation {
                     add_to(&mut force[i - lo], &fi);
                     add_to(&mut torque[i - lo], &ti);
                 }
-                contacts
+                (contacts, power)
             })
-            .sum();
+            .collect::<Vec<_>>()
+            .into_iter()
+            // Summed in block order, so the figure does not depend on the thread count.
+            .fold((0u64, 0.0), |(c, p), (cb, pb)| (c + cb, p + pb));
         self.counts.particle_contacts = contacts;
+        self.pair_dissipation = power;
     }
 
     /// Adds the shares of pairs whose row lies in another pair block.
@@ -688,9 +740,9 @@ impl Simulation {
             self.n_materials,
             self.time,
         );
-        let (coulomb, lever) = (self.coulomb, self.lever);
+        let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
         let pw = &self.pw;
-        let per_block: Vec<(Vec<WallLoad>, u64)> = self
+        let per_block: Vec<(Vec<WallLoad>, u64, f64)> = self
             .wall_force
             .par_chunks_mut(WALL_BLOCK)
             .zip(self.wall_torque.par_chunks_mut(WALL_BLOCK))
@@ -699,6 +751,7 @@ impl Simulation {
             .map(|(b, ((wforce, wtorque), history))| {
                 let mut loads = vec![WallLoad::default(); nwalls];
                 let mut contacts = 0u64;
+                let mut power = 0.0;
                 let mut scratch: Vec<MeshContact> = Vec::new();
                 let mut found: Vec<WallContact> = Vec::new();
                 let mut next: Vec<WallHistory> = Vec::new();
@@ -718,6 +771,9 @@ impl Simulation {
                     let law_row = &pw[material[i] as usize * nm..(material[i] as usize + 1) * nm];
                     for cand in &cands[cand_start[slot] as usize..cand_start[slot + 1] as usize] {
                         let wall = &walls[cand.wall as usize];
+                        if wall.removed_by(t) {
+                            continue;
+                        }
                         let tris = &cand_tris[cand.start as usize..cand.end as usize];
                         wall.contacts(t, &centre, ri, tris, &mut scratch, &mut found);
                         let law = &law_row[wall.material as usize];
@@ -748,10 +804,16 @@ impl Simulation {
                                 vel[i][1] - vw.y + wxn[1],
                                 vel[i][2] - vw.z + wxn[2],
                             ];
-                            let (fc, nft, _) = contact(
+                            let before = shear;
+                            let (fc, nft, f_n, co) = contact(
                                 law, hertz, attraction, &nv, c.overlap, &v_rel, ri, mass[i],
                                 &mut shear, dt, coulomb,
                             );
+                            if measuring {
+                                power += dissipation_rate(
+                                    &fc, f_n, &co, &nv, &v_rel, &before, &shear, dt,
+                                );
+                            }
                             add_to(f, &fc);
                             tq[0] += ci * nft[0];
                             tq[1] += ci * nft[1];
@@ -777,10 +839,19 @@ impl Simulation {
                             add_to(&mut load.torque, &cross(&sub(&at, &origin), &on_wall));
                         }
                     }
+                    if measuring && !hertz {
+                        // Springs of contacts that ended lose their energy.
+                        for h in hist.iter() {
+                            if !next.iter().any(|n| n.wall == h.wall && n.key == h.key) {
+                                let k_t = law_row[walls[h.wall as usize].material as usize].k_t;
+                                power += 0.5 * k_t * dot(&h.shear, &h.shear) / dt;
+                            }
+                        }
+                    }
                     hist.clear();
                     hist.extend_from_slice(&next);
                 }
-                (loads, contacts)
+                (loads, contacts, power)
             })
             .collect();
         for (slot, &i) in who.iter().enumerate() {
@@ -789,8 +860,10 @@ impl Simulation {
         }
         let mut loads = vec![WallLoad::default(); nwalls];
         let mut contacts = 0;
-        for (block, c) in per_block {
+        let mut power = 0.0;
+        for (block, c, p) in per_block {
             contacts += c;
+            power += p;
             for (l, b) in loads.iter_mut().zip(block) {
                 add_to(&mut l.force, &b.force);
                 add_to(&mut l.torque, &b.torque);
@@ -798,6 +871,13 @@ impl Simulation {
         }
         self.wall_loads = loads;
         self.counts.wall_contacts = contacts;
+        if self.measuring {
+            self.dissipation = Some(self.pair_dissipation + power);
+        }
+    }
+
+    fn measure_due(&self, step: u64) -> bool {
+        self.measure_dissipation_every > 0 && step.is_multiple_of(self.measure_dissipation_every)
     }
 
     /// Advances one step.
@@ -813,14 +893,21 @@ impl Simulation {
                 self.drift(self.dt);
                 self.time = (self.step + 1) as f64 * self.dt;
                 self.timers.integration += t0.elapsed().as_secs_f64();
+                // These forces belong to the state the step ends in, the one recorded next.
+                self.measuring = self.measure_due(self.step + 1);
                 self.compute_forces();
+                self.measuring = false;
                 let t1 = Instant::now();
                 self.kick(0.5 * self.dt);
                 self.timers.integration += t1.elapsed().as_secs_f64();
             }
             Integrator::Euler => {
                 // Seed eqs. 10–12: v = v₀ + a Δt, r = r₀ + v Δt (with the new v), ω = ω₀ + α Δt.
+                // The forces are those of the state the step starts from: a dissipation rate
+                // recorded after this step belongs to the step before.
+                self.measuring = self.measure_due(self.step + 1);
                 self.compute_forces();
+                self.measuring = false;
                 let t0 = Instant::now();
                 self.kick(self.dt);
                 self.drift(self.dt);

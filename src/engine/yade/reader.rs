@@ -83,28 +83,28 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             });
         }
     }
-    // Series and the last frame from the particle rows, grouped by step (written in order).
+    // Series and frames from the particle rows, grouped by step (written in order).
     let g = case.gravity;
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let mut series: Vec<SeriesRow> = Vec::new();
-    let mut last: Option<Frame> = None;
+    let mut frames: Vec<Frame> = Vec::new();
     for r in rows(
         &dir.join(PARTICLES),
         "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz",
     )? {
         let step = r[0] as u64;
-        if last.as_ref().is_none_or(|f| f.step != step) {
+        if frames.last().is_none_or(|f| f.step != step) {
             series.push(SeriesRow {
                 time: step as f64 * dt,
                 ..SeriesRow::default()
             });
-            last = Some(Frame {
+            frames.push(Frame {
                 step,
                 time: step as f64 * dt,
                 ..Frame::default()
             });
         }
-        let (row, frame) = (series.last_mut().unwrap(), last.as_mut().unwrap());
+        let (row, frame) = (series.last_mut().unwrap(), frames.last_mut().unwrap());
         let material = r[2] as u32;
         let density = case
             .materials
@@ -158,6 +158,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         probes,
         series,
         walls,
-        last,
+        last: frames.last().cloned(),
+        frames,
     })
 }
