@@ -92,3 +92,85 @@ series_interval = 1.0e-4
     );
     assert!(drift < 1e-4, "energy drift {drift:e}");
 }
+
+/// The dissipation rate the native engine reports (dashpots, Coulomb sliding, springs dropped
+/// when a contact ends) integrates to the kinetic energy an impact loses: the bookkeeping the mill
+/// power balance (VERIFICATION.md §5, τω = mean dissipation) relies on. An oblique impact with
+/// friction on a plane and between two spheres, normal force clipped and unclipped; no gravity,
+/// so all lost energy went through the contacts. Rate sampled every step (a rectangle sum): the
+/// sum and the loss differ to first order in dt/t_c (measured 1.5e-3 at t_c/1000, 3.8e-4 at
+/// t_c/4000), so at t_c/4000 a bookkeeping error above 1e-3 shows.
+#[test]
+fn dissipation_rate_integrates_to_the_energy_lost() {
+    for (attraction, pair) in [(true, false), (false, false), (false, true)] {
+        let spheres = if pair {
+            "{ id = 1, radius = 0.005, position = [0.0, 0.0, 0.0055], velocity = [1.0, 0.0, -1.0], spin = [0.0, 30.0, 0.0] },\n { id = 2, radius = 0.005, position = [0.0, 0.0, -0.0055], velocity = [0.0, 0.0, 0.0] }"
+        } else {
+            "{ id = 1, radius = 0.005, position = [0.0, 0.0, 0.0055], velocity = [1.0, 0.0, -1.0], spin = [0.0, 30.0, 0.0] }"
+        };
+        let wall = if pair {
+            ""
+        } else {
+            "[[wall]]\nname = \"floor\"\nmaterial = \"steel\"\nshape = { type = \"plane\", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n"
+        };
+        let toml = format!(
+            r#"
+version = 1
+name = "dissipation"
+[simulation]
+duration = 3.0e-3
+dt_fraction = 2.5e-4
+gravity = [0.0, 0.0, 0.0]
+[contact]
+law = "linear"
+attraction = {attraction}
+[[material]]
+name = "glass"
+density = 2500.0
+[[material]]
+name = "steel"
+density = 7800.0
+[[interaction]]
+materials = ["glass", "glass"]
+friction = 0.3
+kn = 1.0e4
+kt_ratio = 0.2857142857142857
+restitution = 0.5
+[[interaction]]
+materials = ["glass", "steel"]
+friction = 0.3
+kn = 1.0e4
+kt_ratio = 0.2857142857142857
+restitution = 0.5
+[[particles]]
+kind = "list"
+material = "glass"
+spheres = [{spheres}]
+[output]
+vtk = false
+hdf5 = false
+{wall}
+"#
+        );
+        let run = common::run_toml(&toml, 1);
+        let s = &run.traj.series;
+        let energy = |r: &demx::trajectory::SeriesRow| r.kinetic + r.rotational;
+        let (first, last) = (&s[0], &s[s.len() - 1]);
+        assert_eq!(
+            last.particle_contacts + last.wall_contacts,
+            0,
+            "still in contact"
+        );
+        let lost = energy(first) - energy(last);
+        let dissipated: f64 = s[1..]
+            .iter()
+            .map(|r| r.dissipation.expect("native reports dissipation") * run.traj.dt)
+            .sum();
+        println!(
+            "attraction {attraction}, pair {pair}: lost {lost:.6e} J, dissipated {dissipated:.6e} J, {:.2e}",
+            common::rel(dissipated, lost)
+        );
+        assert!(lost > 0.1 * energy(first), "too little lost to test");
+        assert!(common::rel(dissipated, lost) < 1e-3);
+    }
+}
