@@ -1,18 +1,17 @@
-//! The command line: `demx run`, `demx pack`, `demx check`.
+//! The command line: `demx run`, `demx gen`, `demx verify`, `demx pack`, `demx check`.
 //!
-//! Exit codes: 0 ok, 1 the run failed, 2 bad input.
+//! Exit codes: 0 ok, 1 the run (or a comparison) failed, 2 bad input.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
-use serde_json::json;
 
 use crate::case::Case;
 use crate::engine::{liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::packing::write_packing;
-use crate::metrics::impact;
 use crate::run_folder::RunFolder;
+use crate::verify;
 
 /// demx: a DEM solver for spheres and a cross-validation harness for LIGGGHTS and YADE.
 #[derive(Parser, Debug)]
@@ -78,6 +77,29 @@ pub enum Command {
         /// Threads for settling.
         #[arg(long)]
         threads: Option<usize>,
+    },
+    /// Run a verification suite (default: the quick suite) in every installed engine, compare
+    /// the results with each other and with analytic and published references, and write
+    /// report.md, summary.json and junit.xml. Exit 0 if nothing failed, 1 if a comparison
+    /// failed, 2 for bad input.
+    Verify {
+        /// The suite file (default: verification/quick.toml).
+        suite: Option<PathBuf>,
+        /// The engines to use, comma-separated (default: all; those not installed are skipped).
+        #[arg(long, value_delimiter = ',')]
+        engines: Option<Vec<String>>,
+        /// The output folder (default: runs/verify-SUITE).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs in parallel (default: the free cores; never more).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Wall-clock limit of one external run, s.
+        #[arg(long, default_value_t = 1800)]
+        time_limit: u64,
+        /// Print only the table.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Check a case file and print its time-step report, without running it.
     Check {
@@ -218,6 +240,14 @@ pub fn execute(cmd: Command) -> Result<()> {
             );
             Ok(())
         }
+        Command::Verify {
+            suite,
+            engines,
+            out,
+            jobs,
+            time_limit,
+            quiet,
+        } => verify_command(suite, engines, out, jobs, time_limit, quiet),
         Command::Check { case } => {
             let case = Case::load(&case)?;
             println!(
@@ -231,6 +261,54 @@ pub fn execute(cmd: Command) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn verify_command(
+    suite: Option<PathBuf>,
+    engines: Option<Vec<String>>,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    time_limit: u64,
+    quiet: bool,
+) -> Result<()> {
+    let suite = suite.unwrap_or_else(|| PathBuf::from(verify::QUICK_SUITE));
+    let engines = match engines {
+        None => verify::Engine::ALL.to_vec(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                verify::Engine::parse(n.trim()).ok_or_else(|| {
+                    Error::input(
+                        Path::new("--engines"),
+                        "--engines",
+                        format!("unknown engine {n:?} (native, liggghts, yade)"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()?,
+    };
+    if jobs == Some(0) {
+        return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
+    }
+    let stem = suite
+        .file_stem()
+        .map_or("suite".into(), |s| s.to_string_lossy().to_string());
+    let opts = verify::Options {
+        engines,
+        out: out.unwrap_or_else(|| PathBuf::from("runs").join(format!("verify-{stem}"))),
+        jobs: jobs.unwrap_or(usize::MAX),
+        time_limit: std::time::Duration::from_secs(time_limit),
+        verbose: !quiet,
+    };
+    let verdict = verify::verify(&suite, &opts)?;
+    verify::print_table(&verdict);
+    if verdict.failed() {
+        return Err(Error::Run(format!(
+            "some comparisons failed (see {})",
+            verdict.out.join("report.md").display()
+        )));
+    }
+    Ok(())
 }
 
 fn tempdir_for(out: &Path) -> Result<PathBuf> {
@@ -342,35 +420,23 @@ fn write_metrics(
     engine: &str,
     stats: serde_json::Value,
 ) -> Result<()> {
-    let mut metrics = json!({
-        "engine": engine,
-        "case": case.name(),
-        "dt": case.dt,
-        "collision_time": case.timestep.collision_time,
-        "timestep_controlled_by": case.timestep.controlling,
-        "attraction": case.attraction,
-        "run": stats,
-    });
-    match impact::measure_case(case, traj) {
-        Ok(Some(m)) => {
-            metrics["impact"] = serde_json::to_value(m).map_err(|e| Error::Run(e.to_string()))?;
-            folder.log(&format!(
-                "impact: e_n = {:.6}, e_t = {:.6}, rebound angle {:.4}°, spin after {:.6} rad/s, \
-                 contact time {:.6e} s, max overlap {:.6e} m, max force {:.6e} N",
-                m.restitution_normal,
-                m.restitution_tangential,
-                m.rebound_angle_deg,
-                m.spin_after,
-                m.contact_time,
-                m.max_overlap,
-                m.max_force
-            ));
-        }
-        Ok(None) => {}
-        Err(e) => {
-            folder.log(&format!("impact metrics not available: {e}"));
-            metrics["impact_error"] = json!(e);
-        }
+    let metrics = verify::measure::metrics(case, traj, engine, stats);
+    if let Some(m) = metrics.get("impact") {
+        let g = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+        folder.log(&format!(
+            "impact: e_n = {:.6}, e_t = {:.6}, rebound angle {:.4}°, spin after {:.6} rad/s, \
+             contact time {:.6e} s, max overlap {:.6e} m, max force {:.6e} N",
+            g("restitution_normal"),
+            g("restitution_tangential"),
+            g("rebound_angle_deg"),
+            g("spin_after"),
+            g("contact_time"),
+            g("max_overlap"),
+            g("max_force")
+        ));
+    }
+    if let Some(e) = metrics.get("impact_error") {
+        folder.log(&format!("impact metrics not available: {e}"));
     }
     folder.write_json("metrics.json", &metrics)?;
     Ok(())

@@ -2,7 +2,7 @@
 //! case in LIGGGHTS and YADE and compares the results.
 //!
 //! The pipeline: a [`case`] (TOML, checked and resolved) → an [`engine`] → the common
-//! [`trajectory`] → [`metrics`]. The particle model is the seed paper's (Yuan 1999): linear
+//! [`trajectory`] → [`metrics`] → [`verify`] (comparisons and reports). The particle model is the seed paper's (Yuan 1999): linear
 //! spring–dashpot contacts with a tangential spring capped by Coulomb friction, rotation, and
 //! walls treated as particles of infinite mass; Hertz–Mindlin with LIGGGHTS' definitions.
 #![warn(missing_docs)]
@@ -19,5 +19,6 @@ pub mod plot;
 pub mod progress;
 pub mod run_folder;
 pub mod trajectory;
+pub mod verify;
 
 pub use error::{Error, Result};

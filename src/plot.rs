@@ -186,6 +186,9 @@ fn draw(
                 .enumerate()
                 .filter(|(_, s)| s.style == Style::Points),
         );
+    // Markers shrink from one series to the next, so values that coincide (engines that agree
+    // to the last digit) show as concentric dots instead of hiding each other.
+    let mut marker = 10;
     for (k, s) in order {
         let colour = COLOURS[k % COLOURS.len()];
         let pts = data[k].clone();
@@ -200,11 +203,13 @@ fn draw(
                     });
             }
             Style::Points => {
+                let r = marker;
+                marker = (marker - 3).max(3);
                 chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, colour.filled())))
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, r, colour.filled())))
                     .map_err(to_io)?
                     .label(s.label.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 12, y), 4, colour.filled()));
+                    .legend(move |(x, y)| Circle::new((x + 12, y), r.min(7), colour.filled()));
             }
         }
     }

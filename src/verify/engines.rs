@@ -1,0 +1,125 @@
+//! The three engines as the harness sees them: whether each is installed, and one call that runs
+//! a case in it and gives back the common trajectory.
+
+use serde::{Deserialize, Serialize};
+
+use crate::case::Case;
+use crate::engine::{liggghts, native, yade};
+use crate::error::Error;
+use crate::run_folder::RunFolder;
+use crate::trajectory::Trajectory;
+
+/// An engine.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// demx's own solver.
+    Native,
+    /// LIGGGHTS 3.8 (Debian's `liggghts`).
+    Liggghts,
+    /// YADE 2023.02 (Debian's `yade`).
+    Yade,
+}
+
+/// What a finished run gives the harness.
+pub struct EngineRun {
+    /// The common trajectory.
+    pub traj: Trajectory,
+    /// The engine's own statistics (wall time, steps, …), for reports.
+    pub stats: serde_json::Value,
+    /// Why this run, though it ran, cannot be compared (YADE's shared facet edges, …).
+    pub not_comparable: Vec<String>,
+}
+
+/// How an engine run ended, when it did not give a trajectory.
+pub enum Refusal {
+    /// The engine cannot express the case's physics (the writer said why).
+    NotComparable(String),
+    /// The run failed.
+    Failed(String),
+}
+
+impl Engine {
+    /// All engines, in report order.
+    pub const ALL: [Engine; 3] = [Engine::Native, Engine::Liggghts, Engine::Yade];
+
+    /// The name used in suites, on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Native => "native",
+            Engine::Liggghts => "liggghts",
+            Engine::Yade => "yade",
+        }
+    }
+
+    /// Parses a name from the command line.
+    pub fn parse(s: &str) -> Option<Engine> {
+        Engine::ALL.into_iter().find(|e| e.name() == s)
+    }
+
+    /// `Err(reason)` when the engine is not installed, naming the Debian package.
+    pub fn available(self) -> std::result::Result<(), String> {
+        match self {
+            Engine::Native => Ok(()),
+            Engine::Liggghts if liggghts::runner::available() => Ok(()),
+            Engine::Liggghts => {
+                Err("`liggghts` is not on PATH: install it with `apt-get install liggghts`".into())
+            }
+            Engine::Yade if yade::runner::available() => Ok(()),
+            Engine::Yade => {
+                Err("`yade` is not on PATH: install it with `apt-get install yade`".into())
+            }
+        }
+    }
+
+    /// Runs a case (already settled: every engine starts from the same particles) in `folder`.
+    /// `threads` is for the native engine; LIGGGHTS runs on one rank and YADE on one thread.
+    pub fn run(
+        self,
+        case: &Case,
+        folder: &RunFolder,
+        threads: usize,
+        time_limit: std::time::Duration,
+    ) -> std::result::Result<EngineRun, Refusal> {
+        let to_json = |v: std::result::Result<serde_json::Value, serde_json::Error>| {
+            v.unwrap_or_else(|e| serde_json::Value::String(e.to_string()))
+        };
+        let result = match self {
+            Engine::Native => native::run(case, folder, threads).map(|(traj, stats)| EngineRun {
+                traj,
+                stats: to_json(serde_json::to_value(stats)),
+                not_comparable: Vec::new(),
+            }),
+            Engine::Liggghts => {
+                let runner = liggghts::Runner {
+                    timeout: time_limit,
+                    ..liggghts::Runner::default()
+                };
+                liggghts::run(case, folder, &runner).map(|(traj, stats)| EngineRun {
+                    traj,
+                    stats: to_json(serde_json::to_value(stats)),
+                    not_comparable: Vec::new(),
+                })
+            }
+            Engine::Yade => {
+                let runner = yade::Runner {
+                    timeout: time_limit,
+                    ..yade::Runner::default()
+                };
+                yade::run(case, folder, &runner).map(|(traj, report)| EngineRun {
+                    traj,
+                    not_comparable: report.not_comparable.clone(),
+                    stats: to_json(serde_json::to_value(report)),
+                })
+            }
+        };
+        result.map_err(|e| match e {
+            // The case loaded, so an input error now is the writer refusing what the engine
+            // cannot express: a difference of physics, reported as such, never as a pass.
+            Error::Input { message, key, .. } => {
+                Refusal::NotComparable(format!("{key}: {message}"))
+            }
+            other => Refusal::Failed(other.to_string()),
+        })
+    }
+}

@@ -1,0 +1,302 @@
+//! Running a suite's cases: every variant (entry × sweep value × seed) is loaded, settled once
+//! natively when it asks (so every engine starts from the identical packing), then run in each
+//! of its engines. Independent runs go in parallel up to the job count.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use super::engines::{Engine, Refusal};
+use super::suite::{set_key, Suite};
+use crate::case::Case;
+use crate::engine::native;
+use crate::error::{Error, Result};
+use crate::run_folder::RunFolder;
+
+/// One case as run: an entry, at one sweep value and one seed.
+pub struct Variant {
+    /// Index of the entry in the suite.
+    pub entry: usize,
+    /// Index of the sweep value (0 without a sweep).
+    pub point: usize,
+    /// The sweep value, when the entry sweeps.
+    pub sweep_value: Option<f64>,
+    /// A label for reports (`target e = 0.5`), empty without a sweep.
+    pub label: String,
+    /// Index of the seed (0 without seeds).
+    pub seed: usize,
+    /// The resolved case, settled.
+    pub case: Case,
+    /// The variant's folder under the output folder.
+    pub dir: PathBuf,
+}
+
+/// How one engine run of one variant ended.
+pub enum Outcome {
+    /// It ran; its metrics (the same JSON as `metrics.json`).
+    Done {
+        /// The metrics.
+        metrics: serde_json::Value,
+        /// Reasons the run cannot be compared although it ran.
+        not_comparable: Vec<String>,
+        /// Wall time, s.
+        wall_time_s: f64,
+    },
+    /// The engine is not installed.
+    Skipped(String),
+    /// The engine cannot express the case.
+    NotComparable(String),
+    /// The run failed.
+    Failed(String),
+}
+
+/// The runs of a suite.
+pub struct Runs {
+    /// Every variant.
+    pub variants: Vec<Variant>,
+    /// `outcomes[v]`: the outcome of each engine of variant v's entry, in the entry's order.
+    pub outcomes: Vec<Vec<(Engine, Outcome)>>,
+}
+
+/// The folder name of a variant: `runs/ENTRY/p{point}_s{seed}`.
+fn variant_dir(out: &Path, entry: &str, point: usize, seed: usize) -> PathBuf {
+    out.join("runs")
+        .join(entry)
+        .join(format!("p{point}_s{seed}"))
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The case of entry `k` with its sweep key set to `value` (for drawing a reference as a curve
+/// between the sweep's points).
+pub fn case_at(suite: &Suite, k: usize, value: f64) -> Result<Case> {
+    let e = &suite.file.entries[k];
+    let path = suite.case_path(e);
+    let source = std::fs::read_to_string(&path).map_err(|err| Error::io(&path, err))?;
+    let mut doc: toml::Value = toml::from_str(&source).map_err(|err| Error::Parse {
+        file: path.clone(),
+        message: err.message().trim().to_string(),
+    })?;
+    if let Some(sw) = &e.sweep {
+        set_key(&mut doc, &sw.key, toml::Value::Float(value))
+            .map_err(|m| Error::input(&suite.path, format!("entry[{k}].sweep.key"), m))?;
+    }
+    let text = toml::to_string(&doc).map_err(|err| Error::Run(err.to_string()))?;
+    Case::from_str(&path, &text)
+}
+
+/// Loads every variant of the suite (bad cases and bad sweep keys are input errors naming the
+/// suite's key).
+pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate::case::Settle>)>> {
+    let mut all = Vec::new();
+    for (k, e) in suite.file.entries.iter().enumerate() {
+        let path = suite.case_path(e);
+        let source = std::fs::read_to_string(&path).map_err(|err| Error::Parse {
+            file: path.clone(),
+            message: format!("cannot read the case file: {err}"),
+        })?;
+        let doc: toml::Value = toml::from_str(&source).map_err(|err| Error::Parse {
+            file: path.clone(),
+            message: err.message().trim().to_string(),
+        })?;
+        let points: Vec<Option<&toml::Value>> = match &e.sweep {
+            Some(s) => s.values.iter().map(Some).collect(),
+            None => vec![None],
+        };
+        let seeds: Vec<Option<&toml::Value>> = match &e.seeds {
+            Some(s) => s.values.iter().map(Some).collect(),
+            None => vec![None],
+        };
+        for (p, value) in points.iter().enumerate() {
+            for (s, seed) in seeds.iter().enumerate() {
+                let mut d = doc.clone();
+                let mut label = String::new();
+                for (what, sweep, v) in [("sweep", &e.sweep, value), ("seeds", &e.seeds, seed)] {
+                    if let (Some(sw), Some(v)) = (sweep, v) {
+                        set_key(&mut d, &sw.key, (*v).clone()).map_err(|m| {
+                            Error::input(&suite.path, format!("entry[{k}].{what}.key"), m)
+                        })?;
+                        if what == "sweep" {
+                            label = format!("{} = {v}", sw.label.as_deref().unwrap_or(&sw.key));
+                        }
+                    }
+                }
+                let text = toml::to_string(&d).map_err(|err| Error::Run(err.to_string()))?;
+                // Relative paths in the case (meshes, packings) stay anchored at its file.
+                let case = Case::from_str(&path, &text)?;
+                let settle = case.settle.clone();
+                all.push((
+                    Variant {
+                        entry: k,
+                        point: p,
+                        sweep_value: value.and_then(number),
+                        label: label.clone(),
+                        seed: s,
+                        dir: variant_dir(out, &e.name, p, s),
+                        case,
+                    },
+                    settle,
+                ));
+            }
+        }
+    }
+    Ok(all)
+}
+
+/// The cores not busy right now (one minute load average), at least one: the harness never
+/// starts more work than the machine has room for.
+pub fn free_cores() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .unwrap_or(0.0);
+    (cores as f64 - load).round().clamp(1.0, cores as f64) as usize
+}
+
+/// Runs `tasks` on up to `jobs` threads, calling `f` on each; results in task order.
+fn parallel<T: Sync, R: Send>(tasks: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..tasks.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.clamp(1, tasks.len().max(1)) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                if k >= tasks.len() {
+                    break;
+                }
+                let r = f(&tasks[k]);
+                results.lock().unwrap_or_else(|p| p.into_inner())[k] = Some(r);
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner())
+        .into_iter()
+        .map(|r| r.expect("every task ran"))
+        .collect()
+}
+
+/// Settles every variant that asks (in parallel) and runs every engine of every variant.
+pub fn run_all(
+    suite: &Suite,
+    out: &Path,
+    engines: &[Engine],
+    jobs: usize,
+    time_limit: Duration,
+    say: &(dyn Fn(&str) + Sync),
+) -> Result<Runs> {
+    let loaded = variants(suite, out)?;
+    let threads = if jobs > 1 { 1 } else { free_cores() };
+    let settled: Vec<Result<Variant>> = parallel(&loaded, jobs, |(v, settle)| {
+        let mut v = Variant {
+            entry: v.entry,
+            point: v.point,
+            sweep_value: v.sweep_value,
+            label: v.label.clone(),
+            seed: v.seed,
+            case: v.case.clone(),
+            dir: v.dir.clone(),
+        };
+        if settle.is_some() {
+            let folder = RunFolder::create(&v.dir.join("settle"), true)?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| Error::Run(e.to_string()))?;
+            let t0 = Instant::now();
+            v.case = pool.install(|| native::settle(&v.case, &folder))?;
+            say(&format!(
+                "settled {} {} in {:.1} s",
+                suite.file.entries[v.entry].name,
+                v.dir.file_name().unwrap_or_default().to_string_lossy(),
+                t0.elapsed().as_secs_f64()
+            ));
+        }
+        Ok(v)
+    });
+    let variants: Vec<Variant> = settled.into_iter().collect::<Result<_>>()?;
+    let tasks: Vec<(usize, Engine)> = variants
+        .iter()
+        .enumerate()
+        .flat_map(|(k, v)| {
+            suite.file.entries[v.entry]
+                .engines
+                .iter()
+                .map(move |&e| (k, e))
+        })
+        .collect();
+    let done = AtomicUsize::new(0);
+    let total = tasks.len();
+    let outcomes = parallel(&tasks, jobs, |&(k, engine)| {
+        let v = &variants[k];
+        let outcome = if !engines.contains(&engine) {
+            Outcome::Skipped(format!("{} not selected (--engines)", engine.name()))
+        } else if let Err(why) = engine.available() {
+            Outcome::Skipped(why)
+        } else {
+            run_one(v, engine, threads, time_limit)
+        };
+        let n = done.fetch_add(1, Ordering::SeqCst) + 1;
+        let status = match &outcome {
+            Outcome::Done { wall_time_s, .. } => format!("done in {wall_time_s:.1} s"),
+            Outcome::Skipped(r) => format!("skipped: {r}"),
+            Outcome::NotComparable(r) => format!("not comparable: {r}"),
+            Outcome::Failed(r) => format!("FAILED: {r}"),
+        };
+        say(&format!(
+            "[{n}/{total}] {} {}{} {}: {status}",
+            suite.file.entries[v.entry].name,
+            v.label,
+            if v.seed > 0 || suite.file.entries[v.entry].seeds.is_some() {
+                format!(" seed {}", v.seed)
+            } else {
+                String::new()
+            },
+            engine.name()
+        ));
+        (k, engine, outcome)
+    });
+    let mut per: Vec<Vec<(Engine, Outcome)>> = variants.iter().map(|_| Vec::new()).collect();
+    for (k, engine, o) in outcomes {
+        per[k].push((engine, o));
+    }
+    Ok(Runs {
+        variants,
+        outcomes: per,
+    })
+}
+
+fn run_one(v: &Variant, engine: Engine, threads: usize, time_limit: Duration) -> Outcome {
+    let dir = v.dir.join(engine.name());
+    let folder = match RunFolder::create(&dir, true) {
+        Ok(f) => f,
+        Err(e) => return Outcome::Failed(e.to_string()),
+    };
+    let t0 = Instant::now();
+    match engine.run(&v.case, &folder, threads, time_limit) {
+        Ok(run) => {
+            let metrics = super::measure::metrics(&v.case, &run.traj, engine.name(), run.stats);
+            if let Err(e) = folder.write_json("metrics.json", &metrics) {
+                return Outcome::Failed(e.to_string());
+            }
+            Outcome::Done {
+                metrics,
+                not_comparable: run.not_comparable,
+                wall_time_s: t0.elapsed().as_secs_f64(),
+            }
+        }
+        Err(Refusal::NotComparable(r)) => {
+            folder.log(&format!("not comparable: {r}"));
+            Outcome::NotComparable(r)
+        }
+        Err(Refusal::Failed(r)) => {
+            folder.log(&format!("failed: {r}"));
+            Outcome::Failed(format!("{r} (see {})", dir.join("run.log").display()))
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! The harness: `demx verify [SUITE]` runs a suite's cases in native, LIGGGHTS and YADE,
+//! computes every metric with the same code, compares each with its references, and writes
+//! `report.md`, `summary.json`, `junit.xml` and plots.
+//!
+//! Pipeline: [`suite`] (what to run and compare) → [`execute`] (settle once, run every engine,
+//! in parallel) → [`measure`] (metrics.json of each run) → [`compare`] (values against
+//! [`references`] or other engines, with tolerances) → [`report`].
+
+pub mod compare;
+pub mod engines;
+pub mod execute;
+pub mod measure;
+pub mod references;
+pub mod report;
+pub mod suite;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+pub use compare::{Comparison, Status};
+pub use engines::Engine;
+pub use suite::Suite;
+
+use crate::error::{Error, Result};
+
+/// The suite `demx verify` runs with no argument.
+pub const QUICK_SUITE: &str = "verification/quick.toml";
+
+/// How to run a suite.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The engines allowed (others are reported as skipped).
+    pub engines: Vec<Engine>,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Runs in parallel (capped at the free cores).
+    pub jobs: usize,
+    /// Wall-clock limit of one external run.
+    pub time_limit: Duration,
+    /// Print progress lines.
+    pub verbose: bool,
+}
+
+/// What a verification found.
+pub struct Verdict {
+    /// Every comparison.
+    pub comparisons: Vec<Comparison>,
+    /// Where the reports are.
+    pub out: PathBuf,
+}
+
+impl Verdict {
+    /// Whether any comparison failed.
+    pub fn failed(&self) -> bool {
+        self.comparisons.iter().any(|c| c.status == Status::Fail)
+    }
+}
+
+/// Runs a suite and writes its reports into `opts.out`.
+pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
+    let suite = Suite::load(suite_path)?;
+    let t0 = Instant::now();
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
+    let jobs = opts.jobs.min(execute::free_cores()).max(1);
+    let say = |m: &str| {
+        if opts.verbose {
+            eprintln!("{m}");
+        }
+    };
+    let availability: Vec<(Engine, std::result::Result<(), String>)> = Engine::ALL
+        .iter()
+        .map(|&e| {
+            let a = if opts.engines.contains(&e) {
+                e.available()
+            } else {
+                Err("not selected (--engines)".to_string())
+            };
+            (e, a)
+        })
+        .collect();
+    for (e, a) in &availability {
+        if let Err(r) = a {
+            say(&format!("{}: skipped — {r}", e.name()));
+        }
+    }
+    say(&format!(
+        "suite {} ({}): {} entries, {jobs} job(s)",
+        suite.file.name,
+        suite.path.display(),
+        suite.file.entries.len()
+    ));
+    let runs = execute::run_all(
+        &suite,
+        &opts.out,
+        &opts.engines,
+        jobs,
+        opts.time_limit,
+        &say,
+    )?;
+    let comparisons = compare::compare(&suite, &runs);
+    let wall = t0.elapsed().as_secs_f64();
+    let curve = |k: usize, n: usize| reference_curve(&suite, k, n);
+    let plots = report::write_plots(&opts.out, &suite, &comparisons, &curve)?;
+    report::write_summary(
+        &opts.out.join("summary.json"),
+        &suite,
+        &availability,
+        &comparisons,
+        wall,
+    )?;
+    report::write_junit(&opts.out.join("junit.xml"), &suite, &comparisons)?;
+    report::write_markdown(
+        &opts.out.join("report.md"),
+        &suite,
+        &availability,
+        &runs,
+        &comparisons,
+        &plots,
+        wall,
+    )?;
+    Ok(Verdict {
+        comparisons,
+        out: opts.out.clone(),
+    })
+}
+
+/// An analytic reference of entry k's check n as a curve over the sweep's range (40 points),
+/// empty where it cannot be drawn (no numeric sweep, not analytic, no closed form).
+fn reference_curve(suite: &Suite, k: usize, n: usize) -> Vec<(f64, f64)> {
+    let e = &suite.file.entries[k];
+    let (Some(sweep), suite::Reference::Analytic(name)) = (&e.sweep, &e.checks[n].reference) else {
+        return Vec::new();
+    };
+    let xs: Vec<f64> = sweep
+        .values
+        .iter()
+        .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+        .collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    if !(lo.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    (0..=40)
+        .filter_map(|i| {
+            let x = lo + (hi - lo) * i as f64 / 40.0;
+            let case = execute::case_at(suite, k, x).ok()?;
+            references::evaluate(name, &case).ok().map(|(y, _)| (x, y))
+        })
+        .collect()
+}
+
+/// The short table `demx verify` prints.
+pub fn print_table(v: &Verdict) {
+    let width = v
+        .comparisons
+        .iter()
+        .map(|c| c.name.chars().count())
+        .max()
+        .unwrap_or(10)
+        .min(100);
+    for c in &v.comparisons {
+        let value = c.values.get(&c.engine).copied().flatten();
+        let reference = c.values.get(&c.reference).copied().flatten();
+        let num = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.6}"));
+        let mut name: String = c.name.chars().take(width).collect();
+        while name.chars().count() < width {
+            name.push(' ');
+        }
+        let why = if c.status == Status::Pass {
+            String::new()
+        } else {
+            format!("  {}", c.reason.chars().take(160).collect::<String>())
+        };
+        println!(
+            "{name}  {:>12}  {:>12}  {:<14}{why}",
+            num(value),
+            num(reference),
+            c.status.word()
+        );
+    }
+    let t = report::totals(&v.comparisons);
+    println!(
+        "{} pass, {} fail, {} skipped, {} not comparable — {}",
+        t["pass"],
+        t["fail"],
+        t["skipped"],
+        t["not_comparable"],
+        v.out.join("report.md").display()
+    );
+}

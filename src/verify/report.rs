@@ -1,0 +1,481 @@
+//! The reports of a verification: `report.md` (tables, plots inline, the parameter table of every
+//! case), `summary.json` (machine-readable, a list `comparisons`), `junit.xml` (one test case per
+//! comparison; skipped and not-comparable ones marked as skipped with the reason) and the PNG
+//! plots under `plots/`. Every file is written to a temporary name and renamed when complete.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde_json::json;
+
+use super::compare::{Comparison, Status};
+use super::engines::Engine;
+use super::execute::{Outcome, Runs};
+use super::suite::{Reference, Suite};
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomic;
+use crate::plot::{line_chart, Series};
+
+/// Counts by status.
+pub fn totals(comparisons: &[Comparison]) -> BTreeMap<&'static str, usize> {
+    let mut t = BTreeMap::new();
+    for s in [
+        Status::Pass,
+        Status::Fail,
+        Status::Skipped,
+        Status::NotComparable,
+    ] {
+        t.insert(
+            match s {
+                Status::Pass => "pass",
+                Status::Fail => "fail",
+                Status::Skipped => "skipped",
+                Status::NotComparable => "not_comparable",
+            },
+            comparisons.iter().filter(|c| c.status == s).count(),
+        );
+    }
+    t
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_atomic(path, |f| std::io::Write::write_all(f, text.as_bytes()))
+        .map_err(|e| Error::io(path, e))
+}
+
+/// `summary.json`.
+pub fn write_summary(
+    path: &Path,
+    suite: &Suite,
+    engines: &[(Engine, std::result::Result<(), String>)],
+    comparisons: &[Comparison],
+    wall_time_s: f64,
+) -> Result<()> {
+    let engines: serde_json::Map<String, serde_json::Value> = engines
+        .iter()
+        .map(|(e, a)| {
+            (
+                e.name().to_string(),
+                match a {
+                    Ok(()) => json!({"available": true}),
+                    Err(r) => json!({"available": false, "reason": r}),
+                },
+            )
+        })
+        .collect();
+    let doc = json!({
+        "suite": suite.file.name,
+        "suite_file": suite.path,
+        "engines": engines,
+        "totals": totals(comparisons),
+        "wall_time_s": wall_time_s,
+        "comparisons": comparisons,
+    });
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| Error::Run(e.to_string()))?;
+    write_text(path, &(text + "\n"))
+}
+
+/// Escapes text for an XML attribute or element.
+pub fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            // XML 1.0 cannot carry most control characters at all.
+            c if (c as u32) < 0x20 && !matches!(c, '\n' | '\t' | '\r') => out.push(' '),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `junit.xml`: one `testsuite` per entry, one `testcase` per comparison.
+pub fn write_junit(path: &Path, suite: &Suite, comparisons: &[Comparison]) -> Result<()> {
+    let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let t = totals(comparisons);
+    let _ = writeln!(
+        x,
+        "<testsuites name=\"{}\" tests=\"{}\" failures=\"{}\" skipped=\"{}\">",
+        xml_escape(&suite.file.name),
+        comparisons.len(),
+        t["fail"],
+        t["skipped"] + t["not_comparable"]
+    );
+    for e in &suite.file.entries {
+        let cs: Vec<&Comparison> = comparisons.iter().filter(|c| c.entry == e.name).collect();
+        let fails = cs.iter().filter(|c| c.status == Status::Fail).count();
+        let skips = cs
+            .iter()
+            .filter(|c| matches!(c.status, Status::Skipped | Status::NotComparable))
+            .count();
+        let _ = writeln!(
+            x,
+            "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" skipped=\"{skips}\">",
+            xml_escape(&e.name),
+            cs.len()
+        );
+        for c in cs {
+            let _ = write!(
+                x,
+                "    <testcase classname=\"{}.{}\" name=\"{}\"",
+                xml_escape(&suite.file.name),
+                xml_escape(&e.name),
+                xml_escape(&c.name)
+            );
+            match c.status {
+                Status::Pass => x.push_str("/>\n"),
+                Status::Fail => {
+                    let _ = writeln!(
+                        x,
+                        ">\n      <failure message=\"{}\"/>\n    </testcase>",
+                        xml_escape(&c.reason)
+                    );
+                }
+                Status::Skipped | Status::NotComparable => {
+                    let _ = writeln!(
+                        x,
+                        ">\n      <skipped message=\"{}: {}\"/>\n    </testcase>",
+                        c.status.word(),
+                        xml_escape(&c.reason)
+                    );
+                }
+            }
+        }
+        x.push_str("  </testsuite>\n");
+    }
+    x.push_str("</testsuites>\n");
+    write_text(path, &x)
+}
+
+fn fmt(v: Option<f64>) -> String {
+    match v {
+        Some(v) if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) => format!("{v:.4e}"),
+        Some(v) => format!("{v:.6}"),
+        None => "—".into(),
+    }
+}
+
+/// Markdown table cell: no pipes or line breaks from messages.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// Plots of swept entries: each check's metric against the sweep value, one series per engine
+/// and the reference as a line. Returns (entry, relative path) of each plot written.
+///
+/// `curve(entry, check)` gives a reference as a dense curve where one can be computed (an
+/// analytic reference between the sweep's points); a second plot per check shows each engine's
+/// difference from the reference with the tolerance band, where the first cannot show it.
+pub fn write_plots(
+    out: &Path,
+    suite: &Suite,
+    comparisons: &[Comparison],
+    curve: &dyn Fn(usize, usize) -> Vec<(f64, f64)>,
+) -> Result<Vec<(String, String)>> {
+    let mut written = Vec::new();
+    for (k, e) in suite.file.entries.iter().enumerate() {
+        let Some(sweep) = &e.sweep else { continue };
+        for (n, check) in e.checks.iter().enumerate() {
+            let cs: Vec<&Comparison> = comparisons
+                .iter()
+                .filter(|c| c.entry == e.name && c.metric == check.metric)
+                .collect();
+            let reference_label = match &check.reference {
+                Reference::Analytic(a) => format!("analytic:{a}"),
+                Reference::Engine(x) => x.name().to_string(),
+                Reference::Value(_) => "value".to_string(),
+            };
+            let mut series = Vec::new();
+            let mut labels: Vec<String> = e.engines.iter().map(|x| x.name().to_string()).collect();
+            labels.retain(|l| l != &reference_label);
+            let points_of = |label: &str| -> Vec<(f64, f64)> {
+                let mut seen = Vec::new();
+                for c in &cs {
+                    if let (Some(x), Some(Some(y))) = (c.sweep_value, c.values.get(label)) {
+                        if !seen.iter().any(|(a, _): &(f64, f64)| *a == x) {
+                            seen.push((x, *y));
+                        }
+                    }
+                }
+                seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+                seen
+            };
+            let reference_points = points_of(&reference_label);
+            let dense = curve(k, n);
+            if !dense.is_empty() {
+                series.push(Series::line(reference_label.clone(), dense));
+            } else if !reference_points.is_empty() {
+                series.push(Series::line(
+                    reference_label.clone(),
+                    reference_points.clone(),
+                ));
+            }
+            let mut differences = Vec::new();
+            let mut band = Vec::new();
+            for l in &labels {
+                let p = points_of(l);
+                if p.is_empty() {
+                    continue;
+                }
+                let d: Vec<(f64, f64)> = p
+                    .iter()
+                    .filter_map(|(x, y)| {
+                        let r = reference_points.iter().find(|(a, _)| a == x)?.1;
+                        Some((*x, y - r))
+                    })
+                    .collect();
+                if !d.is_empty() {
+                    differences.push(Series::points(l.clone(), d));
+                }
+                series.push(Series::points(l.clone(), p));
+            }
+            for c in &cs {
+                if let (Some(x), Some(a)) = (c.sweep_value, c.tolerance.allowed) {
+                    band.push((x, a));
+                }
+            }
+            if series.is_empty() {
+                continue;
+            }
+            band.sort_by(|a, b| a.0.total_cmp(&b.0));
+            band.dedup_by(|a, b| a.0 == b.0);
+            let x_label = sweep.label.clone().unwrap_or_else(|| sweep.key.clone());
+            let mut charts = vec![(
+                format!("plots/{}_{n}.png", e.name),
+                format!("{}: {}", e.name, check.metric),
+                check.metric.clone(),
+                series,
+            )];
+            if !differences.is_empty() {
+                let mut d = vec![
+                    Series::line("+tolerance", band.clone()),
+                    Series::line("−tolerance", band.iter().map(|(x, a)| (*x, -a)).collect()),
+                ];
+                d.extend(differences);
+                charts.push((
+                    format!("plots/{}_{n}_difference.png", e.name),
+                    format!("{}: {} − {reference_label}", e.name, check.metric),
+                    format!("difference from {reference_label}"),
+                    d,
+                ));
+            }
+            for (rel, title, y_label, series) in charts {
+                let path = out.join(&rel);
+                std::fs::create_dir_all(path.parent().unwrap_or(out))
+                    .map_err(|err| Error::io(out, err))?;
+                line_chart(&path, &title, &x_label, &y_label, &series)
+                    .map_err(|err| Error::io(&path, err))?;
+                written.push((e.name.clone(), rel));
+            }
+        }
+    }
+    Ok(written)
+}
+
+/// What each engine was told for one case: the pair parameters in demx's terms, the lines of
+/// the LIGGGHTS deck that set them, and YADE's per-material values — the translation users most
+/// often get wrong between codes.
+pub fn parameter_table(case: &Case) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "dt = {:e} s ({}), skin = {:e} m, normal force {}, Coulomb limit {:?}, lever arm {:?}\n",
+        case.dt,
+        case.timestep.describe(),
+        case.skin,
+        if case.attraction {
+            "may turn attractive (unclipped)"
+        } else {
+            "clipped at zero (no attraction)"
+        },
+        case.file.contact.coulomb_limit,
+        case.file.contact.lever_arm,
+    );
+    s.push_str("| pair | contact | k_n (N/m) | k_t (N/m) | η_n (N·s/m) | η_t (N·s/m) | E* (Pa) | G* (Pa) | β | μ | target e |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let n = case.materials.len();
+    for (kind, table) in [
+        ("particle", &case.pairs.particle),
+        ("wall", &case.pairs.wall),
+    ] {
+        for a in 0..n {
+            for b in 0..n {
+                if kind == "particle" && b < a {
+                    continue;
+                }
+                let Some(p) = &table[a * n + b] else { continue };
+                let (kn, kt, en, et) = p.linear.map_or((None, None, None, None), |l| {
+                    (Some(l.k_n), Some(l.k_t), Some(l.eta_n), Some(l.eta_t))
+                });
+                let (es, gs, beta) = p.hertz.map_or((None, None, None), |h| {
+                    (Some(h.e_star), Some(h.g_star), Some(h.beta))
+                });
+                let _ = writeln!(
+                    s,
+                    "| {} – {} | {kind} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    cell(&case.materials[a].name),
+                    cell(&case.materials[b].name),
+                    fmt(kn),
+                    fmt(kt),
+                    fmt(en),
+                    fmt(et),
+                    fmt(es),
+                    fmt(gs),
+                    fmt(beta),
+                    fmt(Some(p.mu)),
+                    fmt(p.restitution)
+                );
+            }
+        }
+    }
+    match crate::engine::liggghts::deck::generate(case) {
+        Ok(d) => {
+            let text = String::from_utf8_lossy(&d.files[0].1).to_string();
+            let told: Vec<&str> = text
+                .lines()
+                .filter(|l| {
+                    let l = l.trim_start();
+                    l.starts_with("pair_style")
+                        || l.starts_with("timestep")
+                        || l.starts_with("neighbor")
+                        || (l.starts_with("fix") && l.contains("property/global"))
+                        || (l.starts_with("fix") && l.contains("wall/gran"))
+                })
+                .collect();
+            let _ = writeln!(s, "\nLIGGGHTS was told:\n\n```\n{}\n```", told.join("\n"));
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nLIGGGHTS: not comparable — {e}");
+        }
+    }
+    match crate::engine::yade::script::generate(case) {
+        Ok(sc) => {
+            let data = sc
+                .files
+                .iter()
+                .find(|(n, _)| n == crate::engine::yade::script::DATA)
+                .and_then(|(_, b)| serde_json::from_slice::<serde_json::Value>(b).ok());
+            let materials = data
+                .as_ref()
+                .and_then(|d| d.get("materials"))
+                .map(|m| serde_json::to_string_pretty(m).unwrap_or_default())
+                .unwrap_or_else(|| "(no materials in case.json)".into());
+            let _ = writeln!(
+                s,
+                "\nYADE was told (materials of case.json; ViscElMat combines two materials in series, so each holds twice a same-material pair's value):\n\n```json\n{materials}\n```"
+            );
+            for c in sc.caveats.iter().chain(&sc.not_comparable) {
+                let _ = writeln!(s, "\n- YADE: {}", cell(c));
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nYADE: not comparable — {e}");
+        }
+    }
+    s
+}
+
+/// `report.md`.
+#[allow(clippy::too_many_arguments)]
+pub fn write_markdown(
+    path: &Path,
+    suite: &Suite,
+    engines: &[(Engine, std::result::Result<(), String>)],
+    runs: &Runs,
+    comparisons: &[Comparison],
+    plots: &[(String, String)],
+    wall_time_s: f64,
+) -> Result<()> {
+    let mut s = String::new();
+    let t = totals(comparisons);
+    let _ = writeln!(s, "# demx verify: {}\n", suite.file.name);
+    if !suite.file.description.is_empty() {
+        let _ = writeln!(s, "{}\n", suite.file.description);
+    }
+    let _ = writeln!(
+        s,
+        "**{} pass, {} fail, {} skipped, {} not comparable** ({} comparisons, {:.0} s).\n",
+        t["pass"],
+        t["fail"],
+        t["skipped"],
+        t["not_comparable"],
+        comparisons.len(),
+        wall_time_s
+    );
+    s.push_str("| engine | status |\n|---|---|\n");
+    for (e, a) in engines {
+        let _ = writeln!(
+            s,
+            "| {} | {} |",
+            e.name(),
+            match a {
+                Ok(()) => "installed".to_string(),
+                Err(r) => cell(r),
+            }
+        );
+    }
+    for (k, e) in suite.file.entries.iter().enumerate() {
+        let _ = write!(s, "\n## {}\n\nCase `{}`", e.name, e.case);
+        if let Some(sw) = &e.sweep {
+            let _ = write!(s, ", swept over `{}`", sw.key);
+        }
+        if let Some(sd) = &e.seeds {
+            let _ = write!(
+                s,
+                ", repeated over {} packings (`{}`); values are means, tolerances from the measured spread",
+                sd.values.len(),
+                sd.key
+            );
+        }
+        s.push_str(".\n");
+        s.push_str("\n| comparison | value | reference | difference | allowed | status | reason |\n|---|---|---|---|---|---|---|\n");
+        for c in comparisons.iter().filter(|c| c.entry == e.name) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                cell(&c.name),
+                fmt(c.values.get(&c.engine).copied().flatten()),
+                fmt(c.values.get(&c.reference).copied().flatten()),
+                fmt(c.difference),
+                fmt(c.tolerance.allowed),
+                c.status.word(),
+                cell(&c.reason)
+            );
+        }
+        let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
+        let _ = writeln!(s, "\nTolerances: {}.", cell(&sources.join("; ")));
+        for (_, rel) in plots.iter().filter(|(n, _)| n == &e.name) {
+            let _ = writeln!(s, "\n![{}]({rel})", e.name);
+        }
+        let times: Vec<String> = runs
+            .variants
+            .iter()
+            .zip(&runs.outcomes)
+            .filter(|(v, _)| v.entry == k)
+            .flat_map(|(_, o)| o.iter())
+            .filter_map(|(eng, o)| match o {
+                Outcome::Done { wall_time_s, .. } => {
+                    Some(format!("{} {:.1} s", eng.name(), wall_time_s))
+                }
+                _ => None,
+            })
+            .collect();
+        if !times.is_empty() {
+            let _ = writeln!(s, "\nRun times: {}.", times.join(", "));
+        }
+        if let Some(v) = runs.variants.iter().find(|v| v.entry == k) {
+            let _ = writeln!(
+                s,
+                "\n<details><summary>Parameters each engine was told ({})</summary>\n\n{}\n</details>",
+                v.label,
+                parameter_table(&v.case)
+            );
+        }
+    }
+    write_text(path, &s)
+}

@@ -1,0 +1,309 @@
+//! A verification suite: which cases to run in which engines, and what to compare with what.
+//!
+//! ```toml
+//! version = 1
+//! name = "quick"
+//!
+//! [[entry]]
+//! name = "plane_linear"
+//! case = "cases/impact_plane_linear.toml"     # relative to the suite file
+//! engines = ["native", "liggghts", "yade"]
+//! # Optional: one run per value, the case's key set to it (a dotted path, numbers index arrays).
+//! sweep = { key = "interaction.0.restitution", values = [0.1, 0.5, 0.9], label = "target e" }
+//! # Optional: repeat every run over several packings; the check compares means and takes its
+//! # tolerance from the spread (see `Tolerance::Spread`).
+//! seeds = { key = "particles.0.seed", values = [1, 2, 3] }
+//!
+//! [[entry.check]]
+//! metric = "impact.restitution_normal"        # a number in the run's metrics.json
+//! reference = { analytic = "restitution" }    # or { engine = "native" } or { value = 0.55 }
+//! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 } or { spread = 2.0 }
+//! source = "VERIFICATION.md §2: within 1e-3 at dt ≤ t_c/1000"
+//! ```
+//!
+//! Every key is checked when the suite is read, with an error naming the file and the key.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::engines::Engine;
+use crate::error::{Error, Result};
+
+/// A suite file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteFile {
+    /// Format version (1).
+    pub version: u32,
+    /// Name, shown in reports.
+    pub name: String,
+    /// What the suite is for.
+    #[serde(default)]
+    pub description: String,
+    /// The entries, run in order (independent runs in parallel).
+    #[serde(rename = "entry")]
+    pub entries: Vec<Entry>,
+}
+
+/// One case (or sweep over a case) and its checks.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Entry {
+    /// Name (letters, digits, `-`, `_`).
+    pub name: String,
+    /// The case file, relative to the suite file.
+    pub case: String,
+    /// The engines that run it.
+    pub engines: Vec<Engine>,
+    /// One run per value of a case key.
+    pub sweep: Option<Sweep>,
+    /// Repeats over packings (seeds) for chaotic flows.
+    pub seeds: Option<Sweep>,
+    /// What to compare.
+    #[serde(rename = "check")]
+    pub checks: Vec<Check>,
+}
+
+/// A case key set to each of several values.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// Dotted path into the case file (`interaction.0.restitution`).
+    pub key: String,
+    /// The values (numbers).
+    pub values: Vec<toml::Value>,
+    /// Axis label in plots (default: the key).
+    pub label: Option<String>,
+}
+
+/// One metric compared with one reference.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Check {
+    /// A dotted path to a number in `metrics.json` (`impact.restitution_normal`).
+    pub metric: String,
+    /// What it is compared with.
+    pub reference: Reference,
+    /// How close it must be.
+    pub tolerance: Tolerance,
+    /// Where the tolerance comes from (shown in every report).
+    pub source: String,
+}
+
+/// What a metric is compared with.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Reference {
+    /// A closed form computed from the case (see `references`).
+    Analytic(String),
+    /// Another engine's value for the same run.
+    Engine(Engine),
+    /// A published or stated number.
+    Value(f64),
+}
+
+/// How close is close enough.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Tolerance {
+    /// |value − reference| ≤ this.
+    Absolute(f64),
+    /// |value − reference| ≤ this × |reference|.
+    Relative(f64),
+    /// |mean − reference mean| ≤ this × the standard error of the difference of the two means
+    /// over the entry's seeds (each engine's spread measured, not assumed).
+    Spread(f64),
+}
+
+/// A suite read and checked.
+#[derive(Clone, Debug)]
+pub struct Suite {
+    /// The suite file.
+    pub path: PathBuf,
+    /// Its content.
+    pub file: SuiteFile,
+}
+
+impl Suite {
+    /// Reads and checks a suite file.
+    pub fn load(path: &Path) -> Result<Suite> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            file: path.to_path_buf(),
+            message: format!("cannot read the suite: {e}"),
+        })?;
+        let file: SuiteFile = toml::from_str(&text).map_err(|e| Error::Parse {
+            file: path.to_path_buf(),
+            message: e.message().trim().to_string(),
+        })?;
+        let suite = Suite {
+            path: path.to_path_buf(),
+            file,
+        };
+        suite.check()?;
+        Ok(suite)
+    }
+
+    /// The case file of an entry.
+    pub fn case_path(&self, entry: &Entry) -> PathBuf {
+        self.path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&entry.case)
+    }
+
+    fn check(&self) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        if self.file.version != 1 {
+            return Err(err(
+                "version".into(),
+                format!("unsupported version {}, expected 1", self.file.version),
+            ));
+        }
+        if self.file.entries.is_empty() {
+            return Err(err("entry".into(), "the suite has no entries".into()));
+        }
+        let mut names = HashSet::new();
+        for (k, e) in self.file.entries.iter().enumerate() {
+            let key = |s: &str| format!("entry[{k}].{s}");
+            if e.name.is_empty()
+                || !e
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            {
+                return Err(err(
+                    key("name"),
+                    format!("{:?}: use letters, digits, '-' and '_'", e.name),
+                ));
+            }
+            if !names.insert(e.name.clone()) {
+                return Err(err(key("name"), format!("{:?} is used twice", e.name)));
+            }
+            if !self.case_path(e).is_file() {
+                return Err(err(
+                    key("case"),
+                    format!("{} does not exist", self.case_path(e).display()),
+                ));
+            }
+            if e.engines.is_empty() {
+                return Err(err(key("engines"), "names no engine".into()));
+            }
+            for (name, s) in [("sweep", &e.sweep), ("seeds", &e.seeds)] {
+                if let Some(s) = s {
+                    if s.values.is_empty() {
+                        return Err(err(key(&format!("{name}.values")), "is empty".into()));
+                    }
+                    if s.key.split('.').any(str::is_empty) {
+                        return Err(err(
+                            key(&format!("{name}.key")),
+                            format!("{:?} is not a dotted path", s.key),
+                        ));
+                    }
+                }
+            }
+            if e.checks.is_empty() {
+                return Err(err(key("check"), "the entry compares nothing".into()));
+            }
+            for (c, ch) in e.checks.iter().enumerate() {
+                let key = |s: &str| format!("entry[{k}].check[{c}].{s}");
+                if let Reference::Engine(r) = &ch.reference {
+                    if !e.engines.contains(r) {
+                        return Err(err(
+                            key("reference"),
+                            format!("engine {} does not run this entry", r.name()),
+                        ));
+                    }
+                }
+                if let Reference::Analytic(a) = &ch.reference {
+                    if !super::references::NAMES.contains(&a.as_str()) {
+                        return Err(err(
+                            key("reference"),
+                            format!(
+                                "unknown analytic reference {a:?} (known: {})",
+                                super::references::NAMES.join(", ")
+                            ),
+                        ));
+                    }
+                }
+                let t = match ch.tolerance {
+                    Tolerance::Absolute(t) | Tolerance::Relative(t) | Tolerance::Spread(t) => t,
+                };
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(err(key("tolerance"), format!("must be > 0, got {t}")));
+                }
+                if matches!(ch.tolerance, Tolerance::Spread(_))
+                    && e.seeds.as_ref().is_none_or(|s| s.values.len() < 3)
+                {
+                    return Err(err(
+                        key("tolerance"),
+                        "a spread tolerance needs `seeds` with at least three values".into(),
+                    ));
+                }
+                if ch.source.trim().is_empty() {
+                    return Err(err(
+                        key("source"),
+                        "say where the tolerance comes from".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Sets `key` (a dotted path; numbers index arrays, `interaction.0.restitution`) in a parsed case
+/// file to `value`. The key must exist already, so a typo is an error rather than a new key the
+/// case file would reject anyway.
+pub fn set_key(
+    doc: &mut toml::Value,
+    key: &str,
+    value: toml::Value,
+) -> std::result::Result<(), String> {
+    let mut at = doc;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (n, part) in parts.iter().enumerate() {
+        let next = match at {
+            toml::Value::Table(t) => t.get_mut(*part),
+            toml::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get_mut(i)),
+            _ => None,
+        };
+        let Some(next) = next else {
+            return Err(format!(
+                "the case has no {:?} (at {:?})",
+                key,
+                parts[..=n].join(".")
+            ));
+        };
+        at = next;
+    }
+    *at = value;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_key_walks_tables_and_arrays() {
+        let mut doc: toml::Value =
+            toml::from_str("[[interaction]]\nrestitution = 0.5\n[simulation]\ndt = 1.0\n").unwrap();
+        set_key(
+            &mut doc,
+            "interaction.0.restitution",
+            toml::Value::Float(0.9),
+        )
+        .unwrap();
+        assert_eq!(doc["interaction"][0]["restitution"].as_float(), Some(0.9));
+        let e = set_key(
+            &mut doc,
+            "interaction.1.restitution",
+            toml::Value::Float(0.9),
+        )
+        .unwrap_err();
+        assert!(e.contains("interaction.1"), "{e}");
+        assert!(set_key(&mut doc, "simulation.dtt", toml::Value::Float(1.0)).is_err());
+    }
+}
