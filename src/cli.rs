@@ -1,4 +1,5 @@
-//! The command line: `demx run`, `demx gen`, `demx verify`, `demx pack`, `demx check`.
+//! The command line: `demx run`, `demx gen`, `demx verify`, `demx bench`, `demx pack`,
+//! `demx check`.
 //!
 //! Exit codes: 0 ok, 1 the run (or a comparison) failed, 2 bad input.
 
@@ -100,6 +101,24 @@ pub enum Command {
         /// Print only the table.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Time the same cases in native (1 and 2 threads), LIGGGHTS (1 and 2 ranks) and YADE (1
+    /// thread) from one natively settled packing; write bench.json and bench.md.
+    Bench {
+        /// The case files (default: the dense bed, benches/dense-bed/bed.toml).
+        cases: Vec<PathBuf>,
+        /// Particles of the dense bed (default: the case's own count).
+        #[arg(long)]
+        particles: Option<usize>,
+        /// Steps timed in each engine.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// The output folder.
+        #[arg(long, default_value = "runs/bench")]
+        out: PathBuf,
+        /// Time the native engine only.
+        #[arg(long)]
+        native_only: bool,
     },
     /// Check a case file and print its time-step report, without running it.
     Check {
@@ -248,6 +267,34 @@ pub fn execute(cmd: Command) -> Result<()> {
             time_limit,
             quiet,
         } => verify_command(suite, engines, out, jobs, time_limit, quiet),
+        Command::Bench {
+            cases,
+            particles,
+            steps,
+            out,
+            native_only,
+        } => {
+            let cases = if cases.is_empty() {
+                vec![PathBuf::from(DENSE_BED)]
+            } else {
+                cases
+            };
+            if steps == 0 || particles == Some(0) {
+                return Err(Error::input(
+                    Path::new("demx bench"),
+                    "--steps/--particles",
+                    "must be ≥ 1",
+                ));
+            }
+            crate::bench::run(&crate::bench::Options {
+                cases,
+                particles,
+                steps,
+                out,
+                native_only,
+            })?;
+            Ok(())
+        }
         Command::Check { case } => {
             let case = Case::load(&case)?;
             println!(
@@ -329,6 +376,9 @@ pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Resul
     folder.log(&format!("run folder: {}", dir.display()));
     Ok(())
 }
+
+/// The dense-bed benchmark case `demx bench` times by default.
+pub const DENSE_BED: &str = "benches/dense-bed/bed.toml";
 
 /// Where `demx gen --check` finds the cases and the committed decks.
 pub const VERIFICATION_CASES: &str = "verification/cases";

@@ -7,6 +7,7 @@
 //! walls treated as particles of infinite mass; Hertz–Mindlin with LIGGGHTS' definitions.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod case;
 pub mod cli;
 pub mod engine;

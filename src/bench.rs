@@ -1,0 +1,252 @@
+//! `demx bench`: the same cases timed in every engine, side by side, in one run — native on 1 and
+//! 2 threads, LIGGGHTS on 1 and 2 MPI ranks, YADE on 1 thread — from one packing settled
+//! natively, so every engine steps the identical particles. Speeds are particle-steps per
+//! second of the time loop alone (native's stepping time, LIGGGHTS' `Loop time`, YADE's
+//! `O.realtime`), and ratios are to native on one thread. Runs go one after another; the load
+//! of the machine before each is recorded, since a busy core makes any figure meaningless.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use serde::Serialize;
+
+use crate::case::Case;
+use crate::engine::{liggghts, native, yade};
+use crate::error::{Error, Result};
+use crate::io::atomic::write_atomic;
+use crate::run_folder::RunFolder;
+use crate::verify::suite::set_key;
+
+/// What to time.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The case files.
+    pub cases: Vec<PathBuf>,
+    /// Particles of an inserted case (sets `particles.0.count` and the insertion region's
+    /// height); `None` keeps the case's own count.
+    pub particles: Option<usize>,
+    /// Steps to time.
+    pub steps: u64,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Skip LIGGGHTS and YADE.
+    pub native_only: bool,
+}
+
+/// One timed run.
+#[derive(Clone, Debug, Serialize)]
+pub struct Timing {
+    /// The case.
+    pub case: String,
+    /// `native`, `liggghts` or `yade`.
+    pub engine: String,
+    /// Threads or ranks.
+    pub parallel: usize,
+    /// Particles.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Time-loop seconds.
+    pub loop_s: Option<f64>,
+    /// Particle-steps per second.
+    pub particle_steps_per_s: Option<f64>,
+    /// Ratio to native on one thread.
+    pub ratio_to_native_1: Option<f64>,
+    /// One-minute load average just before the run.
+    pub load_before: f64,
+    /// Why there is no figure (engine missing, run failed).
+    pub note: String,
+}
+
+fn load_average() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+/// Loads a bench case with `steps` steps (and `particles`, for an inserted case in a box region:
+/// the region's height grows with the count so random insertion stays below a 30 % solid
+/// fraction, as the case's own region does).
+fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut doc: toml::Value = toml::from_str(&text).map_err(|e| Error::Parse {
+        file: path.to_path_buf(),
+        message: e.message().trim().to_string(),
+    })?;
+    if let Some(n) = particles {
+        let bad = |m: String| Error::input(path, "particles.0", m);
+        set_key(
+            &mut doc,
+            "particles.0.count",
+            toml::Value::Integer(n as i64),
+        )
+        .map_err(bad)?;
+        let p = &doc["particles"][0];
+        let r = p["radius"]["value"]
+            .as_float()
+            .ok_or_else(|| bad("--particles needs a constant radius".into()))?;
+        let min: Vec<f64> = p["region"]["min"]
+            .as_array()
+            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
+            .unwrap_or_default();
+        let max: Vec<f64> = p["region"]["max"]
+            .as_array()
+            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
+            .unwrap_or_default();
+        if min.len() != 3 || max.len() != 3 {
+            return Err(bad("--particles needs a box insertion region".into()));
+        }
+        let area = (max[0] - min[0]) * (max[1] - min[1]);
+        let volume = n as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        // The region holds whole spheres: 2r more than the volume needs.
+        let top = min[2] + 2.0 * r + volume / (0.3 * area);
+        set_key(
+            &mut doc,
+            "particles.0.region.max.2",
+            toml::Value::Float(top),
+        )
+        .map_err(bad)?;
+    }
+    let text = toml::to_string(&doc).map_err(|e| Error::Run(e.to_string()))?;
+    let mut case = Case::from_str(path, &text)?;
+    case.steps = steps;
+    Ok(case)
+}
+
+/// Runs the benchmark and writes `bench.json` and `bench.md` into `opts.out`.
+pub fn run(opts: &Options) -> Result<Vec<Timing>> {
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
+    let mut all = Vec::new();
+    for path in &opts.cases {
+        let case = load(path, opts.particles, opts.steps)?;
+        let name = case.name().to_string();
+        let base = opts.out.join(&name);
+        let settle = RunFolder::create(&base.join("settle"), false)?;
+        eprintln!("{name}: settling {} particles natively", case.spheres.len());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .map_err(|e| Error::Run(e.to_string()))?;
+        let case = pool.install(|| native::settle(&case, &settle))?;
+        drop(settle);
+        let n = case.spheres.len();
+        let mut timings: Vec<Timing> = Vec::new();
+        let configs: Vec<(&str, usize)> = if opts.native_only {
+            vec![("native", 1), ("native", 2)]
+        } else {
+            vec![
+                ("native", 1),
+                ("native", 2),
+                ("liggghts", 1),
+                ("liggghts", 2),
+                ("yade", 1),
+            ]
+        };
+        for (engine, k) in configs {
+            let load_before = load_average();
+            let dir = base.join(format!("{engine}-{k}"));
+            let folder = RunFolder::create(&dir, true)?;
+            eprintln!("{name}: {engine} on {k} (load {load_before:.2}) …");
+            let limit = Duration::from_secs(3600);
+            let result: Result<Option<f64>> = match engine {
+                "native" => native::run(&case, &folder, k).map(|(_, s)| {
+                    Some(s.particles as f64 * s.steps as f64 / s.particle_steps_per_s)
+                }),
+                "liggghts" if liggghts::runner::available() => {
+                    let runner = liggghts::Runner {
+                        timeout: limit,
+                        ranks: k,
+                        ..liggghts::Runner::default()
+                    };
+                    liggghts::run(&case, &folder, &runner).map(|(_, f)| f.loop_time_s)
+                }
+                "yade" if yade::runner::available() => {
+                    let runner = yade::Runner {
+                        timeout: limit,
+                        threads: k,
+                        ..yade::Runner::default()
+                    };
+                    yade::run(&case, &folder, &runner).map(|(_, r)| r.finished.realtime_s)
+                }
+                _ => Err(Error::Run(format!(
+                    "{engine} is not installed (apt-get install {engine})"
+                ))),
+            };
+            let (loop_s, note) = match result {
+                Ok(Some(t)) => (Some(t), String::new()),
+                Ok(None) => (None, "the engine reported no loop time".into()),
+                Err(e) => (None, e.to_string()),
+            };
+            let speed = loop_s.map(|t| n as f64 * case.steps as f64 / t);
+            eprintln!(
+                "{name}: {engine} on {k}: {}",
+                speed.map_or(note.clone(), |s| format!(
+                    "{:.3} M particle-steps/s",
+                    s / 1e6
+                ))
+            );
+            timings.push(Timing {
+                case: name.clone(),
+                engine: engine.to_string(),
+                parallel: k,
+                particles: n,
+                steps: case.steps,
+                loop_s,
+                particle_steps_per_s: speed,
+                ratio_to_native_1: None,
+                load_before,
+                note,
+            });
+        }
+        let reference = timings
+            .iter()
+            .find(|t| t.engine == "native" && t.parallel == 1)
+            .and_then(|t| t.particle_steps_per_s);
+        for t in &mut timings {
+            t.ratio_to_native_1 = match (t.particle_steps_per_s, reference) {
+                (Some(s), Some(r)) => Some(s / r),
+                _ => None,
+            };
+        }
+        all.extend(timings);
+    }
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
+        "timings": all,
+    }))
+    .map_err(|e| Error::Run(e.to_string()))?;
+    let p = opts.out.join("bench.json");
+    write_atomic(&p, |f| std::io::Write::write_all(f, json.as_bytes()))
+        .map_err(|e| Error::io(&p, e))?;
+    let table = table(&all);
+    let p = opts.out.join("bench.md");
+    write_atomic(&p, |f| std::io::Write::write_all(f, table.as_bytes()))
+        .map_err(|e| Error::io(&p, e))?;
+    print!("{table}");
+    Ok(all)
+}
+
+/// The Markdown table of the timings.
+pub fn table(timings: &[Timing]) -> String {
+    let mut s = String::from(
+        "| case | engine | threads/ranks | particles | steps | loop s | M particle-steps/s | × native (1 thread) | load before | note |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for t in timings {
+        let f = |v: Option<f64>, d: usize| v.map_or("—".to_string(), |v| format!("{v:.d$}"));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |\n",
+            t.case,
+            t.engine,
+            t.parallel,
+            t.particles,
+            t.steps,
+            f(t.loop_s, 2),
+            f(t.particle_steps_per_s.map(|v| v / 1e6), 3),
+            f(t.ratio_to_native_1, 2),
+            t.load_before,
+            t.note.replace('|', "/").replace('\n', " ")
+        ));
+    }
+    s
+}
