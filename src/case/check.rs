@@ -2,13 +2,12 @@
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use super::schema::{Analysis, CaseFile, CylinderSide, LawKind, Motion, WallShape, CASE_VERSION};
 use super::{InitialSphere, MaterialModel};
 use crate::error::{Error, Result};
-use crate::geometry::mesh::{TriMesh, TriangleGrid};
-use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
+use crate::geometry::shapes::{Bin, Funnel, Mill, Plate, Shape, ShapeError};
+use crate::geometry::walls::{MeshSource, WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
 
 /// Where errors point: the case file.
@@ -225,8 +224,15 @@ pub fn material_index(
         })
 }
 
-/// Checks and builds the walls, reading their meshes.
-pub fn walls(ctx: &Ctx, f: &CaseFile, materials: &[MaterialModel]) -> Result<Vec<WallBody>> {
+/// Checks and builds the walls, reading their meshes and generating those of the parametric
+/// shapes for particles of largest diameter `d` (`None`: the case has none).
+pub fn walls(
+    ctx: &Ctx,
+    f: &CaseFile,
+    materials: &[MaterialModel],
+    d: Option<f64>,
+) -> Result<Vec<WallBody>> {
+    let gravity = ctx.vector("simulation.gravity", f.simulation.gravity)?;
     let mut names = HashSet::new();
     let mut out = Vec::new();
     for (k, w) in f.walls.iter().enumerate() {
@@ -236,6 +242,17 @@ pub fn walls(ctx: &Ctx, f: &CaseFile, materials: &[MaterialModel]) -> Result<Vec
             return Err(ctx.err(key("name"), format!("wall {:?} is defined twice", w.name)));
         }
         let material = material_index(ctx, &key("material"), materials, &w.material)?;
+        let shape_err = |e: ShapeError| ctx.err(key(&format!("shape.{}", e.key)), e.message);
+        let generated = |shape: Shape| -> Result<WallGeometry> {
+            let t = shape.tessellate(d);
+            let source = MeshSource::Generated {
+                shape,
+                description: t.description,
+            };
+            WallGeometry::mesh(&t.triangles, source)
+                .map_err(|e| ctx.err(key("shape"), format!("the generated mesh is invalid: {e}")))
+        };
+        let mut implied_motion = None;
         let geometry = match &w.shape {
             WallShape::Plane { point, normal } => WallGeometry::Plane {
                 point: ctx.vector(&key("shape.point"), *point)?,
@@ -272,28 +289,130 @@ pub fn walls(ctx: &Ctx, f: &CaseFile, materials: &[MaterialModel]) -> Result<Vec
                     .iter()
                     .map(|t3| [0, 1, 2].map(|v| t3[v] * s + t))
                     .collect();
-                let mesh = TriMesh::from_triangles(&tris)
-                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?;
-                let (lo, hi) = mesh.bounding_box();
-                let cell = ((hi - lo).norm() / 64.0).max(1e-9);
-                let grid = TriangleGrid::new(&mesh, cell);
-                WallGeometry::Mesh {
-                    mesh: Arc::new(mesh),
-                    grid: Arc::new(grid),
-                    source: path,
+                WallGeometry::mesh(&tris, MeshSource::File(path.clone()))
+                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?
+            }
+            WallShape::Bin {
+                floor,
+                section,
+                width,
+                height,
+                orifice,
+                orifice_width,
+            } => generated(Shape::Bin(
+                Bin::new(
+                    ctx.vector(&key("shape.floor"), *floor)?,
+                    *section,
+                    ctx.positive(&key("shape.width"), *width)?,
+                    ctx.positive(&key("shape.height"), *height)?,
+                    *orifice,
+                    ctx.positive(&key("shape.orifice_width"), *orifice_width)?,
+                )
+                .map_err(shape_err)?,
+            ))?,
+            WallShape::Funnel {
+                outlet,
+                outlet_diameter,
+                half_angle_deg,
+                height,
+                top_diameter,
+            } => {
+                let positive = |name: &str, v: Option<f64>| -> Result<Option<f64>> {
+                    v.map(|v| ctx.positive(&key(&format!("shape.{name}")), v))
+                        .transpose()
+                };
+                generated(Shape::Funnel(
+                    Funnel::new(
+                        ctx.vector(&key("shape.outlet"), *outlet)?,
+                        ctx.positive(&key("shape.outlet_diameter"), *outlet_diameter)?,
+                        ctx.finite(&key("shape.half_angle_deg"), *half_angle_deg)?,
+                        positive("height", *height)?,
+                        positive("top_diameter", *top_diameter)?,
+                    )
+                    .map_err(shape_err)?,
+                ))?
+            }
+            WallShape::Plate {
+                centre,
+                normal,
+                outline,
+                width,
+            } => generated(Shape::Plate(Plate {
+                centre: ctx.vector(&key("shape.centre"), *centre)?,
+                normal: ctx.direction(&key("shape.normal"), *normal)?,
+                outline: *outline,
+                width: ctx.positive(&key("shape.width"), *width)?,
+            }))?,
+            WallShape::Mill {
+                centre,
+                axis,
+                diameter,
+                length,
+                end_walls,
+                lifters,
+                lifter_radius,
+                critical_fraction,
+            } => {
+                let lifter_radius = match (lifters, lifter_radius) {
+                    (0, None) => 0.0,
+                    (0, Some(_)) => {
+                        return Err(ctx.err(
+                            key("shape.lifter_radius"),
+                            "given without lifters: set shape.lifters too, or remove it",
+                        ))
+                    }
+                    (_, Some(r)) => ctx.positive(&key("shape.lifter_radius"), *r)?,
+                    (_, None) => {
+                        return Err(ctx.err(
+                            key("shape.lifter_radius"),
+                            format!("missing: {lifters} lifters need their radius (m)"),
+                        ))
+                    }
+                };
+                let mill = Mill::new(
+                    ctx.vector(&key("shape.centre"), *centre)?,
+                    ctx.direction(&key("shape.axis"), *axis)?,
+                    ctx.positive(&key("shape.diameter"), *diameter)?,
+                    ctx.positive(&key("shape.length"), *length)?,
+                    *end_walls,
+                    *lifters,
+                    lifter_radius,
+                    ctx.positive(&key("shape.critical_fraction"), *critical_fraction)?,
+                    gravity,
+                    d.unwrap_or(0.0),
+                )
+                .map_err(shape_err)?;
+                if w.motion.is_some() {
+                    return Err(ctx.err(
+                        key("motion"),
+                        format!(
+                            "a mill turns about its own axis at shape.critical_fraction × ω_c                              (here {} × {:.6e} = {:.6e} rad/s): remove `motion`, or change                              critical_fraction",
+                            mill.critical_fraction, mill.critical_speed, mill.omega
+                        ),
+                    ));
                 }
+                implied_motion = Some(WallMotion::Rotate {
+                    origin: mill.centre,
+                    axis: mill.axis,
+                    omega: mill.omega,
+                });
+                generated(Shape::Mill(mill))?
             }
         };
-        let motion = match &w.motion {
-            Motion::Fixed => WallMotion::Fixed,
-            Motion::Translate { velocity } => WallMotion::Translate {
+        let motion = match (implied_motion, &w.motion) {
+            (Some(m), _) => m,
+            (None, None | Some(Motion::Fixed)) => WallMotion::Fixed,
+            (None, Some(Motion::Translate { velocity })) => WallMotion::Translate {
                 velocity: ctx.vector(&key("motion.velocity"), *velocity)?,
             },
-            Motion::Rotate {
-                origin,
-                axis,
-                omega,
-            } => WallMotion::Rotate {
+            (
+                None,
+                Some(Motion::Rotate {
+                    origin,
+                    axis,
+                    omega,
+                }),
+            ) => WallMotion::Rotate {
                 origin: ctx.vector(&key("motion.origin"), *origin)?,
                 axis: ctx.direction(&key("motion.axis"), *axis)?,
                 omega: ctx.finite(&key("motion.omega"), *omega)?,

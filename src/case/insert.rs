@@ -3,7 +3,11 @@
 //! Insertion places `count` spheres one at a time at uniformly random positions in the region,
 //! rejecting any that would overlap a placed sphere or a wall (random sequential addition). The
 //! generator is ChaCha8 seeded from the case, so the same case gives the same particles on every
-//! machine; these particles are what every engine starts from.
+//! machine; these particles are what every engine starts from. Lists and packing files are read
+//! first ([`given_spheres`]): their sizes, with the insertions' largest radii, set the largest
+//! particle diameter that the generated walls are tessellated for, and insertions avoid them.
+//! An insertion gives its `count`, or a `fill_fraction` J of its region's volume V from which
+//! N = J·V·φ / v̄ (φ the settled charge's solid fraction, v̄ the mean particle volume).
 
 use std::collections::{HashMap, HashSet};
 
@@ -14,6 +18,7 @@ use super::check::{material_index, Ctx};
 use super::schema::{CaseFile, ParticleSet, RadiusDistribution, Region, Settle};
 use super::{InitialSphere, MaterialModel};
 use crate::error::Result;
+use crate::geometry::shapes::{Mill, Shape};
 use crate::geometry::walls::WallBody;
 use crate::geometry::Vec3;
 use crate::io::packing;
@@ -24,17 +29,19 @@ type Cell = (i64, i64, i64);
 /// How many random positions insertion tries per particle before giving up.
 const ATTEMPTS_PER_PARTICLE: usize = 2000;
 
-/// Builds the initial particle list (sorted by id) and the settling request, if any.
-pub fn initial_spheres(
+/// The bulk solid fraction `fill_fraction` assumes by default: a random packing of spheres.
+pub const DEFAULT_SOLID_FRACTION: f64 = 0.6;
+
+/// The particles given one by one or in packing files, in file order. They come before every
+/// insertion: they bound the walls' tessellation ([`largest_diameter`]), inserted particles
+/// avoid them and take ids above theirs.
+pub fn given_spheres(
     ctx: &Ctx,
     f: &CaseFile,
     materials: &[MaterialModel],
-    walls: &[WallBody],
-) -> Result<(Vec<InitialSphere>, Option<Settle>)> {
+) -> Result<Vec<InitialSphere>> {
     let mut spheres: Vec<InitialSphere> = Vec::new();
     let mut ids = HashSet::new();
-    let mut settle = None;
-    let mut next_id = 1u64;
     for (k, set) in f.particles.iter().enumerate() {
         let key = |s: &str| format!("particles[{k}].{s}");
         match set {
@@ -71,72 +78,154 @@ pub fn initial_spheres(
                     add(ctx, &kk, &mut ids, &mut spheres, s)?;
                 }
             }
-            ParticleSet::Insert {
-                material,
-                count,
-                seed,
-                radius,
-                region,
-                velocity,
-                settle: s,
-            } => {
-                let m = material_index(ctx, &key("material"), materials, material)?;
-                let velocity: [f64; 3] = ctx.vector(&key("velocity"), *velocity)?.into();
-                if *count == 0 {
+            ParticleSet::Insert { .. } => {}
+        }
+    }
+    Ok(spheres)
+}
+
+/// The largest particle diameter the case can have: of the given spheres and the largest radius
+/// of every insertion's distribution (so it does not depend on the draw). `None` without
+/// particles.
+pub fn largest_diameter(ctx: &Ctx, f: &CaseFile, given: &[InitialSphere]) -> Result<Option<f64>> {
+    let mut r: Option<f64> = given.iter().map(|s| s.radius).reduce(f64::max);
+    for (k, set) in f.particles.iter().enumerate() {
+        if let ParticleSet::Insert { radius, .. } = set {
+            let (_, hi) = radius_range(ctx, &format!("particles[{k}].radius"), radius)?;
+            r = Some(r.map_or(hi, |r| r.max(hi)));
+        }
+    }
+    Ok(r.map(|r| 2.0 * r))
+}
+
+/// Adds the inserted particles to the given ones: the initial particle list (sorted by id), the
+/// settling request, if any, and one note per insertion whose count was computed.
+pub fn initial_spheres(
+    ctx: &Ctx,
+    f: &CaseFile,
+    walls: &[WallBody],
+    materials: &[MaterialModel],
+    given: Vec<InitialSphere>,
+) -> Result<(Vec<InitialSphere>, Option<Settle>, Vec<String>)> {
+    let mut ids: HashSet<u64> = given.iter().map(|s| s.id).collect();
+    let mut spheres = given;
+    let mut settle = None;
+    let mut notes = Vec::new();
+    let mut next_id = 1u64;
+    for (k, set) in f.particles.iter().enumerate() {
+        let key = |s: &str| format!("particles[{k}].{s}");
+        let ParticleSet::Insert {
+            material,
+            count,
+            fill_fraction,
+            solid_fraction,
+            seed,
+            radius,
+            region,
+            velocity,
+            settle: s,
+        } = set
+        else {
+            continue;
+        };
+        let m = material_index(ctx, &key("material"), materials, material)?;
+        let velocity: [f64; 3] = ctx.vector(&key("velocity"), *velocity)?.into();
+        let (rmin, rmax) = radius_range(ctx, &key("radius"), radius)?;
+        let space = space(ctx, &key("region"), region, walls)?;
+        let count = match (count, fill_fraction) {
+            (Some(n), None) => {
+                if solid_fraction.is_some() {
+                    return Err(ctx.err(
+                        key("solid_fraction"),
+                        "only used with fill_fraction (this insertion gives a count)",
+                    ));
+                }
+                if *n == 0 {
                     return Err(ctx.err(key("count"), "must be ≥ 1"));
                 }
-                let (rmin, rmax) = match radius {
-                    RadiusDistribution::Constant { value } => {
-                        let v = ctx.positive(&key("radius.value"), *value)?;
-                        (v, v)
-                    }
-                    RadiusDistribution::Uniform { min, max } => {
-                        let lo = ctx.positive(&key("radius.min"), *min)?;
-                        let hi = ctx.positive(&key("radius.max"), *max)?;
-                        if hi < lo {
-                            return Err(ctx.err(key("radius.max"), format!("must be ≥ min ({lo})")));
+                *n
+            }
+            (None, Some(j)) => {
+                let j = ctx.finite(&key("fill_fraction"), *j)?;
+                if !(j > 0.0 && j < 1.0) {
+                    return Err(
+                        ctx.err(key("fill_fraction"), format!("must lie in (0, 1), got {j}"))
+                    );
+                }
+                let phi = match solid_fraction {
+                    None => DEFAULT_SOLID_FRACTION,
+                    Some(phi) => {
+                        let phi = ctx.finite(&key("solid_fraction"), *phi)?;
+                        // π/√18: no packing of equal spheres is denser.
+                        let densest = std::f64::consts::PI / 18f64.sqrt();
+                        if !(phi > 0.0 && phi <= densest) {
+                            return Err(ctx.err(
+                                key("solid_fraction"),
+                                format!("must lie in (0, {densest:.4}] (π/√18, the densest packing of spheres), got {phi}"),
+                            ));
                         }
-                        (lo, hi)
+                        phi
                     }
                 };
-                let bounds = region_bounds(ctx, &key("region"), region)?;
-                if let Some(st) = s {
-                    ctx.positive(
-                        &key("settle.kinetic_energy_per_particle"),
-                        st.kinetic_energy_per_particle,
-                    )?;
-                    ctx.positive(&key("settle.max_time"), st.max_time)?;
-                    settle = Some(st.clone());
+                let v = space.volume();
+                let vp = mean_volume(rmin, rmax);
+                let n = (j * v * phi / vp).round();
+                if n < 1.0 {
+                    return Err(ctx.err(
+                        key("fill_fraction"),
+                        format!("{j} of the region ({v:.4e} m³) holds less than one particle"),
+                    ));
                 }
-                next_id = next_id.max(spheres.iter().map(|s| s.id + 1).max().unwrap_or(1));
-                let placed = insert(*count, *seed, rmin, rmax, region, &bounds, &spheres, walls)
-                    .map_err(|placed| {
-                        ctx.err(
-                            key("count"),
-                            format!(
-                                "could place only {placed} of {count} particles without overlap \
-                             after {ATTEMPTS_PER_PARTICLE} attempts each: enlarge the region \
-                             or insert fewer"
-                            ),
-                        )
-                    })?;
-                for (p, r) in placed {
-                    let sphere = InitialSphere {
-                        id: next_id,
-                        material: m,
-                        radius: r,
-                        position: p,
-                        velocity,
-                        spin: [0.0; 3],
-                    };
-                    next_id += 1;
-                    add(ctx, &key("count"), &mut ids, &mut spheres, sphere)?;
-                }
+                notes.push(format!(
+                    "particles[{k}]: {n} particles fill {j} of the region's {v:.6e} m³ at solid \
+                     fraction {phi}: N = J·V·φ / v̄ with v̄ = {vp:.6e} m³"
+                ));
+                n as usize
             }
+            (Some(_), Some(_)) => {
+                return Err(ctx.err(key("count"), "give count or fill_fraction, not both"))
+            }
+            (None, None) => {
+                return Err(ctx.err(
+                    key("count"),
+                    "missing: give count (particles) or fill_fraction (of the region's volume)",
+                ))
+            }
+        };
+        if let Some(st) = s {
+            ctx.positive(
+                &key("settle.kinetic_energy_per_particle"),
+                st.kinetic_energy_per_particle,
+            )?;
+            ctx.positive(&key("settle.max_time"), st.max_time)?;
+            settle = Some(st.clone());
+        }
+        next_id = next_id.max(spheres.iter().map(|s| s.id + 1).max().unwrap_or(1));
+        let placed =
+            insert(count, *seed, rmin, rmax, &space, &spheres, walls).map_err(|placed| {
+                ctx.err(
+                    key("count"),
+                    format!(
+                        "could place only {placed} of {count} particles without overlap after \
+                     {ATTEMPTS_PER_PARTICLE} attempts each: enlarge the region or insert fewer"
+                    ),
+                )
+            })?;
+        for (p, r) in placed {
+            let sphere = InitialSphere {
+                id: next_id,
+                material: m,
+                radius: r,
+                position: p,
+                velocity,
+                spin: [0.0; 3],
+            };
+            next_id += 1;
+            add(ctx, &key("count"), &mut ids, &mut spheres, sphere)?;
         }
     }
     spheres.sort_by_key(|s| s.id);
-    Ok((spheres, settle))
+    Ok((spheres, settle, notes))
 }
 
 fn add(
@@ -156,8 +245,51 @@ fn add(
     Ok(())
 }
 
-/// The axis-aligned bounds of a region, checked.
-fn region_bounds(ctx: &Ctx, key: &str, region: &Region) -> Result<([f64; 3], [f64; 3])> {
+/// The smallest and largest radius of a distribution, checked (`key`: the distribution's).
+fn radius_range(ctx: &Ctx, key: &str, radius: &RadiusDistribution) -> Result<(f64, f64)> {
+    match radius {
+        RadiusDistribution::Constant { value } => {
+            let v = ctx.positive(&format!("{key}.value"), *value)?;
+            Ok((v, v))
+        }
+        RadiusDistribution::Uniform { min, max } => {
+            let lo = ctx.positive(&format!("{key}.min"), *min)?;
+            let hi = ctx.positive(&format!("{key}.max"), *max)?;
+            if hi < lo {
+                return Err(ctx.err(format!("{key}.max"), format!("must be ≥ min ({lo})")));
+            }
+            Ok((lo, hi))
+        }
+    }
+}
+
+/// The mean volume of a sphere whose radius is uniform in [a, b]: 4/3 π E[r³], with
+/// E[r³] = (b⁴ − a⁴) / (4 (b − a)).
+fn mean_volume(a: f64, b: f64) -> f64 {
+    let r3 = if b > a {
+        (b.powi(4) - a.powi(4)) / (4.0 * (b - a))
+    } else {
+        a.powi(3)
+    };
+    4.0 / 3.0 * std::f64::consts::PI * r3
+}
+
+/// A checked insertion region.
+enum Space<'a> {
+    /// An axis-aligned box.
+    Box { lo: [f64; 3], hi: [f64; 3] },
+    /// A cylinder along z.
+    Cylinder {
+        base: [f64; 3],
+        radius: f64,
+        height: f64,
+    },
+    /// A mill's free space.
+    Mill(&'a Mill),
+}
+
+/// Checks a region (`key`: the region's), finding a mill among the walls by name.
+fn space<'a>(ctx: &Ctx, key: &str, region: &Region, walls: &'a [WallBody]) -> Result<Space<'a>> {
     match region {
         Region::Box { min, max } => {
             let lo: [f64; 3] = ctx.vector(&format!("{key}.min"), *min)?.into();
@@ -170,47 +302,102 @@ fn region_bounds(ctx: &Ctx, key: &str, region: &Region) -> Result<([f64; 3], [f6
                     ));
                 }
             }
-            Ok((lo, hi))
+            Ok(Space::Box { lo, hi })
         }
         Region::Cylinder {
             base,
             radius,
             height,
-        } => {
-            let b: [f64; 3] = ctx.vector(&format!("{key}.base"), *base)?.into();
-            let r = ctx.positive(&format!("{key}.radius"), *radius)?;
-            let h = ctx.positive(&format!("{key}.height"), *height)?;
-            Ok(([b[0] - r, b[1] - r, b[2]], [b[0] + r, b[1] + r, b[2] + h]))
-        }
+        } => Ok(Space::Cylinder {
+            base: ctx.vector(&format!("{key}.base"), *base)?.into(),
+            radius: ctx.positive(&format!("{key}.radius"), *radius)?,
+            height: ctx.positive(&format!("{key}.height"), *height)?,
+        }),
+        Region::Mill { wall } => walls
+            .iter()
+            .filter(|w| &w.name == wall)
+            .find_map(|w| match w.shape() {
+                Some(Shape::Mill(m)) => Some(Space::Mill(m)),
+                _ => None,
+            })
+            .ok_or_else(|| {
+                let mills: Vec<&str> = walls
+                    .iter()
+                    .filter(|w| matches!(w.shape(), Some(Shape::Mill(_))))
+                    .map(|w| w.name.as_str())
+                    .collect();
+                ctx.err(
+                    format!("{key}.wall"),
+                    format!("no mill wall is named {wall:?} (mill walls: {mills:?})"),
+                )
+            }),
     }
 }
 
-fn inside(region: &Region, p: &[f64; 3], r: f64) -> bool {
-    match region {
-        Region::Box { min, max } => (0..3).all(|k| p[k] - r >= min[k] && p[k] + r <= max[k]),
-        Region::Cylinder {
-            base,
-            radius,
-            height,
-        } => {
-            let dx = p[0] - base[0];
-            let dy = p[1] - base[1];
-            (dx * dx + dy * dy).sqrt() + r <= *radius
-                && p[2] - r >= base[2]
-                && p[2] + r <= base[2] + height
+impl Space<'_> {
+    /// The axis-aligned bounds the random positions are drawn in.
+    fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Space::Box { lo, hi } => (*lo, *hi),
+            Space::Cylinder {
+                base: b,
+                radius: r,
+                height: h,
+            } => ([b[0] - r, b[1] - r, b[2]], [b[0] + r, b[1] + r, b[2] + h]),
+            Space::Mill(m) => {
+                // A cylinder of radius R and length L about the unit axis a reaches
+                // L/2 |a_k| + R √(1 − a_k²) from its centre along world axis k.
+                let (c, a) = (m.centre, m.axis);
+                let e: [f64; 3] = std::array::from_fn(|k| {
+                    0.5 * m.length * a[k].abs()
+                        + 0.5 * m.diameter * (1.0 - a[k] * a[k]).max(0.0).sqrt()
+                });
+                (
+                    std::array::from_fn(|k| c[k] - e[k]),
+                    std::array::from_fn(|k| c[k] + e[k]),
+                )
+            }
+        }
+    }
+
+    /// Whether a sphere of radius r at p lies inside.
+    fn holds(&self, p: &[f64; 3], r: f64) -> bool {
+        match self {
+            Space::Box { lo, hi } => (0..3).all(|k| p[k] - r >= lo[k] && p[k] + r <= hi[k]),
+            Space::Cylinder {
+                base,
+                radius,
+                height,
+            } => {
+                let dx = p[0] - base[0];
+                let dy = p[1] - base[1];
+                (dx * dx + dy * dy).sqrt() + r <= *radius
+                    && p[2] - r >= base[2]
+                    && p[2] + r <= base[2] + height
+            }
+            Space::Mill(m) => m.contains(&Vec3::from(*p), r),
+        }
+    }
+
+    /// The volume, m³.
+    fn volume(&self) -> f64 {
+        match self {
+            Space::Box { lo, hi } => (0..3).map(|k| hi[k] - lo[k]).product(),
+            Space::Cylinder { radius, height, .. } => {
+                std::f64::consts::PI * radius * radius * height
+            }
+            Space::Mill(m) => m.free_volume(),
         }
     }
 }
 
 /// Random sequential addition; `Err(placed)` when the region is too full.
-#[allow(clippy::too_many_arguments)]
 fn insert(
     count: usize,
     seed: u64,
     rmin: f64,
     rmax: f64,
-    region: &Region,
-    bounds: &([f64; 3], [f64; 3]),
+    space: &Space,
     existing: &[InitialSphere],
     walls: &[WallBody],
 ) -> std::result::Result<Vec<([f64; 3], f64)>, usize> {
@@ -232,7 +419,7 @@ fn insert(
     }
     let mut out = Vec::with_capacity(count);
     let mut contacts = Vec::new();
-    let (lo, hi) = bounds;
+    let (lo, hi) = space.bounds();
     for _ in 0..count {
         let r = if rmax > rmin {
             rng.gen_range(rmin..=rmax)
@@ -246,7 +433,7 @@ fn insert(
                 rng.gen_range(lo[1] + r..=(hi[1] - r).max(lo[1] + r)),
                 rng.gen_range(lo[2] + r..=(hi[2] - r).max(lo[2] + r)),
             ];
-            if !inside(region, &p, r) {
+            if !space.holds(&p, r) {
                 continue;
             }
             let (cx, cy, cz) = key(&p);

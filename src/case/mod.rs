@@ -1,8 +1,10 @@
 //! A case: the one description of a simulation that every engine translates.
 //!
 //! `Case::load` reads the TOML file ([`schema`]), checks every value with an error that names the
-//! file and the key ([`check`]), generates inserted particles ([`insert`]), converts the contact
-//! targets into the law's parameters ([`resolve`]) and fixes the time step ([`timestep`]).
+//! file and the key ([`check`]), reads the listed particles, builds the walls (generating the
+//! meshes of the parametric shapes for the largest particle), inserts particles ([`insert`]),
+//! converts the contact targets into the law's parameters ([`resolve`]) and fixes the time step
+//! ([`timestep`]).
 
 pub mod check;
 pub mod insert;
@@ -13,7 +15,7 @@ pub mod timestep;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::geometry::walls::WallBody;
+use crate::geometry::walls::{MeshSource, WallBody, WallGeometry};
 pub use resolve::{PairParams, PairTable};
 pub use schema::{Analysis, CaseFile, Integrator, LawKind, Output, Settle};
 pub use timestep::TimestepReport;
@@ -83,6 +85,10 @@ pub struct Case {
     pub skin: f64,
     /// How the time step compares with the collision time.
     pub timestep: TimestepReport,
+    /// What demx chose while loading, one line each, for the run log and the decks: each
+    /// generated wall's tessellation (and a mill's speed), each insertion count computed from a
+    /// fill fraction.
+    pub notes: Vec<String>,
 }
 
 impl Case {
@@ -107,8 +113,22 @@ impl Case {
         let ctx = check::Ctx::new(path);
         check::check_file(&ctx, &file)?;
         let materials = check::materials(&ctx, &file)?;
-        let walls = check::walls(&ctx, &file, &materials)?;
-        let (spheres, settle) = insert::initial_spheres(&ctx, &file, &materials, &walls)?;
+        let given = insert::given_spheres(&ctx, &file, &materials)?;
+        let d = insert::largest_diameter(&ctx, &file, &given)?;
+        let walls = check::walls(&ctx, &file, &materials, d)?;
+        let (spheres, settle, fills) =
+            insert::initial_spheres(&ctx, &file, &walls, &materials, given)?;
+        let mut notes: Vec<String> = walls
+            .iter()
+            .filter_map(|w| match &w.geometry {
+                WallGeometry::Mesh {
+                    source: MeshSource::Generated { description, .. },
+                    ..
+                } => Some(format!("wall {}: {description}", w.name)),
+                _ => None,
+            })
+            .collect();
+        notes.extend(fills);
         let pairs = resolve::pair_table(&ctx, &file, &materials, &spheres, &walls)?;
         let skin = match file.simulation.skin {
             Some(s) => s,
@@ -145,6 +165,7 @@ impl Case {
             gravity: file.simulation.gravity,
             skin,
             timestep,
+            notes,
             file,
         })
     }

@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::geometry::shapes::Outline;
+
 /// The case-file format this build reads.
 pub const CASE_VERSION: u32 = 1;
 
@@ -32,7 +34,7 @@ pub struct CaseFile {
     /// Particle sets.
     #[serde(rename = "particles", default)]
     pub particles: Vec<ParticleSet>,
-    /// Walls: planes, cylinders, meshes.
+    /// Walls: planes, cylinders, meshes, and the generated hopper and mill shapes.
     #[serde(rename = "wall", default)]
     pub walls: Vec<Wall>,
     /// What to record and how often.
@@ -173,12 +175,20 @@ pub enum ParticleSet {
         /// Path, relative to the case file.
         path: String,
     },
-    /// `count` particles inserted without overlap in a region from a seed, optionally settled.
+    /// Particles inserted without overlap in a region from a seed, optionally settled: `count`
+    /// of them, or as many as fill `fill_fraction` of the region.
     Insert {
         /// Material name.
         material: String,
-        /// Number of particles.
-        count: usize,
+        /// Number of particles (give this or `fill_fraction`).
+        count: Option<usize>,
+        /// The fraction J of the region's volume V (a mill's: the drum less its lifters) that the
+        /// settled charge is to fill: N = J·V·φ / v̄, φ = `solid_fraction`, v̄ the mean particle
+        /// volume of the radius distribution. Give this or `count`.
+        fill_fraction: Option<f64>,
+        /// The bulk solid fraction φ of the settled charge that `fill_fraction` assumes (default
+        /// 0.6, a random packing of spheres).
+        solid_fraction: Option<f64>,
         /// Random seed (same seed, same particles).
         seed: u64,
         /// Radius distribution.
@@ -249,6 +259,11 @@ pub enum Region {
         /// Height, m.
         height: f64,
     },
+    /// The free space of a mill wall: inside its shell and end walls, outside its lifters.
+    Mill {
+        /// The mill wall's name.
+        wall: String,
+    },
 }
 
 /// Settling of an inserted packing before the run.
@@ -271,9 +286,8 @@ pub struct Wall {
     pub material: String,
     /// Shape.
     pub shape: WallShape,
-    /// Motion (default fixed).
-    #[serde(default)]
-    pub motion: Motion,
+    /// Motion (default fixed; a mill's follows from its `critical_fraction`).
+    pub motion: Option<Motion>,
     /// Run time at which the wall is removed, s (a gate closing an orifice while the packing
     /// settles: 0 opens it as the run starts). Absent: the wall stays.
     pub remove_at: Option<f64>,
@@ -312,10 +326,80 @@ pub enum WallShape {
         #[serde(default)]
         translate: [f64; 3],
     },
+    /// A flat-bottomed bin about +z, open at the top, with an orifice centred in its floor
+    /// (generated as a mesh; `geometry::shapes::bin`).
+    Bin {
+        /// Centre of the floor, m.
+        floor: [f64; 3],
+        /// The wall's section: `circle` (a cylindrical bin) or `square` (a box, sides along x, y).
+        section: Outline,
+        /// Diameter or side of the section, m.
+        width: f64,
+        /// Height of the wall above the floor, m.
+        height: f64,
+        /// The orifice's outline: `circle` or `square`.
+        orifice: Outline,
+        /// Diameter or side of the orifice, m.
+        orifice_width: f64,
+    },
+    /// A conical funnel about +z, open at both ends (generated; `geometry::shapes::funnel`).
+    Funnel {
+        /// Centre of the outlet (the bottom), m.
+        outlet: [f64; 3],
+        /// Outlet diameter, m.
+        outlet_diameter: f64,
+        /// Half-angle of the cone from the vertical, degrees.
+        half_angle_deg: f64,
+        /// Height from the outlet to the top, m (give this or `top_diameter`).
+        height: Option<f64>,
+        /// Diameter at the top, m.
+        top_diameter: Option<f64>,
+    },
+    /// A flat disc or square, e.g. the gate closing an orifice (generated;
+    /// `geometry::shapes::plate`): of the orifice's outline and width, centred in it, it gets the
+    /// orifice's own polygon.
+    Plate {
+        /// Centre, m.
+        centre: [f64; 3],
+        /// Normal, towards the particles.
+        normal: [f64; 3],
+        /// `circle` or `square`.
+        outline: Outline,
+        /// Diameter or side, m.
+        width: f64,
+    },
+    /// A drum mill with semicircular lifter bars, turning about its axis at a fraction of the
+    /// critical speed ω_c = √(2g/(D − d)), d the largest particle diameter (generated;
+    /// `geometry::shapes::mill`). Its motion follows from `critical_fraction`: give no `motion`.
+    Mill {
+        /// Centre of the drum (on the axis, halfway along), m.
+        centre: [f64; 3],
+        /// Axis (horizontal; the drum turns right-handed about it). Default +y.
+        #[serde(default = "y_axis")]
+        axis: [f64; 3],
+        /// Inner diameter D of the shell, m.
+        diameter: f64,
+        /// Length L between the end walls, m.
+        length: f64,
+        /// Close the drum with two end walls (default true).
+        #[serde(default = "yes")]
+        end_walls: bool,
+        /// Number of lifter bars (default 0).
+        #[serde(default)]
+        lifters: u32,
+        /// Lifter radius r_l, m (needed with lifters).
+        lifter_radius: Option<f64>,
+        /// The speed as a fraction of critical, > 0.
+        critical_fraction: f64,
+    },
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn y_axis() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
 }
 
 /// Which side of a cylinder the particles are on.

@@ -299,13 +299,7 @@ impl TriMesh {
     pub fn min_triangle_width(&self) -> f64 {
         self.triangles
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
-                let area2 = (b - a).cross(&(c - a)).norm();
-                let lmax = (b - a).norm().max((c - b).norm()).max((a - c).norm());
-                // The smallest altitude is the one onto the longest edge.
-                area2 / lmax
-            })
+            .map(|t| triangle_width(&t.map(|i| self.vertices[i as usize])))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -403,6 +397,14 @@ impl TriMesh {
                 .map_or(Vec3::z(), |&t| self.normals[t as usize])
         }
     }
+}
+
+/// A triangle's width: its smallest altitude, the one onto its longest edge.
+pub fn triangle_width(t: &[Vec3; 3]) -> f64 {
+    let [a, b, c] = *t;
+    let area2 = (b - a).cross(&(c - a)).norm();
+    let lmax = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+    area2 / lmax
 }
 
 /// Whether triangle `abc` has (numerically) zero area.

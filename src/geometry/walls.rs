@@ -9,7 +9,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, TriMesh, TriangleGrid};
+use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, MeshError, TriMesh, TriangleGrid};
+use super::shapes::Shape;
 use super::Vec3;
 use crate::case::InitialSphere;
 
@@ -40,9 +41,38 @@ pub enum WallGeometry {
         mesh: Arc<TriMesh>,
         /// Its triangle grid.
         grid: Arc<TriangleGrid>,
-        /// The file it came from.
-        source: PathBuf,
+        /// Where its triangles came from.
+        source: MeshSource,
     },
+}
+
+/// Where a mesh wall's triangles came from.
+#[derive(Clone, Debug)]
+pub enum MeshSource {
+    /// An STL file.
+    File(PathBuf),
+    /// Generated from a parametric shape of the case.
+    Generated {
+        /// The shape's checked parameters.
+        shape: Shape,
+        /// What was generated and why (segment counts, triangle widths; a mill's speed).
+        description: String,
+    },
+}
+
+impl WallGeometry {
+    /// A mesh wall from triangles, with its contact grid.
+    pub fn mesh(triangles: &[[Vec3; 3]], source: MeshSource) -> Result<WallGeometry, MeshError> {
+        let mesh = TriMesh::from_triangles(triangles)?;
+        let (lo, hi) = mesh.bounding_box();
+        let cell = ((hi - lo).norm() / 64.0).max(1e-9);
+        let grid = TriangleGrid::new(&mesh, cell);
+        Ok(WallGeometry::Mesh {
+            mesh: Arc::new(mesh),
+            grid: Arc::new(grid),
+            source,
+        })
+    }
 }
 
 /// A wall's prescribed motion.
@@ -150,6 +180,32 @@ impl WallBody {
     /// Whether the wall is gone at run time t.
     pub fn removed_by(&self, t: f64) -> bool {
         self.removed_at.is_some_and(|r| t >= r)
+    }
+
+    /// The first step k whose time k·dt the wall is gone at ([`WallBody::removed_by`]): forces
+    /// at the end of step k and later are without it. `None` for a wall that stays.
+    pub fn removal_step(&self, dt: f64) -> Option<u64> {
+        let r = self.removed_at?;
+        let mut k = (r / dt).ceil().max(0.0) as u64;
+        // The same product k·dt the native engine compares, whatever the division rounded to.
+        while k > 0 && self.removed_by((k - 1) as f64 * dt) {
+            k -= 1;
+        }
+        while !self.removed_by(k as f64 * dt) {
+            k += 1;
+        }
+        Some(k)
+    }
+
+    /// The parametric shape the wall was generated from (a bin, funnel, plate or mill), if any.
+    pub fn shape(&self) -> Option<&Shape> {
+        match &self.geometry {
+            WallGeometry::Mesh {
+                source: MeshSource::Generated { shape, .. },
+                ..
+            } => Some(shape),
+            _ => None,
+        }
     }
 
     /// World point → body frame at time t.

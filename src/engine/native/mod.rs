@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use crate::case::Case;
 use crate::error::{Error, Result};
+use crate::geometry::walls::WallMotion;
 use crate::io::packing::write_packing;
 use crate::progress::Progress;
 use crate::run_folder::RunFolder;
@@ -49,9 +50,12 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
         return Ok(case.clone());
     };
     let mut sim = Simulation::new(case);
-    // Gates stay shut while the packing settles; `remove_at` counts from the run's start.
+    // Gates stay shut while the packing settles; `remove_at` counts from the run's start. Walls
+    // stand still (a mill starts turning with the run): the run starts every wall in its body
+    // frame, so one that moved while settling would jump back into the packing.
     for w in &mut sim.walls {
         w.removed_at = None;
+        w.motion = WallMotion::Fixed;
     }
     sim.prepare();
     let n = sim.particles.len().max(1) as f64;
@@ -124,6 +128,9 @@ pub fn run(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Trajector
 fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Trajectory, RunStats)> {
     folder.log(&format!("case {} ({})", case.name(), case.path.display()));
     folder.log(&format!("time step: {}", case.timestep.describe()));
+    for note in &case.notes {
+        folder.log(note);
+    }
     let case = settle(case, folder)?;
     let mut sim = Simulation::new(&case);
     let mut rec = Recorder::new(&case, folder)?;
