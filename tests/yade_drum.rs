@@ -1,13 +1,13 @@
 //! Issue 4, "What it must show", fourth item (part): a rotating-drum case (an inner cylinder
 //! turning about its axis, tessellated into facets from demx's STL and turned by YADE's
 //! `RotationEngine`) generates, runs to completion and reads back: every particle in the last
-//! frame, inside the drum, series and wall loads recorded. (A hopper case is not tested yet.)
+//! frame, inside the drum, series and wall loads recorded. (The hopper is tests/yade_hopper.rs.)
 //! Also the series solver of per-material values (no YADE needed).
 
 mod common;
 mod yade_common;
 
-use demx::engine::yade::script::solve_series;
+use demx::engine::yade::materials::solve_series;
 
 const DRUM: &str = r#"
 version = 1

@@ -129,6 +129,79 @@ pub fn rayleigh_time(radius: f64, density: f64, youngs: f64, poisson: f64) -> f6
     PI * radius * (density / g).sqrt() / (0.1631 * poisson + 0.8766)
 }
 
+/// YADE 2023.02's Hertz contact radius against a facet, as a fraction of the sphere's radius r:
+/// `Ig2_Facet_Sphere_ScGeom` gives the facet the radius 2r and the sphere r
+/// (yade `pkg/dem/Ig2_Facet_Sphere_ScGeom.cpp`, `radius1 = 2 * sphereRadius`), and
+/// `Ip2_FrictMat_FrictMat_MindlinPhys` takes R = D_a D_b/(D_a + D_b) (`pkg/dem/HertzMindlin.cpp`):
+/// 2r·r/3r = 2r/3. LIGGGHTS and native use R* = r against any wall. (`utils.wall`,
+/// `Ig2_Wall_Sphere_ScGeom`, gives both the radius r: R = r/2.)
+pub const YADE_FACET_RADIUS_RATIO: f64 = 2.0 / 3.0;
+
+/// YADE 2023.02's Hertz normal coefficient kno = 4/3 E* √R, F_n = kno δ^{3/2}, with
+/// E* = E_a E_b/((1−ν_a²)E_b + (1−ν_b²)E_a) — the standard E* ([`effective_modulus`]) — and R YADE's
+/// contact radius (`Ip2_FrictMat_FrictMat_MindlinPhys::go`, yade `pkg/dem/HertzMindlin.cpp`).
+pub fn yade_mindlin_kno(e_a: f64, nu_a: f64, e_b: f64, nu_b: f64, r: f64) -> f64 {
+    4.0 / 3.0 * effective_modulus(e_a, nu_a, e_b, nu_b) * r.sqrt()
+}
+
+/// YADE 2023.02's Mindlin shear coefficient kso = 2√(4R) Ḡ/(2 − ν̄), k_s = kso √δ, with the
+/// *mean* shear modulus Ḡ = (G_a + G_b)/2, G = E/(2(1+ν)), and mean Poisson ratio
+/// ν̄ = (ν_a + ν_b)/2 (`Ip2_FrictMat_FrictMat_MindlinPhys::go`, yade `pkg/dem/HertzMindlin.cpp`).
+/// LIGGGHTS' k_t = 8G*√(R*δ) ([`effective_shear_modulus`]) is the same for two equal materials
+/// (G* = G/(2(2−ν))), not for different ones.
+pub fn yade_mindlin_kso(e_a: f64, nu_a: f64, e_b: f64, nu_b: f64, r: f64) -> f64 {
+    let g = 0.5 * (e_a / (2.0 * (1.0 + nu_a)) + e_b / (2.0 * (1.0 + nu_b)));
+    let nu = 0.5 * (nu_a + nu_b);
+    2.0 * (4.0 * r).sqrt() * g / (2.0 - nu)
+}
+
+/// YADE's `betan`, `betas` (`Ip2_FrictMat_FrictMat_MindlinPhys`) that give LIGGGHTS' Hertz
+/// damping. YADE: c_n = 2β_n√(m̄ k_n), k_n = 3/2 kno √δ = 2E*√(Rδ) (`Law2_ScGeom_MindlinPhys_Mindlin::go`,
+/// `Cn_crit = 2 sqrt(mbar kn)`, `cn = Cn_crit betan`; the same with k_s, β_s for the shear dashpot;
+/// m̄ the moving body's mass against a fixed one, else m₁m₂/(m₁+m₂)). LIGGGHTS:
+/// γ_n = −2√(5/6)β√(S_n m*), S_n = 2E*√(R*δ) (`src/normal_model_hertz.h`). With YADE's k_n equal to
+/// S_n (same E*√R) the two agree for β_n = −√(5/6)β, `beta` = ln e/√(ln²e + π²) ([`hertz_beta`]):
+/// 0.196681 for e = 0.5.
+pub fn yade_mindlin_damping(beta: f64) -> f64 {
+    -SQRT_FIVE_OVER_SIX * beta
+}
+
+/// The compliance c_w = (1−ν_w²)/E_w a YADE wall material must have so that YADE's kno against
+/// that wall, whose contact radius is `radius_ratio`·r, equals native's 4/3 E*√r (R* = r).
+///
+/// Derivation: 4/3 E*_Y √(ρr) = 4/3 E* √r gives E*_Y = E*/√ρ, and YADE's
+/// 1/E*_Y = (1−ν_p²)/E_p + c_w, so c_w = √ρ/E* − (1−ν_p²)/E_p, with E_p, ν_p the particle's
+/// material and E* native's pair modulus. For a wall of the particle's own material
+/// (E* = E′/2, E′ = E/(1−ν²)) and ν_w = ν: E_w/E = 1/(2√ρ − 1) = 1.57980 for facets (ρ = 2/3)
+/// and 2.41421 = 1 + √2 for `utils.wall` (ρ = 1/2), the factors ENGINES.md measured. c_w ≤ 0 means
+/// no wall material can do it: native's wall is more than 1/(1/√ρ − 1) = 4.45× (facets) stiffer
+/// than the particle in E/(1−ν²).
+pub fn yade_wall_compliance(e_p: f64, nu_p: f64, e_star: f64, radius_ratio: f64) -> f64 {
+    radius_ratio.sqrt() / e_star - (1.0 - nu_p * nu_p) / e_p
+}
+
+/// The Poisson ratio ν_w of a YADE wall material of compliance `compliance` = (1−ν_w²)/E_w
+/// ([`yade_wall_compliance`]) that makes YADE's kso against that wall (contact radius ρr) equal to
+/// native's 8G*√r.
+///
+/// Derivation: [`yade_mindlin_kso`] = 4√(ρr) Ḡ/(2 − ν̄) = 8G*√r gives Ḡ/(2 − ν̄) = T = 2G*/√ρ.
+/// With E_w = (1−ν_w²)/c_w, G_w = E_w/(2(1+ν_w)) = (1−ν_w)/(2c_w), so
+/// (G_p + (1−ν_w)/(2c_w))/2 = T(2 − (ν_p + ν_w)/2), linear in ν_w:
+/// ν_w = (4T − Tν_p − G_p − 1/(2c_w)) / (T − 1/(2c_w)), G_p = E_p/(2(1+ν_p)). A material needs
+/// ν_w in (−1, 1) (E_w > 0, G_w > 0); the caller checks.
+pub fn yade_wall_poisson(
+    e_p: f64,
+    nu_p: f64,
+    g_star: f64,
+    compliance: f64,
+    radius_ratio: f64,
+) -> f64 {
+    let t = 2.0 * g_star / radius_ratio.sqrt();
+    let g_p = e_p / (2.0 * (1.0 + nu_p));
+    let h = 0.5 / compliance;
+    (4.0 * t - t * nu_p - g_p - h) / (t - h)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,5 +244,51 @@ mod tests {
         assert!((hertz_max_overlap(me, re, es, v) - 274.1e-6).abs() < 0.2e-6);
         assert!((hertz_max_force(me, re, es, v) - 10.70e3).abs() < 10.0);
         assert!((hertz_collision_time(me, re, es, v) - 40.34e-6).abs() < 0.05e-6);
+    }
+
+    #[test]
+    fn yade_wall_factors_from_engines_md() {
+        // ENGINES.md: a wall of the particles' own material needs E × 2.41421 as `utils.wall`
+        // (R = r/2) and × 1.57980 as a facet (R = 2r/3), whatever ν.
+        for nu in [0.0, 0.23, 0.3, 0.45] {
+            let e = 7.0e10;
+            let e_star = effective_modulus(e, nu, e, nu);
+            for (ratio, factor) in [(0.5, 2.414_21), (YADE_FACET_RADIUS_RATIO, 1.579_80)] {
+                let c = yade_wall_compliance(e, nu, e_star, ratio);
+                let e_w = (1.0 - nu * nu) / c;
+                assert!((e_w / e - factor).abs() < 1e-5, "{nu} {ratio}: {}", e_w / e);
+            }
+        }
+        // A wall more than 4.45× stiffer than the particle cannot be matched on a facet.
+        let e_star = effective_modulus(1e8, 0.3, 5e8, 0.3);
+        assert!(yade_wall_compliance(1e8, 0.3, e_star, YADE_FACET_RADIUS_RATIO) < 0.0);
+    }
+
+    #[test]
+    fn yade_wall_material_restores_native_stiffness() {
+        // Particle E = 1e8, ν = 0.3 against a wall E = 2e8, ν = 0.25, r = 5 mm: the solved YADE
+        // wall material gives kno = 4/3 E*√r and kso = 8G*√r against a facet.
+        let (e_p, nu_p, e_w, nu_w, r) = (1e8, 0.3, 2e8, 0.25, 5e-3);
+        let e_star = effective_modulus(e_p, nu_p, e_w, nu_w);
+        let g_star = effective_shear_modulus(e_p, nu_p, e_w, nu_w);
+        let rho = YADE_FACET_RADIUS_RATIO;
+        let c = yade_wall_compliance(e_p, nu_p, e_star, rho);
+        let nu_y = yade_wall_poisson(e_p, nu_p, g_star, c, rho);
+        assert!(nu_y > -1.0 && nu_y < 1.0, "{nu_y}");
+        let e_y = (1.0 - nu_y * nu_y) / c;
+        let kno = yade_mindlin_kno(e_p, nu_p, e_y, nu_y, rho * r);
+        let kso = yade_mindlin_kso(e_p, nu_p, e_y, nu_y, rho * r);
+        assert!((kno / (4.0 / 3.0 * e_star * r.sqrt()) - 1.0).abs() < 1e-12);
+        assert!((kso / (8.0 * g_star * r.sqrt()) - 1.0).abs() < 1e-12);
+        // Two equal materials: YADE's mean-G rule equals LIGGGHTS' G*.
+        let kso_pp = yade_mindlin_kso(e_p, nu_p, e_p, nu_p, r);
+        let g_pp = effective_shear_modulus(e_p, nu_p, e_p, nu_p);
+        assert!((kso_pp / (8.0 * g_pp * r.sqrt()) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn yade_damping_from_engines_md() {
+        // ENGINES.md: e = 0.5 → √(5/6)|β| = 0.196681.
+        assert!((yade_mindlin_damping(hertz_beta(0.5)) - 0.196_681).abs() < 1e-6);
     }
 }

@@ -7,11 +7,10 @@
 # Contact law: linear spring-dashpot, ViscElMat + Ip2_ViscElMat_ViscElMat_ViscElPhys +
 # Law2_ScGeom_ViscElPhys_Basic: F_n = kn δ + cn v_n, clipped at 0 (the case has
 # attraction = false); F_s += ks Δt v_s, capped at tan(φ) F_n (the spring alone, as the
-# case's coulomb_limit = "spring"), plus cs v_s while sticking. Walls are facets: contact
-# point in the middle of the overlap, lever arm r − δ/2 (the case's lever_arm = "overlap_midpoint").
+# case's coulomb_limit = "spring"), plus cs v_s while sticking.
 # YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),
 # per-material values solved so that every pair gets the case's value; the friction angle
-# is given per pair (Ip2 frictAngle = MatchMaker of material ids, algo 'min' for others):
+# is given per pair (Ip2 frictAngle = MatchMaker of material ids):
 #   pair glass–steel (wall) (materials 0 and 1): mu = 5e-1, friction angle atan(mu) = 4.636476090008061e-1 rad
 #       k_t = 0.2857142857 k_n = 2.8571428571e3 N/m
 #       η_n = 2ζ√(m* k_n) = 1.5590261246e0 N·s/m, ζ = −ln e/√(π²+ln²e) = 0.2154537620 from e = 0.5, m* = 1.3089969390e-3 kg
@@ -21,14 +20,16 @@
 #       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
 #       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
 #       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
-#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback; YADE's default 0.5 rad is never used)
+#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #   material 1: case material steel (walls)
 #       kn = 2e4 N/m = 2 × 1e4 N/m (pair glass–steel (wall) split equally between its two materials)
 #       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
 #       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
 #       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
-#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback; YADE's default 0.5 rad is never used)
+#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #
+# Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's
+# lever_arm = "overlap_midpoint").
 # wall 0 (square): mesh → facets, wall_0.stl
 # Integrator: NewtonIntegrator(damping=0) (its default 0.2 would damp), gravity = (0e0, 0e0, 0e0) m/s², O.dt = 2.9099176829717976e-7 s fixed,
 # 6873 + 1 iterations (the last records step 6873).
@@ -50,9 +51,29 @@ with open(DATA_FILE, encoding='utf-8') as f:
     D = json.load(f)
 
 O.dt = D['dt']
-mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
-                                     frictionAngle=m['friction_angle'], density=m['density']))
-        for m in D['materials']]
+if D['law'] == 'linear':
+    mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
+                                         frictionAngle=m['friction_angle'],
+                                         density=m['density']))
+            for m in D['materials']]
+else:
+    mats = [O.materials.append(FrictMat(young=m['young'], poisson=m['poisson'],
+                                        frictionAngle=m['friction_angle'],
+                                        density=m['density']))
+            for m in D['materials']]
+
+def per_pair(rows):
+    # Values keyed by YADE material ids, one for every pair of materials that can touch.
+    return MatchMaker(matches=[(mats[a], mats[b], x) for a, b, x in rows])
+
+if D['law'] == 'linear':
+    physics = Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=per_pair(D['friction']))
+    law = Law2_ScGeom_ViscElPhys_Basic()
+else:
+    physics = Ip2_FrictMat_FrictMat_MindlinPhys(frictAngle=per_pair(D['friction']),
+                                                betan=per_pair(D['damping']),
+                                                betas=per_pair(D['damping']))
+    law = Law2_ScGeom_MindlinPhys_Mindlin()
 
 body = {}        # case id -> YADE body id
 sphere_rows = []  # (case id, case material, radius, body id)
@@ -64,9 +85,17 @@ for s in D['spheres']:
     body[s['id']] = i
     sphere_rows.append((s['id'], s['material'], s['radius'], i))
 
-wall_ids = []    # per wall, its facets' body ids
+wall_ids = []    # per wall, its facets' body ids (emptied when the wall is removed)
 motion = []
-for w in D['walls']:
+wall_motion = []  # per wall, its motion engine or None
+removals = {}     # step -> walls whose facets are erased before it
+for k, w in enumerate(D['walls']):
+    wall_motion.append(None)
+    if w['kind'] == 'absent':
+        wall_ids.append([])
+        continue
+    if w['remove_at_step'] is not None:
+        removals.setdefault(w['remove_at_step'], []).append(k)
     if w['kind'] == 'stl':
         fs = ymport.stl(w['stl'], material=mats[w['slot']])
     else:
@@ -76,15 +105,17 @@ for w in D['walls']:
     wall_ids.append(ids)
     m = w['motion']
     if m['kind'] == 'translate':
-        motion.append(TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
-                                        velocity=m['speed']))
+        wall_motion[k] = TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
+                                           velocity=m['speed'])
     elif m['kind'] == 'rotate':
-        motion.append(RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
-                                     angularVelocity=m['omega'], rotateAroundZero=True,
-                                     zeroPoint=Vector3(*m['origin'])))
+        wall_motion[k] = RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
+                                        angularVelocity=m['omega'], rotateAroundZero=True,
+                                        zeroPoint=Vector3(*m['origin']))
+    if wall_motion[k] is not None:
+        motion.append(wall_motion[k])
 sphere_rows.sort()  # ids increasing, as a frame's
 facet_set = set(i for ids in wall_ids for i in ids)
-wall_origin = [Vector3(*w['motion'].get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
+wall_origin = [Vector3(*w.get('motion', {}).get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
 
 out = D['outputs']
 f_probes = open(out['probes'], 'w')
@@ -140,21 +171,34 @@ def demx_record():
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-                    [Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=MatchMaker(
-                        matches=[(mats[a], mats[b], phi) for a, b, phi in D['friction']],
-                        algo='min'))],
-                    [Law2_ScGeom_ViscElPhys_Basic()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),
 ] + motion + [
     PyRunner(command='demx_record()', iterPeriod=D['series_every'], initRun=True,
              label='demx_recorder'),
     NewtonIntegrator(damping=0.0, gravity=GRAVITY),
 ]
 
-# Steps 0 .. steps-1, then step `steps` itself recorded whatever its remainder (as native).
-O.run(D['steps'], True)
+def remove_walls(ks):
+    # Between two steps: the next force evaluation no longer sees these walls.
+    for k in ks:
+        for i in wall_ids[k]:
+            O.bodies.erase(i)
+        wall_ids[k] = []
+        if wall_motion[k] is not None:
+            wall_motion[k].dead = True
+
+def run_to(step):
+    if step > O.iter:
+        O.run(step - O.iter, True)
+
+# Steps 0 .. steps-1 (with the walls removed on their steps), then step `steps` itself recorded
+# whatever its remainder (as native).
+for step in sorted(removals):
+    run_to(step)
+    remove_walls(removals[step])
+run_to(D['steps'])
 demx_recorder.iterPeriod = 1
-O.run(1, True)
+run_to(D['steps'] + 1)
 for f in (f_probes, f_parts, f_contacts, f_walls):
     f.close()
 with open(out['done'], 'w') as f:

@@ -7,14 +7,20 @@
 //!   gives a wall the sphere's mass), per-material values solved so that YADE's series
 //!   combination x₁x₂/(x₁+x₂) gives each pair's resolved value (2× for equal materials), and
 //!   `frictionAngle` = atan(μ) (never YADE's default 0.5 rad);
+//! - Hertz law → `FrictMat` + `Ip2_FrictMat_FrictMat_MindlinPhys` + `Law2_ScGeom_MindlinPhys_Mindlin`,
+//!   the particles' E and ν as given, the walls' E and ν solved so that YADE's facet contact
+//!   radius 2r/3 still gives native's stiffness (R* = r), and per-pair `betan = betas = −√(5/6)β`
+//!   for LIGGGHTS' damping ([`materials`]);
 //! - YADE always clips the normal force at zero: a case with `attraction = true` is refused as
 //!   not comparable, with the reason (`demx gen --update` writes it to `NOT_COMPARABLE.txt`);
-//! - ViscElPhys caps the shear spring alone (LIGGGHTS' rule) and facets put the contact point at
+//! - both laws cap the shear spring alone (LIGGGHTS' rule) and facets put the contact point at
 //!   r − δ/2: a case asking for `coulomb_limit = "total"` or `lever_arm = "radius"` is refused.
 //!   Planes therefore become one large facet (not `utils.wall`, whose lever arm is r − δ, and not
 //!   two triangles, whose shared diagonal YADE would count twice); meshes and cylinders become
 //!   facets from the STL demx writes, moved by `TranslationEngine` / `RotationEngine`;
-//! - the Hertz law and the Euler integrator are not written (refused);
+//! - the Euler integrator is not written (refused);
+//! - a wall with `remove_at` is built only if it is there at the first step, and erased between
+//!   two steps as native drops it;
 //! - `NewtonIntegrator(damping=0)`, the case's gravity and fixed `O.dt`; the initial velocities
 //!   are shifted by −g Δt/2 because YADE's leapfrog takes them as v(−Δt/2);
 //! - recording by a `PyRunner` before `NewtonIntegrator` (see [`script`]'s header text for why it
@@ -23,6 +29,7 @@
 //! A run goes into `RUN/yade/` (script, data, STL, CSV, `yade.log`); the trajectory feeds the
 //! same metrics as a native run, and `metrics.json` lists the script's caveats.
 
+pub mod materials;
 pub mod reader;
 pub mod runner;
 pub mod script;

@@ -6,18 +6,13 @@
 //! material and wall names, derivations) appears only in comments, through [`comment`], which
 //! removes line breaks (the only way out of a Python comment).
 //!
-//! Materials. YADE keeps parameters per material and combines the two materials of a contact in
-//! series (`Ip2_ViscElMat_ViscElMat_ViscElPhys`: k = k₁k₂/(k₁+k₂), the same for cn, ks, cs), while
-//! the case gives per-pair values. demx makes one YADE material per case material used by
-//! particles and one per case material used by walls ("slots", as LIGGGHTS' atom types), and
-//! solves, for each of k_n, k_t, η_n, η_t separately, the compliances c = 1/x of the slots so that
-//! c_a + c_b = 1/x_ab for every pair that can touch ([`solve_series`]): a pair of two equal slots
-//! gets 2× the pair value each; a slot that meets an already fixed one gets the rest,
-//! 1/(1/x_ab − 1/x_other); a pair of two free slots is split equally (2× each). A case whose pairs
-//! cannot all be met with positive values is refused, with the reason (e.g. a wall pair stiffer
-//! than twice the particles' own pair: a series combination is below its softer part). Friction:
-//! YADE's material rule tan(min(φ₁, φ₂)) cannot express every table, so the angle atan(μ) is given
-//! per pair through Ip2's `frictAngle` MatchMaker (keyed by material ids).
+//! Materials: one YADE material per case material used by particles and one per case material
+//! used by walls ("slots", as LIGGGHTS' atom types), translated per law by [`super::materials`].
+//!
+//! Walls removed during the run (`remove_at`): one gone before the first step is not built (it
+//! only served the native settling); one removed later has its facets erased by the script
+//! between two `O.run` calls, before the first step at which native no longer counts it
+//! ([`removal_step`]), and its loads are recorded as zero from then on, as native's.
 
 use std::fmt::Write as _;
 
@@ -26,9 +21,12 @@ use serde_json::json;
 use crate::case::{Case, Integrator, LawKind};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
+use crate::geometry::walls::WallBody;
 use crate::geometry::walls::{WallGeometry, WallMotion};
 use crate::geometry::Vec3;
-use crate::physics::contact::{CoulombLimit, LeverArm, LinearParams};
+use crate::physics::contact::{CoulombLimit, LeverArm};
+
+use super::materials::{self, SlotPair};
 
 /// The script's file name.
 pub const SCRIPT: &str = "script.py";
@@ -71,7 +69,11 @@ impl Layout {
             }
         }
         for m in 0..n {
-            if case.walls.iter().any(|w| w.material == m) {
+            if case
+                .walls
+                .iter()
+                .any(|w| w.material == m && !absent(w, case.dt))
+            {
                 slot_material.push(m);
                 slot_is_wall.push(true);
             }
@@ -170,7 +172,8 @@ pub fn py_str(s: &str) -> String {
     out
 }
 
-fn num(x: f64) -> String {
+/// A number as the header's comments write it.
+pub(super) fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
@@ -184,18 +187,11 @@ fn unsupported(case: &Case, key: &str, what: &str) -> Error {
 
 /// Refuses what YADE (through this writer) cannot express.
 fn check_expressible(case: &Case) -> Result<()> {
-    if case.law != LawKind::Linear {
-        return Err(unsupported(
-            case,
-            "contact.law",
-            "the Hertz law through demx yet (only the linear law via ViscElMat is written)",
-        ));
-    }
     if case.attraction {
         return Err(unsupported(
             case,
             "contact.attraction",
-            "an attractive normal force: Law2_ScGeom_ViscElPhys_Basic always clips F_n at zero, so a case with attraction = true is not comparable (use attraction = false)",
+            "an attractive normal force: each of its contact laws (Law2_ScGeom_ViscElPhys_Basic, Law2_ScGeom_MindlinPhys_Mindlin) clips F_n at zero, so a case with attraction = true is not comparable (use attraction = false)",
         ));
     }
     if case.integrator != Integrator::VelocityVerlet {
@@ -209,7 +205,7 @@ fn check_expressible(case: &Case) -> Result<()> {
         return Err(unsupported(
             case,
             "contact.coulomb_limit",
-            "a Coulomb limit on the total tangential force (ViscElPhys caps the shear spring alone): use coulomb_limit = \"spring\"",
+            "a Coulomb limit on the total tangential force (its ViscEl and Mindlin laws cap the shear spring alone): use coulomb_limit = \"spring\"",
         ));
     }
     if case.file.contact.lever_arm != LeverArm::OverlapMidpoint {
@@ -253,134 +249,23 @@ fn plane_triangle(point: &Vec3, normal: &Vec3, centre: &Vec3, reach: f64) -> [Ve
     [corner(90.0), corner(210.0), corner(330.0)]
 }
 
-/// One of the four linear quantities, for [`solve_series`].
-struct Quantity {
-    key: &'static str,
-    unit: &'static str,
-    get: fn(&LinearParams) -> f64,
+/// The first step whose force evaluation happens at t = step × Δt ≥ `at` — where native stops
+/// counting a wall removed at `at` (its force loop skips a wall with t ≥ removed_at).
+pub fn removal_step(at: f64, dt: f64) -> u64 {
+    let mut k = (at / dt).ceil().max(0.0) as u64;
+    // The same comparison as native's, in floating point, on either side of the rounded ratio.
+    while k > 0 && (k - 1) as f64 * dt >= at {
+        k -= 1;
+    }
+    while (k as f64) * dt < at {
+        k += 1;
+    }
+    k
 }
 
-const QUANTITIES: [Quantity; 4] = [
-    Quantity {
-        key: "kn",
-        unit: "N/m",
-        get: |p| p.k_n,
-    },
-    Quantity {
-        key: "ks",
-        unit: "N/m",
-        get: |p| p.k_t,
-    },
-    Quantity {
-        key: "cn",
-        unit: "N·s/m",
-        get: |p| p.eta_n,
-    },
-    Quantity {
-        key: "cs",
-        unit: "N·s/m",
-        get: |p| p.eta_t,
-    },
-];
-
-/// Per-slot values x_s with x_a x_b/(x_a + x_b) = target for every (a, b, target, label), and
-/// each value's derivation. A zero target needs zero on both sides (YADE gives 0 for a zero
-/// operand, checked on 2023.02). Errors: the reason no positive solution was found.
-pub fn solve_series(
-    nslots: usize,
-    pairs: &[(usize, usize, f64, String)],
-    unit: &str,
-) -> std::result::Result<Vec<(f64, String)>, String> {
-    let mut x: Vec<Option<(f64, String)>> = vec![None; nslots];
-    if pairs.iter().any(|p| p.2 == 0.0) {
-        if pairs.iter().all(|p| p.2 == 0.0) {
-            return Ok((0..nslots)
-                .map(|_| (0.0, "0 (every pair's value is 0)".to_string()))
-                .collect());
-        }
-        return Err(
-            "some pairs have a zero value and others not: a series combination cannot give both"
-                .into(),
-        );
-    }
-    // Pairs of a slot with itself fix it first.
-    for (a, b, t, l) in pairs {
-        if a == b && x[*a].is_none() {
-            x[*a] = Some((
-                2.0 * t,
-                format!(
-                    "2 × {} {unit} (series of two equal values gives the pair {l})",
-                    num(*t)
-                ),
-            ));
-        }
-    }
-    loop {
-        let mut changed = false;
-        for (a, b, t, l) in pairs {
-            let (a, b) = (*a, *b);
-            match (&x[a], &x[b]) {
-                (Some((xa, _)), None) | (None, Some((xa, _))) => {
-                    let other = if x[a].is_some() { b } else { a };
-                    let c = 1.0 / t - 1.0 / xa;
-                    if c <= 0.0 {
-                        return Err(format!(
-                            "pair {l} needs {} {unit} but its other material already gives {} {unit} in series (only a larger pair value than half of it can be met)",
-                            num(*t),
-                            num(*xa)
-                        ));
-                    }
-                    x[other] = Some((
-                        1.0 / c,
-                        format!(
-                            "1/(1/{} − 1/{}) {unit} (pair {l}: {} in series with the other material's {})",
-                            num(*t),
-                            num(*xa),
-                            num(*t),
-                            num(*xa)
-                        ),
-                    ));
-                    changed = true;
-                }
-                _ => {}
-            }
-        }
-        if changed {
-            continue;
-        }
-        // A pair of two free slots: split equally, then propagate again.
-        match pairs
-            .iter()
-            .find(|(a, b, _, _)| x[*a].is_none() && x[*b].is_none())
-        {
-            Some((a, b, t, l)) => {
-                for s in [*a, *b] {
-                    x[s] = Some((
-                        2.0 * t,
-                        format!(
-                            "2 × {} {unit} (pair {l} split equally between its two materials)",
-                            num(*t)
-                        ),
-                    ));
-                }
-            }
-            None => break,
-        }
-    }
-    for (a, b, t, l) in pairs {
-        let (xa, xb) = (x[*a].as_ref().unwrap().0, x[*b].as_ref().unwrap().0);
-        let got = xa * xb / (xa + xb);
-        if ((got - t) / t).abs() > 1e-12 {
-            return Err(format!(
-                "pair {l} needs {} {unit} but the per-material values give {} in series",
-                num(*t),
-                num(got)
-            ));
-        }
-    }
-    Ok(x.into_iter()
-        .map(|v| v.unwrap_or((1.0, "1 (never in contact: any value)".to_string())))
-        .collect())
+/// Whether a wall is gone before the run's first force evaluation (the script never builds it).
+fn absent(w: &WallBody, dt: f64) -> bool {
+    w.removed_at.is_some_and(|at| removal_step(at, dt) == 0)
 }
 
 /// The script, data and STL files of a case.
@@ -394,6 +279,7 @@ pub fn generate(case: &Case) -> Result<Script> {
     for a in 0..ns {
         for b in a..ns {
             let (ma, mb) = (layout.slot_material[a], layout.slot_material[b]);
+            // Particle slots come first: b is the wall of a particle–wall pair.
             let p = match (layout.slot_is_wall[a], layout.slot_is_wall[b]) {
                 (false, false) => {
                     let n_a = case.spheres.iter().filter(|s| s.material == ma).count();
@@ -404,10 +290,9 @@ pub fn generate(case: &Case) -> Result<Script> {
                     }
                 }
                 (false, true) => case.pairs.wall(ma, mb),
-                (true, false) => case.pairs.wall(mb, ma),
-                (true, true) => None,
+                (true, _) => None,
             };
-            if let Some(p) = p {
+            if let Some(params) = p {
                 let label = format!(
                     "{}–{}{}",
                     mname(ma),
@@ -418,7 +303,12 @@ pub fn generate(case: &Case) -> Result<Script> {
                         ""
                     }
                 );
-                pairs.push((a, b, p, label));
+                pairs.push(SlotPair {
+                    a,
+                    b,
+                    params,
+                    label,
+                });
             }
         }
     }
@@ -429,51 +319,28 @@ pub fn generate(case: &Case) -> Result<Script> {
             "a case in which nothing can touch",
         ));
     }
-    let mut values: Vec<Vec<(f64, String)>> = Vec::new();
-    for q in &QUANTITIES {
-        let list: Vec<(usize, usize, f64, String)> = pairs
-            .iter()
-            .map(|(a, b, p, l)| (*a, *b, (q.get)(&p.linear.expect("linear law")), l.clone()))
-            .collect();
-        values.push(solve_series(ns, &list, q.unit).map_err(|m| {
-            unsupported(
-                case,
-                "interaction",
-                &format!(
-                    "these pair values of {} with per-material parameters: {m}",
-                    q.key
-                ),
-            )
-        })?);
-    }
-    // Friction: per pair through Ip2's `frictAngle` MatchMaker (material ids → angle), since
-    // YADE's own rule tan(min(φ₁, φ₂)) cannot give, e.g., glass–glass 0.4 and glass–steel 0.5.
-    // Each material's frictionAngle (the largest atan(μ) of its pairs) is only the fallback of
-    // pairs that never touch.
-    let mut phi = vec![None::<f64>; ns];
-    for (a, b, p, _) in &pairs {
-        let f = p.mu.atan();
-        for s in [*a, *b] {
-            phi[s] = Some(phi[s].map_or(f, |x: f64| x.max(f)));
-        }
-    }
-    let phi: Vec<f64> = phi.into_iter().map(|f| f.unwrap_or(0.0)).collect();
-    let friction: Vec<_> = pairs
-        .iter()
-        .map(|(a, b, p, _)| json!([a, b, p.mu.atan()]))
-        .collect();
+    let tr = materials::translate(case, &layout, &pairs)?;
 
     // Leapfrog: YADE takes a body's velocity as v(−Δt/2). With no contact at t = 0 the
     // acceleration is g, so v(−Δt/2) = v(0) − g Δt/2 gives the velocity-Verlet v(Δt/2).
     let g = Vec3::from(case.gravity);
     let shift = -g * (0.5 * case.dt);
-    let mut caveats = Vec::new();
+    let mut caveats = tr.caveats;
     let (centre, extent) = crate::geometry::walls::case_spread(case);
     let reach = 100.0 * extent;
     let mut walls_json = Vec::new();
     let mut files = Vec::new();
     let mut wall_lines = Vec::new();
     for (k, w) in case.walls.iter().enumerate() {
+        if absent(w, case.dt) {
+            wall_lines.push(format!(
+                "wall {k} ({}): remove_at = {} s, gone before the first step: not built (it served the settling that made the starting packing)",
+                w.name,
+                num(w.removed_at.unwrap_or(0.0))
+            ));
+            walls_json.push(json!({"name": w.name, "kind": "absent"}));
+            continue;
+        }
         let slot = layout.slot(w.material, true);
         let (kind, tris) = match &w.geometry {
             WallGeometry::Plane { point, normal } => {
@@ -521,7 +388,31 @@ pub fn generate(case: &Case) -> Result<Script> {
                        "origin": [origin.x, origin.y, origin.z]})
             }
         };
-        let mut wj = json!({"name": w.name, "slot": slot, "kind": kind, "motion": motion});
+        // A wall removed during the run: the script erases its facets between two runs of
+        // O.run, before the step at which native stops counting it.
+        let removal = w.removed_at.map(|at| (at, removal_step(at, case.dt)));
+        let erase_before = match removal {
+            Some((at, step)) if step <= case.steps => {
+                wall_lines.push(format!(
+                    "wall {k} ({}): remove_at = {} s: its facets are erased before step {step}, the first step whose time (step × Δt = {} s) is ≥ remove_at, as native drops it",
+                    w.name,
+                    num(at),
+                    num(step as f64 * case.dt)
+                ));
+                Some(step)
+            }
+            Some((at, _)) => {
+                wall_lines.push(format!(
+                    "wall {k} ({}): remove_at = {} s is after the run's end: it stays",
+                    w.name,
+                    num(at)
+                ));
+                None
+            }
+            None => None,
+        };
+        let mut wj = json!({"name": w.name, "slot": slot, "kind": kind, "motion": motion,
+                            "remove_at_step": erase_before});
         if kind == "stl" {
             let file = format!("wall_{k}.stl");
             let mut bytes = Vec::new();
@@ -542,6 +433,7 @@ pub fn generate(case: &Case) -> Result<Script> {
         let p = Vec3::from(s.position);
         case.walls
             .iter()
+            .filter(|w| !absent(w, case.dt))
             .any(|w| w.distance(0.0, &p, s.radius).is_some_and(|d| d < 0.0))
     }) || (case.spheres.len() <= 2000
         && case.spheres.iter().enumerate().any(|(i, a)| {
@@ -555,17 +447,6 @@ pub fn generate(case: &Case) -> Result<Script> {
 
     let not_comparable = shared_edge_hits(case);
 
-    let materials_json: Vec<_> = (0..ns)
-        .map(|s| {
-            json!({
-                "case_material": case.materials[layout.slot_material[s] as usize].name,
-                "walls": layout.slot_is_wall[s],
-                "kn": values[0][s].0, "ks": values[1][s].0, "cn": values[2][s].0, "cs": values[3][s].0,
-                "friction_angle": phi[s],
-                "density": case.materials[layout.slot_material[s] as usize].density,
-            })
-        })
-        .collect();
     let spheres_json: Vec<_> = case
         .spheres
         .iter()
@@ -579,12 +460,14 @@ pub fn generate(case: &Case) -> Result<Script> {
     let data = json!({
         "demx_version": env!("CARGO_PKG_VERSION"),
         "case": case.name(),
+        "law": match case.law { LawKind::Linear => "linear", LawKind::Hertz => "hertz" },
         "dt": case.dt,
         "steps": case.steps,
         "series_every": layout.series_every,
         "gravity": case.gravity,
-        "materials": materials_json,
-        "friction": friction,
+        "materials": tr.materials,
+        "friction": tr.friction,
+        "damping": tr.damping,
         "spheres": spheres_json,
         "walls": walls_json,
         "probes": layout.probe_ids,
@@ -608,50 +491,12 @@ pub fn generate(case: &Case) -> Result<Script> {
     l!("# Generated: edit the case, not this file. All data (particles, parameters, names, paths)");
     l!("# is read from {DATA}; the numbers below are the derivations of what it holds.");
     l!("#");
-    l!("# Contact law: linear spring-dashpot, ViscElMat + Ip2_ViscElMat_ViscElMat_ViscElPhys +");
-    l!("# Law2_ScGeom_ViscElPhys_Basic: F_n = kn δ + cn v_n, clipped at 0 (the case has");
-    l!("# attraction = false); F_s += ks Δt v_s, capped at tan(φ) F_n (the spring alone, as the");
-    l!("# case's coulomb_limit = \"spring\"), plus cs v_s while sticking. Walls are facets: contact");
-    l!("# point in the middle of the overlap, lever arm r − δ/2 (the case's lever_arm = \"overlap_midpoint\").");
-    l!("# YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),");
-    l!("# per-material values solved so that every pair gets the case's value; the friction angle");
-    l!("# is given per pair (Ip2 frictAngle = MatchMaker of material ids, algo 'min' for others):");
-    for (a, b, p, label) in &pairs {
-        l!(
-            "#   pair {} (materials {a} and {b}): mu = {}, friction angle atan(mu) = {} rad",
-            comment(label),
-            num(p.mu),
-            num(p.mu.atan())
-        );
-        for line in &p.derivation {
-            l!("#       {}", comment(line));
-        }
-    }
-    for slot in 0..ns {
-        l!(
-            "#   material {slot}: case material {} ({})",
-            comment(&mname(layout.slot_material[slot])),
-            if layout.slot_is_wall[slot] {
-                "walls"
-            } else {
-                "particles"
-            }
-        );
-        for (q, v) in QUANTITIES.iter().zip(&values) {
-            l!(
-                "#       {} = {} {} = {}",
-                q.key,
-                num(v[slot].0),
-                q.unit,
-                comment(&v[slot].1)
-            );
-        }
-        l!(
-            "#       frictionAngle = {} rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback; YADE's default 0.5 rad is never used)",
-            num(phi[slot])
-        );
+    for line in &tr.lines {
+        l!("# {}", comment(line));
     }
     l!("#");
+    l!("# Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's");
+    l!("# lever_arm = \"overlap_midpoint\").");
     for w in &wall_lines {
         l!("# {}", comment(w));
     }
@@ -737,7 +582,7 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
     }
     let (centre, extent) = crate::geometry::walls::case_spread(case);
     let duration = case.steps as f64 * case.dt;
-    for w in &case.walls {
+    for w in case.walls.iter().filter(|w| !absent(w, case.dt)) {
         let tris = match &w.geometry {
             WallGeometry::Plane { .. } => continue,
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
@@ -785,9 +630,29 @@ with open(DATA_FILE, encoding='utf-8') as f:
     D = json.load(f)
 
 O.dt = D['dt']
-mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
-                                     frictionAngle=m['friction_angle'], density=m['density']))
-        for m in D['materials']]
+if D['law'] == 'linear':
+    mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
+                                         frictionAngle=m['friction_angle'],
+                                         density=m['density']))
+            for m in D['materials']]
+else:
+    mats = [O.materials.append(FrictMat(young=m['young'], poisson=m['poisson'],
+                                        frictionAngle=m['friction_angle'],
+                                        density=m['density']))
+            for m in D['materials']]
+
+def per_pair(rows):
+    # Values keyed by YADE material ids, one for every pair of materials that can touch.
+    return MatchMaker(matches=[(mats[a], mats[b], x) for a, b, x in rows])
+
+if D['law'] == 'linear':
+    physics = Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=per_pair(D['friction']))
+    law = Law2_ScGeom_ViscElPhys_Basic()
+else:
+    physics = Ip2_FrictMat_FrictMat_MindlinPhys(frictAngle=per_pair(D['friction']),
+                                                betan=per_pair(D['damping']),
+                                                betas=per_pair(D['damping']))
+    law = Law2_ScGeom_MindlinPhys_Mindlin()
 
 body = {}        # case id -> YADE body id
 sphere_rows = []  # (case id, case material, radius, body id)
@@ -799,9 +664,17 @@ for s in D['spheres']:
     body[s['id']] = i
     sphere_rows.append((s['id'], s['material'], s['radius'], i))
 
-wall_ids = []    # per wall, its facets' body ids
+wall_ids = []    # per wall, its facets' body ids (emptied when the wall is removed)
 motion = []
-for w in D['walls']:
+wall_motion = []  # per wall, its motion engine or None
+removals = {}     # step -> walls whose facets are erased before it
+for k, w in enumerate(D['walls']):
+    wall_motion.append(None)
+    if w['kind'] == 'absent':
+        wall_ids.append([])
+        continue
+    if w['remove_at_step'] is not None:
+        removals.setdefault(w['remove_at_step'], []).append(k)
     if w['kind'] == 'stl':
         fs = ymport.stl(w['stl'], material=mats[w['slot']])
     else:
@@ -811,15 +684,17 @@ for w in D['walls']:
     wall_ids.append(ids)
     m = w['motion']
     if m['kind'] == 'translate':
-        motion.append(TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
-                                        velocity=m['speed']))
+        wall_motion[k] = TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
+                                           velocity=m['speed'])
     elif m['kind'] == 'rotate':
-        motion.append(RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
-                                     angularVelocity=m['omega'], rotateAroundZero=True,
-                                     zeroPoint=Vector3(*m['origin'])))
+        wall_motion[k] = RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
+                                        angularVelocity=m['omega'], rotateAroundZero=True,
+                                        zeroPoint=Vector3(*m['origin']))
+    if wall_motion[k] is not None:
+        motion.append(wall_motion[k])
 sphere_rows.sort()  # ids increasing, as a frame's
 facet_set = set(i for ids in wall_ids for i in ids)
-wall_origin = [Vector3(*w['motion'].get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
+wall_origin = [Vector3(*w.get('motion', {}).get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
 
 out = D['outputs']
 f_probes = open(out['probes'], 'w')
@@ -875,21 +750,34 @@ def demx_record():
 O.engines = [
     ForceResetter(),
     InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-                    [Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=MatchMaker(
-                        matches=[(mats[a], mats[b], phi) for a, b, phi in D['friction']],
-                        algo='min'))],
-                    [Law2_ScGeom_ViscElPhys_Basic()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),
 ] + motion + [
     PyRunner(command='demx_record()', iterPeriod=D['series_every'], initRun=True,
              label='demx_recorder'),
     NewtonIntegrator(damping=0.0, gravity=GRAVITY),
 ]
 
-# Steps 0 .. steps-1, then step `steps` itself recorded whatever its remainder (as native).
-O.run(D['steps'], True)
+def remove_walls(ks):
+    # Between two steps: the next force evaluation no longer sees these walls.
+    for k in ks:
+        for i in wall_ids[k]:
+            O.bodies.erase(i)
+        wall_ids[k] = []
+        if wall_motion[k] is not None:
+            wall_motion[k].dead = True
+
+def run_to(step):
+    if step > O.iter:
+        O.run(step - O.iter, True)
+
+# Steps 0 .. steps-1 (with the walls removed on their steps), then step `steps` itself recorded
+# whatever its remainder (as native).
+for step in sorted(removals):
+    run_to(step)
+    remove_walls(removals[step])
+run_to(D['steps'])
 demx_recorder.iterPeriod = 1
-O.run(1, True)
+run_to(D['steps'] + 1)
 for f in (f_probes, f_parts, f_contacts, f_walls):
     f.close()
 with open(out['done'], 'w') as f:
