@@ -15,8 +15,10 @@
 //!   not comparable, with the reason (`demx gen --update` writes it to `NOT_COMPARABLE.txt`);
 //! - both laws cap the shear spring alone (LIGGGHTS' rule) and facets put the contact point at
 //!   r − δ/2: a case asking for `coulomb_limit = "total"` or `lever_arm = "radius"` is refused.
-//!   Planes therefore become one large facet (not `utils.wall`, whose lever arm is r − δ, and not
-//!   two triangles, whose shared diagonal YADE would count twice); meshes and cylinders become
+//!   Planes therefore become one large facet (not `utils.wall`, whose lever arm is r − δ and whose
+//!   Hertz radius r/2 a wall modulus can compensate only up to 2.41× the particles' E/(1−ν²),
+//!   against 4.45× for a facet's 2r/3; and not two triangles, whose shared diagonal YADE would
+//!   count twice); meshes and cylinders become
 //!   facets from the STL demx writes, moved by `TranslationEngine` / `RotationEngine`;
 //! - the Euler integrator is not written (refused);
 //! - a wall with `remove_at` is built only if it is there at the first step, and erased between
