@@ -485,8 +485,18 @@ fn write_metrics(
             g("max_force")
         ));
     }
-    if let Some(e) = metrics.get("impact_error") {
-        folder.log(&format!("impact metrics not available: {e}"));
+    for key in ["impact_error", "hopper_error", "mill_error"] {
+        if let Some(e) = metrics.get(key) {
+            folder.log(&format!("{key}: {e}"));
+        }
+    }
+    for (key, what) in [("hopper", "discharge"), ("mill", "mill")] {
+        if let Some(m) = metrics.get(key) {
+            folder.log(&format!("{what}: {m}"));
+        }
+    }
+    for p in verify::measure::write_artefacts(case, traj, &folder.dir) {
+        folder.log(&format!("not drawn: {p}"));
     }
     folder.write_json("metrics.json", &metrics)?;
     Ok(())

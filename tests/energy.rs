@@ -97,9 +97,10 @@ series_interval = 1.0e-4
 /// when a contact ends) integrates to the kinetic energy an impact loses: the bookkeeping the mill
 /// power balance (VERIFICATION.md §5, τω = mean dissipation) relies on. An oblique impact with
 /// friction on a plane and between two spheres, normal force clipped and unclipped; no gravity,
-/// so all lost energy went through the contacts. Rate sampled every step (a rectangle sum): the
-/// sum and the loss differ to first order in dt/t_c (measured 1.5e-3 at t_c/1000, 3.8e-4 at
-/// t_c/4000), so at t_c/4000 a bookkeeping error above 1e-3 shows.
+/// so all lost energy went through the contacts. Rate sampled every step (a rectangle sum). With
+/// the rate taken at the full-step velocities velocity Verlet's work is done with, the sum equals
+/// the loss to 2.8e-6 at dt = t_c/1000 and 1.3e-7 at t_c/4000, second order in dt (with the
+/// half-step velocities: 1.5e-3 and 3.8e-4, first order): a bookkeeping error of 1e-5 shows.
 #[test]
 fn dissipation_rate_integrates_to_the_energy_lost() {
     for (attraction, pair) in [(true, false), (false, false), (false, true)] {
@@ -119,7 +120,7 @@ version = 1
 name = "dissipation"
 [simulation]
 duration = 3.0e-3
-dt_fraction = 2.5e-4
+dt_fraction = 1.0e-3
 gravity = [0.0, 0.0, 0.0]
 [contact]
 law = "linear"
@@ -171,6 +172,6 @@ hdf5 = false
             common::rel(dissipated, lost)
         );
         assert!(lost > 0.1 * energy(first), "too little lost to test");
-        assert!(common::rel(dissipated, lost) < 1e-3);
+        assert!(common::rel(dissipated, lost) < 1e-5);
     }
 }

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::engines::Engine;
 use super::execute::{Outcome, Runs};
-use super::measure::lookup;
+use super::measure::{lookup, lookup_map, Missing};
 use super::references;
 use super::suite::{Reference, Suite, Tolerance};
 
@@ -111,7 +111,10 @@ fn values_of(
                 if !not_comparable.is_empty() {
                     return Err((Status::NotComparable, not_comparable.join("; ")));
                 }
-                out.push(lookup(metrics, metric).map_err(|e| (Status::Fail, e))?);
+                out.push(lookup(metrics, metric).map_err(|e| match e {
+                    Missing::NotReported(r) => (Status::NotComparable, r),
+                    Missing::Error(r) => (Status::Fail, r),
+                })?);
             }
             Outcome::Skipped(r) => return Err((Status::Skipped, r.clone())),
             Outcome::NotComparable(r) => return Err((Status::NotComparable, r.clone())),
@@ -131,6 +134,74 @@ pub fn number(v: f64) -> String {
     } else {
         format!("{v:.6}")
     }
+}
+
+/// The map of (entry, point) in an engine's run (maps are compared without seeds).
+fn map_of(
+    runs: &Runs,
+    entry: usize,
+    point: usize,
+    engine: Engine,
+    metric: &str,
+) -> Option<Vec<f64>> {
+    runs.variants
+        .iter()
+        .zip(&runs.outcomes)
+        .filter(|(v, _)| v.entry == entry && v.point == point)
+        .flat_map(|(_, o)| o.iter())
+        .find_map(|(e, o)| match o {
+            Outcome::Done { metrics, .. } if *e == engine => lookup_map(metrics, metric),
+            _ => None,
+        })
+}
+
+/// When the metric is a map (an array: the mill's occupancy), the comparison is the L1 distance
+/// Σ|a − b| / Σ|b|, the share of the reference's charge found elsewhere (0 for identical maps),
+/// against the tolerance as a number. `None` when the metric is not a map in both runs.
+fn compare_maps(
+    runs: &Runs,
+    entry: usize,
+    point: usize,
+    engine: Engine,
+    reference: Engine,
+    check: &super::suite::Check,
+    template: &Comparison,
+) -> Option<Comparison> {
+    let a = map_of(runs, entry, point, engine, &check.metric)?;
+    let b = map_of(runs, entry, point, reference, &check.metric)?;
+    let mut c = template.clone();
+    c.metric = format!("{} (L1 distance)", check.metric);
+    if a.len() != b.len() {
+        c.status = Status::Fail;
+        c.reason = format!(
+            "the maps differ in size ({} and {} cells)",
+            a.len(),
+            b.len()
+        );
+        return Some(c);
+    }
+    let total: f64 = b.iter().map(|x| x.abs()).sum();
+    let l1 =
+        a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f64>() / total.max(f64::MIN_POSITIVE);
+    let allowed = match check.tolerance {
+        Tolerance::Absolute(t) | Tolerance::Relative(t) | Tolerance::Spread(t) => t,
+    };
+    c.values.insert(engine.name().into(), Some(l1));
+    c.values.insert(reference.name().into(), Some(0.0));
+    c.difference = Some(l1);
+    c.tolerance.allowed = Some(allowed);
+    c.status = if l1 <= allowed {
+        Status::Pass
+    } else {
+        Status::Fail
+    };
+    c.reason = format!(
+        "L1 distance Σ|{e} − {r}| / Σ|{r}| = {} of the time-averaged solid fraction",
+        number(l1),
+        e = engine.name(),
+        r = reference.name()
+    );
+    Some(c)
 }
 
 fn mean_spread(v: &[f64]) -> (f64, Option<f64>) {
@@ -155,14 +226,9 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                 else {
                     continue;
                 };
-                let reference_label = match &check.reference {
-                    Reference::Analytic(a) => format!("analytic:{a}"),
-                    Reference::Engine(e) => e.name().to_string(),
-                    Reference::Value(_) => "value".to_string(),
-                };
+                let reference_label = check.reference.label();
                 // The reference: (per-seed values, how it was obtained) or why there is none.
-                let reference: Result<(Vec<f64>, String), (Status, String)> = match &check.reference
-                {
+                let common: Result<(Vec<f64>, String), (Status, String)> = match &check.reference {
                     Reference::Analytic(a) => references::evaluate(a, &first.case)
                         .map(|(v, how)| (vec![v], how))
                         .map_err(|r| (Status::NotComparable, r)),
@@ -170,6 +236,8 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                     Reference::Engine(e) => values_of(runs, k, point, *e, &check.metric)
                         .map(|v| (v, String::new()))
                         .map_err(|(s, r)| (s, format!("reference {}: {r}", e.name()))),
+                    // Per engine, below.
+                    Reference::Metric(_) => Ok((Vec::new(), String::new())),
                 };
                 for &engine in &entry.engines {
                     if check.reference == Reference::Engine(engine) {
@@ -210,6 +278,18 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                         },
                         status: Status::Fail,
                         reason: String::new(),
+                    };
+                    if let Reference::Engine(r) = &check.reference {
+                        if let Some(m) = compare_maps(runs, k, point, engine, *r, check, &c) {
+                            out.push(m);
+                            continue;
+                        }
+                    }
+                    let reference = match &check.reference {
+                        Reference::Metric(m) => {
+                            values_of(runs, k, point, engine, m).map(|v| (v, String::new()))
+                        }
+                        _ => common.clone(),
                     };
                     let mine = values_of(runs, k, point, engine, &check.metric);
                     if let Ok(v) = &mine {

@@ -284,6 +284,9 @@ fn run_one(v: &Variant, engine: Engine, threads: usize, time_limit: Duration) ->
             if let Err(e) = folder.write_json("metrics.json", &metrics) {
                 return Outcome::Failed(e.to_string());
             }
+            for p in super::measure::write_artefacts(&v.case, &run.traj, &dir) {
+                folder.log(&format!("not drawn: {p}"));
+            }
             Outcome::Done {
                 metrics,
                 not_comparable: run.not_comparable,

@@ -12,7 +12,7 @@ use serde_json::json;
 use super::compare::{Comparison, Status};
 use super::engines::Engine;
 use super::execute::{Outcome, Runs};
-use super::suite::{Reference, Suite};
+use super::suite::Suite;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
@@ -186,11 +186,7 @@ pub fn write_plots(
                 .iter()
                 .filter(|c| c.entry == e.name && c.metric == check.metric)
                 .collect();
-            let reference_label = match &check.reference {
-                Reference::Analytic(a) => format!("analytic:{a}"),
-                Reference::Engine(x) => x.name().to_string(),
-                Reference::Value(_) => "value".to_string(),
-            };
+            let reference_label = check.reference.label();
             let mut series = Vec::new();
             let mut labels: Vec<String> = e.engines.iter().map(|x| x.name().to_string()).collect();
             labels.retain(|l| l != &reference_label);
@@ -367,7 +363,7 @@ pub fn parameter_table(case: &Case) -> String {
                 .unwrap_or_else(|| "(no materials in case.json)".into());
             let _ = writeln!(
                 s,
-                "\nYADE was told (materials of case.json; ViscElMat combines two materials in series, so each holds twice a same-material pair's value):\n\n```json\n{materials}\n```"
+                "\nYADE was told (materials of case.json: for the linear law ViscElMat combines two materials in series, so each holds twice a same-material pair's value; for Hertz, E and ν per material and the damping per pair):\n\n```json\n{materials}\n```"
             );
             for c in sc.caveats.iter().chain(&sc.not_comparable) {
                 let _ = writeln!(s, "\n- YADE: {}", cell(c));

@@ -15,8 +15,10 @@
 //! seeds = { key = "particles.0.seed", values = [1, 2, 3] }
 //!
 //! [[entry.check]]
-//! metric = "impact.restitution_normal"        # a number in the run's metrics.json
-//! reference = { analytic = "restitution" }    # or { engine = "native" } or { value = 0.55 }
+//! metric = "impact.restitution_normal"        # a number in the run's metrics.json; an array
+//!                                             # (mill.occupancy) against an engine compares maps
+//! reference = { analytic = "restitution" }    # or { engine = "native" }, { value = 0.55 },
+//!                                             # or { metric = "mill.power_w" } (same run)
 //! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 } or { spread = 2.0 }
 //! source = "VERIFICATION.md §2: within 1e-3 at dt ≤ t_c/1000"
 //! ```
@@ -102,6 +104,20 @@ pub enum Reference {
     Engine(Engine),
     /// A published or stated number.
     Value(f64),
+    /// Another metric of the same run (the mill's power against its dissipation rate).
+    Metric(String),
+}
+
+impl Reference {
+    /// The reference's name in reports (`analytic:restitution`, `native`, `value`, a metric).
+    pub fn label(&self) -> String {
+        match self {
+            Reference::Analytic(a) => format!("analytic:{a}"),
+            Reference::Engine(e) => e.name().to_string(),
+            Reference::Value(_) => "value".to_string(),
+            Reference::Metric(m) => m.clone(),
+        }
+    }
 }
 
 /// How close is close enough.
