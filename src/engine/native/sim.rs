@@ -147,6 +147,9 @@ pub struct Simulation {
     pub measure_dissipation_every: u64,
     measuring: bool,
     pair_dissipation: f64,
+    /// The elastic part of the contact force on each particle, filled when measuring (see
+    /// [`Simulation::rate_at_full_step_velocities`]).
+    elastic: Vec<[f64; 3]>,
     integrator: Integrator,
     gravity: [f64; 3],
     skin: f64,
@@ -310,6 +313,7 @@ impl Simulation {
             measure_dissipation_every: 0,
             measuring: false,
             pair_dissipation: 0.0,
+            elastic: Vec::new(),
             integrator: case.integrator,
             gravity: case.gravity,
             skin: case.skin,
@@ -742,7 +746,8 @@ impl Simulation {
         );
         let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
         let pw = &self.pw;
-        let per_block: Vec<(Vec<WallLoad>, u64, f64)> = self
+        type Elastic = Vec<(u32, [f64; 3])>;
+        let per_block: Vec<(Vec<WallLoad>, u64, f64, Elastic)> = self
             .wall_force
             .par_chunks_mut(WALL_BLOCK)
             .zip(self.wall_torque.par_chunks_mut(WALL_BLOCK))
@@ -752,6 +757,7 @@ impl Simulation {
                 let mut loads = vec![WallLoad::default(); nwalls];
                 let mut contacts = 0u64;
                 let mut power = 0.0;
+                let mut elastic: Elastic = Vec::new();
                 let mut scratch: Vec<MeshContact> = Vec::new();
                 let mut found: Vec<WallContact> = Vec::new();
                 let mut next: Vec<WallHistory> = Vec::new();
@@ -813,6 +819,8 @@ impl Simulation {
                                 power += dissipation_rate(
                                     &fc, f_n, &co, &nv, &v_rel, &before, &shear, dt,
                                 );
+                                let e = co.elastic;
+                                elastic.push((i as u32, [-e * nv[0], -e * nv[1], -e * nv[2]]));
                             }
                             add_to(f, &fc);
                             tq[0] += ci * nft[0];
@@ -851,7 +859,7 @@ impl Simulation {
                     hist.clear();
                     hist.extend_from_slice(&next);
                 }
-                (loads, contacts, power)
+                (loads, contacts, power, elastic)
             })
             .collect();
         for (slot, &i) in who.iter().enumerate() {
@@ -861,9 +869,15 @@ impl Simulation {
         let mut loads = vec![WallLoad::default(); nwalls];
         let mut contacts = 0;
         let mut power = 0.0;
-        for (block, c, p) in per_block {
+        if self.measuring {
+            self.pair_elastic();
+        }
+        for (block, c, p, e) in per_block {
             contacts += c;
             power += p;
+            for (i, f) in e {
+                add_to(&mut self.elastic[i as usize], &f);
+            }
             for (l, b) in loads.iter_mut().zip(block) {
                 add_to(&mut l.force, &b.force);
                 add_to(&mut l.torque, &b.torque);
@@ -873,6 +887,80 @@ impl Simulation {
         self.counts.wall_contacts = contacts;
         if self.measuring {
             self.dissipation = Some(self.pair_dissipation + power);
+        }
+    }
+
+    /// The elastic part of the particle–particle contact forces on each particle, into
+    /// `elastic` (zeroed first). Only on measuring steps: one more pass over the pair list.
+    fn pair_elastic(&mut self) {
+        let p = &self.particles;
+        let n = p.len();
+        self.elastic.clear();
+        self.elastic.resize(n, [0.0; 3]);
+        let nm = self.n_materials;
+        for i in 0..n {
+            let (q0, q1) = (
+                self.list.row_start[i] as usize,
+                self.list.row_start[i + 1] as usize,
+            );
+            for &j in &self.list.j[q0..q1] {
+                let j = j as usize;
+                let d = sub(&p.pos[j], &p.pos[i]);
+                let d2 = dot(&d, &d);
+                let rs = p.radius[i] + p.radius[j];
+                if d2 >= rs * rs {
+                    continue;
+                }
+                let dist = d2.sqrt();
+                let law = &self.pp[p.material[i] as usize * nm + p.material[j] as usize];
+                let (r_eff, m_eff) = if self.hertz {
+                    (
+                        p.radius[i] * p.radius[j] / rs,
+                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                    )
+                } else {
+                    (0.0, 0.0)
+                };
+                let e = law
+                    .coefficients(self.hertz, rs - dist, r_eff, m_eff)
+                    .elastic
+                    / dist;
+                // On i the elastic force pushes away from j: −F_el n, n from i to j.
+                let f = [e * d[0], e * d[1], e * d[2]];
+                add_to(&mut self.elastic[j], &f);
+                add_to(&mut self.elastic[i], &[-f[0], -f[1], -f[2]]);
+            }
+        }
+    }
+
+    /// The dissipation rate was taken with the half-step velocities the forces were computed
+    /// with. In velocity Verlet the force F_k does its work with the full-step velocity v_k, the
+    /// mean of the half steps around it (ΔKE summed over steps is Σ dt F_k·v_k exactly), and the
+    /// elastic energy ½kδ² changes by Σ dt F_el,k v_n,k likewise. So the rate belongs with the
+    /// velocities after the closing half kick, Δv = h·F/m: it changes by −Σ_c (f_c − e_c)·Δv_rel,c
+    /// (e_c the elastic part), which sums by particle to −Σ_i (F_i − E_i)·Δv_i + T_i·Δω_i (a
+    /// wall's velocity does not change). Without it the rate is too high by O(dt) (2 % in a mill
+    /// at dt = t_c/40, where the power balance of VERIFICATION.md §5 must hold to 2 %).
+    fn rate_at_full_step_velocities(&mut self, h: f64) {
+        let g = self.gravity;
+        let p = &self.particles;
+        let correction: f64 = p
+            .force
+            .iter()
+            .zip(&p.torque)
+            .zip(p.inv_mass.iter().zip(&p.inv_inertia))
+            .zip(&self.elastic)
+            .map(|(((f, t), (im, ii)), e)| {
+                let dv = [
+                    h * (f[0] * im + g[0]),
+                    h * (f[1] * im + g[1]),
+                    h * (f[2] * im + g[2]),
+                ];
+                dot(&sub(f, e), &dv) + h * ii * dot(t, t)
+            })
+            .sum();
+        if let Some(d) = &mut self.dissipation {
+            *d -= correction;
         }
     }
 
@@ -896,6 +984,9 @@ impl Simulation {
                 // These forces belong to the state the step ends in, the one recorded next.
                 self.measuring = self.measure_due(self.step + 1);
                 self.compute_forces();
+                if self.measuring {
+                    self.rate_at_full_step_velocities(0.5 * self.dt);
+                }
                 self.measuring = false;
                 let t1 = Instant::now();
                 self.kick(0.5 * self.dt);
