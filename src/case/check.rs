@@ -386,7 +386,9 @@ pub fn walls(
                     return Err(ctx.err(
                         key("motion"),
                         format!(
-                            "a mill turns about its own axis at shape.critical_fraction × ω_c                              (here {} × {:.6e} = {:.6e} rad/s): remove `motion`, or change                              critical_fraction",
+                            "a mill turns about its own axis at shape.critical_fraction × ω_c \
+                             (here {} × {:.6e} = {:.6e} rad/s): remove `motion`, or change \
+                             critical_fraction",
                             mill.critical_fraction, mill.critical_speed, mill.omega
                         ),
                     ));

@@ -173,6 +173,9 @@ fn unsupported(case: &Case, key: &str, what: &str) -> Error {
 
 /// Refuses what LIGGGHTS cannot express (issue 3 item 7).
 fn check_expressible(case: &Case) -> Result<()> {
+    if case.file.gas.is_some() {
+        return Err(unsupported(case, "gas", "a gas phase (demx's [gas] runs natively only)"));
+    }
     if case.integrator != Integrator::VelocityVerlet {
         return Err(unsupported(
             case,
@@ -376,6 +379,9 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     l!("# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
     l!("# Contact rules: Coulomb limit on the tangential spring only, contact point in the middle of");
     l!("# the overlap (the case asks for coulomb_limit = \"spring\", lever_arm = \"overlap_midpoint\").");
+    for note in &case.notes {
+        l!("# {}", comment(note));
+    }
     l!("");
     l!("units si");
     l!("atom_style granular");
@@ -556,6 +562,12 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     // Per wall, the nine `fix print` fields of LOADS.
     let mut load_fields: Vec<[String; 9]> = Vec::new();
     let mut load_lines: Vec<String> = Vec::new();
+    // The step after which each wall is gone (`remove_at`), if within the run.
+    let removal: Vec<Option<u64>> = case
+        .walls
+        .iter()
+        .map(|w| w.removal_step(case.dt).filter(|&s| s < case.steps))
+        .collect();
     for (k, wall) in case.walls.iter().enumerate() {
         let t = layout.wall_type(wall.material);
         l!(
@@ -563,6 +575,18 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
             comment(&wall.name),
             comment(&case.materials[wall.material as usize].name)
         );
+        if removal[k] == Some(0) {
+            // A gate the run starts without: the packing was settled against it.
+            l!("#   removed at the run's start (remove_at = 0): not in the deck, its loads read 0");
+            load_fields.push(std::array::from_fn(|_| "0".to_string()));
+            continue;
+        }
+        if let (Some(s), Some(r)) = (removal[k], wall.removed_at) {
+            l!(
+                "#   removed after step {s} (remove_at = {} s: its force is gone from step {s} on)",
+                num(r)
+            );
+        }
         match wall_command(case, k) {
             WallCmd::Primitive(p) => {
                 // store_force: the per-particle wall force, summed into the wall's load below.
@@ -623,17 +647,21 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
                             num(origin.x), num(origin.y), num(origin.z), num(a.x), num(a.y), num(a.z), num(period));
                     }
                 }
-                meshes.push(format!("w{k}"));
+                meshes.push(k);
             }
         }
     }
-    if !meshes.is_empty() {
-        // One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
-        l!(
+    // One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
+    let mesh_fix = |meshes: &[usize]| {
+        let ids: Vec<String> = meshes.iter().map(|k| format!("w{k}")).collect();
+        format!(
             "fix w_meshes all wall/gran {model} mesh n_meshes {} meshes {} {opts}",
-            meshes.len(),
-            meshes.join(" ")
-        );
+            ids.len(),
+            ids.join(" ")
+        )
+    };
+    if !meshes.is_empty() {
+        l!("{}", mesh_fix(&meshes));
     }
     l!("");
     let g = Vec3::from(case.gravity);
@@ -686,7 +714,66 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     );
     l!("thermo_style custom step atoms ke");
     l!("thermo {}", (case.steps / 10).max(1));
-    l!("run {}", case.steps);
+    // Walls removed during the run: run up to the step, take the wall out, run on (those
+    // removed at step 0 were never written).
+    let mut stops: Vec<u64> = removal
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|&s| s > 0)
+        .collect();
+    stops.sort_unstable();
+    stops.dedup();
+    if stops.is_empty() {
+        l!("run {}", case.steps);
+    } else {
+        l!("# LIGGGHTS evaluates the forces at a stop twice: at the end of the run before it");
+        l!("# (with the wall) and in the next run's setup (without it), so the wall acts for");
+        l!("# half a kick more than in demx's native run.");
+        for s in stops {
+            l!("run {s} upto");
+            let gone: Vec<usize> = (0..case.walls.len())
+                .filter(|&k| removal[k] == Some(s))
+                .collect();
+            for &k in &gone {
+                l!(
+                    "# step {s}: wall {k} ({}) removed; its loads read 0 from here",
+                    comment(&case.walls[k].name)
+                );
+                let mesh = meshes.contains(&k);
+                let rp = torque_point(&case.walls[k]);
+                for i in 1..=9 {
+                    let value = match (mesh, i) {
+                        (true, 7..=9) => num(rp[i - 7]),
+                        (false, 7..=9) => continue,
+                        _ => "0".to_string(),
+                    };
+                    l!("variable L{k}_{i} equal {value}");
+                }
+                if !mesh {
+                    l!("uncompute w{k}_sum");
+                    l!("unfix w{k}");
+                }
+            }
+            let before = meshes.len();
+            meshes.retain(|k| !gone.contains(k));
+            if meshes.len() < before {
+                // A mesh cannot leave a wall/gran fix: replace the fix (the remaining meshes'
+                // contacts start with fresh tangential springs), then drop the mesh and its motion.
+                l!("unfix w_meshes");
+                for &k in &gone {
+                    if case.walls[k].motion != WallMotion::Fixed {
+                        l!("unfix mv{k}");
+                    }
+                    l!("unfix w{k}");
+                }
+                if !meshes.is_empty() {
+                    l!("{}", mesh_fix(&meshes));
+                }
+            }
+        }
+        l!("run {} upto", case.steps);
+    }
     files.insert(0, (DECK.to_string(), d.into_bytes()));
     files.insert(1, (DATA.to_string(), data_file(case, &layout).into_bytes()));
     Ok(Deck { files, layout })
