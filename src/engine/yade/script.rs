@@ -588,9 +588,10 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
             WallGeometry::Cylinder { .. } => w.surface_triangles(0.0, &centre, extent),
         };
-        // Edges by their end points' exact coordinates.
+        // Edges by their end points' exact coordinates, in a sorted map so that the edge named
+        // (and so the generated script) is the same on every run.
         let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-        let mut edges: std::collections::HashMap<_, (Vec3, Vec3, u32)> = Default::default();
+        let mut edges: std::collections::BTreeMap<_, (Vec3, Vec3, u32)> = Default::default();
         for t in &tris {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
