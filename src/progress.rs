@@ -2,8 +2,17 @@
 //! (CI logs).
 
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
+
+static SILENT: AtomicBool = AtomicBool::new(false);
+
+/// Silences every later stage's progress in this process (`demx verify` reports per run
+/// instead: a dozen runs side by side would interleave their bars).
+pub fn silence() {
+    SILENT.store(true, Ordering::Relaxed);
+}
 
 /// Progress of one stage.
 pub struct Progress {
@@ -18,7 +27,7 @@ impl Progress {
     /// Progress over `total` steps of the stage `label`.
     pub fn new(label: &str, total: u64) -> Progress {
         let terminal = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
-        let quiet = std::env::var_os("DEMX_QUIET").is_some();
+        let quiet = std::env::var_os("DEMX_QUIET").is_some() || SILENT.load(Ordering::Relaxed);
         let bar = (terminal && !quiet).then(|| {
             let b = ProgressBar::new(total);
             if let Ok(style) = ProgressStyle::with_template(

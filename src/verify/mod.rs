@@ -59,6 +59,7 @@ impl Verdict {
 /// Runs a suite and writes its reports into `opts.out`.
 pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
     let suite = Suite::load(suite_path)?;
+    crate::progress::silence();
     let t0 = Instant::now();
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     let jobs = opts.jobs.min(execute::free_cores()).max(1);
@@ -101,6 +102,7 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
     let wall = t0.elapsed().as_secs_f64();
     let curve = |k: usize, n: usize| reference_curve(&suite, k, n);
     let plots = report::write_plots(&opts.out, &suite, &comparisons, &curve)?;
+    let bulk = report::bulk_sections(&opts.out, &suite, &runs)?;
     report::write_summary(
         &opts.out.join("summary.json"),
         &suite,
@@ -116,6 +118,7 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
         &runs,
         &comparisons,
         &plots,
+        &bulk,
         wall,
     )?;
     Ok(Verdict {

@@ -274,6 +274,166 @@ pub fn write_plots(
     Ok(written)
 }
 
+/// Beverloo's C and k for the reference line of a discharge plot (VERIFICATION.md §4: C ≈
+/// 0.55–0.65, k ≈ 1.5 for spheres).
+const BEVERLOO_C: f64 = 0.58;
+const BEVERLOO_K: f64 = 1.5;
+
+/// Reads a discharge curve (`time,discharged_mass_kg`) written by a run.
+fn read_curve(path: &Path) -> Option<Vec<(f64, f64)>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let mut it = l.split(',').map(|x| x.trim().parse::<f64>());
+            Some((it.next()?.ok()?, it.next()?.ok()?))
+        })
+        .collect()
+}
+
+/// The plots and picture rows of bulk entries: every engine's discharge curve (each packing)
+/// with the Beverloo line for the native bulk density, and for a mill the engines' occupancy maps
+/// side by side and their power. Returns (entry, Markdown) to place under each entry.
+pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(String, String)>> {
+    let mut sections = Vec::new();
+    for (k, e) in suite.file.entries.iter().enumerate() {
+        let mut md = String::new();
+        let mut curves = Vec::new();
+        let mut powers = Vec::new();
+        let mut maps = Vec::new();
+        let mut beverloo: Option<(f64, f64)> = None;
+        for (v, outcomes) in runs.variants.iter().zip(&runs.outcomes) {
+            if v.entry != k {
+                continue;
+            }
+            for (engine, o) in outcomes {
+                let Outcome::Done { metrics, .. } = o else {
+                    continue;
+                };
+                let dir = v.dir.join(engine.name());
+                if metrics.get("hopper").is_some() {
+                    if let Some(c) = read_curve(&dir.join("discharge.csv")) {
+                        curves.push((format!("{} seed {}", engine.name(), v.seed + 1), c));
+                    }
+                    if *engine == Engine::Native && beverloo.is_none() {
+                        let rho = metrics["hopper"]["bulk_density"].as_f64();
+                        let orifice = v.case.walls.iter().find_map(|w| match &w.geometry {
+                            crate::geometry::walls::WallGeometry::Mesh {
+                                source:
+                                    crate::geometry::walls::MeshSource::Generated {
+                                        shape: crate::geometry::shapes::Shape::Bin(b),
+                                        ..
+                                    },
+                                ..
+                            } => Some(b.orifice_width),
+                            _ => None,
+                        });
+                        let d = v
+                            .case
+                            .spheres
+                            .iter()
+                            .map(|s| 2.0 * s.radius)
+                            .fold(0.0, f64::max);
+                        let g = v.case.gravity;
+                        let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                        if let (Some(rho), Some(d0)) = (rho, orifice) {
+                            let w = BEVERLOO_C
+                                * rho
+                                * g.sqrt()
+                                * (d0 - BEVERLOO_K * d).max(0.0).powf(2.5);
+                            beverloo = Some((w, v.case.steps as f64 * v.case.dt));
+                        }
+                    }
+                }
+                if let Some(p) = metrics
+                    .get("mill")
+                    .and_then(|m| m.get("power_w"))
+                    .and_then(|p| p.as_f64())
+                {
+                    powers.push((engine.name(), p));
+                    if dir.join("occupancy.png").is_file() {
+                        if let Ok(rel) = dir.strip_prefix(out) {
+                            maps.push((engine.name(), rel.join("occupancy.png")));
+                        }
+                    }
+                }
+            }
+        }
+        if !curves.is_empty() {
+            let mut series: Vec<Series> = curves
+                .into_iter()
+                .map(|(label, c)| Series::line(label, c))
+                .collect();
+            if let Some((w, t)) = beverloo {
+                series.push(Series::points(
+                    format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
+                    (0..=10)
+                        .map(|i| {
+                            let x = t * i as f64 / 10.0;
+                            (x, w * x)
+                        })
+                        .collect(),
+                ));
+            }
+            let rel = format!("plots/{}_discharge.png", e.name);
+            let path = out.join(&rel);
+            std::fs::create_dir_all(path.parent().unwrap_or(out))
+                .map_err(|err| Error::io(out, err))?;
+            line_chart(
+                &path,
+                &format!("{}: discharged mass", e.name),
+                "time since opening, s",
+                "discharged mass, kg",
+                &series,
+            )
+            .map_err(|err| Error::io(&path, err))?;
+            let _ = writeln!(md, "\n![{} discharge]({rel})", e.name);
+        }
+        if !maps.is_empty() {
+            md.push_str("\n| ");
+            for (name, _) in &maps {
+                let _ = write!(md, "{name} | ");
+            }
+            md.push_str("\n|");
+            md.push_str(&"---|".repeat(maps.len()));
+            md.push_str("\n| ");
+            for (name, rel) in &maps {
+                let _ = write!(md, "![{name}]({}) | ", rel.display());
+            }
+            md.push('\n');
+        }
+        if !powers.is_empty() {
+            let series: Vec<Series> = powers
+                .iter()
+                .enumerate()
+                .map(|(i, (name, p))| {
+                    Series::points(
+                        name.to_string(),
+                        vec![((i + 1) as f64, *p), ((i + 1) as f64, 0.0)],
+                    )
+                })
+                .collect();
+            let rel = format!("plots/{}_power.png", e.name);
+            let path = out.join(&rel);
+            std::fs::create_dir_all(path.parent().unwrap_or(out))
+                .map_err(|err| Error::io(out, err))?;
+            line_chart(
+                &path,
+                &format!("{}: drive power τω per engine", e.name),
+                "engine",
+                "power, W",
+                &series,
+            )
+            .map_err(|err| Error::io(&path, err))?;
+            let _ = writeln!(md, "\n![{} power]({rel})", e.name);
+        }
+        if !md.is_empty() {
+            sections.push((e.name.clone(), md));
+        }
+    }
+    Ok(sections)
+}
+
 /// What each engine was told for one case: the pair parameters in demx's terms, the lines of
 /// the LIGGGHTS deck that set them, and YADE's per-material values — the translation users most
 /// often get wrong between codes.
@@ -385,6 +545,7 @@ pub fn write_markdown(
     runs: &Runs,
     comparisons: &[Comparison],
     plots: &[(String, String)],
+    bulk: &[(String, String)],
     wall_time_s: f64,
 ) -> Result<()> {
     let mut s = String::new();
@@ -447,6 +608,9 @@ pub fn write_markdown(
         let _ = writeln!(s, "\nTolerances: {}.", cell(&sources.join("; ")));
         for (_, rel) in plots.iter().filter(|(n, _)| n == &e.name) {
             let _ = writeln!(s, "\n![{}]({rel})", e.name);
+        }
+        for (_, md) in bulk.iter().filter(|(n, _)| n == &e.name) {
+            s.push_str(md);
         }
         let times: Vec<String> = runs
             .variants

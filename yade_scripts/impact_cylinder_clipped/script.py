@@ -1,0 +1,207 @@
+# -*- coding: utf-8 -*-
+# YADE 2023.02 script written by demx 0.1.0 for case impact_cylinder_clipped
+# Run: OMP_WAIT_POLICY=PASSIVE yade -n -j 1 -x script.py   (demx run --engine yade does this)
+# Generated: edit the case, not this file. All data (particles, parameters, names, paths)
+# is read from case.json; the numbers below are the derivations of what it holds.
+#
+# Contact law: linear spring-dashpot, ViscElMat + Ip2_ViscElMat_ViscElMat_ViscElPhys +
+# Law2_ScGeom_ViscElPhys_Basic: F_n = kn δ + cn v_n, clipped at 0 (the case has
+# attraction = false); F_s += ks Δt v_s, capped at tan(φ) F_n (the spring alone, as the
+# case's coulomb_limit = "spring"), plus cs v_s while sticking.
+# YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),
+# per-material values solved so that every pair gets the case's value; the friction angle
+# is given per pair (Ip2 frictAngle = MatchMaker of material ids):
+#   pair glass–steel (wall) (materials 0 and 1): mu = 5e-1, friction angle atan(mu) = 4.636476090008061e-1 rad
+#       k_t = 0.2857142857 k_n = 2.8571428571e3 N/m
+#       η_n = 2ζ√(m* k_n) = 1.5590261246e0 N·s/m, ζ = −ln e/√(π²+ln²e) = 0.2154537620 from e = 0.5, m* = 1.3089969390e-3 kg
+#       η_t = η_n √(k_t/k_n) = 8.3333451646e-1 N·s/m (same damping ratio as normal)
+#   material 0: case material glass (particles)
+#       kn = 2e4 N/m = 2 × 1e4 N/m (pair glass–steel (wall) split equally between its two materials)
+#       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
+#       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
+#       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
+#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#   material 1: case material steel (walls)
+#       kn = 2e4 N/m = 2 × 1e4 N/m (pair glass–steel (wall) split equally between its two materials)
+#       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
+#       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
+#       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
+#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#
+# Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's
+# lever_arm = "overlap_midpoint").
+# wall 0 (shell): cylinder → facets of demx's tessellation, wall_0.stl
+# Integrator: NewtonIntegrator(damping=0) (its default 0.2 would damp), gravity = (0e0, 0e0, 0e0) m/s², O.dt = 2.9099176829717976e-7 s fixed,
+# 6873 + 1 iterations (the last records step 6873).
+# Leapfrog: YADE takes the initial velocity as v(−Δt/2); case.json holds v0 − g Δt/2 = v0 + (-0e0, -0e0, -0e0) m/s
+# so that v(+Δt/2) is velocity Verlet's (no contact force at t = 0).
+# Recording at step 0, every 1 steps (series_interval / dt = 0e0 / 2.9099176829717976e-7) and at the last step, by a PyRunner after the
+# InteractionLoop and before NewtonIntegrator: there O.iter = i, positions are x(i Δt) and the
+# forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes
+# v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.
+# (A PyRunner first in O.engines would see the previous step's forces.)
+# NOT COMPARABLE: particle 1 heads for the edge (5e-2, -9.184850993605149e-18, 1e-2)–(4.957224306869052e-2, -6.526309611002582e-3, -1e-2) that two facets of wall shell share: YADE counts that contact twice, LIGGGHTS and native once
+# CAVEAT: wall shell is a cylinder tessellated into facets: YADE counts a contact on an edge shared by two facets twice
+
+DATA_FILE = 'case.json'
+
+import json
+from yade import ymport, utils
+
+with open(DATA_FILE, encoding='utf-8') as f:
+    D = json.load(f)
+
+O.dt = D['dt']
+if D['law'] == 'linear':
+    mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
+                                         frictionAngle=m['friction_angle'],
+                                         density=m['density']))
+            for m in D['materials']]
+else:
+    mats = [O.materials.append(FrictMat(young=m['young'], poisson=m['poisson'],
+                                        frictionAngle=m['friction_angle'],
+                                        density=m['density']))
+            for m in D['materials']]
+
+def per_pair(rows):
+    # Values keyed by YADE material ids, one for every pair of materials that can touch.
+    return MatchMaker(matches=[(mats[a], mats[b], x) for a, b, x in rows])
+
+if D['law'] == 'linear':
+    physics = Ip2_ViscElMat_ViscElMat_ViscElPhys(frictAngle=per_pair(D['friction']))
+    law = Law2_ScGeom_ViscElPhys_Basic()
+else:
+    physics = Ip2_FrictMat_FrictMat_MindlinPhys(frictAngle=per_pair(D['friction']),
+                                                betan=per_pair(D['damping']),
+                                                betas=per_pair(D['damping']))
+    law = Law2_ScGeom_MindlinPhys_Mindlin()
+
+body = {}        # case id -> YADE body id
+sphere_rows = []  # (case id, case material, radius, body id)
+for s in D['spheres']:
+    b = utils.sphere(Vector3(*s['position']), s['radius'], material=mats[s['slot']])
+    b.state.vel = Vector3(*s['velocity'])
+    b.state.angVel = Vector3(*s['spin'])
+    i = O.bodies.append(b)
+    body[s['id']] = i
+    sphere_rows.append((s['id'], s['material'], s['radius'], i))
+
+wall_ids = []    # per wall, its facets' body ids (emptied when the wall is removed)
+motion = []
+wall_motion = []  # per wall, its motion engine or None
+removals = {}     # step -> walls whose facets are erased before it
+for k, w in enumerate(D['walls']):
+    wall_motion.append(None)
+    if w['kind'] == 'absent':
+        wall_ids.append([])
+        continue
+    if w['remove_at_step'] is not None:
+        removals.setdefault(w['remove_at_step'], []).append(k)
+    if w['kind'] == 'stl':
+        fs = ymport.stl(w['stl'], material=mats[w['slot']])
+    else:
+        fs = [utils.facet([Vector3(*p) for p in t], material=mats[w['slot']], fixed=True)
+              for t in w['triangles']]
+    ids = O.bodies.append(fs)
+    wall_ids.append(ids)
+    m = w['motion']
+    if m['kind'] == 'translate':
+        wall_motion[k] = TranslationEngine(ids=ids, translationAxis=Vector3(*m['axis']),
+                                           velocity=m['speed'])
+    elif m['kind'] == 'rotate':
+        wall_motion[k] = RotationEngine(ids=ids, rotationAxis=Vector3(*m['axis']),
+                                        angularVelocity=m['omega'], rotateAroundZero=True,
+                                        zeroPoint=Vector3(*m['origin']))
+    if wall_motion[k] is not None:
+        motion.append(wall_motion[k])
+sphere_rows.sort()  # ids increasing, as a frame's
+facet_set = set(i for ids in wall_ids for i in ids)
+wall_origin = [Vector3(*w.get('motion', {}).get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
+
+out = D['outputs']
+f_probes = open(out['probes'], 'w')
+f_probes.write('step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz\n')
+f_parts = open(out['particles'], 'w')
+f_parts.write('step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz\n')
+f_contacts = open(out['contacts'], 'w')
+f_contacts.write('step,particle_contacts,wall_contacts\n')
+f_walls = open(out['walls'], 'w')
+f_walls.write('step,wall,fx,fy,fz,tx,ty,tz\n')
+probe_bodies = [(pid, body[pid]) for pid in D['probes'] if pid in body]
+GRAVITY = Vector3(*D['gravity'])
+
+def state_now(i):
+    # Velocities at the full step (see the header): v + (F/m + g) dt/2, w + T/I dt/2.
+    st = O.bodies[i].state
+    f = O.forces.f(i, sync=True)
+    t = O.forces.t(i, sync=True)
+    h = 0.5 * O.dt
+    v = st.vel + (f / st.mass + GRAVITY) * h
+    w = st.angVel + t * (h / st.inertia[0])
+    return st.pos, v, w, f
+
+def row(vals):
+    return ','.join(repr(float(x)) for x in vals)
+
+def demx_record():
+    step = O.iter
+    for pid, i in probe_bodies:
+        p, v, w, f = state_now(i)
+        f_probes.write('%d,%d,%s\n' % (step, pid, row(list(p) + list(v) + list(w) + list(f))))
+    for pid, mat, rad, i in sphere_rows:
+        p, v, w, f = state_now(i)
+        f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + list(p) + list(v) + list(w))))
+    npp = nw = 0
+    for I in O.interactions:
+        if not I.isReal:
+            continue
+        if I.id1 in facet_set or I.id2 in facet_set:
+            nw += 1
+        else:
+            npp += 1
+    f_contacts.write('%d,%d,%d\n' % (step, npp, nw))
+    for k, ids in enumerate(wall_ids):
+        F = Vector3(0, 0, 0)
+        T = Vector3(0, 0, 0)
+        for i in ids:
+            fi = O.forces.f(i, sync=True)
+            F += fi
+            T += O.forces.t(i, sync=True) + (O.bodies[i].state.pos - wall_origin[k]).cross(fi)
+        f_walls.write('%d,%d,%s\n' % (step, k, row(list(F) + list(T))))
+
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),
+] + motion + [
+    PyRunner(command='demx_record()', iterPeriod=D['series_every'], initRun=True,
+             label='demx_recorder'),
+    NewtonIntegrator(damping=0.0, gravity=GRAVITY),
+]
+
+def remove_walls(ks):
+    # Between two steps: the next force evaluation no longer sees these walls.
+    for k in ks:
+        for i in wall_ids[k]:
+            O.bodies.erase(i)
+        wall_ids[k] = []
+        if wall_motion[k] is not None:
+            wall_motion[k].dead = True
+
+def run_to(step):
+    if step > O.iter:
+        O.run(step - O.iter, True)
+
+# Steps 0 .. steps-1 (with the walls removed on their steps), then step `steps` itself recorded
+# whatever its remainder (as native).
+for step in sorted(removals):
+    run_to(step)
+    remove_walls(removals[step])
+run_to(D['steps'])
+demx_recorder.iterPeriod = 1
+run_to(D['steps'] + 1)
+for f in (f_probes, f_parts, f_contacts, f_walls):
+    f.close()
+with open(out['done'], 'w') as f:
+    json.dump({'steps': D['steps'], 'iterations': O.iter, 'realtime': O.realtime}, f)
+print('demx: YADE finished %d steps in %.3f s' % (D['steps'], O.realtime))
