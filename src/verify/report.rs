@@ -365,7 +365,7 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
                 .map(|(label, c)| Series::line(label, c))
                 .collect();
             if let Some((w, t)) = beverloo {
-                series.push(Series::points(
+                series.push(Series::line(
                     format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
                     (0..=10)
                         .map(|i| {
@@ -403,28 +403,12 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
             md.push('\n');
         }
         if !powers.is_empty() {
-            let series: Vec<Series> = powers
-                .iter()
-                .enumerate()
-                .map(|(i, (name, p))| {
-                    Series::points(
-                        name.to_string(),
-                        vec![((i + 1) as f64, *p), ((i + 1) as f64, 0.0)],
-                    )
-                })
-                .collect();
             let rel = format!("plots/{}_power.png", e.name);
             let path = out.join(&rel);
             std::fs::create_dir_all(path.parent().unwrap_or(out))
                 .map_err(|err| Error::io(out, err))?;
-            line_chart(
-                &path,
-                &format!("{}: drive power τω per engine", e.name),
-                "engine",
-                "power, W",
-                &series,
-            )
-            .map_err(|err| Error::io(&path, err))?;
+            power_bars(&path, &format!("{}: drive power τω", e.name), &powers)
+                .map_err(|err| Error::io(&path, err))?;
             let _ = writeln!(md, "\n![{} power]({rel})", e.name);
         }
         if !md.is_empty() {
@@ -432,6 +416,62 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
         }
     }
     Ok(sections)
+}
+
+/// A bar per engine: the mill's drive power.
+fn power_bars(path: &Path, title: &str, powers: &[(&str, f64)]) -> std::io::Result<()> {
+    use plotters::prelude::*;
+    let to_io = |e: &dyn std::fmt::Display| std::io::Error::other(e.to_string());
+    let mut tmp = crate::io::atomic::temporary_path(path).into_os_string();
+    tmp.push(".png");
+    let tmp = std::path::PathBuf::from(tmp);
+    let top = powers.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15;
+    let draw = || -> std::io::Result<()> {
+        let root = BitMapBackend::new(&tmp, (700, 450)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| to_io(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..powers.len() as f64, 0.0..top.max(1e-12))
+            .map_err(|e| to_io(&e))?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc("power, W")
+            .axis_desc_style(("sans-serif", 18))
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| to_io(&e))?;
+        let colours = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 160, 44),
+        ];
+        chart
+            .draw_series(powers.iter().enumerate().map(|(i, (_, p))| {
+                let x = i as f64;
+                Rectangle::new([(x + 0.2, 0.0), (x + 0.8, *p)], colours[i % 3].filled())
+            }))
+            .map_err(|e| to_io(&e))?;
+        chart
+            .draw_series(powers.iter().enumerate().map(|(i, (name, p))| {
+                Text::new(
+                    format!("{name}: {p:.4} W"),
+                    (i as f64 + 0.22, p * 1.03 + 0.01 * top),
+                    ("sans-serif", 16),
+                )
+            }))
+            .map_err(|e| to_io(&e))?;
+        root.present().map_err(|e| to_io(&e))
+    };
+    let result = draw().and_then(|()| crate::io::atomic::commit(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// What each engine was told for one case: the pair parameters in demx's terms, the lines of
@@ -638,4 +678,31 @@ pub fn write_markdown(
         }
     }
     write_text(path, &s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_bars_write_a_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("power.png");
+        power_bars(
+            &path,
+            "mill: drive power τω",
+            &[("native", 2.0828), ("liggghts", 2.0842), ("yade", 2.0894)],
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"));
+    }
+
+    #[test]
+    fn xml_is_escaped() {
+        assert_eq!(
+            xml_escape("a<b & \"c\"\u{1}"),
+            "a&lt;b &amp; &quot;c&quot; "
+        );
+    }
 }
