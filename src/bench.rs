@@ -74,7 +74,10 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
         file: path.to_path_buf(),
         message: e.message().trim().to_string(),
     })?;
-    if let Some(n) = particles {
+    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin)
+    // keep their own count.
+    let boxed = doc["particles"][0]["region"]["shape"].as_str() == Some("box");
+    if let Some(n) = particles.filter(|_| boxed) {
         let bad = |m: String| Error::input(path, "particles.0", m);
         set_key(
             &mut doc,

@@ -105,7 +105,8 @@ pub enum Command {
     /// Time the same cases in native (1 and 2 threads), LIGGGHTS (1 and 2 ranks) and YADE (1
     /// thread) from one natively settled packing; write bench.json and bench.md.
     Bench {
-        /// The case files (default: the dense bed, benches/dense-bed/bed.toml).
+        /// The case files (default: the dense bed, benches/dense-bed/bed.toml, and the hopper
+        /// verification/cases/hopper_small.toml).
         cases: Vec<PathBuf>,
         /// Particles of the dense bed (default: the case's own count).
         #[arg(long)]
@@ -275,7 +276,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             native_only,
         } => {
             let cases = if cases.is_empty() {
-                vec![PathBuf::from(DENSE_BED)]
+                vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)]
             } else {
                 cases
             };
@@ -379,6 +380,8 @@ pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Resul
 
 /// The dense-bed benchmark case `demx bench` times by default.
 pub const DENSE_BED: &str = "benches/dense-bed/bed.toml";
+/// The hopper `demx bench` times by default (settled natively, then the discharge).
+pub const BENCH_HOPPER: &str = "verification/cases/hopper_small.toml";
 
 /// Where `demx gen --check` finds the cases and the committed decks.
 pub const VERIFICATION_CASES: &str = "verification/cases";
