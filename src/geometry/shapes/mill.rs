@@ -18,17 +18,18 @@
 //!
 //! Mesh: the cross-section is one closed polygon, counter-clockwise about w: each lifter's half
 //! circle in n_l segments from foot to foot, then the shell's arc to the next lifter in n_a
-//! segments (vertices on the circle), extruded over the length; each end wall is a fan from the
-//! axis over the polygon's vertices on the circle (a full disc: the lifters end against it).
-//! n_a and n_l are the largest whose triangles are all at least d wide, with at least
+//! segments (vertices on the circle), extruded over the length. Each end wall is a full disc
+//! (the lifters end against it) in rings of triangles about as wide as its rim's chords
+//! ([`super::disc`]), its rim its own polygon on the shell's circle. n_a, n_l and the end walls'
+//! rim count are each the largest whose triangles are all at least d wide, with at least
 //! [`super::MIN_CIRCLE_SEGMENTS`] shell segments around the drum and
 //! [`super::MIN_HALF_CIRCLE_SEGMENTS`] over each lifter.
 
 use std::f64::consts::{PI, TAU};
 
 use super::{
-    facing, fan, widest_enough, width_note, Frame, ShapeError, Tessellation, MIN_CIRCLE_SEGMENTS,
-    MIN_HALF_CIRCLE_SEGMENTS,
+    disc, disc_segments, facing, widest_enough, width_note, Frame, ShapeError, Tessellation,
+    MIN_CIRCLE_SEGMENTS, MIN_HALF_CIRCLE_SEGMENTS,
 };
 use crate::geometry::Vec3;
 
@@ -285,23 +286,27 @@ impl Mill {
             tris.push(facing([a, b, c], &inwards));
             tris.push(facing([a, c, e], &inwards));
         }
-        if self.end_walls && part != Part::Lifters {
-            let rim: Vec<[f64; 2]> = profile.iter().filter(|v| v.1).map(|v| v.0).collect();
-            for (z, towards) in [(-half, f.w), (half, -f.w)] {
-                let ring: Vec<Vec3> = rim.iter().map(|&p| at(p, z)).collect();
-                tris.extend(
-                    fan(f.at(0.0, 0.0, z), &ring)
-                        .into_iter()
-                        .map(|t| facing(t, &towards)),
-                );
-            }
-        }
         tris
     }
 
-    /// The mesh, with the speed and the tessellation described. The shell (with the end walls'
-    /// fans over its vertices) and the lifters are tessellated independently: each gets the
-    /// finest segments whose own triangles are at least d wide.
+    /// The two end walls: discs in rings from a rim of n vertices on the shell's circle (their
+    /// own polygon: the shell's end edge lies within its sagitta of it, far less than d).
+    fn ends(&self, n: usize) -> Vec<[Vec3; 3]> {
+        let f = self.frame();
+        let half = 0.5 * self.length;
+        [(-half, f.w), (half, -f.w)]
+            .into_iter()
+            .flat_map(|(z, towards)| {
+                disc(&f, 0.5 * self.diameter, n, z)
+                    .into_iter()
+                    .map(move |t| facing(t, &towards))
+            })
+            .collect()
+    }
+
+    /// The mesh, with the speed and the tessellation described. The shell, the lifters and the
+    /// end walls are tessellated independently: each gets the finest segments whose own
+    /// triangles are at least d wide.
     pub fn tessellate(&self, d: Option<f64>) -> Tessellation {
         let (counts, tris) = if self.lifters == 0 {
             let build = |n| self.triangles(Counts::Plain(n), Part::All);
@@ -328,6 +333,14 @@ impl Mill {
             let counts = Counts::Lifted { arc, lifter };
             (counts, self.triangles(counts, Part::All))
         };
+        let (ends, tris) = if self.end_walls {
+            let (n, ends) = widest_enough(d, |c| disc_segments(self.diameter, c), |n| self.ends(n));
+            let mut all = tris;
+            all.extend(ends);
+            (format!("end walls in rings from {n} rim segments"), all)
+        } else {
+            ("no end walls".to_string(), tris)
+        };
         let shell = match counts {
             Counts::Plain(n) => format!("shell in {n} segments"),
             Counts::Lifted { arc, lifter } => format!(
@@ -338,12 +351,11 @@ impl Mill {
         };
         Tessellation {
             description: format!(
-                "mill: D = {:.4e} m, L = {:.4e} m, {}end walls, {shell}; turning at ω = {} × ω_c \
+                "mill: D = {:.4e} m, L = {:.4e} m, {shell}, {ends}; turning at ω = {} × ω_c \
                  = {:.6e} rad/s, ω_c = √(2g/(D − d)) = {:.6e} rad/s with g = {} m/s², d = {:.4e} \
                  m; {}",
                 self.diameter,
                 self.length,
-                if self.end_walls { "" } else { "no " },
                 self.critical_fraction,
                 self.omega,
                 self.critical_speed,
@@ -361,7 +373,7 @@ impl Mill {
 enum Part {
     /// Everything.
     All,
-    /// The shell's arcs and the end walls.
+    /// The shell's arcs.
     Shell,
     /// The lifters.
     Lifters,
@@ -402,30 +414,33 @@ mod tests {
         );
     }
 
+    /// Whether a triangle lies in an end wall (all corners at one end).
+    fn in_end_wall(m: &Mill, t: &[Vec3; 3]) -> bool {
+        let f = m.frame();
+        let z: Vec<f64> = t.iter().map(|v| f.coords(v)[2]).collect();
+        z.iter().all(|&zk| (zk - z[0]).abs() < 1e-12)
+    }
+
     #[test]
     fn drum_surface_lies_at_half_the_diameter() {
         let m = mill(0, 0.0);
         let d = 0.008;
         let t = m.tessellate(Some(d));
         let f = m.frame();
-        let mut shell = 0;
+        let (ends, shell): (Vec<[Vec3; 3]>, Vec<[Vec3; 3]>) =
+            t.triangles.iter().partition(|tr| in_end_wall(&m, tr));
+        assert!(!ends.is_empty() && !shell.is_empty());
         for v in t.triangles.iter().flatten() {
             let [x, y, z] = f.coords(v);
-            let rho = (x * x + y * y).sqrt();
-            assert!(rho <= 0.125 + 1e-12 && (z.abs() - 0.025).abs() < 1e-12);
-            if rho > 1e-9 {
-                assert!((rho - 0.125).abs() < 1e-12, "a vertex off the shell: {rho}");
-                shell += 1;
-            }
+            assert!((x * x + y * y).sqrt() <= 0.125 + 1e-12 && (z.abs() - 0.025).abs() < 1e-12);
         }
-        assert!(shell > 0);
+        for v in shell.iter().flatten() {
+            let [x, y, _] = f.coords(v);
+            let rho = (x * x + y * y).sqrt();
+            assert!((rho - 0.125).abs() < 1e-12, "a vertex off the shell: {rho}");
+        }
         // Faces within the sagitta of the circle, far less than d.
-        for tri in t.triangles.iter().filter(|tr| {
-            tr.iter().all(|v| {
-                let [x, y, _] = f.coords(v);
-                (x * x + y * y).sqrt() > 0.1
-            })
-        }) {
+        for tri in &shell {
             let [x, y, _] = f.coords(&((tri[0] + tri[1] + tri[2]) / 3.0));
             let rho = (x * x + y * y).sqrt();
             assert!(
@@ -433,6 +448,34 @@ mod tests {
                 "a face {} m inside the shell",
                 0.125 - rho
             );
+        }
+        // Each end wall covers the disc once: its triangles, all facing in, add up to its rim
+        // polygon's area, and none is narrower than d.
+        for sign in [-1.0, 1.0] {
+            let wall: Vec<&[Vec3; 3]> = ends
+                .iter()
+                .filter(|t| f.coords(&t[0])[2] * sign > 0.0)
+                .collect();
+            let rim = wall
+                .iter()
+                .flat_map(|t| t.iter())
+                .filter(|v| {
+                    let [x, y, _] = f.coords(v);
+                    ((x * x + y * y).sqrt() - 0.125).abs() < 1e-12
+                })
+                .map(|v| [v.x, v.y, v.z].map(f64::to_bits))
+                .collect::<std::collections::HashSet<_>>()
+                .len();
+            let polygon = 0.5 * rim as f64 * 0.125f64.powi(2) * (TAU / rim as f64).sin();
+            let area: f64 = wall
+                .iter()
+                .map(|t| {
+                    let n = (t[1] - t[0]).cross(&(t[2] - t[0]));
+                    assert!(n.dot(&f.w) * sign < 0.0, "an end-wall triangle faces out");
+                    0.5 * n.norm()
+                })
+                .sum();
+            assert!((area - polygon).abs() < 1e-12, "{area} vs {polygon}");
         }
         assert!(narrowest(&t.triangles) >= d, "{}", t.description);
     }
@@ -445,12 +488,16 @@ mod tests {
         let f = m.frame();
         let centres = m.lifter_centres();
         assert_eq!(centres.len(), n as usize);
-        // Every vertex off the shell's circle and off the axis lies on a lifter's circle.
+        // Every vertex of the shell and lifters off the shell's circle lies on a lifter's circle.
         let mut on = vec![0usize; n as usize];
-        for v in t.triangles.iter().flatten() {
+        for v in t
+            .triangles
+            .iter()
+            .filter(|tr| !in_end_wall(&m, tr))
+            .flatten()
+        {
             let [x, y, _] = f.coords(v);
-            let rho = (x * x + y * y).sqrt();
-            if (rho - 0.125).abs() < 1e-12 || rho < 1e-12 {
+            if ((x * x + y * y).sqrt() - 0.125).abs() < 1e-12 {
                 continue;
             }
             let k = centres
@@ -475,8 +522,17 @@ mod tests {
     fn normals_point_into_the_free_space() {
         for (n, rl) in [(0, 0.0), (6, 0.015), (8, 0.012)] {
             let m = mill(n, rl);
+            let f = m.frame();
             for tri in m.tessellate(Some(0.008)).triangles {
                 let nrm = (tri[1] - tri[0]).cross(&(tri[2] - tri[0])).normalize();
+                if in_end_wall(&m, &tri) {
+                    // Towards the drum's middle (parts of the end walls lie behind lifters).
+                    assert!(
+                        nrm.dot(&f.w) * f.coords(&tri[0])[2] < 0.0,
+                        "{tri:?} faces out"
+                    );
+                    continue;
+                }
                 let c = (tri[0] + tri[1] + tri[2]) / 3.0;
                 // A step of 1 mm off a face lands in the free space (the faces lie inside the
                 // ideal circle by at most their sagitta, 0.2 mm here).

@@ -274,11 +274,51 @@ fn band(inner: &[Vec3], outer: &[Vec3]) -> Vec<[Vec3; 3]> {
     tris
 }
 
-/// Triangles of a fan from `centre` over a closed loop (a disc, a drum's end wall).
+/// Triangles of a fan from `centre` over a closed loop (a gate; the middle of a [`disc`]).
 fn fan(centre: Vec3, rim: &[Vec3]) -> Vec<[Vec3; 3]> {
     (0..rim.len())
         .map(|k| [centre, rim[k], rim[(k + 1) % rim.len()]])
         .collect()
+}
+
+/// The rim count of a [`disc`] of `diameter`: the most of the form 6·2^k (k ≥ 1, so at least
+/// [`MIN_CIRCLE_SEGMENTS`]) whose chords are at least `chord`.
+fn disc_segments(diameter: f64, chord: f64) -> usize {
+    let mut n = MIN_CIRCLE_SEGMENTS;
+    while diameter * (PI / (2 * n) as f64).sin() >= chord {
+        n *= 2;
+    }
+    n
+}
+
+/// Triangles of a flat disc of `radius` at height z (a drum's end wall), in rings from a rim of
+/// n vertices inwards. A fan from the centre would be made of wedges, 2πρ/n wide at radius ρ:
+/// narrower than the particles over most of the disc, where a sphere would straddle their edges
+/// (YADE counts each facet it touches). Each band here is about as deep as its outer chord, and
+/// the next ring inwards has half the vertices as soon as its chords would be shorter than the
+/// rim's, so the triangles stay about as wide as at the rim; the last ring, a small polygon
+/// about one chord across, is fanned from the centre. With a rim count of [`disc_segments`] the
+/// halving ends at 6.
+fn disc(frame: &Frame, radius: f64, n: usize, z: f64) -> Vec<[Vec3; 3]> {
+    let chord = 2.0 * radius * (PI / n as f64).sin();
+    let mut tris = Vec::new();
+    let (mut rho, mut n) = (radius, n);
+    let mut outer = outline_loop(frame, Outline::Circle, rho, n, z);
+    loop {
+        let side = 2.0 * rho * (PI / n as f64).sin();
+        let inner = rho - side;
+        let halve = 2.0 * inner * (PI / n as f64).sin() < chord;
+        // Stop at the hexagon, or where another ring could not keep its chords: every other
+        // pass either halves n or moves inwards by a chord of at least the rim's, so this ends.
+        if n <= 6 || inner <= side || (halve && n % 2 == 1) {
+            tris.extend(fan(frame.at(0.0, 0.0, z), &outer));
+            return tris;
+        }
+        let n_in = if halve { n / 2 } else { n };
+        let ring = outline_loop(frame, Outline::Circle, inner, n_in, z);
+        tris.extend(band(&ring, &outer));
+        (rho, n, outer) = (inner, n_in, ring);
+    }
 }
 
 /// The triangle with its corners ordered so that its normal (right-hand rule) has a positive
