@@ -12,6 +12,7 @@ pub mod case;
 pub mod cli;
 pub mod engine;
 pub mod error;
+pub mod fluid;
 pub mod geometry;
 pub mod io;
 pub mod metrics;

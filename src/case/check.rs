@@ -156,6 +156,9 @@ pub fn check_file(ctx: &Ctx, f: &CaseFile) -> Result<()> {
     if f.materials.is_empty() {
         return Err(ctx.err("material", "a case needs at least one [[material]]"));
     }
+    if let Some(g) = &f.gas {
+        gas(ctx, g, s.gravity)?;
+    }
     Ok(())
 }
 
@@ -561,6 +564,114 @@ pub fn output(ctx: &Ctx, f: &CaseFile, spheres: &[InitialSphere]) -> Result<()> 
                 ))
             }
         }
+    }
+    Ok(())
+}
+
+/// Checks the `[gas]` table (the native engine's gas phase, `crate::fluid`).
+pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
+    ctx.positive("gas.density", g.density)?;
+    ctx.positive("gas.viscosity", g.viscosity)?;
+    ctx.vector("gas.origin", g.origin)?;
+    for (a, &h) in g.cell_size.iter().enumerate() {
+        ctx.positive(&format!("gas.cell_size[{a}]"), h)?;
+    }
+    for (a, &n) in g.cells.iter().enumerate() {
+        if n == 0 {
+            return Err(ctx.err(format!("gas.cells[{a}]"), "must be at least 1"));
+        }
+    }
+    if g.cells[2] < 2 {
+        return Err(ctx.err(
+            "gas.cells[2]",
+            "must be at least 2 (the pressure drop is extrapolated from the two lowest rows)",
+        ));
+    }
+    if g.cells
+        .iter()
+        .try_fold(1usize, |a, &n| a.checked_mul(n))
+        .is_none_or(|n| n > 10_000_000)
+    {
+        return Err(ctx.err("gas.cells", "at most 10⁷ cells"));
+    }
+    if gravity[0] != 0.0 || gravity[1] != 0.0 || gravity[2] > 0.0 {
+        return Err(ctx.err(
+            "simulation.gravity",
+            format!(
+                "with a [gas] table gravity must point along −z (the gas grid's inlet is at the \
+                 bottom, its outlet at the top), got {gravity:?}"
+            ),
+        ));
+    }
+    let inlet = &g.inlet;
+    match (inlet.velocity, &inlet.ramp) {
+        (Some(u), None) => {
+            ctx.finite("gas.inlet.velocity", u)?;
+        }
+        (None, Some(r)) => {
+            ctx.non_negative("gas.inlet.ramp.start", r.start)?;
+            ctx.finite("gas.inlet.ramp.end", r.end)?;
+            if r.end <= r.start {
+                return Err(ctx.err(
+                    "gas.inlet.ramp.end",
+                    format!("must be after start ({}), got {}", r.start, r.end),
+                ));
+            }
+            ctx.finite("gas.inlet.ramp.from", r.from)?;
+            ctx.finite("gas.inlet.ramp.to", r.to)?;
+        }
+        (Some(_), Some(_)) => {
+            return Err(ctx.err("gas.inlet", "give either velocity or ramp, not both"))
+        }
+        (None, None) => {
+            return Err(ctx.err(
+                "gas.inlet",
+                "missing: give velocity (m/s) or ramp = { start, end, from, to }",
+            ))
+        }
+    }
+    if let Some(j) = &inlet.jet {
+        ctx.finite("gas.inlet.jet.velocity", j.velocity)?;
+        for (a, &w) in j.width.iter().enumerate() {
+            ctx.positive(&format!("gas.inlet.jet.width[{a}]"), w)?;
+            // The jet's faces are those whose centres lie within it: it must hold one along
+            // each axis (an odd count of cells puts one face at the centre).
+            let n = g.cells[a];
+            let h = g.cell_size[a];
+            let covered =
+                (0..n).any(|i| ((i as f64 + 0.5) * h - 0.5 * n as f64 * h).abs() < 0.5 * w);
+            if !covered {
+                return Err(ctx.err(
+                    format!("gas.inlet.jet.width[{a}]"),
+                    format!(
+                        "{w} m covers no inlet face's centre ({n} cells of {h} m along this axis)"
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(n) = g.coupling_interval {
+        if n == 0 {
+            return Err(ctx.err("gas.coupling_interval", "must be at least 1 particle step"));
+        }
+    }
+    if let Some(c) = g.cfl {
+        ctx.positive("gas.cfl", c)?;
+        if c > 1.0 {
+            return Err(ctx.err(
+                "gas.cfl",
+                format!("must be ≤ 1 (explicit upwind advection), got {c}"),
+            ));
+        }
+    }
+    if let Some(t) = g.pressure_tolerance {
+        ctx.positive("gas.pressure_tolerance", t)?;
+        if t >= 1.0 {
+            return Err(ctx.err("gas.pressure_tolerance", format!("must be < 1, got {t}")));
+        }
+    }
+    if g.max_iterations == Some(0) {
+        return Err(ctx.err("gas.max_iterations", "must be at least 1"));
     }
     Ok(())
 }

@@ -43,6 +43,9 @@ pub struct CaseFile {
     /// What to measure from the run.
     #[serde(default)]
     pub analysis: Option<Analysis>,
+    /// The gas phase (native engine only): absent for a dry run.
+    #[serde(default)]
+    pub gas: Option<Gas>,
 }
 
 /// Time stepping and global settings.
@@ -485,4 +488,78 @@ pub enum Analysis {
         /// The other particle's id, for a sphere–sphere impact.
         other: Option<u64>,
     },
+}
+
+/// The gas phase (native engine only; `fluid`, the README's "Gas phase"): a volume-averaged
+/// incompressible gas on a uniform grid whose z axis points up (gravity must be along −z), with
+/// the inlet at the bottom, the outlet (p = 0) at the top and walls on the four sides.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gas {
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Dynamic viscosity, Pa·s.
+    pub viscosity: f64,
+    /// The grid's lower corner, m.
+    pub origin: [f64; 3],
+    /// Cell size along x, y, z, m.
+    pub cell_size: [f64; 3],
+    /// Cells along x, y, z (z at least 2).
+    pub cells: [usize; 3],
+    /// The side walls' tangential condition: `free_slip` (default) or `no_slip`.
+    #[serde(default)]
+    pub walls: crate::fluid::solver::WallKind,
+    /// The inlet at the bottom.
+    pub inlet: GasInlet,
+    /// The drag closure: `gidaspow` (default), `di_felice` or `beetstra`.
+    #[serde(default)]
+    pub drag: crate::fluid::drag::Closure,
+    /// The voidage: `volume` (default) or `count` (the seed's).
+    #[serde(default)]
+    pub voidage: crate::fluid::voidage::Method,
+    /// Particle steps per gas advance (default 1); the gas sub-steps within it as its CFL needs.
+    pub coupling_interval: Option<u64>,
+    /// Courant number of the gas's time step (default 0.5).
+    pub cfl: Option<f64>,
+    /// Relative residual of the pressure solve (default 1e-8).
+    pub pressure_tolerance: Option<f64>,
+    /// Iteration limit of the pressure solve (default 2000).
+    pub max_iterations: Option<usize>,
+}
+
+/// The gas inlet: a background superficial velocity (constant or a ramp) and an optional jet.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasInlet {
+    /// Constant superficial velocity upwards, m/s (give this or `ramp`).
+    pub velocity: Option<f64>,
+    /// A linear ramp of the superficial velocity (give this or `velocity`).
+    pub ramp: Option<GasRamp>,
+    /// A central jet.
+    pub jet: Option<GasJet>,
+}
+
+/// U(t) = `from` until `start`, linear to `to` at `end`, `to` after (run time, s; m/s).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasRamp {
+    /// Start of the ramp, s.
+    pub start: f64,
+    /// End of the ramp, s.
+    pub end: f64,
+    /// Velocity before it, m/s.
+    pub from: f64,
+    /// Velocity after it, m/s.
+    pub to: f64,
+}
+
+/// A rectangular jet centred on the bottom face: the inlet faces whose centres lie within it get
+/// its velocity instead of the background's.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasJet {
+    /// Width along x and y, m (covering at least one face's centre).
+    pub width: [f64; 2],
+    /// Superficial velocity upwards, m/s.
+    pub velocity: f64,
 }

@@ -173,6 +173,13 @@ fn unsupported(case: &Case, key: &str, what: &str) -> Error {
 
 /// Refuses what LIGGGHTS cannot express (issue 3 item 7).
 fn check_expressible(case: &Case) -> Result<()> {
+    if case.file.gas.is_some() {
+        return Err(unsupported(
+            case,
+            "gas",
+            "a gas phase (demx's [gas] runs natively only)",
+        ));
+    }
     if case.integrator != Integrator::VelocityVerlet {
         return Err(unsupported(
             case,

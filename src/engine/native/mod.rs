@@ -13,6 +13,8 @@ use std::time::Instant;
 
 use crate::case::Case;
 use crate::error::{Error, Result};
+use crate::fluid::record::GasRecorder;
+use crate::fluid::GasPhase;
 use crate::geometry::walls::WallMotion;
 use crate::io::packing::write_packing;
 use crate::progress::Progress;
@@ -134,11 +136,13 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
     let case = settle(case, folder)?;
     let mut sim = Simulation::new(&case);
     let mut rec = Recorder::new(&case, folder)?;
+    let mut gas_rec = couple_gas(&case, folder, &mut sim)?;
     sim.measure_dissipation_every = rec.series_every();
     let start = Instant::now();
     sim.prepare();
     let out0 = Instant::now();
     rec.record(&mut sim, false)?;
+    record_gas(&mut gas_rec, &sim, false)?;
     let mut output_time = out0.elapsed().as_secs_f64();
     folder.log(&format!(
         "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s)",
@@ -152,6 +156,7 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
         sim.step();
         let t = Instant::now();
         rec.record(&mut sim, k + 1 == case.steps)?;
+        record_gas(&mut gas_rec, &sim, k + 1 == case.steps)?;
         output_time += t.elapsed().as_secs_f64();
         if (k + 1) % 256 == 0 {
             progress.set(k + 1);
@@ -163,6 +168,9 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
     let wall_time = start.elapsed().as_secs_f64();
     sim.timers.output = output_time;
     let traj = rec.finish(&sim)?;
+    if let (Some(r), Some(g)) = (gas_rec, sim.coupling.gas()) {
+        r.finish(g)?;
+    }
     let t = sim.timers;
     let steps = case.steps;
     let stats = RunStats {
@@ -209,6 +217,39 @@ fn check_state(sim: &Simulation) -> Result<()> {
                 p.id[i], sim.step, sim.time
             )));
         }
+    }
+    Ok(())
+}
+
+/// Gives `sim` the case's gas phase, if it has one (issue 7), and returns its recorder.
+fn couple_gas<'a>(
+    case: &Case,
+    folder: &'a RunFolder,
+    sim: &mut Simulation,
+) -> Result<Option<GasRecorder<'a>>> {
+    let Some(gas) = &case.file.gas else {
+        return Ok(None);
+    };
+    folder.log(&format!(
+        "gas: {:?} cells of {:?} m from {:?}, ρ = {} kg/m³, μ = {} Pa·s, drag {:?}, voidage {:?}, \
+         advanced every {} particle step(s)",
+        gas.cells,
+        gas.cell_size,
+        gas.origin,
+        gas.density,
+        gas.viscosity,
+        gas.drag,
+        gas.voidage,
+        gas.coupling_interval.unwrap_or(1)
+    ));
+    sim.coupling = Box::new(GasPhase::new(gas, case.dt, case.gravity));
+    Ok(Some(GasRecorder::new(case, folder)?))
+}
+
+/// Records the gas when there is one.
+fn record_gas(rec: &mut Option<GasRecorder>, sim: &Simulation, last: bool) -> Result<()> {
+    if let (Some(r), Some(g)) = (rec.as_mut(), sim.coupling.gas()) {
+        r.record(g, sim.step, sim.time, last)?;
     }
     Ok(())
 }

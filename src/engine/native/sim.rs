@@ -179,6 +179,9 @@ pub struct Simulation {
     wall_force: Vec<[f64; 3]>,
     wall_torque: Vec<[f64; 3]>,
     forces_ready: bool,
+    /// The fluid's force on the particles, added at the end of every force evaluation (the gas
+    /// phase; [`crate::fluid::Dry`], which adds nothing, for a dry run).
+    pub coupling: Box<dyn crate::fluid::Coupling>,
 }
 
 fn flatten(p: Option<&crate::case::PairParams>) -> LawParams {
@@ -343,6 +346,7 @@ impl Simulation {
             wall_force: Vec::new(),
             wall_torque: Vec::new(),
             forces_ready: false,
+            coupling: Box::new(crate::fluid::Dry),
         }
     }
 
@@ -518,6 +522,7 @@ impl Simulation {
         self.timers.contacts += (t3 - t2).as_secs_f64();
         self.wall_forces();
         self.timers.walls += t3.elapsed().as_secs_f64();
+        self.coupling.add_forces(self.time, &mut self.particles);
         self.forces_ready = true;
     }
 

@@ -187,6 +187,13 @@ fn unsupported(case: &Case, key: &str, what: &str) -> Error {
 
 /// Refuses what YADE (through this writer) cannot express.
 fn check_expressible(case: &Case) -> Result<()> {
+    if case.file.gas.is_some() {
+        return Err(unsupported(
+            case,
+            "gas",
+            "a gas phase (demx's [gas] runs natively only)",
+        ));
+    }
     if case.attraction {
         return Err(unsupported(
             case,
