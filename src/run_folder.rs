@@ -2,11 +2,17 @@
 //!
 //! Layout (see the README): `case.toml` (the case as given), `run.log`, `metrics.json`,
 //! `series/` (CSV time series), `snapshots/` (HDF5), `vtk/` (ParaView), `walls/` (STL of the
-//! walls), `packing.csv` when the case settles its particles first. A `.demx.lock` file, created
-//! exclusively, keeps two processes out of one folder.
+//! walls), `packing.csv` when the case settles its particles first, `checkpoints/` (HDF5) when
+//! the case asks for them.
+//!
+//! Two processes must never write into one folder. A `.demx.lock` file holds the owner's pid
+//! and an exclusive `flock` for as long as the owner lives: the kernel releases it when the
+//! process ends in any way, so a run killed with SIGKILL leaves a lock file that the next run
+//! (a resume) simply takes over, while a live owner keeps every other process out.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -19,37 +25,88 @@ pub struct RunFolder {
     pub dir: PathBuf,
     log: Mutex<File>,
     lock: PathBuf,
+    // Holds the flock; released when the folder is dropped (or the process dies).
+    _lock_file: File,
     quiet: bool,
 }
 
-impl RunFolder {
-    /// Creates (or reuses) `dir` and locks it. Fails if another demx holds it.
-    pub fn create(dir: &Path, quiet: bool) -> Result<RunFolder> {
-        fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let lock = dir.join(".demx.lock");
-        OpenOptions::new()
+/// Takes the folder's lock, or says which process holds it.
+fn lock(dir: &Path) -> Result<(PathBuf, File)> {
+    let path = dir.join(".demx.lock");
+    // A few tries: the previous owner may remove the file between our open and our lock, and a
+    // lock on a removed file keeps nobody out.
+    for _ in 0..8 {
+        let file = OpenOptions::new()
+            .read(true)
             .write(true)
-            .create_new(true)
-            .open(&lock)
-            .map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    Error::Run(format!(
-                        "{} is in use by another demx process (remove {} if none is running)",
-                        dir.display(),
-                        lock.display()
-                    ))
-                } else {
-                    Error::io(&lock, e)
-                }
-            })?
-            .write_all(format!("{}\n", std::process::id()).as_bytes())
-            .map_err(|e| Error::io(&lock, e))?;
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(|e| Error::io(&path, e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                let pid = fs::read_to_string(&path).unwrap_or_default();
+                return Err(Error::Run(format!(
+                    "{} is in use by another demx process (pid {}); wait for it to finish or \
+                     choose another --out",
+                    dir.display(),
+                    pid.trim()
+                )));
+            }
+            Err(fs::TryLockError::Error(e)) => return Err(Error::io(&path, e)),
+        }
+        let held = file.metadata().map_err(|e| Error::io(&path, e))?;
+        let same =
+            fs::metadata(&path).is_ok_and(|m| m.dev() == held.dev() && m.ino() == held.ino());
+        if same {
+            file.set_len(0).map_err(|e| Error::io(&path, e))?;
+            (&file)
+                .write_all(format!("{}\n", std::process::id()).as_bytes())
+                .map_err(|e| Error::io(&path, e))?;
+            return Ok((path, file));
+        }
+    }
+    Err(Error::Run(format!(
+        "cannot lock {}: the lock file keeps changing",
+        path.display()
+    )))
+}
+
+impl RunFolder {
+    /// Creates (or reuses) `dir` and locks it, starting a new `run.log`. Fails if another demx
+    /// holds it.
+    pub fn create(dir: &Path, quiet: bool) -> Result<RunFolder> {
+        RunFolder::open(dir, quiet, false)
+    }
+
+    /// Locks an existing run folder to go on with its run (a resume): `run.log` is appended to.
+    pub fn resume(dir: &Path, quiet: bool) -> Result<RunFolder> {
+        if !dir.is_dir() {
+            return Err(Error::Run(format!(
+                "{} is not a run folder: there is nothing to resume",
+                dir.display()
+            )));
+        }
+        RunFolder::open(dir, quiet, true)
+    }
+
+    fn open(dir: &Path, quiet: bool, append: bool) -> Result<RunFolder> {
+        fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let (lock, lock_file) = lock(dir)?;
         let log_path = dir.join("run.log");
-        let log = File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
+        let log = OpenOptions::new()
+            .create(true)
+            .write(true)
+            .append(append)
+            .truncate(!append)
+            .open(&log_path)
+            .map_err(|e| Error::io(&log_path, e))?;
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             log: Mutex::new(log),
             lock,
+            _lock_file: lock_file,
             quiet,
         })
     }
@@ -65,11 +122,17 @@ impl RunFolder {
 
     /// Writes one line to the log and, unless quiet, to standard error.
     pub fn log(&self, line: &str) {
-        if let Ok(mut f) = self.log.lock() {
-            let _ = writeln!(f, "{line}");
-        }
+        self.note(line);
         if !self.quiet {
             eprintln!("{line}");
+        }
+    }
+
+    /// Writes one line to the log only (what the command line prints itself, such as the error
+    /// that ends a run).
+    pub fn note(&self, line: &str) {
+        if let Ok(mut f) = self.log.lock() {
+            let _ = writeln!(f, "{line}");
         }
     }
 
@@ -90,6 +153,36 @@ impl RunFolder {
 
 impl Drop for RunFolder {
     fn drop(&mut self) {
+        // Removed while still locked (the file closes after this), so a process that opened it
+        // meanwhile finds it gone when it checks, and retries on a fresh file.
         let _ = fs::remove_file(&self.lock);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_held_folder_refuses_a_second_owner_and_a_dead_owners_lock_is_taken_over() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = dir.path().join("run");
+        let a = RunFolder::create(&run, true).unwrap();
+        a.note("first");
+        let e = RunFolder::create(&run, true).err().unwrap().to_string();
+        assert!(e.contains("in use by another demx process"), "{e}");
+        assert!(e.contains(&std::process::id().to_string()), "{e}");
+        drop(a);
+        assert!(!run.join(".demx.lock").exists());
+        // A lock file left by a process that died holds no flock.
+        fs::write(run.join(".demx.lock"), "999999\n").unwrap();
+        let b = RunFolder::resume(&run, true).unwrap();
+        b.note("second");
+        drop(b);
+        assert_eq!(
+            fs::read_to_string(run.join("run.log")).unwrap(),
+            "first\nsecond\n"
+        );
+        assert!(RunFolder::resume(&dir.path().join("none"), true).is_err());
     }
 }

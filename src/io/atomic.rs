@@ -174,6 +174,45 @@ impl AtomicFile {
         &self.partial
     }
 
+    /// Continues a partial file a run that was cut short left behind (a run resumed from a
+    /// checkpoint): `partial` is cut back to its first `len` bytes, what the checkpoint saw
+    /// written, and writing goes on from there. If the earlier run had already renamed it onto
+    /// `path`, it is renamed back first.
+    pub fn reopen(path: &Path, partial: &Path, len: u64) -> io::Result<Self> {
+        if !partial.exists() && path.exists() {
+            fs::rename(path, partial).map_err(|e| with_path(e, "cannot reopen", path))?;
+        }
+        let mut file = OpenOptions::new()
+            .write(true)
+            .open(partial)
+            .map_err(|e| with_path(e, "cannot reopen", partial))?;
+        let size = file.metadata()?.len();
+        if size < len {
+            return Err(io::Error::new(
+                io::ErrorKind::UnexpectedEof,
+                format!(
+                    "{} holds {size} bytes, fewer than the {len} it held at the checkpoint",
+                    partial.display()
+                ),
+            ));
+        }
+        file.set_len(len)?;
+        io::Seek::seek(&mut file, io::SeekFrom::End(0))?;
+        Ok(Self {
+            writer: BufWriter::new(file),
+            partial: partial.to_path_buf(),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// `fsync`s what [`Write::flush`] has pushed to the partial file; returns its length in
+    /// bytes. A checkpoint records that length, so a resumed run knows what it may keep.
+    pub fn sync_flushed(&self) -> io::Result<u64> {
+        let file = self.writer.get_ref();
+        file.sync_data()?;
+        Ok(file.metadata()?.len())
+    }
+
     /// Flushes, `fsync`s and renames the partial file onto the final path.
     ///
     /// On failure the partial file is kept (it holds the run's data).
@@ -295,6 +334,32 @@ mod tests {
         f.finish().unwrap();
         assert_eq!(fs::read_to_string(&p).unwrap(), "t,x\n0,1\n");
         assert_eq!(names(dir.path()), ["s.csv"]);
+    }
+
+    #[test]
+    fn reopened_partial_file_continues_from_the_synced_length() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.csv");
+        let mut f = AtomicFile::create(&p).unwrap();
+        let partial = f.partial_path().to_path_buf();
+        f.write_all(b"t\n0\n").unwrap();
+        f.flush().unwrap();
+        assert_eq!(f.sync_flushed().unwrap(), 4);
+        f.write_all(b"1\n").unwrap();
+        drop(f);
+        // The run was killed after writing a row the checkpoint did not see.
+        let mut g = AtomicFile::reopen(&p, &partial, 4).unwrap();
+        g.write_all(b"1\n2\n").unwrap();
+        g.finish().unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "t\n0\n1\n2\n");
+        // A file already renamed into place is taken back; one shorter than claimed is refused.
+        let mut h = AtomicFile::reopen(&p, &partial, 6).unwrap();
+        h.write_all(b"x\n").unwrap();
+        h.finish().unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "t\n0\n1\nx\n");
+        fs::rename(&p, &partial).unwrap();
+        let e = AtomicFile::reopen(&p, &partial, 100).unwrap_err();
+        assert!(e.to_string().contains("fewer than the 100"), "{e}");
     }
 
     #[test]

@@ -1,7 +1,8 @@
-//! Files: the common snapshot type, atomic writes, HDF5 snapshots, VTK for ParaView, CSV time
-//! series and packing files.
+//! Files: the common snapshot type, atomic writes, HDF5 snapshots and checkpoints, VTK for
+//! ParaView, CSV time series and packing files.
 
 pub mod atomic;
+pub mod checkpoint;
 pub mod frame;
 pub mod packing;
 pub mod series;

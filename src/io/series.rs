@@ -13,7 +13,7 @@
 
 use std::fmt::Write as _;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::atomic::{write_atomic, AtomicFile};
 
@@ -90,6 +90,25 @@ impl SeriesWriter {
     /// (or survives a kill) without waiting for [`SeriesWriter::finish`].
     pub fn flush(&mut self) -> io::Result<()> {
         self.csv.flush()
+    }
+
+    /// Continues a series a run cut short left in `partial` (see [`AtomicFile::reopen`]): its
+    /// first `len` bytes, header included, are kept.
+    pub fn reopen(path: &Path, partial: &Path, len: u64, columns: usize) -> io::Result<Self> {
+        Ok(Self {
+            csv: csv_writer(AtomicFile::reopen(path, partial, len)?),
+            columns,
+            buf: String::new(),
+        })
+    }
+
+    /// Flushes and `fsync`s the rows written so far; returns the partial file and its length,
+    /// which a checkpoint records.
+    pub fn sync(&mut self) -> io::Result<(PathBuf, u64)> {
+        self.csv.flush()?;
+        let file = self.csv.get_ref();
+        let len = file.sync_flushed()?;
+        Ok((file.partial_path().to_path_buf(), len))
     }
 
     /// Flushes, syncs and renames the series onto its final path.

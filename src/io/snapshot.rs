@@ -54,11 +54,11 @@ pub enum SnapshotError {
 }
 
 /// Wraps an HDF5 error with the file it concerns.
-fn h5err(path: &Path) -> impl Fn(hdf5::Error) -> SnapshotError + '_ {
+pub(super) fn h5err(path: &Path) -> impl Fn(hdf5::Error) -> SnapshotError + '_ {
     move |e| SnapshotError::Hdf5(format!("{}: {e}", path.display()))
 }
 
-fn format_err(path: &Path, msg: impl Display) -> SnapshotError {
+pub(super) fn format_err(path: &Path, msg: impl Display) -> SnapshotError {
     SnapshotError::Format(format!("{}: {msg}", path.display()))
 }
 
@@ -105,12 +105,12 @@ fn write_to(tmp: &Path, frame: &Frame) -> Result<(), SnapshotError> {
     file.close().map_err(&e)
 }
 
-fn write_attr<T: H5Type>(file: &hdf5::File, name: &str, value: &T) -> hdf5::Result<()> {
+pub(super) fn write_attr<T: H5Type>(file: &hdf5::Group, name: &str, value: &T) -> hdf5::Result<()> {
     file.new_attr::<T>().create(name)?.write_scalar(value)
 }
 
-fn write_column<T: H5Type>(
-    file: &hdf5::File,
+pub(super) fn write_column<T: H5Type>(
+    file: &hdf5::Group,
     name: &str,
     shape: &[usize],
     data: &[T],
@@ -177,13 +177,17 @@ pub fn read_snapshot(path: &Path) -> Result<Frame, SnapshotError> {
     Ok(frame)
 }
 
-fn triples(flat: Vec<f64>) -> Vec<[f64; 3]> {
+pub(super) fn triples(flat: Vec<f64>) -> Vec<[f64; 3]> {
     flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }
 
 /// Reads a text attribute written by us (variable-length UTF-8) or by another
 /// tool (variable-length ASCII).
-fn read_string_attr(path: &Path, file: &hdf5::File, name: &str) -> Result<String, SnapshotError> {
+pub(super) fn read_string_attr(
+    path: &Path,
+    file: &hdf5::Group,
+    name: &str,
+) -> Result<String, SnapshotError> {
     let e = h5err(path);
     let attr = file.attr(name).map_err(&e)?;
     if !attr.is_scalar() {
@@ -212,9 +216,9 @@ fn read_string_attr(path: &Path, file: &hdf5::File, name: &str) -> Result<String
 
 /// Reads a scalar numeric attribute, requiring exactly type `T` so that a
 /// value is never silently converted.
-fn read_attr<T: H5Type>(
+pub(super) fn read_attr<T: H5Type>(
     path: &Path,
-    file: &hdf5::File,
+    file: &hdf5::Group,
     names: &[String],
     name: &str,
 ) -> Result<T, SnapshotError> {
@@ -244,9 +248,9 @@ fn read_attr<T: H5Type>(
 }
 
 /// Reads a dataset, requiring element type `T` and exactly `shape`.
-fn read_column<T: H5Type>(
+pub(super) fn read_column<T: H5Type>(
     path: &Path,
-    file: &hdf5::File,
+    file: &hdf5::Group,
     name: &str,
     shape: &[usize],
 ) -> Result<Vec<T>, SnapshotError> {
