@@ -26,13 +26,23 @@ pub struct Cli {
 /// The verbs.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run a case and write its run folder (case, log, metrics.json, series, snapshots, VTK).
+    /// Run a case and write its run folder (case, log, metrics.json, series, snapshots, VTK),
+    /// or continue a stopped native run from its newest checkpoint with `--resume DIR`.
     Run {
-        /// The case file (TOML).
-        case: PathBuf,
+        /// The case file (TOML); with --resume, by default the one the run was started with.
+        #[arg(required_unless_present = "resume")]
+        case: Option<PathBuf>,
         /// The run folder (default: runs/NAME).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<PathBuf>,
+        /// Continue the native run in this run folder from its newest checkpoint
+        /// (`output.checkpoint_interval`); the case must be unchanged.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
+        /// Stop a native run when a contact overlaps by more than this fraction of the smaller
+        /// radius.
+        #[arg(long, value_name = "FRACTION", default_value_t = native::guard::DEFAULT_MAX_OVERLAP)]
+        max_overlap: f64,
         /// Threads for the native engine (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -185,6 +195,8 @@ pub fn execute(cmd: Command) -> Result<()> {
         Command::Run {
             case,
             out,
+            resume,
+            max_overlap,
             threads,
             quiet,
             engine,
@@ -192,21 +204,54 @@ pub fn execute(cmd: Command) -> Result<()> {
             np,
         } => {
             let threads = threads_or_default(threads)?;
+            if max_overlap.is_nan() || max_overlap <= 0.0 {
+                return Err(Error::input(
+                    Path::new("--max-overlap"),
+                    "--max-overlap",
+                    format!("must be > 0, got {max_overlap}"),
+                ));
+            }
+            if resume.is_some() && engine != EngineKind::Native {
+                return Err(Error::input(
+                    Path::new("--resume"),
+                    "--resume",
+                    "only native runs write checkpoints",
+                ));
+            }
+            let case = match (case, &resume) {
+                (Some(c), _) => c,
+                (None, Some(dir)) => native::checkpointed_case(dir)?,
+                (None, None) => {
+                    return Err(Error::input(
+                        Path::new("demx run"),
+                        "CASE",
+                        "give a case file, or --resume DIR",
+                    ))
+                }
+            };
             let case = match Case::load(&case) {
                 Ok(c) => c,
                 Err(e) => {
-                    // A user who named a run folder finds the reason there too, and nothing else.
+                    // A user who named a new run folder finds the reason there too, and nothing
+                    // else; a folder another process holds is left alone.
                     if let Some(dir) = &out {
-                        if std::fs::create_dir_all(dir).is_ok() {
-                            let _ = std::fs::write(dir.join("run.log"), format!("demx: {e}\n"));
+                        if let Ok(folder) = RunFolder::create(dir, true) {
+                            folder.note(&format!("demx: {e}"));
                         }
                     }
                     return Err(e);
                 }
             };
-            let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
+            let opts = native::RunOptions {
+                threads,
+                limits: native::guard::Limits { max_overlap },
+                resume: resume.is_some(),
+            };
+            let dir = resume
+                .or(out)
+                .unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
             match engine {
-                EngineKind::Native => run_native(&case, &dir, threads, quiet),
+                EngineKind::Native => run_native(&case, &dir, &opts, quiet),
                 EngineKind::Liggghts => {
                     let runner = liggghts::Runner {
                         timeout: std::time::Duration::from_secs(time_limit),
@@ -368,10 +413,17 @@ fn tempdir_for(out: &Path) -> Result<PathBuf> {
     Ok(dir)
 }
 
-/// Runs a case natively into `dir` and writes `metrics.json`.
-pub fn run_native(case: &Case, dir: &Path, threads: usize, quiet: bool) -> Result<()> {
-    let folder = RunFolder::create(dir, quiet)?;
-    let (traj, stats) = native::run(case, &folder, threads)?;
+/// Runs a case natively into `dir` (or resumes the run there) and writes `metrics.json`.
+pub fn run_native(case: &Case, dir: &Path, opts: &native::RunOptions, quiet: bool) -> Result<()> {
+    let folder = if opts.resume {
+        RunFolder::resume(dir, quiet)?
+    } else {
+        RunFolder::create(dir, quiet)?
+    };
+    let (traj, stats) = native::run_with(case, &folder, opts).inspect_err(|e| {
+        // The log keeps why the run ended (the command line prints it too).
+        folder.note(&format!("demx: {e}"));
+    })?;
     let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
     write_metrics(case, &folder, &traj, "native", stats)?;
     folder.log(&format!("run folder: {}", dir.display()));

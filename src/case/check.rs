@@ -525,6 +525,22 @@ pub fn initial_overlaps(
 pub fn output(ctx: &Ctx, f: &CaseFile, spheres: &[InitialSphere]) -> Result<()> {
     ctx.non_negative("output.snapshot_interval", f.output.snapshot_interval)?;
     ctx.non_negative("output.series_interval", f.output.series_interval)?;
+    if ctx.non_negative("output.checkpoint_interval", f.output.checkpoint_interval)? > 0.0 {
+        // A resumed run reads its snapshots so far back into its trajectory.
+        if !f.output.hdf5 {
+            return Err(ctx.err(
+                "output.checkpoint_interval",
+                "checkpoints need output.hdf5 = true: a resumed run reads the snapshots written \
+                 before the checkpoint back from snapshots/",
+            ));
+        }
+        if f.gas.is_some() {
+            return Err(ctx.err(
+                "output.checkpoint_interval",
+                "checkpoints do not hold the gas phase yet: a run with [gas] cannot be resumed",
+            ));
+        }
+    }
     let ids: HashSet<u64> = spheres.iter().map(|s| s.id).collect();
     for (k, p) in f.output.probes.iter().enumerate() {
         if !ids.contains(p) {

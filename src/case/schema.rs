@@ -457,6 +457,10 @@ pub struct Output {
     /// Write HDF5 snapshots.
     #[serde(default = "yes")]
     pub hdf5: bool,
+    /// Simulated time between checkpoints of a native run (`checkpoints/`, the newest two
+    /// kept), s; 0 = none. `demx run --resume` continues from the newest.
+    #[serde(default)]
+    pub checkpoint_interval: f64,
 }
 
 fn yes() -> bool {
@@ -471,6 +475,7 @@ impl Default for Output {
             probes: Vec::new(),
             vtk: true,
             hdf5: true,
+            checkpoint_interval: 0.0,
         }
     }
 }

@@ -2,13 +2,17 @@
 //!
 //! `run` drives a [`sim::Simulation`] through a case: settling first when the case asks for it,
 //! then the run, recording the time series, probes, snapshots and wall loads into the run folder
-//! and into the common [`Trajectory`].
+//! and into the common [`Trajectory`]. [`guard`] stops a run whose state stops being physical;
+//! with `output.checkpoint_interval` the run writes checkpoints ([`crate::io::checkpoint`]) that
+//! `demx run --resume` continues from, bitwise as if the run had never stopped.
 
+pub mod guard;
 pub mod neighbor;
 pub mod record;
 pub mod sim;
 pub mod store;
 
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::case::Case;
@@ -16,10 +20,13 @@ use crate::error::{Error, Result};
 use crate::fluid::record::GasRecorder;
 use crate::fluid::GasPhase;
 use crate::geometry::walls::WallMotion;
+use crate::io::checkpoint::{self, Checkpoint};
 use crate::io::packing::write_packing;
+use crate::io::snapshot::write_snapshot;
 use crate::progress::Progress;
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
+use guard::{Guard, Limits, Stop, CHECK_EVERY};
 use record::Recorder;
 pub use sim::Simulation;
 
@@ -42,12 +49,78 @@ pub struct RunStats {
     pub neighbour_builds: u64,
     /// Threads used.
     pub threads: usize,
+    /// The checkpoint step this process resumed from (its wall time and speed cover the steps
+    /// after it).
+    pub resumed_from_step: Option<u64>,
+}
+
+/// How a native run is run, beyond what the case says.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Threads.
+    pub threads: usize,
+    /// What the guards allow.
+    pub limits: Limits,
+    /// Continue from the newest checkpoint in the run folder.
+    pub resume: bool,
+}
+
+impl RunOptions {
+    /// A fresh run on `threads` threads with the default guards.
+    pub fn new(threads: usize) -> RunOptions {
+        RunOptions {
+            threads,
+            limits: Limits::default(),
+            resume: false,
+        }
+    }
+}
+
+/// Where a run folder keeps its checkpoints.
+pub fn checkpoint_dir(dir: &Path) -> PathBuf {
+    dir.join("checkpoints")
+}
+
+/// The case file the run in `dir` was started with, from its newest checkpoint.
+pub fn checkpointed_case(dir: &Path) -> Result<PathBuf> {
+    let (_, c) = checkpoint::latest(&checkpoint_dir(dir))
+        .map_err(|e| Error::Run(format!("cannot resume: {e}")))?;
+    Ok(PathBuf::from(c.case_path))
+}
+
+/// Writes the last state that passed the guards as `snapshots/NAME_STEP.h5` and returns the
+/// run's error: the guard's message and where that state is.
+fn stopped(folder: &RunFolder, stop: Stop, name: &str) -> Error {
+    let Stop { message, last_good } = stop;
+    let kept = folder
+        .path(&format!("snapshots/{name}_{:09}.h5", last_good.step))
+        .and_then(|p| {
+            write_snapshot(&p, &last_good)
+                .map(|()| p)
+                .map_err(|e| Error::Run(e.to_string()))
+        });
+    match kept {
+        Ok(p) => Error::Run(format!(
+            "{message}. The last state that passed every check (step {}, t = {:e} s) is in {}",
+            last_good.step,
+            last_good.time,
+            p.display()
+        )),
+        Err(e) => Error::Run(format!(
+            "{message}. The last good state could not be kept: {e}"
+        )),
+    }
 }
 
 /// Settles the case's inserted particles under gravity until their kinetic energy per particle
 /// falls below the threshold (or the time limit passes), and returns the case starting from the
 /// settled packing.
 pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
+    settle_with(case, folder, Limits::default())
+}
+
+/// [`settle`] under the given guard limits.
+pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Case> {
     let Some(st) = &case.settle else {
         return Ok(case.clone());
     };
@@ -59,7 +132,11 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
         w.removed_at = None;
         w.motion = WallMotion::Fixed;
     }
+    let mut guard = Guard::new(case, &mut sim, limits, st.max_time);
     sim.prepare();
+    guard
+        .start(&sim)
+        .map_err(|s| stopped(folder, s, "last_good_settle"))?;
     let n = sim.particles.len().max(1) as f64;
     let steps = (st.max_time / case.dt).ceil() as u64;
     let check = ((1e-3 / case.dt).round() as u64).max(1);
@@ -86,10 +163,20 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
     };
     let mut progress = Progress::new("settle", steps);
     let mut settled = false;
+    let name = "last_good_settle";
     for k in 0..steps {
         sim.step();
+        guard
+            .after_step(&sim)
+            .map_err(|s| stopped(folder, s, name))?;
+        if (k + 1) % CHECK_EVERY == 0 {
+            guard.check(&sim).map_err(|s| stopped(folder, s, name))?;
+        }
         if (k + 1) % check == 0 {
             let e = sim.energies();
+            guard
+                .check_energy(&sim, e)
+                .map_err(|s| stopped(folder, s, name))?;
             progress.set(k + 1);
             if sim.time >= min_time && (e[0] + e[1]) / n < st.kinetic_energy_per_particle {
                 settled = true;
@@ -97,6 +184,7 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
             }
         }
     }
+    guard.check(&sim).map_err(|s| stopped(folder, s, name))?;
     progress.finish();
     let e = sim.energies();
     folder.log(&format!(
@@ -120,51 +208,225 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
 
 /// Runs a case natively, writing the run folder's files; returns the trajectory and statistics.
 pub fn run(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Trajectory, RunStats)> {
+    run_with(case, folder, &RunOptions::new(threads))
+}
+
+/// [`run`] with options: guard limits, or a resume from the run folder's newest checkpoint.
+pub fn run_with(
+    case: &Case,
+    folder: &RunFolder,
+    opts: &RunOptions,
+) -> Result<(Trajectory, RunStats)> {
+    let threads = opts.threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| Error::Run(format!("cannot start {threads} threads: {e}")))?;
-    pool.install(|| run_in_pool(case, folder, threads))
+    pool.install(|| run_in_pool(case, folder, opts))
 }
 
-fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Trajectory, RunStats)> {
+/// The newest checkpoint of the run folder, refused unless it was written for this very case.
+fn load_checkpoint(case: &Case, folder: &RunFolder) -> Result<Checkpoint> {
+    let (path, c) = checkpoint::latest(&checkpoint_dir(&folder.dir))
+        .map_err(|e| Error::Run(format!("cannot resume: {e}")))?;
+    if c.case_text != case.source {
+        let (old, new) = (c.case_text.lines(), case.source.lines());
+        let line = old
+            .clone()
+            .zip(new.clone())
+            .take_while(|(a, b)| a == b)
+            .count()
+            + 1;
+        return Err(Error::input(
+            &case.path,
+            "case",
+            format!(
+                "is not the case the run in {} was started with ({} holds {} from {}; this file \
+                 is {}, differing from line {line}): resume with that case file unchanged, or \
+                 start a new run in another folder",
+                folder.dir.display(),
+                path.display(),
+                checkpoint::fingerprint(&c.case_text),
+                c.case_path,
+                checkpoint::fingerprint(&case.source)
+            ),
+        ));
+    }
+    if c.dt.to_bits() != case.dt.to_bits() {
+        return Err(Error::Run(format!(
+            "cannot resume: {} was written with dt = {:e} s, this build derives {:e} s from the \
+             same case; resume with the demx that started the run",
+            path.display(),
+            c.dt,
+            case.dt
+        )));
+    }
+    // Temporaries of writes the stopped process did not finish are garbage now (the lock says
+    // no other process writes here).
+    for sub in ["", "snapshots", "vtk", "checkpoints"] {
+        let Ok(entries) = std::fs::read_dir(folder.dir.join(sub)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') && name.contains(".tmp-") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    folder.log(&format!(
+        "resuming from {} (step {}, t = {:e} s)",
+        path.display(),
+        c.sim.step,
+        c.sim.time
+    ));
+    Ok(c)
+}
+
+/// Writes a checkpoint of the run at its current step, keeping the newest two.
+fn write_checkpoint(
+    case: &Case,
+    folder: &RunFolder,
+    sim: &Simulation,
+    rec: &mut Recorder,
+    guard: &Guard,
+) -> Result<()> {
+    let (series, snapshots) = rec.sync()?;
+    let case_path = std::path::absolute(&case.path).unwrap_or_else(|_| case.path.clone());
+    let c = Checkpoint {
+        dt: case.dt,
+        case_path: case_path.to_string_lossy().into_owned(),
+        case_text: case.source.clone(),
+        sim: sim.state(),
+        guard: guard.state(),
+        series,
+        snapshots,
+    };
+    let dir = checkpoint_dir(&folder.dir);
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let p = dir.join(checkpoint::file_name(sim.step));
+    checkpoint::write_checkpoint(&p, &c).map_err(|e| {
+        Error::Run(format!(
+            "writing a checkpoint: {}",
+            checkpoint::describe(&e)
+        ))
+    })?;
+    checkpoint::prune(&dir).map_err(|e| Error::io(&dir, e))
+}
+
+fn run_in_pool(
+    case: &Case,
+    folder: &RunFolder,
+    opts: &RunOptions,
+) -> Result<(Trajectory, RunStats)> {
+    let threads = opts.threads;
     folder.log(&format!("case {} ({})", case.name(), case.path.display()));
     folder.log(&format!("time step: {}", case.timestep.describe()));
     for note in &case.notes {
         folder.log(note);
     }
-    let case = settle(case, folder)?;
-    let mut sim = Simulation::new(&case);
-    let mut rec = Recorder::new(&case, folder)?;
-    let mut gas_rec = couple_gas(&case, folder, &mut sim)?;
+    let resume = if opts.resume {
+        Some(load_checkpoint(case, folder)?)
+    } else {
+        None
+    };
+    let settled;
+    let case = match resume {
+        // The checkpoint holds the settled particles.
+        Some(_) => case,
+        None => {
+            settled = settle_with(case, folder, opts.limits)?;
+            &settled
+        }
+    };
+    let mut sim = Simulation::new(case);
+    let mut rec = match &resume {
+        Some(c) => Recorder::resume(case, folder, c)?,
+        None => Recorder::new(case, folder)?,
+    };
+    let mut gas_rec = couple_gas(case, folder, &mut sim)?;
     sim.measure_dissipation_every = rec.series_every();
     let start = Instant::now();
-    sim.prepare();
-    let out0 = Instant::now();
-    rec.record(&mut sim, false)?;
-    record_gas(&mut gas_rec, &sim, false)?;
-    let mut output_time = out0.elapsed().as_secs_f64();
+    let mut output_time = 0.0;
+    let name = "last_good";
+    // A guard that stops the run keeps what was recorded: the files are finished and renamed.
+    let fail = |rec: Recorder, sim: &Simulation, s: Stop| {
+        let e = stopped(folder, s, name);
+        if let Err(f) = rec.finish(sim) {
+            folder.log(&format!("finishing the outputs: {f}"));
+        }
+        e
+    };
+    let mut guard = match &resume {
+        Some(c) => {
+            sim.restore(&c.sim)
+                .map_err(|e| Error::Run(format!("cannot resume from the checkpoint: {e}")))?;
+            Guard::resume(case, &mut sim, opts.limits, c.guard)
+        }
+        None => {
+            let duration = case.steps as f64 * case.dt;
+            let mut guard = Guard::new(case, &mut sim, opts.limits, duration);
+            sim.prepare();
+            if let Err(s) = guard.start(&sim) {
+                return Err(fail(rec, &sim, s));
+            }
+            let out0 = Instant::now();
+            rec.record(&mut sim, false)?;
+            record_gas(&mut gas_rec, &sim, false)?;
+            output_time += out0.elapsed().as_secs_f64();
+            guard
+        }
+    };
+    let first = sim.step;
+    let interval = case.file.output.checkpoint_interval;
+    let checkpoint_every = (interval > 0.0).then(|| ((interval / case.dt).round() as u64).max(1));
     folder.log(&format!(
-        "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s)",
+        "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s){}",
         sim.particles.len(),
         sim.walls.len(),
         case.steps,
-        case.dt
+        case.dt,
+        checkpoint_every.map_or(String::new(), |k| format!(
+            ", a checkpoint every {k} steps in {}",
+            checkpoint_dir(&folder.dir).display()
+        ))
     ));
     let mut progress = Progress::new("run", case.steps);
-    for k in 0..case.steps {
+    progress.set(first);
+    for k in first..case.steps {
         sim.step();
+        if let Err(s) = guard.after_step(&sim) {
+            return Err(fail(rec, &sim, s));
+        }
+        let last = k + 1 == case.steps;
         let t = Instant::now();
-        rec.record(&mut sim, k + 1 == case.steps)?;
-        record_gas(&mut gas_rec, &sim, k + 1 == case.steps)?;
+        let energies = rec.record(&mut sim, last)?;
+        record_gas(&mut gas_rec, &sim, last)?;
         output_time += t.elapsed().as_secs_f64();
+        let checked = match energies {
+            Some(e) => guard.check_energy(&sim, e),
+            None => Ok(()),
+        }
+        .and_then(|()| {
+            if (k + 1) % CHECK_EVERY == 0 || last {
+                guard.check(&sim)
+            } else {
+                Ok(())
+            }
+        });
+        if let Err(s) = checked {
+            return Err(fail(rec, &sim, s));
+        }
         if (k + 1) % 256 == 0 {
             progress.set(k + 1);
-            check_state(&sim)?;
+        }
+        if checkpoint_every.is_some_and(|n| (k + 1) % n == 0) && !last {
+            let t = Instant::now();
+            write_checkpoint(case, folder, &sim, &mut rec, &guard)?;
+            output_time += t.elapsed().as_secs_f64();
         }
     }
     progress.finish();
-    check_state(&sim)?;
     let wall_time = start.elapsed().as_secs_f64();
     sim.timers.output = output_time;
     let traj = rec.finish(&sim)?;
@@ -173,12 +435,13 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
     }
     let t = sim.timers;
     let steps = case.steps;
+    let stepped = steps - first;
     let stats = RunStats {
         particles: sim.particles.len(),
         steps,
         dt: case.dt,
         wall_time_s: wall_time,
-        particle_steps_per_s: sim.particles.len() as f64 * steps as f64 / wall_time.max(1e-12),
+        particle_steps_per_s: sim.particles.len() as f64 * stepped as f64 / wall_time.max(1e-12),
         stages: [
             ("neighbour".into(), t.neighbour),
             ("contacts".into(), t.contacts),
@@ -188,10 +451,11 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
         ],
         neighbour_builds: sim.counts.builds,
         threads,
+        resumed_from_step: resume.as_ref().map(|c| c.sim.step),
     };
     folder.log(&format!(
         "done: {} steps in {:.3} s, {:.4e} particle-steps/s, {} neighbour builds",
-        steps, wall_time, stats.particle_steps_per_s, stats.neighbour_builds
+        stepped, wall_time, stats.particle_steps_per_s, stats.neighbour_builds
     ));
     for (name, secs) in &stats.stages {
         folder.log(&format!(
@@ -200,25 +464,6 @@ fn run_in_pool(case: &Case, folder: &RunFolder, threads: usize) -> Result<(Traje
         ));
     }
     Ok((traj, stats))
-}
-
-/// Stops a run whose state is no longer physical, naming the particle and the likely cause.
-fn check_state(sim: &Simulation) -> Result<()> {
-    let p = &sim.particles;
-    for i in 0..p.len() {
-        let bad = p.pos[i]
-            .iter()
-            .chain(p.vel[i].iter())
-            .any(|x| !x.is_finite());
-        if bad {
-            return Err(Error::Run(format!(
-                "particle {} has a non-finite position or velocity at step {} (t = {:e} s): \
-                 the time step is probably too large for the stiffness",
-                p.id[i], sim.step, sim.time
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// Gives `sim` the case's gas phase, if it has one (issue 7), and returns its recorder.

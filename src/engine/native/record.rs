@@ -1,7 +1,12 @@
 //! Recording a native run: time series (CSV), probes, wall loads, HDF5 snapshots and VTK files,
 //! and the same data as the common trajectory.
+//!
+//! A run resumed from a checkpoint goes on writing the partial series files the stopped run
+//! left, cut back to what the checkpoint saw, and reads its trajectory so far back from them and
+//! from the HDF5 snapshots: CSV numbers and HDF5 values both round-trip exactly, so the resumed
+//! run's files and metrics are the uninterrupted run's.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::sim::Simulation;
 use crate::case::Case;
@@ -9,12 +14,16 @@ use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
 use crate::geometry::walls::{case_spread, particle_spread};
 use crate::io::atomic::write_atomic;
+use crate::io::checkpoint::{Checkpoint, SeriesProgress};
 use crate::io::series::SeriesWriter;
-use crate::io::snapshot::write_snapshot;
+use crate::io::snapshot::{read_snapshot, write_snapshot};
 use crate::io::vtk::{write_particles_vtu, write_pvd, write_triangles_vtu};
 use crate::physics::conversions::sphere_mass;
 use crate::run_folder::RunFolder;
 use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
+
+/// How far a recorder has written: each series file, and the snapshots (step, time).
+pub type Written = (Vec<SeriesProgress>, Vec<(u64, f64)>);
 
 /// Writes a run's outputs as it goes.
 pub struct Recorder<'a> {
@@ -39,30 +48,121 @@ fn io(path: PathBuf) -> impl Fn(std::io::Error) -> Error {
     move |e| Error::io(&path, e)
 }
 
+const ENERGY_COLUMNS: [&str; 7] = [
+    "time",
+    "kinetic_translational",
+    "kinetic_rotational",
+    "potential_gravity",
+    "particle_contacts",
+    "wall_contacts",
+    "dissipation",
+];
+const PROBE_COLUMNS: [&str; 14] = [
+    "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz",
+];
+
+/// Where a series file comes from: a new file, or the partial file of a checkpointed run.
+fn open_series(
+    folder: &RunFolder,
+    rel: &str,
+    name: &str,
+    columns: &[&str],
+    resume: Option<&Checkpoint>,
+) -> Result<(SeriesWriter, Vec<Vec<f64>>)> {
+    let path = folder.path(rel)?;
+    let Some(c) = resume else {
+        let w = SeriesWriter::create(&path, columns).map_err(io(path))?;
+        return Ok((w, Vec::new()));
+    };
+    let s = c.series.iter().find(|s| s.name == name).ok_or_else(|| {
+        Error::Run(format!(
+            "the checkpoint does not say how far {rel} was written"
+        ))
+    })?;
+    let partial = folder.dir.join(&s.partial);
+    let w = SeriesWriter::reopen(&path, &partial, s.bytes, columns.len())
+        .map_err(io(partial.clone()))?;
+    let rows = read_rows(&partial, s.bytes)?;
+    if rows.len() as u64 != s.rows || rows.iter().any(|r| r.len() != columns.len()) {
+        return Err(Error::Run(format!(
+            "{}: holds {} rows of {} columns where the checkpoint counted {} rows",
+            partial.display(),
+            rows.len(),
+            columns.len(),
+            s.rows
+        )));
+    }
+    Ok((w, rows))
+}
+
+/// The rows (header skipped) of the first `len` bytes of a series file.
+fn read_rows(path: &Path, len: u64) -> Result<Vec<Vec<f64>>> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = bytes.get(..len as usize).unwrap_or(&bytes);
+    let mut reader = csv::ReaderBuilder::new().from_reader(bytes);
+    let bad = |what: String| Error::Run(format!("{}: {what}", path.display()));
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| bad(e.to_string()))?;
+        let row = record
+            .iter()
+            .map(|f| {
+                f.parse::<f64>()
+                    .map_err(|_| bad(format!("`{f}` is not a number")))
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+fn triple(r: &[f64]) -> [f64; 3] {
+    [r[0], r[1], r[2]]
+}
+
 impl<'a> Recorder<'a> {
     /// Opens the series files and writes the case and the walls' geometry.
     pub fn new(case: &Case, folder: &'a RunFolder) -> Result<Recorder<'a>> {
-        folder.write("case.toml", case.source.as_bytes())?;
+        Recorder::open(case, folder, None)
+    }
+
+    /// Goes on recording a run from a checkpoint: the series files continue from where the
+    /// checkpoint saw them, and the trajectory so far is read back from them and from the
+    /// snapshots.
+    pub fn resume(case: &Case, folder: &'a RunFolder, c: &Checkpoint) -> Result<Recorder<'a>> {
+        Recorder::open(case, folder, Some(c))
+    }
+
+    fn open(
+        case: &Case,
+        folder: &'a RunFolder,
+        resume: Option<&Checkpoint>,
+    ) -> Result<Recorder<'a>> {
+        // A resumed run finds the case and the walls' starting surfaces written already (drawn
+        // over the settled packing, which only the stopped run had).
+        if resume.is_none() {
+            folder.write("case.toml", case.source.as_bytes())?;
+            // Walls in their starting position, as STL (the body frame every engine receives).
+            for w in &case.walls {
+                let (centre, extent) = case_spread(case);
+                let tris = w.surface_triangles(0.0, &centre, extent);
+                let p = folder.path(&format!("walls/{}.stl", w.name))?;
+                write_atomic(&p, |f| write_stl_ascii(f, &w.name, &tris)).map_err(io(p))?;
+            }
+        }
         let every = |interval: f64| ((interval / case.dt).round() as u64).max(1);
         let series_every = every(case.file.output.series_interval);
         let snapshot_every = (case.file.output.snapshot_interval > 0.0)
             .then(|| every(case.file.output.snapshot_interval));
-        let p = folder.path("series/energy.csv")?;
-        let energy = SeriesWriter::create(
-            &p,
-            &[
-                "time",
-                "kinetic_translational",
-                "kinetic_rotational",
-                "potential_gravity",
-                "particle_contacts",
-                "wall_contacts",
-                "dissipation",
-            ],
-        )
-        .map_err(io(p))?;
-        let walls = if case.walls.is_empty() {
-            None
+        let (energy, energy_rows) = open_series(
+            folder,
+            "series/energy.csv",
+            "energy",
+            &ENERGY_COLUMNS,
+            resume,
+        )?;
+        let (walls, wall_rows) = if case.walls.is_empty() {
+            (None, Vec::new())
         } else {
             let mut cols = vec!["time".to_string()];
             for w in &case.walls {
@@ -71,8 +171,8 @@ impl<'a> Recorder<'a> {
                 }
             }
             let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
-            let p = folder.path("series/walls.csv")?;
-            Some(SeriesWriter::create(&p, &cols).map_err(io(p))?)
+            let (w, rows) = open_series(folder, "series/walls.csv", "walls", &cols, resume)?;
+            (Some(w), rows)
         };
         let mut probe_ids = case.file.output.probes.clone();
         if let Some(crate::case::Analysis::Impact {
@@ -85,29 +185,19 @@ impl<'a> Recorder<'a> {
                 }
             }
         }
-        let probes = if probe_ids.is_empty() {
-            None
+        let (probes, probe_rows) = if probe_ids.is_empty() {
+            (None, Vec::new())
         } else {
-            let p = folder.path("series/probes.csv")?;
-            Some(
-                SeriesWriter::create(
-                    &p,
-                    &[
-                        "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx",
-                        "fy", "fz",
-                    ],
-                )
-                .map_err(io(p))?,
-            )
+            let (w, rows) = open_series(
+                folder,
+                "series/probes.csv",
+                "probes",
+                &PROBE_COLUMNS,
+                resume,
+            )?;
+            (Some(w), rows)
         };
-        // Walls in their starting position, as STL (the body frame every engine receives).
-        for w in &case.walls {
-            let (centre, extent) = case_spread(case);
-            let tris = w.surface_triangles(0.0, &centre, extent);
-            let p = folder.path(&format!("walls/{}.stl", w.name))?;
-            write_atomic(&p, |f| write_stl_ascii(f, &w.name, &tris)).map_err(io(p))?;
-        }
-        let probes_meta = probe_ids
+        let mut probes_meta: Vec<Probe> = probe_ids
             .iter()
             .map(|id| {
                 let s = case.spheres.iter().find(|s| s.id == *id);
@@ -121,11 +211,68 @@ impl<'a> Recorder<'a> {
                 }
             })
             .collect();
+        // The trajectory so far, from the files (nothing when starting).
+        let series: Vec<SeriesRow> = energy_rows
+            .iter()
+            .map(|r| SeriesRow {
+                time: r[0],
+                kinetic: r[1],
+                rotational: r[2],
+                potential: r[3],
+                particle_contacts: r[4] as u64,
+                wall_contacts: r[5] as u64,
+                dissipation: (!r[6].is_nan()).then_some(r[6]),
+            })
+            .collect();
+        let mut wall_series: Vec<(String, Vec<WallSample>)> = case
+            .walls
+            .iter()
+            .map(|w| (w.name.clone(), Vec::new()))
+            .collect();
+        for r in &wall_rows {
+            for (k, (_, samples)) in wall_series.iter_mut().enumerate() {
+                samples.push(WallSample {
+                    time: r[0],
+                    force: triple(&r[1 + 6 * k..]),
+                    torque: triple(&r[4 + 6 * k..]),
+                });
+            }
+        }
+        for r in &probe_rows {
+            let id = r[1] as u64;
+            let Some(probe) = probes_meta.iter_mut().find(|p| p.id == id) else {
+                return Err(Error::Run(format!(
+                    "series/probes.csv names particle {id}, which is not a probe of the case"
+                )));
+            };
+            probe.samples.push(ProbeSample {
+                time: r[0],
+                position: triple(&r[2..]),
+                velocity: triple(&r[5..]),
+                spin: triple(&r[8..]),
+                force: triple(&r[11..]),
+            });
+        }
+        let vtk = case.file.output.vtk;
+        let mut frames = Vec::new();
+        let (mut pvd, mut walls_pvd) = (Vec::new(), Vec::new());
+        for &(step, time) in resume.map_or(&[][..], |c| &c.snapshots[..]) {
+            let p = folder.dir.join(format!("snapshots/snap_{step:09}.h5"));
+            frames.push(read_snapshot(&p).map_err(|e| {
+                Error::Run(format!("cannot read back the snapshot of step {step}: {e}"))
+            })?);
+            if vtk {
+                pvd.push((time, format!("particles_{step:09}.vtu")));
+                if !case.walls.is_empty() {
+                    walls_pvd.push((time, format!("walls_{step:09}.vtu")));
+                }
+            }
+        }
         Ok(Recorder {
             folder,
             series_every,
             snapshot_every,
-            vtk: case.file.output.vtk,
+            vtk,
             hdf5: case.file.output.hdf5,
             energy,
             walls,
@@ -137,18 +284,14 @@ impl<'a> Recorder<'a> {
                 engine: "native".into(),
                 dt: case.dt,
                 probes: probes_meta,
-                series: Vec::new(),
-                walls: case
-                    .walls
-                    .iter()
-                    .map(|w| (w.name.clone(), Vec::new()))
-                    .collect(),
-                frames: Vec::new(),
-                last: None,
+                series,
+                walls: wall_series,
+                last: frames.last().cloned(),
+                frames,
             },
-            pvd: Vec::new(),
-            walls_pvd: Vec::new(),
-            last_snapshot: None,
+            pvd,
+            walls_pvd,
+            last_snapshot: resume.and_then(|c| c.snapshots.last()).map(|s| s.0),
         })
     }
 
@@ -157,11 +300,13 @@ impl<'a> Recorder<'a> {
         self.series_every
     }
 
-    /// Records the current state if it is due (or if `last`).
-    pub fn record(&mut self, sim: &mut Simulation, last: bool) -> Result<()> {
+    /// Records the current state if it is due (or if `last`); returns the energies
+    /// (translational, rotational, potential) when it wrote a series row.
+    pub fn record(&mut self, sim: &mut Simulation, last: bool) -> Result<Option<[f64; 3]>> {
         let step = sim.step;
+        let mut energies = None;
         if step.is_multiple_of(self.series_every) || last {
-            self.series(sim)?;
+            energies = Some(self.series(sim)?);
         }
         let snap_due = match self.snapshot_every {
             Some(k) => step.is_multiple_of(k),
@@ -171,10 +316,47 @@ impl<'a> Recorder<'a> {
             self.snapshot(sim)?;
             self.last_snapshot = Some(step);
         }
-        Ok(())
+        Ok(energies)
     }
 
-    fn series(&mut self, sim: &Simulation) -> Result<()> {
+    /// Pushes every series row written so far to disk, for a checkpoint: how far each file is
+    /// written, and the snapshots taken.
+    pub fn sync(&mut self) -> Result<Written> {
+        let rows = self.traj.series.len() as u64;
+        let probe_rows = self
+            .traj
+            .probes
+            .iter()
+            .map(|p| p.samples.len() as u64)
+            .sum();
+        let mut out = Vec::new();
+        let files = [
+            ("energy", Some(&mut self.energy), rows),
+            ("walls", self.walls.as_mut(), rows),
+            ("probes", self.probes.as_mut(), probe_rows),
+        ];
+        for (name, w, rows) in files {
+            let Some(w) = w else { continue };
+            let (partial, bytes) = w
+                .sync()
+                .map_err(|e| Error::Run(format!("syncing series/{name}.csv: {e}")))?;
+            let partial = partial
+                .strip_prefix(&self.folder.dir)
+                .unwrap_or(&partial)
+                .to_string_lossy()
+                .into_owned();
+            out.push(SeriesProgress {
+                name: name.into(),
+                partial,
+                bytes,
+                rows,
+            });
+        }
+        let snaps = self.traj.frames.iter().map(|f| (f.step, f.time)).collect();
+        Ok((out, snaps))
+    }
+
+    fn series(&mut self, sim: &Simulation) -> Result<[f64; 3]> {
         let e = sim.energies();
         let row = SeriesRow {
             time: sim.time,
@@ -241,7 +423,7 @@ impl<'a> Recorder<'a> {
                 self.traj.probes[k].samples.push(s);
             }
         }
-        Ok(())
+        Ok(e)
     }
 
     fn snapshot(&mut self, sim: &Simulation) -> Result<()> {

@@ -8,6 +8,7 @@
 //! over particles (energies, wall loads) are reduced block by block in block order. Hence the same
 //! case gives bitwise the same result on any number of threads.
 
+use std::collections::HashMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -21,6 +22,7 @@ use crate::case::{Case, Integrator, LawKind};
 use crate::geometry::mesh::MeshContact;
 use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
+use crate::io::checkpoint::{PairSpring, ParticleState, SimState, WallSpring};
 use crate::physics::contact::{
     hertz_coefficients, linear_coefficients, normal_force, tangential_force, Coefficients,
     CoulombLimit, HertzParams, LeverArm, LinearParams,
@@ -121,6 +123,56 @@ pub struct Counts {
     pub pairs: u64,
 }
 
+/// What a contact touches besides the particle an [`Alarm`] names.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Touching {
+    /// Another particle (its id).
+    Particle(u64),
+    /// A wall (its index in the case).
+    Wall(u32),
+}
+
+/// Something the force passes or a neighbour list rebuild saw that makes the state unphysical;
+/// the run's guards turn it into a message and stop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Alarm {
+    /// A contact overlaps by more than [`Simulation::overlap_limit`] of the smaller radius
+    /// (the largest such overlap of the step).
+    Overlap {
+        /// The particle.
+        id: u64,
+        /// What it overlaps.
+        other: Touching,
+        /// The overlap as a fraction of the smaller radius (the particle's, for a wall).
+        fraction: f64,
+    },
+    /// A particle's centre is not a finite number.
+    NonFinite {
+        /// The particle.
+        id: u64,
+    },
+    /// A particle's centre left [`Simulation::domain`].
+    LeftDomain {
+        /// The particle.
+        id: u64,
+        /// Where it was, m.
+        position: [f64; 3],
+    },
+}
+
+/// The largest overlap beyond the limit seen in one block: (fraction, particle, other).
+type Worst = Option<(f64, u32, Touching)>;
+
+/// Keeps the larger of two block results; the earlier block wins a tie, so the choice does not
+/// depend on the thread count.
+fn worse(a: Worst, b: Worst) -> Worst {
+    match (a, b) {
+        (Some(x), Some(y)) if y.0 > x.0 => Some(y),
+        (Some(x), _) => Some(x),
+        (None, y) => y,
+    }
+}
+
 /// A running native simulation.
 pub struct Simulation {
     /// The particles (in the engine's internal order).
@@ -145,6 +197,14 @@ pub struct Simulation {
     /// Measure [`Simulation::dissipation`] on force evaluations at multiples of this many steps
     /// (0 = never): it costs a little in the pair loop, so only when it is recorded.
     pub measure_dissipation_every: u64,
+    /// Largest overlap of a contact as a fraction of the smaller radius before the force passes
+    /// raise an [`Alarm`] (infinite: never).
+    pub overlap_limit: f64,
+    /// The box (lower and upper corner, m) a particle's centre must stay in, checked at every
+    /// neighbour list rebuild (a particle leaving it must move far, so it triggers one). `None`:
+    /// only finiteness is checked.
+    pub domain: Option<[[f64; 3]; 2]>,
+    alarm: Option<Alarm>,
     measuring: bool,
     pair_dissipation: f64,
     /// The elastic part of the contact force on each particle, filled when measuring (see
@@ -314,6 +374,9 @@ impl Simulation {
             counts: Counts::default(),
             dissipation: None,
             measure_dissipation_every: 0,
+            overlap_limit: f64::INFINITY,
+            domain: None,
+            alarm: None,
             measuring: false,
             pair_dissipation: 0.0,
             elastic: Vec::new(),
@@ -379,6 +442,13 @@ impl Simulation {
     /// Sorts particles by cell, rebuilds the pair list and wall candidates, and carries every
     /// tangential spring over to the new order.
     fn rebuild(&mut self) {
+        // A particle at infinity would make the cell grid search forever for a cell size, and
+        // one far away makes every cell huge: stop here, keeping the old list, and let the guard
+        // report it.
+        if let Some(a) = self.misplaced() {
+            self.alarm.get_or_insert(a);
+            return;
+        }
         let n = self.particles.len();
         let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
         let grid = CellGrid::new(&self.particles.pos, 2.0 * rmax + self.skin);
@@ -427,7 +497,9 @@ impl Simulation {
                 self.touch[q] = 1;
             }
         }
-        self.build_wall_candidates();
+        self.pos_at_build = self.particles.pos.clone();
+        self.time_at_build = self.time;
+        self.set_wall_candidates(self.time);
         // A particle out of reach of every wall at a build cannot touch one before the next.
         self.wall_history = self
             .wall_particles
@@ -439,23 +511,48 @@ impl Simulation {
             .collect();
         self.wall_force = vec![[0.0; 3]; self.wall_particles.len()];
         self.wall_torque = vec![[0.0; 3]; self.wall_particles.len()];
-        self.pos_at_build = self.particles.pos.clone();
-        self.time_at_build = self.time;
-        let reach = rmax + self.skin;
-        self.wall_speed = self
-            .walls
-            .iter()
-            .map(|w| w.surface_speed_bound(self.particles.pos.iter(), reach))
-            .collect();
+        self.set_wall_speed();
         self.counts.builds += 1;
         self.counts.pairs = m as u64;
     }
 
-    fn build_wall_candidates(&mut self) {
+    /// A bound of each wall's surface speed near the particles at the last build.
+    fn set_wall_speed(&mut self) {
+        let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let reach = rmax + self.skin;
+        self.wall_speed = self
+            .walls
+            .iter()
+            .map(|w| w.surface_speed_bound(self.pos_at_build.iter(), reach))
+            .collect();
+    }
+
+    /// The first particle (in internal order) whose centre is not finite or lies outside the
+    /// domain.
+    fn misplaced(&self) -> Option<Alarm> {
+        let p = &self.particles;
+        (0..p.len()).find_map(|i| {
+            let x = p.pos[i];
+            if !x.iter().all(|v| v.is_finite()) {
+                return Some(Alarm::NonFinite { id: p.id[i] });
+            }
+            let [lo, hi] = self.domain?;
+            (0..3)
+                .any(|k| x[k] < lo[k] || x[k] > hi[k])
+                .then_some(Alarm::LeftDomain {
+                    id: p.id[i],
+                    position: x,
+                })
+        })
+    }
+
+    /// Finds the walls within reach of each particle as they stand at the last build (the
+    /// particles at `pos_at_build`, the walls at time `t`).
+    fn set_wall_candidates(&mut self, t: f64) {
         let n = self.particles.len();
         let walls = &self.walls;
-        let p = &self.particles;
-        let t = self.time;
+        let radius = &self.particles.radius;
+        let pos = &self.pos_at_build;
         let skin = self.skin;
         type Found = (Vec<u32>, Vec<u32>, Vec<WallCandidate>, Vec<u32>);
         let blocks: Vec<Found> = (0..n.div_ceil(BLOCK))
@@ -466,9 +563,9 @@ impl Simulation {
                 let mut found = Vec::new();
                 for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                     let before = cands.len();
-                    let c = Vec3::new(p.pos[i][0], p.pos[i][1], p.pos[i][2]);
+                    let c = Vec3::new(pos[i][0], pos[i][1], pos[i][2]);
                     for (w, wall) in walls.iter().enumerate() {
-                        if wall.candidates(t, &c, p.radius[i] + skin, &mut found) {
+                        if wall.candidates(t, &c, radius[i] + skin, &mut found) {
                             let start = tris.len() as u32;
                             tris.extend_from_slice(&found);
                             cands.push(WallCandidate {
@@ -532,6 +629,7 @@ impl Simulation {
         let block = self.list.block;
         let nblocks = n.div_ceil(block);
         let Particles {
+            id,
             pos,
             vel,
             omega,
@@ -542,11 +640,12 @@ impl Simulation {
             torque,
             ..
         } = &mut self.particles;
-        let (pos, vel, omega, radius, mass, material) =
-            (&*pos, &*vel, &*omega, &*radius, &*mass, &*material);
+        let (id, pos, vel, omega, radius, mass, material) =
+            (&*id, &*pos, &*vel, &*omega, &*radius, &*mass, &*material);
         let list = &self.list;
         let (hertz, attraction, dt, nm) = (self.hertz, self.attraction, self.dt, self.n_materials);
         let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
+        let limit = self.overlap_limit;
         let pp = &self.pp;
         // Split the per-pair and per-particle outputs into the blocks' disjoint ranges.
         let mut jobs = Vec::with_capacity(nblocks);
@@ -576,12 +675,13 @@ impl Simulation {
                 jobs.push((lo, hi, s, to, f, tq, fo, tor));
             }
         }
-        let (contacts, power) = jobs
+        let (contacts, power, worst) = jobs
             .into_par_iter()
             .map(|(lo, hi, shear, touch, fj, tj, force, torque)| {
                 let base = list.row_start[lo] as usize;
                 let mut contacts = 0u64;
                 let mut power = 0.0;
+                let mut worst: Worst = None;
                 // Partners inside the block get their share here, in row order; the others
                 // through the per-pair store and the gather.
                 force.fill([0.0; 3]);
@@ -633,6 +733,13 @@ impl Simulation {
                         let inv = 1.0 / dist;
                         let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
                         let overlap = rs - dist;
+                        // One comparison per contact: the guard against a time step too large
+                        // or a stiffness too low costs next to nothing.
+                        let rmin = ri.min(rj);
+                        if overlap > limit * rmin {
+                            let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
+                            worst = worse(worst, here);
+                        }
                         let ci = ri - lever * overlap;
                         let cj = rj - lever * overlap;
                         let vj = vel[j];
@@ -680,14 +787,17 @@ impl Simulation {
                     add_to(&mut force[i - lo], &fi);
                     add_to(&mut torque[i - lo], &ti);
                 }
-                (contacts, power)
+                (contacts, power, worst)
             })
             .collect::<Vec<_>>()
             .into_iter()
             // Summed in block order, so the figure does not depend on the thread count.
-            .fold((0u64, 0.0), |(c, p), (cb, pb)| (c + cb, p + pb));
+            .fold((0u64, 0.0, None), |(c, p, w), (cb, pb, wb)| {
+                (c + cb, p + pb, worse(w, wb))
+            });
         self.counts.particle_contacts = contacts;
         self.pair_dissipation = power;
+        self.raise_overlap(worst);
     }
 
     /// Adds the shares of pairs whose row lies in another pair block.
@@ -750,9 +860,10 @@ impl Simulation {
             self.time,
         );
         let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
+        let limit = self.overlap_limit;
         let pw = &self.pw;
         type Elastic = Vec<(u32, [f64; 3])>;
-        let per_block: Vec<(Vec<WallLoad>, u64, f64, Elastic)> = self
+        let per_block: Vec<(Vec<WallLoad>, u64, f64, Worst, Elastic)> = self
             .wall_force
             .par_chunks_mut(WALL_BLOCK)
             .zip(self.wall_torque.par_chunks_mut(WALL_BLOCK))
@@ -762,6 +873,7 @@ impl Simulation {
                 let mut loads = vec![WallLoad::default(); nwalls];
                 let mut contacts = 0u64;
                 let mut power = 0.0;
+                let mut worst: Worst = None;
                 let mut elastic: Elastic = Vec::new();
                 let mut scratch: Vec<MeshContact> = Vec::new();
                 let mut found: Vec<WallContact> = Vec::new();
@@ -790,6 +902,11 @@ impl Simulation {
                         let law = &law_row[wall.material as usize];
                         for c in &found {
                             contacts += 1;
+                            if c.overlap > limit * ri {
+                                let here =
+                                    Some((c.overlap / ri, i as u32, Touching::Wall(cand.wall)));
+                                worst = worse(worst, here);
+                            }
                             // The spring of this feature; a contact that moved to a neighbouring
                             // feature (rolling across a mesh edge) keeps the spring it had.
                             let mut shear = hist
@@ -864,7 +981,7 @@ impl Simulation {
                     hist.clear();
                     hist.extend_from_slice(&next);
                 }
-                (loads, contacts, power, elastic)
+                (loads, contacts, power, worst, elastic)
             })
             .collect();
         for (slot, &i) in who.iter().enumerate() {
@@ -874,12 +991,14 @@ impl Simulation {
         let mut loads = vec![WallLoad::default(); nwalls];
         let mut contacts = 0;
         let mut power = 0.0;
+        let mut worst = None;
         if self.measuring {
             self.pair_elastic();
         }
-        for (block, c, p, e) in per_block {
+        for (block, c, p, w, e) in per_block {
             contacts += c;
             power += p;
+            worst = worse(worst, w);
             for (i, f) in e {
                 add_to(&mut self.elastic[i as usize], &f);
             }
@@ -890,9 +1009,26 @@ impl Simulation {
         }
         self.wall_loads = loads;
         self.counts.wall_contacts = contacts;
+        self.raise_overlap(worst);
         if self.measuring {
             self.dissipation = Some(self.pair_dissipation + power);
         }
+    }
+
+    /// Raises the overlap alarm of a pass, unless an earlier alarm is pending.
+    fn raise_overlap(&mut self, worst: Worst) {
+        if let (None, Some((fraction, i, other))) = (self.alarm, worst) {
+            self.alarm = Some(Alarm::Overlap {
+                id: self.particles.id[i as usize],
+                other,
+                fraction,
+            });
+        }
+    }
+
+    /// The first alarm raised since the simulation started (the run stops at it).
+    pub fn alarm(&self) -> Option<Alarm> {
+        self.alarm
     }
 
     /// The elastic part of the particle–particle contact forces on each particle, into
@@ -1084,5 +1220,225 @@ impl Simulation {
     /// Index of a particle by id.
     pub fn index_of(&self, id: u64) -> Option<usize> {
         self.particles.id.iter().position(|&x| x == id)
+    }
+
+    /// The elastic energy stored in the contacts, J: normal springs (½ k_n δ² for the linear law,
+    /// ∫F dδ = 2/5 F δ for Hertz, F ∝ δ^3/2) and tangential springs (½ k_t |ξ|²). One pass over
+    /// the lists, in a fixed order; the guards take it once, at the start, as energy the run may
+    /// release.
+    pub fn elastic_energy(&self) -> f64 {
+        let p = &self.particles;
+        let nm = self.n_materials;
+        let share = if self.hertz { 0.4 } else { 0.5 };
+        let spring = |c: &Coefficients, overlap: f64, shear: &[f64; 3]| {
+            share * c.elastic * overlap + 0.5 * c.k_t * dot(shear, shear)
+        };
+        let mut e = 0.0;
+        for i in 0..self.list.row_start.len().saturating_sub(1) {
+            for q in self.list.row_start[i] as usize..self.list.row_start[i + 1] as usize {
+                let j = self.list.j[q] as usize;
+                let d = sub(&p.pos[j], &p.pos[i]);
+                let rs = p.radius[i] + p.radius[j];
+                let overlap = rs - dot(&d, &d).sqrt();
+                if overlap <= 0.0 {
+                    continue;
+                }
+                let law = &self.pp[p.material[i] as usize * nm + p.material[j] as usize];
+                let r_eff = p.radius[i] * p.radius[j] / rs;
+                let m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+                let c = law.coefficients(self.hertz, overlap, r_eff, m_eff);
+                e += spring(&c, overlap, &self.shear[q]);
+            }
+        }
+        let (mut scratch, mut found) = (Vec::new(), Vec::new());
+        for (slot, &i) in self.wall_particles.iter().enumerate() {
+            let i = i as usize;
+            let centre = Vec3::new(p.pos[i][0], p.pos[i][1], p.pos[i][2]);
+            let cands =
+                &self.cands[self.cand_start[slot] as usize..self.cand_start[slot + 1] as usize];
+            for cand in cands {
+                let wall = &self.walls[cand.wall as usize];
+                if wall.removed_by(self.time) {
+                    continue;
+                }
+                let tris = &self.cand_tris[cand.start as usize..cand.end as usize];
+                wall.contacts(
+                    self.time,
+                    &centre,
+                    p.radius[i],
+                    tris,
+                    &mut scratch,
+                    &mut found,
+                );
+                let law = &self.pw[p.material[i] as usize * nm + wall.material as usize];
+                for c in &found {
+                    let k = law.coefficients(self.hertz, c.overlap, p.radius[i], p.mass[i]);
+                    let shear = self.wall_history[slot]
+                        .iter()
+                        .find(|h| h.wall == cand.wall && h.key == c.key)
+                        .map_or([0.0; 3], |h| h.shear);
+                    e += spring(&k, c.overlap, &shear);
+                }
+            }
+        }
+        e
+    }
+
+    /// The state a checkpoint keeps: particles in internal order, the positions the neighbour
+    /// list was built from, and the springs of touching contacts by identity.
+    pub fn state(&self) -> SimState {
+        let p = &self.particles;
+        let mut pair_springs = Vec::new();
+        for i in 0..self.list.row_start.len().saturating_sub(1) {
+            for q in self.list.row_start[i] as usize..self.list.row_start[i + 1] as usize {
+                if self.touch[q] != 0 {
+                    pair_springs.push(PairSpring {
+                        ids: [p.id[i], p.id[self.list.j[q] as usize]],
+                        shear: self.shear[q],
+                    });
+                }
+            }
+        }
+        let wall_springs = self
+            .wall_particles
+            .iter()
+            .zip(&self.wall_history)
+            .flat_map(|(&i, hist)| {
+                hist.iter().map(move |h| WallSpring {
+                    id: p.id[i as usize],
+                    wall: h.wall,
+                    feature: h.key,
+                    shear: h.shear,
+                })
+            })
+            .collect();
+        SimState {
+            step: self.step,
+            time: self.time,
+            particles: ParticleState {
+                id: p.id.clone(),
+                material: p.material.clone(),
+                radius: p.radius.clone(),
+                mass: p.mass.clone(),
+                inv_mass: p.inv_mass.clone(),
+                inv_inertia: p.inv_inertia.clone(),
+                position: p.pos.clone(),
+                velocity: p.vel.clone(),
+                spin: p.omega.clone(),
+                force: p.force.clone(),
+                torque: p.torque.clone(),
+                position_at_build: self.pos_at_build.clone(),
+            },
+            forces_ready: self.forces_ready,
+            dissipation: self.dissipation,
+            neighbour_builds: self.counts.builds,
+            time_at_build: self.time_at_build,
+            pair_springs,
+            wall_springs,
+        }
+    }
+
+    /// Puts a checkpoint's state into a simulation of the same case, so that stepping on gives
+    /// bitwise what the checkpointed run gave: the neighbour list and wall candidates are rebuilt
+    /// from the positions and time of the last build, exactly as that build made them (same
+    /// inputs, same order), and each spring goes back onto its pair. Errors say what does not
+    /// fit the case.
+    pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
+        let q = &s.particles;
+        let n = q.id.len();
+        if n != self.particles.len() {
+            return Err(format!(
+                "it holds {n} particles, the case {}",
+                self.particles.len()
+            ));
+        }
+        let mut case_ids = self.particles.id.clone();
+        let mut ids = q.id.clone();
+        case_ids.sort_unstable();
+        ids.sort_unstable();
+        if case_ids != ids {
+            return Err("its particle ids are not the case's".into());
+        }
+        if let Some(&m) = q.material.iter().find(|&&m| m as usize >= self.n_materials) {
+            return Err(format!(
+                "it names material {m}, the case has {}",
+                self.n_materials
+            ));
+        }
+        self.particles = Particles {
+            id: q.id.clone(),
+            material: q.material.clone(),
+            radius: q.radius.clone(),
+            mass: q.mass.clone(),
+            inv_mass: q.inv_mass.clone(),
+            inv_inertia: q.inv_inertia.clone(),
+            pos: q.position.clone(),
+            vel: q.velocity.clone(),
+            omega: q.spin.clone(),
+            force: q.force.clone(),
+            torque: q.torque.clone(),
+        };
+        self.step = s.step;
+        self.time = s.time;
+        self.forces_ready = s.forces_ready;
+        self.dissipation = s.dissipation;
+        self.counts.builds = s.neighbour_builds;
+        self.time_at_build = s.time_at_build;
+        self.pos_at_build = q.position_at_build.clone();
+        let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let grid = CellGrid::new(&self.pos_at_build, 2.0 * rmax + self.skin);
+        self.list = build(&grid, &self.pos_at_build, &self.particles.radius, self.skin);
+        let m = self.list.len();
+        self.shear = vec![[0.0; 3]; m];
+        self.touch = vec![0; m];
+        self.fj = vec![[0.0; 3]; m];
+        self.tj = vec![[0.0; 3]; m];
+        self.counts.pairs = m as u64;
+        let index: HashMap<u64, u32> = self
+            .particles
+            .id
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k as u32))
+            .collect();
+        for sp in &s.pair_springs {
+            let (a, b) = (index.get(&sp.ids[0]), index.get(&sp.ids[1]));
+            let slot = match (a, b) {
+                (Some(&a), Some(&b)) => self.list.find(a as usize, b),
+                _ => None,
+            };
+            let Some(slot) = slot else {
+                return Err(format!(
+                    "the spring of particles {} and {} has no pair in the rebuilt neighbour list",
+                    sp.ids[0], sp.ids[1]
+                ));
+            };
+            self.shear[slot] = sp.shear;
+            self.touch[slot] = 1;
+        }
+        self.set_wall_candidates(self.time_at_build);
+        let mut slot_of = vec![u32::MAX; n];
+        for (c, &i) in self.wall_particles.iter().enumerate() {
+            slot_of[i as usize] = c as u32;
+        }
+        self.wall_history = vec![Vec::new(); self.wall_particles.len()];
+        for w in &s.wall_springs {
+            let slot = index.get(&w.id).map_or(u32::MAX, |&i| slot_of[i as usize]);
+            if slot == u32::MAX || w.wall as usize >= self.walls.len() {
+                return Err(format!(
+                    "the spring of particle {} on wall {} is not within reach of that wall",
+                    w.id, w.wall
+                ));
+            }
+            self.wall_history[slot as usize].push(WallHistory {
+                wall: w.wall,
+                key: w.feature,
+                shear: w.shear,
+            });
+        }
+        self.wall_force = vec![[0.0; 3]; self.wall_particles.len()];
+        self.wall_torque = vec![[0.0; 3]; self.wall_particles.len()];
+        self.set_wall_speed();
+        Ok(())
     }
 }
