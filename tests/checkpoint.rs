@@ -364,3 +364,68 @@ fn a_resume_without_a_checkpoint_says_so() {
     let out = run(&["run", "--resume", d]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("holds no checkpoint"));
 }
+
+/// The particles and springs of a state as bits (`==` would call -0.0 and 0.0 equal).
+fn state_bits(s: &demx::io::checkpoint::SimState) -> Vec<u64> {
+    let p = &s.particles;
+    let mut v = vec![s.step, s.time.to_bits(), s.neighbour_builds];
+    v.extend(&p.id);
+    for a in [
+        &p.position,
+        &p.velocity,
+        &p.spin,
+        &p.force,
+        &p.torque,
+        &p.position_at_build,
+    ] {
+        v.extend(a.as_flattened().iter().map(|x| x.to_bits()));
+    }
+    for sp in &s.pair_springs {
+        v.extend(sp.ids);
+        v.extend(sp.shear.map(f64::to_bits));
+    }
+    for w in &s.wall_springs {
+        v.extend([w.id, u64::from(w.wall), w.feature]);
+        v.extend(w.shear.map(f64::to_bits));
+    }
+    v
+}
+
+/// The engine's own restore, for what the killed run above does not use: the seed's Euler
+/// scheme, the Hertz law, and a rotating mesh wall (a drum mill with lifters, whose contacts
+/// roll across edges and vertices). A simulation restored from another's state at step 1,500
+/// steps on bitwise as the original does.
+#[test]
+fn a_restored_simulation_steps_on_bitwise_with_euler_hertz_and_a_rotating_mesh() {
+    use demx::engine::native::Simulation;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases");
+    let mill = std::fs::read_to_string(dir.join("mill_quick.toml")).unwrap();
+    let euler = mill.replace("[simulation]\n", "[simulation]\nintegrator = \"euler\"\n");
+    let hertz = mill
+        .replace("law = \"linear\"", "law = \"hertz\"")
+        .replace(
+            "density = 7800.0\n",
+            "density = 7800.0\nyoungs_modulus = 1.0e8\npoisson_ratio = 0.3\n",
+        )
+        .replace("kn = 2.0e4\n", "");
+    for (name, text) in [("linear", &mill), ("euler", &euler), ("hertz", &hertz)] {
+        let case = demx::case::Case::from_str(&dir.join("mill_quick.toml"), text)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mut a = Simulation::new(&case);
+        a.prepare();
+        for _ in 0..1500 {
+            a.step();
+        }
+        let mut b = Simulation::new(&case);
+        b.restore(&a.state()).unwrap();
+        assert_eq!(state_bits(&a.state()), state_bits(&b.state()), "{name}");
+        for _ in 0..1500 {
+            a.step();
+            b.step();
+        }
+        let (sa, sb) = (a.state(), b.state());
+        assert!(!sa.wall_springs.is_empty(), "{name}: the drum is touched");
+        assert!(!sa.pair_springs.is_empty(), "{name}: particles touch");
+        assert_eq!(state_bits(&sa), state_bits(&sb), "{name}: the runs part");
+    }
+}
