@@ -15,7 +15,8 @@ use crate::engine::{liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::run_folder::RunFolder;
-use crate::verify::suite::set_key;
+use crate::verify::execute::load_average;
+use crate::verify::suite::{load_case_doc, read_case_doc, set_key};
 
 /// What to time.
 #[derive(Clone, Debug)]
@@ -58,22 +59,11 @@ pub struct Timing {
     pub note: String,
 }
 
-fn load_average() -> f64 {
-    std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(f64::NAN)
-}
-
 /// Loads a bench case with `steps` steps (and `particles`, for an inserted case in a box region:
 /// the region's height grows with the count so random insertion stays below a 30 % solid
 /// fraction, as the case's own region does).
 fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut doc: toml::Value = toml::from_str(&text).map_err(|e| Error::Parse {
-        file: path.to_path_buf(),
-        message: e.message().trim().to_string(),
-    })?;
+    let mut doc = read_case_doc(path)?;
     // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin)
     // keep their own count.
     let boxed = doc["particles"][0]["region"]["shape"].as_str() == Some("box");
@@ -111,8 +101,7 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
         )
         .map_err(bad)?;
     }
-    let text = toml::to_string(&doc).map_err(|e| Error::Run(e.to_string()))?;
-    let mut case = Case::from_str(path, &text)?;
+    let mut case = load_case_doc(path, &doc)?;
     case.steps = steps;
     Ok(case)
 }
@@ -147,7 +136,7 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
             ]
         };
         for (engine, k) in configs {
-            let load_before = load_average();
+            let load_before = load_average().unwrap_or(f64::NAN);
             let dir = base.join(format!("{engine}-{k}"));
             let folder = RunFolder::create(&dir, true)?;
             eprintln!("{name}: {engine} on {k} (load {load_before:.2}) …");

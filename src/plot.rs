@@ -67,8 +67,74 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
+/// A drawing error as an I/O error.
+pub fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
     io::Error::other(format!("plot: {e}"))
+}
+
+/// Writes a PNG atomically: `draw` renders into a sibling temporary (a name from
+/// [`temporary_path`] with `.png` appended, since the encoder picks the format from the
+/// extension), which is renamed onto `path` when it succeeds and removed when it fails.
+pub fn write_png(path: &Path, draw: impl FnOnce(&Path) -> io::Result<()>) -> io::Result<()> {
+    let mut tmp = temporary_path(path).into_os_string();
+    tmp.push(".png");
+    let tmp = PathBuf::from(tmp);
+    let result = draw(&tmp).and_then(|()| commit(&tmp, path));
+    if result.is_err() {
+        // The temporary may not exist (the drawing failed before saving); nothing to report.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// One bar per label, the value written above it (the mill's power per engine).
+pub fn bar_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    unit: &str,
+    bars: &[(&str, f64)],
+) -> io::Result<()> {
+    let top = bars.iter().map(|b| b.1).fold(0.0, f64::max) * 1.15;
+    write_png(path, |file| {
+        let root = BitMapBackend::new(file, (700, 450)).into_drawing_area();
+        root.fill(&WHITE).map_err(to_io)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..bars.len() as f64, 0.0..top.max(1e-12))
+            .map_err(to_io)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc(y_label)
+            .axis_desc_style(("sans-serif", 18))
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(to_io)?;
+        chart
+            .draw_series(bars.iter().enumerate().map(|(i, (_, v))| {
+                let x = i as f64;
+                Rectangle::new(
+                    [(x + 0.2, 0.0), (x + 0.8, *v)],
+                    COLOURS[i % COLOURS.len()].filled(),
+                )
+            }))
+            .map_err(to_io)?;
+        chart
+            .draw_series(bars.iter().enumerate().map(|(i, (label, v))| {
+                Text::new(
+                    format!("{label}: {v:.4} {unit}"),
+                    (i as f64 + 0.22, v * 1.03 + 0.01 * top),
+                    ("sans-serif", 16),
+                )
+            }))
+            .map_err(to_io)?;
+        root.present().map_err(to_io)
+    })
 }
 
 /// The range covering `values` with 5 % margins; a single value gets ±1 (or ±5 % of itself).
@@ -127,15 +193,7 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
 ) -> io::Result<()> {
-    let mut tmp = temporary_path(path).into_os_string();
-    tmp.push(".png");
-    let tmp = PathBuf::from(tmp);
-    let result = draw(&tmp, title, x_label, y_label, series).and_then(|()| commit(&tmp, path));
-    if result.is_err() {
-        // The temporary may not exist (the drawing failed before saving); nothing to report.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_png(path, |tmp| draw(tmp, title, x_label, y_label, series))
 }
 
 fn draw(

@@ -20,16 +20,6 @@ use demx::verify::measure::discharge_spec;
 /// The committed quick hopper case.
 const QUICK: &str = include_str!("../verification/cases/hopper_quick.toml");
 
-/// `text` with the line `from` replaced by `to` (it must be there, once).
-fn edit(text: &str, from: &str, to: &str) -> String {
-    assert_eq!(
-        text.matches(from).count(),
-        1,
-        "`{from}` is not once in the case"
-    );
-    text.replacen(from, to, 1)
-}
-
 /// Runs a hopper case natively on one thread and measures its discharge.
 fn discharge(toml: &str) -> Discharge {
     let run = common::run_toml(toml, 1);
@@ -46,7 +36,7 @@ fn discharge(toml: &str) -> Discharge {
 /// the curve is drawn in target/verification/hopper/quick_discharge.png.
 #[test]
 fn discharged_mass_is_linear_in_time() {
-    let toml = edit(
+    let toml = common::edit(
         QUICK,
         "snapshot_interval = 0.01",
         "snapshot_interval = 0.005",
@@ -77,18 +67,18 @@ fn discharged_mass_is_linear_in_time() {
 /// hopper_quick's bin and orifice (W = 48 mm = 12 d, D₀ = 5 d) filled with `count` spheres:
 /// the bin raised to 0.4 m and the insertion cylinder to 0.36 m, settled for up to 1 s.
 fn deep_bin(count: usize) -> String {
-    let mut t = edit(QUICK, "count = 1200", &format!("count = {count}"));
-    t = edit(
+    let mut t = common::edit(QUICK, "count = 1200", &format!("count = {count}"));
+    t = common::edit(
         &t,
         "radius = 0.024, height = 0.09",
         "radius = 0.024, height = 0.36",
     );
-    t = edit(
+    t = common::edit(
         &t,
         "width = 0.048, height = 0.07",
         "width = 0.048, height = 0.4",
     );
-    edit(&t, "max_time = 0.5", "max_time = 1.0")
+    common::edit(&t, "max_time = 0.5", "max_time = 1.0")
 }
 
 /// The rate does not depend on the fill height above 1.2 bin widths (VERIFICATION.md §4;
@@ -128,29 +118,29 @@ fn rate_does_not_depend_on_fill_height() {
 fn beverloo_case(d0: f64) -> String {
     let w_estimate = 0.58 * 1500.0 * 9.81f64.sqrt() * (d0 - 1.5 * 0.004f64).powf(2.5);
     let duration = (0.3 / w_estimate).clamp(0.3, 2.0);
-    let mut t = edit(
+    let mut t = common::edit(
         QUICK,
         "duration = 0.3",
         &format!("duration = {duration:.2}"),
     );
-    t = edit(&t, "count = 1200", "count = 60000");
-    t = edit(
+    t = common::edit(&t, "count = 1200", "count = 60000");
+    t = common::edit(
         &t,
         "radius = 0.024, height = 0.09",
         "radius = 0.09, height = 0.6",
     );
-    t = edit(&t, "max_time = 0.5", "max_time = 1.2");
-    t = edit(
+    t = common::edit(&t, "max_time = 0.5", "max_time = 1.2");
+    t = common::edit(
         &t,
         "width = 0.048, height = 0.07, orifice = \"circle\", orifice_width = 0.02",
         &format!("width = 0.18, height = 0.62, orifice = \"circle\", orifice_width = {d0}"),
     );
-    t = edit(
+    t = common::edit(
         &t,
         "outline = \"circle\", width = 0.02",
         &format!("outline = \"circle\", width = {d0}"),
     );
-    edit(&t, "point = [0.0, 0.0, -0.1]", "point = [0.0, 0.0, -0.3]")
+    common::edit(&t, "point = [0.0, 0.0, -0.1]", "point = [0.0, 0.0, -0.3]")
 }
 
 /// Beverloo's law over four orifice sizes D₀/d = 5, 7.5, 10, 15 in a 3-D flat-bottomed bin

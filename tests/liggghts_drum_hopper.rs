@@ -21,19 +21,15 @@ mod liggghts_common;
 use std::f64::consts::PI;
 
 use demx::engine::liggghts::{deck, reader};
-use demx::geometry::stl::write_stl_ascii;
+#[path = "common/meshes.rs"]
+mod meshes;
 use demx::geometry::Vec3;
 use demx::io::packing::read_packing;
+use meshes::{hopper_mesh, stl};
 
 const R_DRUM: f64 = 0.04;
 const L_DRUM: f64 = 0.02;
 const SEG: usize = 16;
-
-fn stl(name: &str, tris: &[[Vec3; 3]]) -> Vec<u8> {
-    let mut out = Vec::new();
-    write_stl_ascii(&mut out, name, tris).unwrap();
-    out
-}
 
 /// The drum: cylinder about y through the origin, y ∈ [−L/2, L/2], plus both end discs.
 fn drum_mesh() -> Vec<u8> {
@@ -51,60 +47,6 @@ fn drum_mesh() -> Vec<u8> {
         t.push([Vec3::new(0.0, y1, 0.0), p(k, y1), p(k1, y1)]);
     }
     stl("drum", &t)
-}
-
-const H_HALF: f64 = 0.03;
-const ORIFICE_HALF: f64 = 0.01;
-const H_TOP: f64 = 0.08;
-
-/// The hopper: four side walls and a floor at z = 0 with a square orifice.
-fn hopper_mesh(with_floor: bool) -> Vec<u8> {
-    let (a, b) = (H_HALF, ORIFICE_HALF);
-    let v = Vec3::new;
-    let mut t = Vec::new();
-    let quad = |t: &mut Vec<[Vec3; 3]>, p0: Vec3, p1: Vec3, p2: Vec3, p3: Vec3| {
-        t.push([p0, p1, p2]);
-        t.push([p0, p2, p3]);
-    };
-    // sides
-    quad(
-        &mut t,
-        v(-a, -a, 0.0),
-        v(a, -a, 0.0),
-        v(a, -a, H_TOP),
-        v(-a, -a, H_TOP),
-    );
-    quad(
-        &mut t,
-        v(a, -a, 0.0),
-        v(a, a, 0.0),
-        v(a, a, H_TOP),
-        v(a, -a, H_TOP),
-    );
-    quad(
-        &mut t,
-        v(a, a, 0.0),
-        v(-a, a, 0.0),
-        v(-a, a, H_TOP),
-        v(a, a, H_TOP),
-    );
-    quad(
-        &mut t,
-        v(-a, a, 0.0),
-        v(-a, -a, 0.0),
-        v(-a, -a, H_TOP),
-        v(-a, a, H_TOP),
-    );
-    if with_floor {
-        // floor ring: four trapezoids between the outer square and the orifice
-        let o = [v(-a, -a, 0.0), v(a, -a, 0.0), v(a, a, 0.0), v(-a, a, 0.0)];
-        let i = [v(-b, -b, 0.0), v(b, -b, 0.0), v(b, b, 0.0), v(-b, b, 0.0)];
-        for k in 0..4 {
-            let k1 = (k + 1) % 4;
-            quad(&mut t, o[k], o[k1], i[k1], i[k]);
-        }
-    }
-    stl("hopper", &t)
 }
 
 fn header(name: &str, duration: f64) -> String {

@@ -28,16 +28,6 @@ const QUICK: &str = include_str!("../verification/cases/mill_quick.toml");
 const D: f64 = 0.15;
 const BALL: f64 = 0.008;
 
-/// `text` with `from` replaced by `to` (it must be there, once).
-fn edit(text: &str, from: &str, to: &str) -> String {
-    assert_eq!(
-        text.matches(from).count(),
-        1,
-        "`{from}` is not once in the case"
-    );
-    text.replacen(from, to, 1)
-}
-
 /// ω_c = √(2g/(D − d)), rad/s.
 fn critical_speed() -> f64 {
     (2.0 * 9.81 / (D - BALL)).sqrt()
@@ -46,12 +36,12 @@ fn critical_speed() -> f64 {
 /// mill_quick at `fraction` of critical for `revolutions` revolutions after settling.
 fn at_speed(fraction: f64, revolutions: f64) -> String {
     let period = 2.0 * PI / (fraction * critical_speed());
-    let t = edit(
+    let t = common::edit(
         QUICK,
         "duration = 1.8",
         &format!("duration = {:.4}", revolutions * period),
     );
-    edit(
+    common::edit(
         &t,
         "critical_fraction = 0.75",
         &format!("critical_fraction = {fraction}"),
@@ -87,20 +77,20 @@ fn single_ball(fraction: f64) -> String {
         "[[particles]]\nkind = \"list\"\nmaterial = \"ball\"\nspheres = [{{ id = 1, radius = \
          0.004, position = {p:?}, velocity = {v:?}, spin = [0.0, {omega}, 0.0] }}]"
     );
-    let mut t = edit(QUICK, "duration = 1.8", "duration = 0.35");
-    t = edit(
+    let mut t = common::edit(QUICK, "duration = 1.8", "duration = 0.35");
+    t = common::edit(
         &t,
         "critical_fraction = 0.75",
         &format!("critical_fraction = {fraction}"),
     );
-    t = edit(&t, CHARGE, &ball);
-    t = edit(&t, "lifters = 6", "lifters = 4");
-    t = edit(
+    t = common::edit(&t, CHARGE, &ball);
+    t = common::edit(&t, "lifters = 6", "lifters = 4");
+    t = common::edit(
         &t,
         "materials = [\"ball\", \"liner\"]\nfriction = 0.5",
         "materials = [\"ball\", \"liner\"]\nfriction = 0.9",
     );
-    edit(
+    common::edit(
         &t,
         "series_interval = 1.0e-3",
         "series_interval = 1.0e-3\nprobes = [1]",
@@ -180,7 +170,7 @@ fn a_ball_on_a_lifter_goes_over_the_top_only_above_critical() {
 #[test]
 fn drive_power_equals_contact_dissipation() {
     let run = common::run_toml(
-        &edit(
+        &common::edit(
             QUICK,
             "series_interval = 1.0e-3",
             "series_interval = 1.0e-4",

@@ -18,53 +18,11 @@
 mod common;
 mod yade_common;
 
-use demx::geometry::stl::write_stl_ascii;
-use demx::geometry::Vec3;
 use demx::io::packing::read_packing;
 
-const H_HALF: f64 = 0.03;
-const ORIFICE_HALF: f64 = 0.01;
-const H_TOP: f64 = 0.08;
-
-fn stl(name: &str, tris: &[[Vec3; 3]]) -> Vec<u8> {
-    let mut out = Vec::new();
-    write_stl_ascii(&mut out, name, tris).unwrap();
-    out
-}
-
-fn quad(t: &mut Vec<[Vec3; 3]>, p: [Vec3; 4]) {
-    t.push([p[0], p[1], p[2]]);
-    t.push([p[0], p[2], p[3]]);
-}
-
-/// The hopper: four side walls and a floor at z = 0 with a square orifice (normals inwards).
-fn hopper_mesh() -> Vec<u8> {
-    let (a, b) = (H_HALF, ORIFICE_HALF);
-    let v = Vec3::new;
-    let o = [v(-a, -a, 0.0), v(a, -a, 0.0), v(a, a, 0.0), v(-a, a, 0.0)];
-    let i = [v(-b, -b, 0.0), v(b, -b, 0.0), v(b, b, 0.0), v(-b, b, 0.0)];
-    let up = v(0.0, 0.0, H_TOP);
-    let mut t = Vec::new();
-    for k in 0..4 {
-        let k1 = (k + 1) % 4;
-        quad(&mut t, [o[k], o[k1], o[k1] + up, o[k] + up]);
-        // The floor ring: trapezoids between the outer square and the orifice.
-        quad(&mut t, [o[k], o[k1], i[k1], i[k]]);
-    }
-    stl("hopper", &t)
-}
-
-/// The gate: the orifice's square, in the floor's plane.
-fn gate_mesh() -> Vec<u8> {
-    let b = ORIFICE_HALF;
-    let v = Vec3::new;
-    let mut t = Vec::new();
-    quad(
-        &mut t,
-        [v(-b, -b, 0.0), v(b, -b, 0.0), v(b, b, 0.0), v(-b, b, 0.0)],
-    );
-    stl("gate", &t)
-}
+#[path = "common/meshes.rs"]
+mod meshes;
+use meshes::{gate_mesh, hopper_mesh};
 
 fn header(name: &str, duration: f64) -> String {
     format!(
@@ -130,7 +88,7 @@ fn yade_hopper_discharges_from_the_native_packing() {
         return;
     }
     let toml = header("yade_hopper", 0.12) + HOPPER;
-    let files = [("hopper.stl", hopper_mesh()), ("gate.stl", gate_mesh())];
+    let files = [("hopper.stl", hopper_mesh(true)), ("gate.stl", gate_mesh())];
     let t0 = std::time::Instant::now();
     let y = yade_common::run_yade(&toml, &files);
     let yade_s = t0.elapsed().as_secs_f64();

@@ -8,13 +8,13 @@
 //! sees half a file; drawing errors come back as [`std::io::Error`].
 
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::mill::{ChargeProfile, Occupancy};
-use crate::io::atomic::{commit, temporary_path};
+use crate::plot::{to_io, write_png};
 
 /// One map of a figure.
 #[derive(Clone, Copy, Debug)]
@@ -57,24 +57,12 @@ fn colour(v: f64, max: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
-    io::Error::other(format!("plot: {e}"))
-}
-
 /// Writes the panels side by side, on one colour scale, to `path` as a PNG, atomically.
 pub fn occupancy_maps(path: &Path, title: &str, panels: &[MapPanel]) -> io::Result<()> {
     if panels.is_empty() {
         return Err(io::Error::other("plot: no occupancy maps to draw"));
     }
-    let mut tmp = temporary_path(path).into_os_string();
-    tmp.push(".png");
-    let tmp = PathBuf::from(tmp);
-    let result = draw(&tmp, title, panels).and_then(|()| commit(&tmp, path));
-    if result.is_err() {
-        // The temporary may not exist (the drawing failed before saving); nothing to report.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_png(path, |tmp| draw(tmp, title, panels))
 }
 
 /// The top of the colour scale: the largest solid fraction, rounded up to a tenth.

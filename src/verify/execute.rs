@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use super::engines::{Engine, Refusal};
-use super::suite::{set_key, Suite};
+use super::suite::{load_case_doc, number, read_case_doc, set_key, Suite};
 use crate::case::Case;
 use crate::engine::native;
 use crate::error::{Error, Result};
@@ -66,26 +66,17 @@ fn variant_dir(out: &Path, entry: &str, point: usize, seed: usize) -> PathBuf {
         .join(format!("p{point}_s{seed}"))
 }
 
-fn number(v: &toml::Value) -> Option<f64> {
-    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
-}
-
 /// The case of entry `k` with its sweep key set to `value` (for drawing a reference as a curve
 /// between the sweep's points).
 pub fn case_at(suite: &Suite, k: usize, value: f64) -> Result<Case> {
     let e = &suite.file.entries[k];
     let path = suite.case_path(e);
-    let source = std::fs::read_to_string(&path).map_err(|err| Error::io(&path, err))?;
-    let mut doc: toml::Value = toml::from_str(&source).map_err(|err| Error::Parse {
-        file: path.clone(),
-        message: err.message().trim().to_string(),
-    })?;
+    let mut doc = read_case_doc(&path)?;
     if let Some(sw) = &e.sweep {
         set_key(&mut doc, &sw.key, toml::Value::Float(value))
             .map_err(|m| Error::input(&suite.path, format!("entry[{k}].sweep.key"), m))?;
     }
-    let text = toml::to_string(&doc).map_err(|err| Error::Run(err.to_string()))?;
-    Case::from_str(&path, &text)
+    load_case_doc(&path, &doc)
 }
 
 /// Loads every variant of the suite (bad cases and bad sweep keys are input errors naming the
@@ -94,14 +85,7 @@ pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate:
     let mut all = Vec::new();
     for (k, e) in suite.file.entries.iter().enumerate() {
         let path = suite.case_path(e);
-        let source = std::fs::read_to_string(&path).map_err(|err| Error::Parse {
-            file: path.clone(),
-            message: format!("cannot read the case file: {err}"),
-        })?;
-        let doc: toml::Value = toml::from_str(&source).map_err(|err| Error::Parse {
-            file: path.clone(),
-            message: err.message().trim().to_string(),
-        })?;
+        let doc = read_case_doc(&path)?;
         let points: Vec<Option<&toml::Value>> = match &e.sweep {
             Some(s) => s.values.iter().map(Some).collect(),
             None => vec![None],
@@ -124,9 +108,7 @@ pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate:
                         }
                     }
                 }
-                let text = toml::to_string(&d).map_err(|err| Error::Run(err.to_string()))?;
-                // Relative paths in the case (meshes, packings) stay anchored at its file.
-                let case = Case::from_str(&path, &text)?;
+                let case = load_case_doc(&path, &d)?;
                 let settle = case.settle.clone();
                 all.push((
                     Variant {
@@ -146,14 +128,18 @@ pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate:
     Ok(all)
 }
 
+/// The one-minute load average (Linux), if it can be read.
+pub fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+}
+
 /// The cores not busy right now (one minute load average), at least one: the harness never
 /// starts more work than the machine has room for.
 pub fn free_cores() -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let load = std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
-        .unwrap_or(0.0);
+    let load = load_average().unwrap_or(0.0);
     (cores as f64 - load).round().clamp(1.0, cores as f64) as usize
 }
 

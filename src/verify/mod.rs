@@ -134,11 +134,7 @@ fn reference_curve(suite: &Suite, k: usize, n: usize) -> Vec<(f64, f64)> {
     let (Some(sweep), suite::Reference::Analytic(name)) = (&e.sweep, &e.checks[n].reference) else {
         return Vec::new();
     };
-    let xs: Vec<f64> = sweep
-        .values
-        .iter()
-        .filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
-        .collect();
+    let xs: Vec<f64> = sweep.values.iter().filter_map(suite::number).collect();
     let (lo, hi) = xs
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {

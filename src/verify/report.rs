@@ -16,7 +16,7 @@ use super::suite::Suite;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
-use crate::plot::{line_chart, Series};
+use crate::plot::{bar_chart, line_chart, Series};
 
 /// Counts by status.
 pub fn totals(comparisons: &[Comparison]) -> BTreeMap<&'static str, usize> {
@@ -154,11 +154,7 @@ pub fn write_junit(path: &Path, suite: &Suite, comparisons: &[Comparison]) -> Re
 }
 
 fn fmt(v: Option<f64>) -> String {
-    match v {
-        Some(v) if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) => format!("{v:.4e}"),
-        Some(v) => format!("{v:.6}"),
-        None => "—".into(),
-    }
+    v.map_or("—".into(), super::compare::number)
 }
 
 /// Markdown table cell: no pipes or line breaks from messages.
@@ -407,8 +403,14 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
             let path = out.join(&rel);
             std::fs::create_dir_all(path.parent().unwrap_or(out))
                 .map_err(|err| Error::io(out, err))?;
-            power_bars(&path, &format!("{}: drive power τω", e.name), &powers)
-                .map_err(|err| Error::io(&path, err))?;
+            bar_chart(
+                &path,
+                &format!("{}: drive power τω", e.name),
+                "power, W",
+                "W",
+                &powers,
+            )
+            .map_err(|err| Error::io(&path, err))?;
             let _ = writeln!(md, "\n![{} power]({rel})", e.name);
         }
         if !md.is_empty() {
@@ -416,62 +418,6 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
         }
     }
     Ok(sections)
-}
-
-/// A bar per engine: the mill's drive power.
-fn power_bars(path: &Path, title: &str, powers: &[(&str, f64)]) -> std::io::Result<()> {
-    use plotters::prelude::*;
-    let to_io = |e: &dyn std::fmt::Display| std::io::Error::other(e.to_string());
-    let mut tmp = crate::io::atomic::temporary_path(path).into_os_string();
-    tmp.push(".png");
-    let tmp = std::path::PathBuf::from(tmp);
-    let top = powers.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15;
-    let draw = || -> std::io::Result<()> {
-        let root = BitMapBackend::new(&tmp, (700, 450)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| to_io(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 24))
-            .margin(15)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..powers.len() as f64, 0.0..top.max(1e-12))
-            .map_err(|e| to_io(&e))?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(0)
-            .y_desc("power, W")
-            .axis_desc_style(("sans-serif", 18))
-            .label_style(("sans-serif", 16))
-            .draw()
-            .map_err(|e| to_io(&e))?;
-        let colours = [
-            RGBColor(31, 119, 180),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-        ];
-        chart
-            .draw_series(powers.iter().enumerate().map(|(i, (_, p))| {
-                let x = i as f64;
-                Rectangle::new([(x + 0.2, 0.0), (x + 0.8, *p)], colours[i % 3].filled())
-            }))
-            .map_err(|e| to_io(&e))?;
-        chart
-            .draw_series(powers.iter().enumerate().map(|(i, (name, p))| {
-                Text::new(
-                    format!("{name}: {p:.4} W"),
-                    (i as f64 + 0.22, p * 1.03 + 0.01 * top),
-                    ("sans-serif", 16),
-                )
-            }))
-            .map_err(|e| to_io(&e))?;
-        root.present().map_err(|e| to_io(&e))
-    };
-    let result = draw().and_then(|()| crate::io::atomic::commit(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 /// What each engine was told for one case: the pair parameters in demx's terms, the lines of
@@ -685,12 +631,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn power_bars_write_a_png() {
+    fn bar_chart_writes_a_png() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("power.png");
-        power_bars(
+        bar_chart(
             &path,
             "mill: drive power τω",
+            "power, W",
+            "W",
             &[("native", 2.0828), ("liggghts", 2.0842), ("yade", 2.0894)],
         )
         .unwrap();

@@ -269,6 +269,31 @@ impl Suite {
     }
 }
 
+/// A number in a case or suite document (a float, or an integer).
+pub fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// A case file as a TOML document, for setting keys (a sweep's, a seed's) before it is loaded
+/// with [`load_case_doc`].
+pub fn read_case_doc(path: &Path) -> Result<toml::Value> {
+    let source = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+        file: path.to_path_buf(),
+        message: format!("cannot read the case file: {e}"),
+    })?;
+    toml::from_str(&source).map_err(|e| Error::Parse {
+        file: path.to_path_buf(),
+        message: e.message().trim().to_string(),
+    })
+}
+
+/// Checks and resolves an edited case document as the case file `path` (relative paths in the
+/// case — meshes, packings — stay anchored at its folder).
+pub fn load_case_doc(path: &Path, doc: &toml::Value) -> Result<crate::case::Case> {
+    let text = toml::to_string(doc).map_err(|e| Error::Run(e.to_string()))?;
+    crate::case::Case::from_str(path, &text)
+}
+
 /// Sets `key` (a dotted path; numbers index arrays, `interaction.0.restitution`) in a parsed case
 /// file to `value`. The key must exist already, so a typo is an error rather than a new key the
 /// case file would reject anyway.

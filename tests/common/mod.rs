@@ -67,3 +67,14 @@ pub fn artefact_dir(name: &str) -> PathBuf {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// `text` with `from` replaced by `to`; `from` must occur exactly once (a case edited for a
+/// test must change what was meant, not something else that looks the same).
+pub fn edit(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "`{from}` is not once in the case"
+    );
+    text.replacen(from, to, 1)
+}
