@@ -14,7 +14,9 @@
 
 mod common;
 
+use demx::engine::native;
 use demx::metrics::hopper::{self, Discharge, Orifice};
+use demx::run_folder::RunFolder;
 use demx::verify::measure::discharge_spec;
 
 /// The committed quick hopper case.
@@ -114,10 +116,11 @@ fn rate_does_not_depend_on_fill_height() {
 /// orifice, Mankoc et al.'s conditions for a width-independent rate) holding 60 000 spheres
 /// (a bed about 0.75 W deep: below 1.2 W, the fill-height condition traded for the width
 /// conditions to stay affordable), orifices D₀/d = 5, 7.5, 10, 15; each run lasts long enough to
-/// discharge about 0.3 kg by Beverloo's estimate (between 0.3 and 2 s).
+/// discharge about 0.12 kg (1400 spheres) by Beverloo's estimate, between 0.3 and 1 s: the
+/// steady window then holds over 25 snapshots at the smallest orifice.
 fn beverloo_case(d0: f64) -> String {
     let w_estimate = 0.58 * 1500.0 * 9.81f64.sqrt() * (d0 - 1.5 * 0.004f64).powf(2.5);
-    let duration = (0.3 / w_estimate).clamp(0.3, 2.0);
+    let duration = (0.12 / w_estimate).clamp(0.3, 1.0);
     let mut t = common::edit(
         QUICK,
         "duration = 0.3",
@@ -145,23 +148,64 @@ fn beverloo_case(d0: f64) -> String {
 
 /// Beverloo's law over four orifice sizes D₀/d = 5, 7.5, 10, 15 in a 3-D flat-bottomed bin
 /// (VERIFICATION.md §4): the exponent fitted freely on ln W against ln(D₀ − k d) is 2.5 ± 0.15
-/// and C, with the bulk density measured before opening (the mean over the four packings), lies
-/// in 0.5–0.7. Writes the discharge curves of the series and the Beverloo line to
-/// target/verification/hopper.
+/// and C, with the bulk density measured before opening, lies in 0.5–0.7. Writes the discharge
+/// curves of the series and the Beverloo line to target/verification/hopper.
 ///
-/// Ignored: four runs of 60 000 spheres, hours on one core (not run yet).
+/// The bed is settled once, on the gate of the smallest orifice, and every orifice opens under
+/// that same packing: the floor is one plane, so a larger hole only takes away floor under
+/// spheres that the gate held, which is what opening it does. Four settlings would cost as much
+/// again as the four discharges and differ only by the packing's chance.
+///
+/// Ignored: 60 000 spheres, one settling and four discharges of 1 + 0.5 + 0.3 + 0.3 s. Measured
+/// on the shared 2-core machine: the settling took 9.5 CPU-minutes, and a 2 s discharge at
+/// D₀ = 5 d had not ended after 37 CPU-minutes (hence the 1 s cap); the series needs over an
+/// hour of CPU.
 #[test]
 #[ignore]
 fn beverloo_series() {
+    std::env::set_var("DEMX_QUIET", "1");
     let d = 0.004;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let work = tempfile::tempdir().unwrap();
+    let load = |d0: f64| common::load_in(work.path(), &beverloo_case(d0)).unwrap();
+    let started = std::time::Instant::now();
+    let settled = {
+        let case = load(5.0 * d);
+        let folder = RunFolder::create(&work.path().join("settle"), true).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| native::settle(&case, &folder)).unwrap()
+    };
+    println!(
+        "settled {} spheres in {:.0} s",
+        settled.spheres.len(),
+        started.elapsed().as_secs_f64()
+    );
     let runs: Vec<(f64, Discharge)> = [5.0, 7.5, 10.0, 15.0]
         .into_iter()
         .map(|ratio| {
             let d0 = ratio * d;
-            let run = discharge(&beverloo_case(d0));
+            let mut case = load(d0);
+            case.spheres = settled.spheres.clone();
+            case.settle = None;
+            let started = std::time::Instant::now();
+            let folder = RunFolder::create(&work.path().join(format!("d0_{ratio}")), true).unwrap();
+            let (traj, _) = native::run(&case, &folder, threads).unwrap();
+            let spec = discharge_spec(&case, &traj).unwrap().unwrap();
+            let run = hopper::measure(&traj, &spec).unwrap();
             println!(
-                "D0 = {ratio} d: W = {:.4} kg/s, R² = {:.5}, ρ_b = {:?}",
-                run.metrics.discharge_rate_kg_s, run.metrics.discharge_r2, run.metrics.bulk_density
+                "D0 = {ratio} d: W = {:.4} kg/s, R² = {:.5} over {:.3}–{:.3} s, {:.3} kg \
+                 discharged, ρ_b = {:?} ({:.0} s, {:.2e} particle-steps/s)",
+                run.metrics.discharge_rate_kg_s,
+                run.metrics.discharge_r2,
+                run.metrics.window_start_s,
+                run.metrics.window_end_s,
+                run.metrics.discharged_mass_kg,
+                run.metrics.bulk_density,
+                started.elapsed().as_secs_f64(),
+                (case.spheres.len() as f64 * case.steps as f64) / started.elapsed().as_secs_f64()
             );
             (d0, run)
         })
