@@ -202,6 +202,137 @@ pub fn yade_wall_poisson(
     (4.0 * t - t * nu_p - g_p - h) / (t - h)
 }
 
+/// A normal impact of the linear spring–dashpot in units of 1/ω₀, ω₀ = √(k_n/m*): the
+/// restitution and ω₀ × the duration of the overlap (what `metrics::impact` measures: the gap's
+/// zero crossings). Unclipped: e = exp(−πζ/√(1−ζ²)), ω₀t_c = π/√(1−ζ²) (DESIGN.md). Clipped
+/// ([`clipped_linear_restitution`]): the force reaches zero at ω₀t* while the spheres still
+/// overlap by δ(t*), and they separate at the constant speed e v₀, so the overlap lasts
+/// ω₀t* + ω₀δ(t*)/(e v₀), with ω₀δ(t*)/v₀ = e^{−ζω₀t*} sin(ω_d t*)/√(1−ζ²). Derived here.
+pub fn linear_impact(zeta: f64, clipped: bool) -> (f64, f64) {
+    let s = (1.0 - zeta * zeta).sqrt();
+    if !clipped {
+        return (restitution_from_damping_ratio(zeta), PI / s);
+    }
+    let (e, t) = clipped_linear_restitution(zeta);
+    let overlap = (-zeta * t).exp() * (s * t).sin() / s;
+    (e, t + overlap / e)
+}
+
+/// The damping ratio ζ whose [`linear_impact`] restitution is `e` (bisection; e in (0, 1]).
+/// Unclipped this is [`damping_ratio_from_restitution`]; clipped, the inverse of the clipped
+/// closed form (VERIFICATION.md §2: 0.550283 for ζ of 0.5, so a target 0.550283 gives ζ(0.5)).
+/// `None` when no ζ < 1 gives so low a clipped restitution.
+pub fn linear_damping_ratio_for(e: f64, clipped: bool) -> Option<f64> {
+    if !clipped {
+        return Some(damping_ratio_from_restitution(e));
+    }
+    let hi = 1.0 - 1e-9;
+    if e >= 1.0 {
+        return Some(0.0);
+    }
+    if linear_impact(hi, true).0 > e {
+        return None;
+    }
+    // e(ζ) falls monotonically from 1 at ζ = 0.
+    Some(bisect(0.0, hi, |z| linear_impact(z, true).0 - e))
+}
+
+/// The time unit T = δ_s/v of a Hertz impact at speed v, δ_s = (m* v²/K)^(2/5), K = 4/3 E*√R*
+/// (the elastic force K δ^{3/2}): in these units the impact of [`hertz_impact`] is the same for
+/// every mass, radius, modulus and speed.
+pub fn hertz_time_scale(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
+    let k = 4.0 / 3.0 * e_star * r_eff.sqrt();
+    (m_eff * v * v / k).powf(0.4) / v
+}
+
+/// Steps per unit of dimensionless time in [`hertz_impact`] (halving it moves e and the duration by
+/// under 5e-7, the x^{1/4} of the damping at the ends limiting RK4's order; the unit test checks it).
+const HERTZ_STEPS_PER_UNIT: f64 = 4000.0;
+
+/// A normal impact of the Hertz law with LIGGGHTS' damping, in the units of
+/// [`hertz_time_scale`]: the restitution and the duration of the overlap.
+///
+/// LIGGGHTS (`normal_model_hertz.h`): F = K δ^{3/2} + γ_n δ̇, K = 4/3 E*√R*,
+/// γ_n = −2√(5/6) β √(S_n m*), S_n = 2E*√(R*δ) = 3/2 K √δ. With δ = δ_s x and t = T τ
+/// (m* δ_s/T² = K δ_s^{3/2}, δ_s/T = v) this is x″ = −x^{3/2} − √5 |β| x^{1/4} x′, x(0) = 0,
+/// x′(0) = 1: the same for every size and speed, which is why the law's e does not depend on
+/// speed. `clipped`: the force is held at zero once it would pull (LIGGGHTS `limitForce on`,
+/// YADE), from where the spheres separate at constant speed. Integrated by RK4 and the ends
+/// interpolated linearly within a step (the overlap's zero; clipped, the force's zero, then
+/// the free flight x/|x′|). Derived here; VERIFICATION.md §2 quotes the clipped values.
+pub fn hertz_impact(beta: f64, clipped: bool) -> (f64, f64) {
+    hertz_impact_with_step(beta, clipped, 1.0 / HERTZ_STEPS_PER_UNIT)
+}
+
+fn hertz_impact_with_step(beta: f64, clipped: bool, h: f64) -> (f64, f64) {
+    let c = 5f64.sqrt() * beta.abs();
+    let acc = |x: f64, v: f64| {
+        let x = x.max(0.0);
+        -x.powf(1.5) - c * x.powf(0.25) * v
+    };
+    // The force per K δ_s^{3/2}: positive while it pushes.
+    let push = |x: f64, v: f64| {
+        let x = x.max(0.0);
+        x.powf(1.5) + c * x.powf(0.25) * v
+    };
+    let (mut x, mut v, mut t) = (0.0f64, 1.0f64, 0.0f64);
+    loop {
+        let (k1x, k1v) = (v, acc(x, v));
+        let (k2x, k2v) = (v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
+        let (k3x, k3v) = (v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+        let (k4x, k4v) = (v + h * k3v, acc(x + h * k3x, v + h * k3v));
+        let xn = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        let vn = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        if clipped && t > 0.0 && push(xn, vn) <= 0.0 {
+            // The force's zero within the step, then free flight out of the overlap.
+            let (f0, f1) = (push(x, v), push(xn, vn));
+            let s = f0 / (f0 - f1);
+            let (xe, ve) = (x + s * (xn - x), v + s * (vn - v));
+            return (-ve, t + s * h + xe / -ve);
+        }
+        if xn <= 0.0 && t > 0.0 {
+            let s = x / (x - xn);
+            return (-(v + s * (vn - v)), t + s * h);
+        }
+        (x, v, t) = (xn, vn, t + h);
+    }
+}
+
+/// The `coefficientRestitution` e_in to give LIGGGHTS' Hertz law (β = [`hertz_beta`](e_in)) so
+/// that the impact rebounds at e ([`hertz_impact`]; bisection). Unclipped the two agree to a
+/// few 1e-4 (VERIFICATION.md §2: within 1e-3); clipped, e_in is lower (VERIFICATION.md §2: an
+/// input of 0.5 gives 0.550). `None` when no e_in > 0 gives so low an e.
+pub fn hertz_restitution_input(e: f64, clipped: bool) -> Option<f64> {
+    if e >= 1.0 {
+        return Some(1.0);
+    }
+    let lo = 1e-6;
+    if hertz_impact(hertz_beta(lo), clipped).0 > e {
+        return None;
+    }
+    // The rebound grows monotonically with e_in.
+    Some(bisect(lo, 1.0, |x| {
+        e - hertz_impact(hertz_beta(x), clipped).0
+    }))
+}
+
+/// A root of f in [a, b], where f(a) ≤ 0 ≤ f(b) (or the reverse), to 1e-13 of the interval.
+fn bisect(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let fa = f(a);
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if (f(m) <= 0.0) == (fa <= 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+        if b - a < 1e-13 * b.abs().max(1e-300) {
+            break;
+        }
+    }
+    0.5 * (a + b)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,5 +421,67 @@ mod tests {
     fn yade_damping_from_engines_md() {
         // ENGINES.md: e = 0.5 → √(5/6)|β| = 0.196681.
         assert!((yade_mindlin_damping(hertz_beta(0.5)) - 0.196_681).abs() < 1e-6);
+    }
+
+    #[test]
+    fn linear_impact_inverts() {
+        for clipped in [false, true] {
+            for e in [0.3, 0.5, 0.9, 0.99] {
+                let z = linear_damping_ratio_for(e, clipped).unwrap();
+                assert!(
+                    (linear_impact(z, clipped).0 - e).abs() < 1e-10,
+                    "{e} {clipped}"
+                );
+            }
+        }
+        // VERIFICATION.md §2: ζ(0.5) clipped rebounds at 0.550283.
+        let z = damping_ratio_from_restitution(0.5);
+        assert!((linear_damping_ratio_for(0.550_283, true).unwrap() - z).abs() < 1e-5);
+        let (_, t) = linear_impact(z, false);
+        assert!((t - PI / (1.0 - z * z).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hertz_impact_against_closed_forms() {
+        // Elastic: the duration is Chung & Ooi's 2.868 (m*²/(R*E*²v))^(1/5) (VERIFICATION.md §1),
+        // whose constant is given to four digits.
+        let (m, r, es, v) = (1e-3, 2e-3, 1e9, 1.5);
+        let (e, tau) = hertz_impact(0.0, false);
+        assert!((e - 1.0).abs() < 1e-9, "{e}");
+        let t = tau * hertz_time_scale(m, r, es, v);
+        assert!(
+            (t / hertz_collision_time(m, r, es, v) - 1.0).abs() < 2e-4,
+            "{t}"
+        );
+        // VERIFICATION.md §2: unclipped, e equals the input within 1e-3; clipped, the input
+        // 0.1, 0.3, 0.5, 0.7, 0.9 gives 0.253, 0.397, 0.550, 0.718, 0.902.
+        for (e_in, clipped_e) in [
+            (0.1, 0.253),
+            (0.3, 0.397),
+            (0.5, 0.550),
+            (0.7, 0.718),
+            (0.9, 0.902),
+        ] {
+            let b = hertz_beta(e_in);
+            assert!((hertz_impact(b, false).0 - e_in).abs() < 1e-3);
+            assert!((hertz_impact(b, true).0 - clipped_e).abs() < 5e-4, "{e_in}");
+            let back = hertz_restitution_input(hertz_impact(b, true).0, true).unwrap();
+            assert!((back - e_in).abs() < 1e-9, "{e_in} {back}");
+        }
+    }
+
+    #[test]
+    fn hertz_impact_converged() {
+        // Halving the step moves e and τ_c by < 1e-6 (measured 3.4e-7, 4.5e-7 at e_in = 0.5), a
+        // thousandth of the 1e-3 the translation is held to.
+        let b = hertz_beta(0.5);
+        for clipped in [false, true] {
+            let (e1, t1) = hertz_impact(b, clipped);
+            let (e2, t2) = hertz_impact_with_step(b, clipped, 0.5 / HERTZ_STEPS_PER_UNIT);
+            assert!(
+                (e1 - e2).abs() < 1e-6 && (t1 - t2).abs() < 1e-6,
+                "{e1} {e2} {t1} {t2}"
+            );
+        }
     }
 }
