@@ -368,7 +368,6 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     check_expressible(case)?;
     let mut layout = Layout::of(case);
     layout.ranks = ranks.max(1);
-    let nt = layout.type_material.len();
     let mut files = Vec::new();
     let mut d = String::new();
     let w = &mut d;
@@ -418,148 +417,9 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     l!("neigh_modify delay 0");
     l!("");
 
-    // Pair table.
-    let pair = |i: usize, j: usize| -> Option<&PairParams> {
-        let (mi, mj) = (layout.type_material[i], layout.type_material[j]);
-        match (layout.type_is_wall[i], layout.type_is_wall[j]) {
-            (false, false) => case.pairs.particle(mi, mj),
-            (false, true) => case.pairs.wall(mi, mj),
-            (true, false) => case.pairs.wall(mj, mi),
-            (true, true) => None,
-        }
-    };
-    let placeholder = (0..nt)
-        .flat_map(|i| (0..nt).map(move |j| (i, j)))
-        .find_map(|(i, j)| pair(i, j))
-        .ok_or_else(|| unsupported(case, "interaction", "a case in which nothing can touch"))?
-        .clone();
-    l!("# contact parameters per type pair (row-major, type 1 first):");
-    for i in 0..nt {
-        for j in i..nt {
-            match pair(i, j) {
-                Some(p) => {
-                    l!(
-                        "#   {}-{}: mu = {}{}",
-                        i + 1,
-                        j + 1,
-                        num(p.mu),
-                        p.reference_mass
-                            .map_or(String::new(), |m| format!(", m* = {} kg", num(m)))
-                    );
-                    for line in &p.derivation {
-                        l!("#       {}", comment(line));
-                    }
-                }
-                None => {
-                    l!("#   {}-{}: never in contact; values copied from a real pair to satisfy LIGGGHTS' checks", i + 1, j + 1);
-                }
-            }
-        }
-    }
-    let matrix = |f: &dyn Fn(&PairParams) -> f64| -> String {
-        let mut s = String::new();
-        for i in 0..nt {
-            for j in 0..nt {
-                let p = pair(i, j).unwrap_or(&placeholder);
-                let _ = write!(s, " {}", num(f(p)));
-            }
-        }
-        s
-    };
-    let limit = if case.attraction { "off" } else { "on" };
-    // (model, its keywords): the keywords must follow `primitive …` / `mesh …` in wall/gran.
-    let (model, opts) = match case.law {
-        LawKind::Linear => {
-            l!("# linear law: F_n = k_n δ − gamman_abs v_n (absolute damping, N·s/m), F_t = −k_t ξ − gammat_abs v_t");
-            let lin = |p: &PairParams| p.linear.expect("linear law");
-            l!(
-                "fix p_kn all property/global kn peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).k_n)
-            );
-            l!(
-                "fix p_kt all property/global kt peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).k_t)
-            );
-            l!(
-                "fix p_gn all property/global gamman_abs peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).eta_n)
-            );
-            l!(
-                "fix p_gt all property/global gammat_abs peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).eta_t)
-            );
-            (
-                "model hooke/stiffness tangential history".to_string(),
-                format!("absolute_damping on tangential_damping on limitForce {limit}"),
-            )
-        }
-        LawKind::Hertz => {
-            l!("# Hertz law: LIGGGHTS derives E*, G* from these per-type E, ν and β from e (normal_model_hertz.h)");
-            let mut ym = String::new();
-            let mut pr = String::new();
-            for &m in &layout.type_material {
-                let mat = &case.materials[m as usize];
-                let (e, nu) = (
-                    mat.youngs_modulus.ok_or_else(|| {
-                        unsupported(case, "material", "a Hertz material without youngs_modulus")
-                    })?,
-                    mat.poisson_ratio.ok_or_else(|| {
-                        unsupported(case, "material", "a Hertz material without poisson_ratio")
-                    })?,
-                );
-                let _ = write!(ym, " {}", num(e));
-                let _ = write!(pr, " {}", num(nu));
-            }
-            let es: Vec<f64> = layout
-                .type_material
-                .iter()
-                .filter_map(|&m| case.materials[m as usize].youngs_modulus)
-                .collect();
-            if es.iter().any(|&e| e < E_SOFT) {
-                l!("# a Young's modulus below 5e6 Pa: lift LIGGGHTS' sanity check");
-                l!("soft_particles yes");
-            }
-            if es.iter().any(|&e| e > E_HARD) {
-                l!("# a Young's modulus above 1e9 Pa: lift LIGGGHTS' sanity check");
-                l!("hard_particles yes");
-            }
-            let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
-            if let Some(e) = (0..nt)
-                .flat_map(|i| (0..nt).map(move |j| (i, j)))
-                .filter_map(|(i, j)| pair(i, j))
-                .map(rest)
-                .find(|&e| e <= 0.05)
-            {
-                return Err(unsupported(
-                    case,
-                    "interaction.restitution",
-                    &format!("a restitution of {e} (model hertz needs 0.05 < e ≤ 1)"),
-                ));
-            }
-            l!("fix p_E all property/global youngsModulus peratomtype{ym}");
-            l!("fix p_nu all property/global poissonsRatio peratomtype{pr}");
-            l!(
-                "fix p_e all property/global coefficientRestitution peratomtypepair {nt}{}",
-                matrix(&|p| rest(p))
-            );
-            (
-                "model hertz tangential history".to_string(),
-                format!("tangential_damping on limitForce {limit}"),
-            )
-        }
-    };
-    l!(
-        "fix p_mu all property/global coefficientFriction peratomtypepair {nt}{}",
-        matrix(&|p| p.mu)
-    );
-    l!(
-        "# normal force clipped at zero: {} (case attraction = {})",
-        !case.attraction,
-        case.attraction
-    );
-    l!("pair_style gran {model} {opts}");
-    l!("pair_coeff * *");
-    l!("");
+    let section = contact_section(case, &layout)?;
+    w.push_str(&section.text);
+    let (model, opts) = (section.model, section.opts);
 
     // Walls.
     let mut meshes = Vec::new();
@@ -781,6 +641,176 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     files.insert(0, (DECK.to_string(), d.into_bytes()));
     files.insert(1, (DATA.to_string(), data_file(case, &layout).into_bytes()));
     Ok(Deck { files, layout })
+}
+
+/// The contact section of a deck: the per-type-pair `fix property/global` matrices with each
+/// pair's derivation in comments, and `pair_style gran …` / `pair_coeff * *`. `model` and
+/// `opts` are what every `wall/gran` fix repeats (the options after `primitive …` / `mesh …`).
+/// Public so that `demx calibrate --from-targets` prints exactly what a deck would say.
+pub struct ContactSection {
+    /// The deck lines, each ending in a newline.
+    pub text: String,
+    /// `model hooke/stiffness tangential history` or `model hertz tangential history`.
+    pub model: String,
+    /// The model keywords (`absolute_damping`, `tangential_damping`, `limitForce`).
+    pub opts: String,
+}
+
+/// Writes the contact section of `case` for the atom types of `layout` ([`ContactSection`]).
+pub fn contact_section(case: &Case, layout: &Layout) -> Result<ContactSection> {
+    let nt = layout.type_material.len();
+    let mut d = String::new();
+    let w = &mut d;
+    // `writeln!` into a String cannot fail.
+    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(w, $($t)*); } }
+
+    // Pair table.
+    let pair = |i: usize, j: usize| -> Option<&PairParams> {
+        let (mi, mj) = (layout.type_material[i], layout.type_material[j]);
+        match (layout.type_is_wall[i], layout.type_is_wall[j]) {
+            (false, false) => case.pairs.particle(mi, mj),
+            (false, true) => case.pairs.wall(mi, mj),
+            (true, false) => case.pairs.wall(mj, mi),
+            (true, true) => None,
+        }
+    };
+    let placeholder = (0..nt)
+        .flat_map(|i| (0..nt).map(move |j| (i, j)))
+        .find_map(|(i, j)| pair(i, j))
+        .ok_or_else(|| unsupported(case, "interaction", "a case in which nothing can touch"))?
+        .clone();
+    l!("# contact parameters per type pair (row-major, type 1 first):");
+    for i in 0..nt {
+        for j in i..nt {
+            match pair(i, j) {
+                Some(p) => {
+                    l!(
+                        "#   {}-{}: mu = {}{}",
+                        i + 1,
+                        j + 1,
+                        num(p.mu),
+                        p.reference_mass
+                            .map_or(String::new(), |m| format!(", m* = {} kg", num(m)))
+                    );
+                    for line in &p.derivation {
+                        l!("#       {}", comment(line));
+                    }
+                }
+                None => {
+                    l!("#   {}-{}: never in contact; values copied from a real pair to satisfy LIGGGHTS' checks", i + 1, j + 1);
+                }
+            }
+        }
+    }
+    let matrix = |f: &dyn Fn(&PairParams) -> f64| -> String {
+        let mut s = String::new();
+        for i in 0..nt {
+            for j in 0..nt {
+                let p = pair(i, j).unwrap_or(&placeholder);
+                let _ = write!(s, " {}", num(f(p)));
+            }
+        }
+        s
+    };
+    let limit = if case.attraction { "off" } else { "on" };
+    // (model, its keywords): the keywords must follow `primitive …` / `mesh …` in wall/gran.
+    let (model, opts) = match case.law {
+        LawKind::Linear => {
+            l!("# linear law: F_n = k_n δ − gamman_abs v_n (absolute damping, N·s/m), F_t = −k_t ξ − gammat_abs v_t");
+            let lin = |p: &PairParams| p.linear.expect("linear law");
+            l!(
+                "fix p_kn all property/global kn peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).k_n)
+            );
+            l!(
+                "fix p_kt all property/global kt peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).k_t)
+            );
+            l!(
+                "fix p_gn all property/global gamman_abs peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).eta_n)
+            );
+            l!(
+                "fix p_gt all property/global gammat_abs peratomtypepair {nt}{}",
+                matrix(&|p| lin(p).eta_t)
+            );
+            (
+                "model hooke/stiffness tangential history".to_string(),
+                format!("absolute_damping on tangential_damping on limitForce {limit}"),
+            )
+        }
+        LawKind::Hertz => {
+            l!("# Hertz law: LIGGGHTS derives E*, G* from these per-type E, ν and β from e (normal_model_hertz.h)");
+            let mut ym = String::new();
+            let mut pr = String::new();
+            for &m in &layout.type_material {
+                let mat = &case.materials[m as usize];
+                let (e, nu) = (
+                    mat.youngs_modulus.ok_or_else(|| {
+                        unsupported(case, "material", "a Hertz material without youngs_modulus")
+                    })?,
+                    mat.poisson_ratio.ok_or_else(|| {
+                        unsupported(case, "material", "a Hertz material without poisson_ratio")
+                    })?,
+                );
+                let _ = write!(ym, " {}", num(e));
+                let _ = write!(pr, " {}", num(nu));
+            }
+            let es: Vec<f64> = layout
+                .type_material
+                .iter()
+                .filter_map(|&m| case.materials[m as usize].youngs_modulus)
+                .collect();
+            if es.iter().any(|&e| e < E_SOFT) {
+                l!("# a Young's modulus below 5e6 Pa: lift LIGGGHTS' sanity check");
+                l!("soft_particles yes");
+            }
+            if es.iter().any(|&e| e > E_HARD) {
+                l!("# a Young's modulus above 1e9 Pa: lift LIGGGHTS' sanity check");
+                l!("hard_particles yes");
+            }
+            let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
+            if let Some(e) = (0..nt)
+                .flat_map(|i| (0..nt).map(move |j| (i, j)))
+                .filter_map(|(i, j)| pair(i, j))
+                .map(rest)
+                .find(|&e| e <= 0.05)
+            {
+                return Err(unsupported(
+                    case,
+                    "interaction.restitution",
+                    &format!("a restitution of {e} (model hertz needs 0.05 < e ≤ 1)"),
+                ));
+            }
+            l!("fix p_E all property/global youngsModulus peratomtype{ym}");
+            l!("fix p_nu all property/global poissonsRatio peratomtype{pr}");
+            l!(
+                "fix p_e all property/global coefficientRestitution peratomtypepair {nt}{}",
+                matrix(&|p| rest(p))
+            );
+            (
+                "model hertz tangential history".to_string(),
+                format!("tangential_damping on limitForce {limit}"),
+            )
+        }
+    };
+    l!(
+        "fix p_mu all property/global coefficientFriction peratomtypepair {nt}{}",
+        matrix(&|p| p.mu)
+    );
+    l!(
+        "# normal force clipped at zero: {} (case attraction = {})",
+        !case.attraction,
+        case.attraction
+    );
+    l!("pair_style gran {model} {opts}");
+    l!("pair_coeff * *");
+    l!("");
+    Ok(ContactSection {
+        text: d,
+        model,
+        opts,
+    })
 }
 
 /// The `read_data` file: `atom-ID atom-type diameter density x y z` and

@@ -275,10 +275,10 @@ fn absent(w: &WallBody, dt: f64) -> bool {
     w.removed_at.is_some_and(|at| removal_step(at, dt) == 0)
 }
 
-/// The script, data and STL files of a case.
-pub fn generate(case: &Case) -> Result<Script> {
-    check_expressible(case)?;
-    let layout = Layout::of(case);
+/// Every pair of material slots of `layout` that can touch in `case`, with its resolved
+/// parameters (particle slots first: `b` is the wall of a particle–wall pair). Public so that
+/// `demx calibrate --from-targets` translates exactly what a script would.
+pub fn slot_pairs<'a>(case: &'a Case, layout: &Layout) -> Vec<SlotPair<'a>> {
     let ns = layout.slot_material.len();
     let mname = |m: u32| case.materials[m as usize].name.clone();
     // Every pair of slots that can touch, with its resolved parameters.
@@ -319,6 +319,14 @@ pub fn generate(case: &Case) -> Result<Script> {
             }
         }
     }
+    pairs
+}
+
+/// The script, data and STL files of a case.
+pub fn generate(case: &Case) -> Result<Script> {
+    check_expressible(case)?;
+    let layout = Layout::of(case);
+    let pairs = slot_pairs(case, &layout);
     if pairs.is_empty() {
         return Err(unsupported(
             case,
@@ -532,6 +540,8 @@ pub fn generate(case: &Case) -> Result<Script> {
     }
     l!("");
     l!("DATA_FILE = {}", py_str(DATA));
+    s.push_str(PY_HEAD);
+    s.push_str(PY_MATERIALS);
     s.push_str(PY_BODY);
     files.insert(0, (SCRIPT.to_string(), s.into_bytes()));
     files.insert(1, (DATA.to_string(), data_bytes));
@@ -629,8 +639,8 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
     out
 }
 
-/// The fixed part of the script (no case data).
-const PY_BODY: &str = r#"
+/// The fixed part of the script (no case data) before [`PY_MATERIALS`].
+const PY_HEAD: &str = r#"
 import json
 from yade import ymport, utils
 
@@ -638,7 +648,12 @@ with open(DATA_FILE, encoding='utf-8') as f:
     D = json.load(f)
 
 O.dt = D['dt']
-if D['law'] == 'linear':
+"#;
+
+/// The YADE materials, `Ip2` and `Law2` functors from the data's `law`, `materials`, `friction`
+/// and `damping` ([`super::materials::Translation`]): defines `mats`, `physics` and `law`.
+/// Public so that `demx calibrate --from-targets` writes the same definitions.
+pub const PY_MATERIALS: &str = r#"if D['law'] == 'linear':
     mats = [O.materials.append(ViscElMat(kn=m['kn'], ks=m['ks'], cn=m['cn'], cs=m['cs'],
                                          frictionAngle=m['friction_angle'],
                                          density=m['density']))
@@ -661,7 +676,10 @@ else:
                                                 betan=per_pair(D['damping']),
                                                 betas=per_pair(D['damping']))
     law = Law2_ScGeom_MindlinPhys_Mindlin()
+"#;
 
+/// The fixed part of the script after [`PY_MATERIALS`].
+const PY_BODY: &str = r#"
 body = {}        # case id -> YADE body id
 sphere_rows = []  # (case id, case material, radius, body id)
 for s in D['spheres']:
