@@ -1,5 +1,5 @@
 //! The command line: `demx run`, `demx gen`, `demx verify`, `demx bench`, `demx pack`,
-//! `demx check`.
+//! `demx calibrate`, `demx check`.
 //!
 //! Exit codes: 0 ok, 1 the run (or a comparison) failed, 2 bad input.
 
@@ -130,6 +130,26 @@ pub enum Command {
         /// Time the native engine only.
         #[arg(long)]
         native_only: bool,
+    },
+    /// Calibrate contact parameters. `--from-targets FILE`: translate physical targets
+    /// (restitution, collision time or stiffness, E and ν, friction) into every pair's
+    /// parameters, native and as LIGGGHTS lines and YADE materials; write translation.json,
+    /// translation.md, liggghts_params_LAW.in and yade_materials_LAW.py, and print the table.
+    /// `--confirm` then runs each pair's normal impact in native, LIGGGHTS and YADE and checks
+    /// e within 1e-3 and t_c within 1 % (exit 1 if one fails).
+    Calibrate {
+        /// The targets file (TOML).
+        #[arg(long, value_name = "FILE")]
+        from_targets: Option<PathBuf>,
+        /// The output folder (default: runs/calibrate-NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run every pair's normal impact in every engine and compare with the targets.
+        #[arg(long)]
+        confirm: bool,
+        /// Wall-clock limit of one external run, s.
+        #[arg(long, default_value_t = 600)]
+        time_limit: u64,
     },
     /// Check a case file and print its time-step report, without running it.
     Check {
@@ -341,6 +361,21 @@ pub fn execute(cmd: Command) -> Result<()> {
             })?;
             Ok(())
         }
+        Command::Calibrate {
+            from_targets,
+            out,
+            confirm,
+            time_limit,
+        } => {
+            let Some(targets) = from_targets else {
+                return Err(Error::input(
+                    Path::new("demx calibrate"),
+                    "--from-targets",
+                    "missing: give --from-targets FILE (a targets file)",
+                ));
+            };
+            calibrate_from_targets(&targets, out, confirm, time_limit)
+        }
         Command::Check { case } => {
             let case = Case::load(&case)?;
             println!(
@@ -399,6 +434,57 @@ fn verify_command(
         return Err(Error::Run(format!(
             "some comparisons failed (see {})",
             verdict.out.join("report.md").display()
+        )));
+    }
+    Ok(())
+}
+
+/// `demx calibrate --from-targets`: everything is checked and translated before the first
+/// file is written, so bad targets leave no output.
+fn calibrate_from_targets(
+    targets: &Path,
+    out: Option<PathBuf>,
+    confirm: bool,
+    time_limit: u64,
+) -> Result<()> {
+    use crate::calibrate::translate::{self, confirm as conf, output};
+    let tr = translate::translate_file(targets)?;
+    let dir = out.unwrap_or_else(|| {
+        PathBuf::from("runs").join(format!("calibrate-{}", tr.targets.file.name))
+    });
+    let files = output::write_all(&tr, &dir)?;
+    println!("{}", output::markdown(&tr));
+    for f in &files {
+        eprintln!("wrote {}", f.display());
+    }
+    if !confirm {
+        return Ok(());
+    }
+    let opts = conf::Options {
+        time_limit: std::time::Duration::from_secs(time_limit),
+        ..conf::Options::default()
+    };
+    let checks = conf::confirm(&tr, &dir.join("confirm"), &opts)?;
+    let table = conf::markdown(&checks);
+    println!("## Confirmation\n\n{table}");
+    let json = serde_json::to_string_pretty(&checks).map_err(|e| Error::Run(e.to_string()))?;
+    for (name, text) in [
+        ("confirmation.json", json + "\n"),
+        ("confirmation.md", table),
+    ] {
+        let p = dir.join(name);
+        crate::io::atomic::write_atomic(&p, |w| std::io::Write::write_all(w, text.as_bytes()))
+            .map_err(|e| Error::io(&p, e))?;
+    }
+    let failed = checks
+        .iter()
+        .filter(|c| matches!(c.status, conf::Status::Fail(_)))
+        .count();
+    if failed > 0 {
+        return Err(Error::Run(format!(
+            "{failed} of {} confirmation runs failed (see {})",
+            checks.len(),
+            dir.join("confirmation.md").display()
         )));
     }
     Ok(())
