@@ -144,11 +144,16 @@ fn confirm_pair(
     .map_err(|e| Error::io(&path, e))?;
     let case = Case::load(&path)?;
     let e_t = p.pair.target.restitution;
-    let t_t = p
-        .pair
-        .target
-        .collision_time
-        .unwrap_or(p.predicted.contact_time);
+    // Linear: the given collision time (else the one k_n gives); Hertz: the one E, ν give at
+    // the impact speed (the file's collision_time is the linear law's).
+    let t_t = match law.law {
+        crate::case::LawKind::Linear => p
+            .pair
+            .target
+            .collision_time
+            .unwrap_or(p.predicted.contact_time),
+        crate::case::LawKind::Hertz => p.predicted.contact_time,
+    };
     let mut out = Vec::new();
     for engine in &opts.engines {
         let run = dir.join(engine);
