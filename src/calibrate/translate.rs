@@ -112,6 +112,46 @@ pub struct PairResult {
     pub yade: std::result::Result<YadeSet, String>,
     /// The pair's normal-impact case (TOML), as `--confirm` runs it.
     pub impact_case: String,
+    /// A Hertz wall pair: the wall material's (E, ν, whether the shear stiffness is native's
+    /// too) if the wall is a YADE `utils.wall` (contact radius r/2) instead of a facet, or why
+    /// none can restore native's normal stiffness.
+    pub yade_utils_wall: Option<std::result::Result<(f64, f64, bool), String>>,
+}
+
+/// YADE's `utils.wall` gives a Hertz contact the radius r/2 (`Ig2_Wall_Sphere_ScGeom`: both
+/// radii r; [`cv::YADE_FACET_RADIUS_RATIO`]'s note).
+const YADE_UTILS_WALL_RADIUS_RATIO: f64 = 0.5;
+
+/// The wall material (E, ν) that makes a YADE `utils.wall` give native's Hertz stiffness
+/// (kno = 4/3 E*√r, kso = 8G*√r) to particles of material `a`: the compliance and Poisson solve
+/// of `conversions` at the radius ratio 1/2 (the facet's is in the YADE writer).
+fn utils_wall(
+    t: &Targets,
+    p: &Pair,
+    native: &PairParams,
+) -> std::result::Result<(f64, f64, bool), String> {
+    let h = native.hertz.expect("a Hertz pair");
+    let m = &t.materials[p.a];
+    let (e_p, nu_p) = (
+        m.youngs_modulus.unwrap_or(f64::NAN),
+        m.poisson_ratio.unwrap_or(f64::NAN),
+    );
+    let rho = YADE_UTILS_WALL_RADIUS_RATIO;
+    let c = cv::yade_wall_compliance(e_p, nu_p, h.e_star, rho);
+    if c <= 0.0 {
+        return Err(format!(
+            "as a utils.wall (contact radius r/2) the wall would need a compliance (1−ν²)/E = {c:.4e} 1/Pa ≤ 0: it is more than 1/(√2 − 1) = 2.41× as stiff as the particle in E/(1−ν²); use a facet"
+        ));
+    }
+    let nu = cv::yade_wall_poisson(e_p, nu_p, h.g_star, c, rho);
+    // As the facet translation does: where no ν in (−1, 1) also restores the shear stiffness,
+    // the wall keeps its own ν and only the normal stiffness is exact.
+    let (nu, shear) = if nu > -1.0 && nu < 1.0 {
+        (nu, true)
+    } else {
+        (t.materials[p.b].poisson_ratio.unwrap_or(f64::NAN), false)
+    };
+    Ok(((1.0 - nu * nu) / c, nu, shear))
 }
 
 /// The time-step limit of one law.
@@ -514,6 +554,7 @@ fn translate_law(t: &Targets, law: LawKind) -> Result<LawResult> {
             });
         let (m_eff, r_eff) = reduced(t, p, ma.radius, mb.radius);
         let impact_case = impact_case_text(t, law, k, i, predicted.contact_time);
+        let yade_utils_wall = (law == LawKind::Hertz && p.wall).then(|| utils_wall(t, p, &native));
         let yade = Case::from_str(&generated_path(t, law, &format!("pair {k}")), &impact_case)
             .map_err(|e| e.to_string())
             .and_then(|c| {
@@ -542,6 +583,7 @@ fn translate_law(t: &Targets, law: LawKind) -> Result<LawResult> {
             ),
             yade,
             impact_case,
+            yade_utils_wall,
         });
     }
     let yade = if t.clipped() {

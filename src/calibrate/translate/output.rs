@@ -168,10 +168,27 @@ pub fn markdown(tr: &Translation) -> String {
             if let Err(why) = &p.yade {
                 let _ = writeln!(s, "YADE cannot express {}: {why}", p.label);
             }
+            if let Some(line) = utils_wall_line(p) {
+                let _ = writeln!(s, "YADE {}: {line}", p.label);
+            }
+        }
+        if law.law == crate::case::LawKind::Linear && law.pairs.iter().any(|p| p.pair.wall) {
+            let _ = writeln!(s, "YADE walls: facets or utils.wall take the same ViscElMat (the linear law has no contact radius); utils.wall's lever arm r − δ changes oblique impacts by 1–2 % (ENGINES.md).");
         }
         s.push('\n');
     }
     s
+}
+
+/// The `utils.wall` alternative of a Hertz wall pair, in words.
+fn utils_wall_line(p: &PairResult) -> Option<String> {
+    p.yade_utils_wall.as_ref().map(|r| match r {
+        Ok((e, nu, shear)) => format!(
+            "as a utils.wall (contact radius r/2, not a facet's 2r/3) the wall material needs young = {e:e} Pa, poisson = {nu:e} (conversions::yade_wall_compliance{}); its lever arm r − δ changes oblique impacts by 1–2 % (ENGINES.md)",
+            if *shear { ", yade_wall_poisson: the shear stiffness is native's too" } else { "; no ν in (−1, 1) also gives native's shear stiffness: the wall keeps its own ν and tangential forces differ" }
+        ),
+        Err(why) => why.clone(),
+    })
 }
 
 fn yade_json(set: &YadeSet) -> Value {
@@ -216,6 +233,7 @@ pub fn json(tr: &Translation) -> Value {
                         "predicted_over_radius_range": p.range,
                         "liggghts_types": [p.liggghts_types.0, p.liggghts_types.1],
                         "yade_pair_set": match &p.yade { Ok(s) => json!({"key": yade_key(p), "set": yade_json(s)}), Err(w) => json!({"not_expressible": w}) },
+                        "yade_utils_wall": match &p.yade_utils_wall { Some(Ok((e, nu, shear))) => json!({"young": e, "poisson": nu, "shear_stiffness_native": shear}), Some(Err(w)) => json!({"not_expressible": w}), None => Value::Null },
                     })
                 })
                 .collect();
@@ -309,6 +327,9 @@ pub fn yade(tr: &Translation, law: &LawResult) -> String {
             }
             Err(why) => header.push(format!("pair {}: YADE cannot express it: {why}", p.label)),
         }
+        if let Some(line) = utils_wall_line(p) {
+            header.push(format!("pair {}: {line}", p.label));
+        }
     }
     let mut s = String::new();
     let _ = writeln!(
@@ -319,15 +340,22 @@ pub fn yade(tr: &Translation, law: &LawResult) -> String {
         law_name(law.law)
     );
     let _ = writeln!(s, "# {}", pcomment(clip_words(tr)));
+    // The default set: every material when YADE can hold them at once, else the first pair's.
+    let first = if sets.contains_key("all") {
+        "all".to_string()
+    } else {
+        sets.keys().next().cloned().unwrap_or_default()
+    };
     let _ = writeln!(
         s,
-        "# Use: exec(open('{}').read()); mats, physics, law = demx_materials('all')",
-        yade_file(law)
+        "# Use: exec(open('{}').read()); mats, physics, law = demx_materials({})",
+        yade_file(law),
+        py_str(&first)
     );
     let _ = writeln!(
         s,
-        "#   (or a pair's set, e.g. demx_materials('{}')); give each body material=mats[NAME]",
-        law.pairs.first().map(yade_key).unwrap_or_default()
+        "#   (sets: {}); give each body material=mats[NAME]",
+        pcomment(&sets.keys().cloned().collect::<Vec<_>>().join(", "))
     );
     let _ = writeln!(s, "#   (walls: mats['NAME (wall)'], as facets: the Hertz wall moduli correct YADE's facet contact radius 2r/3);");
     let _ = writeln!(s, "#   InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),");
@@ -344,7 +372,7 @@ pub fn yade(tr: &Translation, law: &LawResult) -> String {
         "\nimport json\n\nDEMX_SETS = json.loads({})\n",
         py_str(&data)
     );
-    let _ = writeln!(s, "def demx_materials(name='all'):");
+    let _ = writeln!(s, "def demx_materials(name={}):", py_str(&first));
     let _ = writeln!(s, "    D = DEMX_SETS[name]");
     for line in PY_MATERIALS.lines() {
         if line.is_empty() {
