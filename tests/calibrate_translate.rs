@@ -279,6 +279,7 @@ fn files_carry_every_pair() {
         if let Ok(s) = ok {
             assert!(s.success(), "{} is not valid Python", py.display());
         }
+        yade_execs(&py, dir.path());
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("translation.json")).unwrap())
                 .unwrap();
@@ -325,6 +326,70 @@ fn files_carry_every_pair() {
             }
         }
     }
+}
+
+/// The real YADE execs a `yade_materials_LAW.py` and builds every set in it (skipped, with the
+/// reason, where `yade` is not installed). One YADE start, about 3 s.
+fn yade_execs(py: &Path, scratch: &Path) {
+    if !demx::engine::yade::runner::available() {
+        eprintln!("SKIPPED: yade not installed (apt-get install yade)");
+        return;
+    }
+    let script = scratch.join("exec_sets.py");
+    std::fs::write(
+        &script,
+        format!(
+            "import os, sys\nexec(open({:?}).read())\nfor k in sorted(DEMX_SETS):\n    mats, physics, law = demx_materials(k)\n    print('DEMX_SET', k, len(mats), type(physics).__name__, type(law).__name__)\nsys.stdout.flush()\nos._exit(0)\n",
+            py.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = Command::new("yade")
+        .args(["-n", "-x"])
+        .arg(&script)
+        .env("OMP_WAIT_POLICY", "PASSIVE")
+        .current_dir(scratch)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let sets = text.lines().filter(|l| l.starts_with("DEMX_SET ")).count();
+    assert!(
+        out.status.success() && sets >= 3,
+        "YADE could not build the sets of {}: {text}{}",
+        py.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn utils_wall_factor_from_engines_md() {
+    // ENGINES.md: a wall of the particles' own material needs E × 2.41421 as a YADE utils.wall
+    // (contact radius r/2) to give native's (LIGGGHTS') Hertz stiffness.
+    let t = glass_targets(false, r#"["hertz"]"#)
+        .replace("collision_time = 1.0e-3\n", "")
+        .replace("kn = 1.0e4\n", "")
+        .replace(
+            "youngs_modulus = 2.0e8\npoisson_ratio = 0.25",
+            "youngs_modulus = 1.0e8\npoisson_ratio = 0.3",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let tr = translate::translate_file(&write_targets(dir.path(), &t)).unwrap();
+    let w = &tr.laws[0].pairs[1];
+    let (e, nu, shear) = w.yade_utils_wall.clone().unwrap().unwrap();
+    // The wall's compliance (1 − ν_w²)/E_w is that of E × 2.41421 at the particle's ν …
+    let c = (1.0 - nu * nu) / e;
+    assert!(rel(c, (1.0 - 0.09) / (2.414_21 * 1.0e8)) < 1e-5, "{e} {nu}");
+    // … and YADE's own coefficients at its radius r/2 are native's 4/3 E*√r and, where the
+    // Poisson solve succeeded, 8G*√r.
+    let h = w.native.hertz.unwrap();
+    let r = 5.0e-3;
+    let kno = cv::yade_mindlin_kno(1.0e8, 0.3, e, nu, r / 2.0);
+    assert!(rel(kno, 4.0 / 3.0 * h.e_star * r.sqrt()) < 1e-12);
+    if shear {
+        let kso = cv::yade_mindlin_kso(1.0e8, 0.3, e, nu, r / 2.0);
+        assert!(rel(kso, 8.0 * h.g_star * r.sqrt()) < 1e-12);
+    }
+    assert!(tr.laws[0].pairs[0].yade_utils_wall.is_none());
 }
 
 /// What a bad targets file's leading comments ask for (tests/bad_input.rs' format).
