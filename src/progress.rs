@@ -71,3 +71,11 @@ impl Progress {
         }
     }
 }
+
+/// One line of progress on stderr (a calibration's evaluation), unless `DEMX_QUIET` is set; not
+/// affected by [`silence`], which is for the bars of the runs themselves.
+pub fn line(message: &str) {
+    if std::env::var_os("DEMX_QUIET").is_none() {
+        eprintln!("{message}");
+    }
+}

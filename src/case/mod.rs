@@ -185,7 +185,7 @@ impl Case {
 }
 
 /// Turns a TOML/serde error into one that names the file, the line and the key.
-fn toml_error(path: &Path, source: &str, e: toml::de::Error) -> Error {
+pub fn toml_error(path: &Path, source: &str, e: toml::de::Error) -> Error {
     let line = e
         .span()
         // 1 + the newlines before the span: `lines().count()` would name the line above when the

@@ -144,7 +144,7 @@ pub fn free_cores() -> usize {
 }
 
 /// Runs `tasks` on up to `jobs` threads, calling `f` on each; results in task order.
-fn parallel<T: Sync, R: Send>(tasks: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+pub fn parallel<T: Sync, R: Send>(tasks: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<R>>> = Mutex::new((0..tasks.len()).map(|_| None).collect());
     std::thread::scope(|s| {
@@ -189,13 +189,8 @@ pub fn run_all(
             dir: v.dir.clone(),
         };
         if settle.is_some() {
-            let folder = RunFolder::create(&v.dir.join("settle"), true)?;
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| Error::Run(e.to_string()))?;
             let t0 = Instant::now();
-            v.case = pool.install(|| native::settle(&v.case, &folder))?;
+            v.case = settle_case(&v.case, &v.dir, threads)?;
             say(&format!(
                 "settled {} {} in {:.1} s",
                 suite.file.entries[v.entry].name,
@@ -257,7 +252,19 @@ pub fn run_all(
     })
 }
 
-fn run_one(v: &Variant, engine: Engine, threads: usize, time_limit: Duration) -> Outcome {
+/// Settles a case natively in `dir/settle` on `threads` threads: the case every engine then
+/// starts from, with the settled packing.
+pub fn settle_case(case: &Case, dir: &Path, threads: usize) -> Result<Case> {
+    let folder = RunFolder::create(&dir.join("settle"), true)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Run(e.to_string()))?;
+    pool.install(|| native::settle(case, &folder))
+}
+
+/// Runs a variant in one engine into `v.dir/ENGINE`, writes its `metrics.json` and pictures.
+pub fn run_one(v: &Variant, engine: Engine, threads: usize, time_limit: Duration) -> Outcome {
     let dir = v.dir.join(engine.name());
     let folder = match RunFolder::create(&dir, true) {
         Ok(f) => f,
