@@ -1,5 +1,5 @@
-//! The command line: `demx run`, `demx gen`, `demx verify`, `demx bench`, `demx pack`,
-//! `demx check`.
+//! The command line: `demx run`, `demx gen`, `demx verify`, `demx calibrate`, `demx bench`,
+//! `demx pack`, `demx check`.
 //!
 //! Exit codes: 0 ok, 1 the run (or a comparison) failed, 2 bad input.
 
@@ -130,6 +130,32 @@ pub enum Command {
         /// Time the native engine only.
         #[arg(long)]
         native_only: bool,
+    },
+    /// Fit contact parameters to measured targets (a calibration spec) with native runs; write
+    /// calibration.json, convergence and target plots, the fitted cases and their LIGGGHTS and
+    /// YADE translations. Exit 0 when every target is reached, 1 when not (the best point is
+    /// written all the same), 2 for bad input.
+    Calibrate {
+        /// The calibration spec (TOML).
+        spec: PathBuf,
+        /// The output folder (default: runs/calibrate-NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulations in parallel (default: the free cores; never more).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Evaluations at most (default: the spec's fit.budget).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Run the fitted set in LIGGGHTS and YADE and report each target per engine.
+        #[arg(long)]
+        confirm: bool,
+        /// Wall-clock limit of one external run (--confirm), s.
+        #[arg(long, default_value_t = 1800)]
+        time_limit: u64,
+        /// Print only the result.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Check a case file and print its time-step report, without running it.
     Check {
@@ -341,6 +367,15 @@ pub fn execute(cmd: Command) -> Result<()> {
             })?;
             Ok(())
         }
+        Command::Calibrate {
+            spec,
+            out,
+            jobs,
+            budget,
+            confirm,
+            time_limit,
+            quiet,
+        } => calibrate_command(&spec, out, jobs, budget, confirm, time_limit, quiet),
         Command::Check { case } => {
             let case = Case::load(&case)?;
             println!(
@@ -399,6 +434,60 @@ fn verify_command(
         return Err(Error::Run(format!(
             "some comparisons failed (see {})",
             verdict.out.join("report.md").display()
+        )));
+    }
+    Ok(())
+}
+
+fn calibrate_command(
+    spec: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    budget: Option<usize>,
+    confirm: bool,
+    time_limit: u64,
+    quiet: bool,
+) -> Result<()> {
+    if jobs == Some(0) {
+        return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
+    }
+    let stem = spec
+        .file_stem()
+        .map_or("spec".into(), |s| s.to_string_lossy().to_string());
+    let opts = crate::calibrate::Options {
+        out: out.unwrap_or_else(|| PathBuf::from("runs").join(format!("calibrate-{stem}"))),
+        jobs: jobs.unwrap_or(usize::MAX),
+        budget,
+        confirm,
+        quiet,
+        time_limit: std::time::Duration::from_secs(time_limit),
+    };
+    let c = crate::calibrate::calibrate(spec, &opts)?;
+    let r = &c.report;
+    for p in &r.parameters {
+        let sigma = p.sigma.map_or("—".to_string(), |s| format!("{s:.3e}"));
+        println!(
+            "{:<16} {:>14.6e}  ± {sigma:<10} [{}, {}]{}",
+            p.name,
+            p.value,
+            p.min,
+            p.max,
+            if p.at_bound.is_empty() {
+                String::new()
+            } else {
+                format!("  at {} bound", p.at_bound)
+            }
+        );
+    }
+    if let Some(points) = &r.confirmation {
+        print!("{}", crate::calibrate::confirm::table(points));
+    }
+    println!("{}", r.statement);
+    println!("{}", c.out.join("calibration.json").display());
+    if !r.reached {
+        return Err(Error::Run(format!(
+            "the calibration did not reach its targets (see {})",
+            c.out.join("calibration.json").display()
         )));
     }
     Ok(())

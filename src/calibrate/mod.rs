@@ -1,0 +1,228 @@
+//! `demx calibrate SPEC`: fits contact parameters (k_n or E, e or the damping, μ, …) to measured
+//! targets by running the native engine.
+//!
+//! Pipeline: [`spec`] (free parameters as dotted paths into cases, with bounds; targets as
+//! harness metrics with measured values and σ) → [`objective`] (χ² of a candidate from harness
+//! runs, seeds averaged, bulk metrics only once steady) → [`optimise`] (Nelder–Mead within the
+//! bounds, until a tolerance or the budget) → [`uncertainty`] (finite-difference Jacobian at the
+//! optimum, (JᵀJ)⁻¹) → [`report`] (calibration.json, plots, the fitted cases and their LIGGGHTS
+//! and YADE translations) → [`confirm`] (with `--confirm`: the fitted set in LIGGGHTS and YADE).
+//!
+//! A calibration is *reached* when every target point lies within `fit.accept`·σ of its
+//! measurement at the best point found. Otherwise the command says which targets were missed,
+//! by how much, and which parameters ended at a bound, writes the best point all the same, and
+//! exits 1: never a false success.
+
+pub mod confirm;
+pub mod objective;
+pub mod optimise;
+pub mod report;
+pub mod spec;
+pub mod uncertainty;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+pub use spec::Spec;
+
+use crate::error::{Error, Result};
+use objective::{Evaluation, Objective};
+use report::{Fitted, Report};
+
+/// How to run a calibration.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The output folder.
+    pub out: PathBuf,
+    /// Simulations in parallel (capped at the free cores).
+    pub jobs: usize,
+    /// Evaluations at most (default: the spec's `fit.budget`).
+    pub budget: Option<usize>,
+    /// Run the fitted set in LIGGGHTS and YADE too.
+    pub confirm: bool,
+    /// Print nothing but the result.
+    pub quiet: bool,
+    /// Wall-clock limit of one external run (`--confirm`).
+    pub time_limit: Duration,
+}
+
+/// What a calibration found (everything is also in `calibration.json`).
+pub struct Calibration {
+    /// The report written.
+    pub report: Report,
+    /// Where it is.
+    pub out: PathBuf,
+}
+
+/// Fraction of the range within which a value counts as at its bound.
+const AT_BOUND: f64 = 1e-3;
+
+/// Runs a calibration and writes its outputs into `opts.out`.
+pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
+    let spec = Spec::load(spec_path)?;
+    let budget = opts.budget.unwrap_or(spec.file.fit.budget);
+    let n = spec.file.parameters.len();
+    if budget < n + 2 {
+        return Err(Error::input(
+            Path::new("--budget"),
+            "--budget",
+            format!(
+                "{budget} evaluations cannot build the first simplex of {n} parameters (needs {})",
+                n + 2
+            ),
+        ));
+    }
+    crate::progress::silence();
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
+    let jobs = opts.jobs.min(crate::verify::execute::free_cores()).max(1);
+    let objective = Objective::new(&spec, &opts.out, jobs, opts.quiet)?;
+    if !opts.quiet {
+        crate::progress::line(&format!(
+            "calibrate {} ({}): {n} parameters, {} target points, budget {budget} evaluations, {jobs} job(s)",
+            spec.file.name,
+            spec.path.display(),
+            spec.file.targets.iter().map(|t| t.points()).sum::<usize>(),
+        ));
+    }
+    let search = optimise::search(&spec, &objective, budget)?;
+    let best = search.evaluations[search.best].clone();
+    let mut evaluations = search.evaluations;
+    let sensitivity = if best.chi2.is_finite() {
+        let (s, runs) = uncertainty::sensitivity(&spec, &objective, &best);
+        evaluations.extend(runs);
+        Some(s)
+    } else {
+        None
+    };
+    let parameters: Vec<Fitted> = spec
+        .file
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let s = optimise::fraction(p, best.values[j]);
+            Fitted {
+                name: p.name.clone(),
+                value: best.values[j],
+                min: p.min,
+                max: p.max,
+                start: p.start_value(),
+                at_bound: if s <= AT_BOUND {
+                    "lower".into()
+                } else if s >= 1.0 - AT_BOUND {
+                    "upper".into()
+                } else {
+                    String::new()
+                },
+                sigma: sensitivity.as_ref().and_then(|x| x.sigma[j]),
+                conditional_sigma: sensitivity.as_ref().and_then(|x| x.conditional_sigma[j]),
+            }
+        })
+        .collect();
+    let (reached, statement) = verdict(
+        &spec,
+        &best,
+        &parameters,
+        &search.termination,
+        search.converged,
+    );
+    let fitted_cases = report::write_fitted(&spec, &objective, &best.values, &opts.out)?;
+    let confirmation = opts
+        .confirm
+        .then(|| confirm::confirm(&spec, &objective, &best, &opts.out, jobs, opts.time_limit));
+    let points = best.targets.iter().map(Vec::len).sum::<usize>();
+    let report = Report {
+        name: spec.file.name.clone(),
+        spec: spec.path.clone(),
+        reached,
+        statement,
+        termination: search.termination,
+        parameters,
+        chi2: best.chi2,
+        points,
+        chi2_per_dof: (points > n).then(|| best.chi2 / (points - n) as f64),
+        best: best.clone(),
+        sensitivity,
+        evaluations,
+        fitted_cases,
+        confirmation,
+    };
+    for p in report::write_plots(&opts.out, &spec, &report.evaluations, &best) {
+        crate::progress::line(&format!("not drawn: {p}"));
+    }
+    report::write_json(&opts.out.join("calibration.json"), &report)?;
+    Ok(Calibration {
+        report,
+        out: opts.out.clone(),
+    })
+}
+
+/// Whether every target point is within `accept`·σ, and the verdict in words.
+fn verdict(
+    spec: &Spec,
+    best: &Evaluation,
+    params: &[Fitted],
+    termination: &str,
+    converged: bool,
+) -> (bool, String) {
+    let accept = spec.file.fit.accept;
+    let mut missed = Vec::new();
+    for (t, target) in spec.file.targets.iter().enumerate() {
+        for p in &best.targets[t] {
+            let name = if p.label.is_empty() {
+                target.name.clone()
+            } else {
+                format!("{} [{}]", target.name, p.label)
+            };
+            match (p.model, p.pull) {
+                (Some(m), Some(r)) if r.abs() > accept => missed.push(format!(
+                    "target {name} = {:.6e} ± {:.3e} not reached: best {m:.6e} ({r:+.2}σ, more than {accept}σ)",
+                    p.measured, p.sigma
+                )),
+                (None, _) | (_, None) => missed.push(format!(
+                    "target {name} = {:.6e} ± {:.3e} not reached: no value at the best point ({})",
+                    p.measured,
+                    p.sigma,
+                    p.problems.join("; ")
+                )),
+                _ => {}
+            }
+        }
+    }
+    let values: Vec<String> = params
+        .iter()
+        .map(|p| {
+            let bound = match p.at_bound.as_str() {
+                "lower" => format!(" (at its lower bound {})", p.min),
+                "upper" => format!(" (at its upper bound {})", p.max),
+                _ => String::new(),
+            };
+            format!("{} = {:.6e}{bound}", p.name, p.value)
+        })
+        .collect();
+    let stop = if converged {
+        String::new()
+    } else {
+        format!("; the search did not converge ({termination})")
+    };
+    if missed.is_empty() {
+        (
+            true,
+            format!(
+                "calibration reached: every target point within {accept}σ, χ² = {:.4e}; best {}{stop}",
+                best.chi2,
+                values.join(", ")
+            ),
+        )
+    } else {
+        (
+            false,
+            format!(
+                "calibration NOT reached: {}; best point found: {} (χ² = {:.4e}){stop}",
+                missed.join("; "),
+                values.join(", "),
+                best.chi2
+            ),
+        )
+    }
+}

@@ -1,0 +1,437 @@
+//! The calibration spec: which case keys are free (with bounds), which metrics must match which
+//! measurements (with their uncertainty), and how the fit stops.
+//!
+//! ```toml
+//! version = 1
+//! name = "glass_on_steel"
+//!
+//! [cases]                                   # the cases targets are measured on (paths relative
+//! normal = "normal_impact.toml"             # to the spec file)
+//! oblique = "oblique_impact.toml"
+//!
+//! [[parameter]]
+//! name = "kn"
+//! min = 5.0e3
+//! max = 1.0e5
+//! scale = "log"                             # or "linear" (default)
+//! start = 1.0e4                             # default: the middle of the range
+//! keys = { normal = ["interaction.0.kn"], oblique = ["interaction.0.kn"] }
+//!
+//! [[target]]
+//! name = "restitution"
+//! case = "normal"
+//! metric = "impact.restitution_normal"      # a number in the run's metrics.json
+//! sweep = { key = "particles.0.spheres.0.velocity.2", values = [-0.5, -2.0], label = "v_n, m/s" }
+//! measured = [0.6, 0.6]                     # one per sweep value (a number without a sweep)
+//! sigma = 0.003                             # one for all points, or one per point
+//! seeds = { key = "particles.0.seed", values = [1, 2, 3] }   # averaged (chaotic flows)
+//!
+//! [fit]
+//! budget = 200        # evaluations at most
+//! tolerance = 1e-6    # stop when the χ² of the simplex's vertices scatter less than this
+//! accept = 2.0        # a target is reached when |model − measured| ≤ accept·σ
+//! ```
+//!
+//! Every key is checked when the spec is read, with an error naming the file and the key; every
+//! dotted path is tried on its case, so a typo fails before any simulation runs.
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::verify::suite::{number, read_case_doc, set_key, Sweep};
+
+/// A calibration spec file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecFile {
+    /// Format version (1).
+    pub version: u32,
+    /// Name, shown in reports.
+    pub name: String,
+    /// What is calibrated against what.
+    #[serde(default)]
+    pub description: String,
+    /// Case names → case files (relative to the spec file).
+    pub cases: BTreeMap<String, String>,
+    /// The free parameters.
+    #[serde(rename = "parameter")]
+    pub parameters: Vec<Parameter>,
+    /// The measurements to match.
+    #[serde(rename = "target")]
+    pub targets: Vec<Target>,
+    /// How the fit runs and stops.
+    #[serde(default)]
+    pub fit: FitOptions,
+}
+
+/// How a parameter is searched.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Uniformly between the bounds.
+    #[default]
+    Linear,
+    /// Uniformly in its logarithm (stiffnesses spanning decades).
+    Log,
+}
+
+/// One free parameter: a value written into one or more keys of one or more cases.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// Name (letters, digits, `_`), shown in reports.
+    pub name: String,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+    /// Linear or logarithmic search.
+    #[serde(default)]
+    pub scale: Scale,
+    /// Where the search starts (default: the middle of the range, geometric for `log`).
+    pub start: Option<f64>,
+    /// Case name → the dotted paths set to the value in that case.
+    pub keys: BTreeMap<String, Vec<String>>,
+}
+
+impl Parameter {
+    /// The starting value.
+    pub fn start_value(&self) -> f64 {
+        self.start.unwrap_or(match self.scale {
+            Scale::Linear => 0.5 * (self.min + self.max),
+            Scale::Log => (self.min * self.max).sqrt(),
+        })
+    }
+}
+
+/// One measured metric on one case, possibly at several sweep points.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Name (letters, digits, `-`, `_`).
+    pub name: String,
+    /// The case (a name in `[cases]`).
+    pub case: String,
+    /// A dotted path to a number in `metrics.json`.
+    pub metric: String,
+    /// One run per value of a case key (impact speed, …).
+    pub sweep: Option<Sweep>,
+    /// The measured values, one per sweep point.
+    pub measured: Values,
+    /// Their standard uncertainty σ.
+    pub sigma: Values,
+    /// Repeats over seeds (packings), averaged.
+    pub seeds: Option<Sweep>,
+}
+
+/// One number, or one per sweep point.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum Values {
+    /// The same for every point.
+    One(f64),
+    /// One per point.
+    Each(Vec<f64>),
+}
+
+impl Values {
+    /// The value at point k of n, if there is one.
+    pub fn at(&self, k: usize, n: usize) -> Option<f64> {
+        match self {
+            Values::One(v) => Some(*v),
+            Values::Each(v) if v.len() == n => v.get(k).copied(),
+            Values::Each(_) => None,
+        }
+    }
+}
+
+impl Target {
+    /// The number of points (sweep values; 1 without a sweep).
+    pub fn points(&self) -> usize {
+        self.sweep.as_ref().map_or(1, |s| s.values.len())
+    }
+
+    /// The number of seeds (1 without seeds).
+    pub fn seeds(&self) -> usize {
+        self.seeds.as_ref().map_or(1, |s| s.values.len())
+    }
+
+    /// The label of point k (`v_n = -1`), empty without a sweep.
+    pub fn label(&self, k: usize) -> String {
+        self.sweep.as_ref().map_or(String::new(), |s| {
+            format!("{} = {}", s.label.as_deref().unwrap_or(&s.key), s.values[k])
+        })
+    }
+}
+
+/// How the fit runs and when it stops.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FitOptions {
+    /// Objective evaluations (each one run per target point and seed) at most.
+    pub budget: usize,
+    /// Nelder–Mead stops when the standard deviation of χ² over the simplex falls below this.
+    pub tolerance: f64,
+    /// A target point is reached when |model − measured| ≤ accept·σ.
+    pub accept: f64,
+    /// The first simplex's edge, as a fraction of each parameter's range (in its scale).
+    pub initial_step: f64,
+    /// Step of the finite-difference Jacobian at the optimum, as a fraction of each parameter's
+    /// range in its scale.
+    pub jacobian_step: f64,
+    /// A hopper metric counts only when the discharge was steady: the fit of discharged mass
+    /// against time over the steady window has R² at least this.
+    pub min_r2: f64,
+    /// Keep the run folders of every evaluation (default: only the best point's, and those of
+    /// evaluations that failed, are kept; every value stays in calibration.json).
+    pub keep_runs: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            budget: 200,
+            tolerance: 1e-6,
+            accept: 2.0,
+            initial_step: 0.2,
+            jacobian_step: 0.01,
+            min_r2: 0.99,
+            keep_runs: false,
+        }
+    }
+}
+
+/// A spec read and checked.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    /// The spec file.
+    pub path: PathBuf,
+    /// Its content.
+    pub file: SpecFile,
+}
+
+fn is_name(s: &str, extra: &[char]) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || extra.contains(&c))
+}
+
+impl Spec {
+    /// Reads and checks a spec file, trying every dotted path on its case.
+    pub fn load(path: &Path) -> Result<Spec> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            file: path.to_path_buf(),
+            message: format!("cannot read the calibration spec: {e}"),
+        })?;
+        let file: SpecFile =
+            toml::from_str(&text).map_err(|e| crate::case::toml_error(path, &text, e))?;
+        let spec = Spec {
+            path: path.to_path_buf(),
+            file,
+        };
+        spec.check()?;
+        Ok(spec)
+    }
+
+    /// The file of a named case.
+    pub fn case_path(&self, name: &str) -> PathBuf {
+        let rel = self.file.cases.get(name).map_or("", String::as_str);
+        self.path.parent().unwrap_or(Path::new(".")).join(rel)
+    }
+
+    fn check(&self) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
+        if f.version != 1 {
+            return Err(err(
+                "version".into(),
+                format!("unsupported version {}, expected 1", f.version),
+            ));
+        }
+        if f.cases.is_empty() {
+            return Err(err("cases".into(), "names no case".into()));
+        }
+        let mut docs = BTreeMap::new();
+        for (name, rel) in &f.cases {
+            if !is_name(name, &['-']) {
+                return Err(err(
+                    format!("cases.{name}"),
+                    "a case name uses letters, digits, '-' and '_'".into(),
+                ));
+            }
+            let p = self.case_path(name);
+            if !p.is_file() {
+                return Err(err(
+                    format!("cases.{name}"),
+                    format!("{rel:?}: {} does not exist", p.display()),
+                ));
+            }
+            docs.insert(name.clone(), read_case_doc(&p)?);
+        }
+        if f.parameters.is_empty() {
+            return Err(err(
+                "parameter".into(),
+                "the spec has no free parameter".into(),
+            ));
+        }
+        let mut names = HashSet::new();
+        for (k, p) in f.parameters.iter().enumerate() {
+            let key = |s: &str| format!("parameter[{k}].{s}");
+            if !is_name(&p.name, &[]) {
+                return Err(err(
+                    key("name"),
+                    format!("{:?}: use letters, digits and '_'", p.name),
+                ));
+            }
+            if !names.insert(p.name.clone()) {
+                return Err(err(key("name"), format!("{:?} is used twice", p.name)));
+            }
+            if !(p.min.is_finite() && p.max.is_finite() && p.min < p.max) {
+                return Err(err(
+                    key("max"),
+                    format!(
+                        "the bounds must be finite with min < max, got [{}, {}]",
+                        p.min, p.max
+                    ),
+                ));
+            }
+            if p.scale == Scale::Log && p.min <= 0.0 {
+                return Err(err(
+                    key("min"),
+                    format!("a log-scale parameter needs min > 0, got {}", p.min),
+                ));
+            }
+            let s = p.start_value();
+            if !(s.is_finite() && s >= p.min && s <= p.max) {
+                return Err(err(
+                    key("start"),
+                    format!("{s} lies outside [{}, {}]", p.min, p.max),
+                ));
+            }
+            if p.keys.is_empty() || p.keys.values().all(Vec::is_empty) {
+                return Err(err(key("keys"), "sets no case key".into()));
+            }
+            for (case, paths) in &p.keys {
+                let Some(doc) = docs.get(case) else {
+                    return Err(err(
+                        key(&format!("keys.{case}")),
+                        format!("no case {case:?} in [cases]"),
+                    ));
+                };
+                for path in paths {
+                    let mut d = doc.clone();
+                    set_key(&mut d, path, toml::Value::Float(s))
+                        .map_err(|m| err(key(&format!("keys.{case}")), m))?;
+                }
+            }
+        }
+        if f.targets.is_empty() {
+            return Err(err("target".into(), "the spec has no target".into()));
+        }
+        let mut names = HashSet::new();
+        for (k, t) in f.targets.iter().enumerate() {
+            let key = |s: &str| format!("target[{k}].{s}");
+            if !is_name(&t.name, &['-']) {
+                return Err(err(
+                    key("name"),
+                    format!("{:?}: use letters, digits, '-' and '_'", t.name),
+                ));
+            }
+            if !names.insert(t.name.clone()) {
+                return Err(err(key("name"), format!("{:?} is used twice", t.name)));
+            }
+            let Some(doc) = docs.get(&t.case) else {
+                return Err(err(key("case"), format!("no case {:?} in [cases]", t.case)));
+            };
+            if t.metric.split('.').any(str::is_empty) {
+                return Err(err(
+                    key("metric"),
+                    format!("{:?} is not a dotted path into metrics.json", t.metric),
+                ));
+            }
+            for (what, sw) in [("sweep", &t.sweep), ("seeds", &t.seeds)] {
+                let Some(sw) = sw else { continue };
+                if sw.values.is_empty() {
+                    return Err(err(key(&format!("{what}.values")), "is empty".into()));
+                }
+                if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
+                    return Err(err(
+                        key("sweep.values"),
+                        "sweep values must be numbers".into(),
+                    ));
+                }
+                let mut d = doc.clone();
+                set_key(&mut d, &sw.key, sw.values[0].clone())
+                    .map_err(|m| err(key(&format!("{what}.key")), m))?;
+            }
+            let n = t.points();
+            for (what, v) in [("measured", &t.measured), ("sigma", &t.sigma)] {
+                if let Values::Each(list) = v {
+                    if list.len() != n {
+                        return Err(err(
+                            key(what),
+                            format!("has {} values for {n} sweep point(s)", list.len()),
+                        ));
+                    }
+                }
+                for p in 0..n {
+                    let x = v.at(p, n).unwrap_or(f64::NAN);
+                    if !x.is_finite() || (what == "sigma" && x <= 0.0) {
+                        return Err(err(
+                            key(what),
+                            format!(
+                                "must be {}, got {x}",
+                                if what == "sigma" { "> 0" } else { "finite" }
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        let o = &f.fit;
+        if o.budget < f.parameters.len() + 2 {
+            return Err(err(
+                "fit.budget".into(),
+                format!(
+                    "{} evaluations cannot even build the first simplex of {} parameters (needs {})",
+                    o.budget,
+                    f.parameters.len(),
+                    f.parameters.len() + 2
+                ),
+            ));
+        }
+        for (name, v, ok) in [
+            ("tolerance", o.tolerance, o.tolerance >= 0.0),
+            ("accept", o.accept, o.accept > 0.0),
+            (
+                "initial_step",
+                o.initial_step,
+                o.initial_step > 0.0 && o.initial_step <= 0.5,
+            ),
+            (
+                "jacobian_step",
+                o.jacobian_step,
+                o.jacobian_step > 0.0 && o.jacobian_step <= 0.1,
+            ),
+            ("min_r2", o.min_r2, (0.0..=1.0).contains(&o.min_r2)),
+        ] {
+            if !(v.is_finite() && ok) {
+                let range = match name {
+                    "tolerance" => "≥ 0",
+                    "accept" => "> 0",
+                    "initial_step" => "in (0, 0.5]",
+                    "jacobian_step" => "in (0, 0.1]",
+                    _ => "in [0, 1]",
+                };
+                return Err(err(
+                    format!("fit.{name}"),
+                    format!("must be {range}, got {v}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

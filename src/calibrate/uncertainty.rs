@@ -1,0 +1,147 @@
+//! How well the targets pin each parameter: the Jacobian of the pulls r_i = (m_i − y_i)/σ_i with
+//! respect to the parameters at the optimum, by finite differences (central where both sides lie
+//! within the bounds, one-sided at a bound), and from it the linearised covariance
+//!
+//! C = (JᵀJ)⁻¹,
+//!
+//! the standard error of each parameter √C_jj (marginal: the others free to compensate) and
+//! 1/√(JᵀJ)_jj (conditional: the others held at the optimum). This is the Gauss–Newton
+//! approximation of the χ² surface with σ taken as known, not rescaled by χ²/dof (Press et al.,
+//! *Numerical Recipes*, 3rd ed., §15.4–15.5). A singular JᵀJ means some parameter (or
+//! combination) is not identified by the targets: its σ is reported as absent, never invented.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::objective::{Evaluation, Objective};
+use super::optimise::{at_fraction, fraction};
+use super::spec::Spec;
+
+/// The sensitivity of the fit at its optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sensitivity {
+    /// ∂r_i/∂x_j: rows are target points (targets in order), columns parameters.
+    pub jacobian: Vec<Vec<f64>>,
+    /// The two values each column was differenced between.
+    pub steps: Vec<[f64; 2]>,
+    /// √C_jj, when JᵀJ can be inverted.
+    pub sigma: Vec<Option<f64>>,
+    /// 1/√(JᵀJ)_jj: the change of one parameter alone that raises χ² by 1.
+    pub conditional_sigma: Vec<Option<f64>>,
+    /// C_jk/√(C_jj C_kk), when JᵀJ can be inverted.
+    pub correlation: Option<Vec<Vec<f64>>>,
+    /// Why some entry is missing.
+    pub notes: Vec<String>,
+}
+
+/// Differences the pulls around `best` and returns the sensitivity with the evaluations it ran.
+pub fn sensitivity(
+    spec: &Spec,
+    objective: &Objective,
+    best: &Evaluation,
+) -> (Sensitivity, Vec<Evaluation>) {
+    let params = &spec.file.parameters;
+    let h = spec.file.fit.jacobian_step;
+    let mut candidates = Vec::new();
+    let mut steps = Vec::new();
+    for (j, p) in params.iter().enumerate() {
+        let s = fraction(p, best.values[j]);
+        let (lo, hi) = if s - h < 0.0 {
+            (s, s + h)
+        } else if s + h > 1.0 {
+            (s - h, s)
+        } else {
+            (s - h, s + h)
+        };
+        let pair = [at_fraction(p, lo), at_fraction(p, hi)];
+        for x in pair {
+            let mut v = best.values.clone();
+            v[j] = x;
+            candidates.push(v);
+        }
+        steps.push(pair);
+    }
+    let done = objective.evaluate(&candidates, "jacobian");
+    for e in &done {
+        objective.say(e, best.chi2);
+        if e.chi2.is_finite() {
+            objective.discard(e.index);
+        }
+    }
+    let mut notes = Vec::new();
+    let base = best.pulls();
+    let m = base.as_ref().map_or(0, Vec::len);
+    let n = params.len();
+    let mut jac = vec![vec![f64::NAN; n]; m];
+    for j in 0..n {
+        let (a, b) = (&done[2 * j], &done[2 * j + 1]);
+        match (a.pulls(), b.pulls()) {
+            (Some(ra), Some(rb)) => {
+                let dx = steps[j][1] - steps[j][0];
+                for i in 0..m {
+                    jac[i][j] = (rb[i] - ra[i]) / dx;
+                }
+            }
+            _ => notes.push(format!(
+                "{}: a run of the finite difference failed, no derivative",
+                params[j].name
+            )),
+        }
+    }
+    let finite = jac.iter().flatten().all(|v| v.is_finite()) && m > 0;
+    let jm = DMatrix::from_fn(m, n, |i, j| jac[i][j]);
+    let jtj = jm.transpose() * &jm;
+    let conditional_sigma = (0..n)
+        .map(|j| {
+            let d = jtj[(j, j)];
+            (finite && d > 0.0).then(|| 1.0 / d.sqrt())
+        })
+        .collect();
+    let cov = if finite {
+        // A relative pivot threshold: a JᵀJ whose smallest eigenvalue is 1e-12 of its largest
+        // is numerically singular, whatever try_inverse says.
+        let eig = jtj.clone().symmetric_eigen().eigenvalues;
+        let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| {
+            (a.min(v), b.max(v.abs()))
+        });
+        if lo > 1e-12 * hi {
+            jtj.clone().try_inverse()
+        } else {
+            notes.push(format!(
+                "JᵀJ is singular (eigenvalues from {lo:.3e} to {hi:.3e}): the targets do not \
+                 identify every parameter independently"
+            ));
+            None
+        }
+    } else {
+        None
+    };
+    let sigma = (0..n)
+        .map(|j| {
+            cov.as_ref()
+                .map(|c| c[(j, j)])
+                .filter(|v| *v > 0.0)
+                .map(f64::sqrt)
+        })
+        .collect();
+    let correlation = cov.as_ref().map(|c| {
+        (0..n)
+            .map(|j| {
+                (0..n)
+                    .map(|k| c[(j, k)] / (c[(j, j)] * c[(k, k)]).sqrt())
+                    .collect()
+            })
+            .collect()
+    });
+    (
+        Sensitivity {
+            jacobian: jac,
+            steps,
+            sigma,
+            conditional_sigma,
+            correlation,
+            notes,
+        },
+        done,
+    )
+}

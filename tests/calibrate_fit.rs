@@ -1,0 +1,383 @@
+//! `demx calibrate` (issue 8, fitting): synthetic measurements made by native runs at hidden
+//! parameter values are fitted back; a target out of reach ends in a clear statement, not a
+//! false success; bad spec files are refused with the file, the key and the problem.
+//!
+//! The cases are the example's (`verification/calibration/`): a glass sphere (R = 5 mm,
+//! m = 1.309e-3 kg) on a steel plane, linear law clipped at zero, Δt = t_c/1000.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{edit, run_toml};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn case_text(name: &str) -> String {
+    std::fs::read_to_string(repo(&format!("verification/calibration/{name}.toml"))).unwrap()
+}
+
+/// Runs `demx calibrate` and returns (exit code, stdout + stderr).
+fn calibrate(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_demx"))
+        .arg("calibrate")
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("the demx binary runs");
+    (
+        out.status.code(),
+        format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ),
+    )
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn fitted(report: &serde_json::Value, name: &str) -> serde_json::Value {
+    report["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == name)
+        .unwrap_or_else(|| panic!("no parameter {name}"))
+        .clone()
+}
+
+/// Hidden values: k_n = 1.2e4 N/m, input e = 0.8, μ = 0.15, each away from the middle of its
+/// range where the search starts (3e4, 0.625, 0.25). The "measurements" are native runs at these
+/// values made here, independently of the calibration's own case editing: the normal impact at
+/// 1 m/s gives e_n and t_c (which identify e and k_n: t_c ∝ k_n^−½ at fixed e), the 70° oblique
+/// impact gives e_t = 1 − μ(1 + e_n) cot θ while it slides (μ < 0.52 at this e), which identifies μ.
+///
+/// Resolution: an impact is deterministic (no seeds), so the limit is numerical. e_n at
+/// Δt = t_c/1000 carries a step-phase error that jumps by up to ~7e-4 as a parameter moves
+/// the end of the contact across a step (6.6e-4 measured between neighbouring candidates of the
+/// example fit), i.e. 0.1 % of e; t_c is interpolated at the zero crossing of the overlap and
+/// smooth to ~1e-7 relative; e_t inherits e_n's error times μ cot θ (~4e-5). σ is set above
+/// those (0.002 on e_n, 0.5 % on t_c, 0.001 on e_t), so the fit's own linearised uncertainty
+/// (reported; measured 1.0 % for k_n — t_c ∝ k_n^−½ doubles t_c's 0.5 % —, 0.27 % for e, 1.0 %
+/// for μ) resolves each parameter better than 2 %: recovery within 2 % is then a test of the
+/// search, and each value must also lie within 3 of its reported σ of the hidden one.
+///
+/// Cost: two runs per evaluation (the normal impact serves both of its targets), about 100
+/// evaluations plus 6 for the Jacobian: ~220 short runs, 10–30 s on two cores.
+#[test]
+fn recovers_hidden_kn_e_and_mu_from_impacts() {
+    let (kn, e, mu) = (1.2e4, 0.8, 0.15);
+    let hide = |text: &str| {
+        let t = edit(text, "kn = 1.0e4", &format!("kn = {kn:e}"));
+        let t = edit(&t, "restitution = 0.5", &format!("restitution = {e}"));
+        edit(&t, "friction = 0.3", &format!("friction = {mu}"))
+    };
+    let normal = run_toml(&hide(&case_text("normal_impact")), 1).impact();
+    let oblique = run_toml(&hide(&case_text("oblique_impact")), 1).impact();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = format!(
+        r#"version = 1
+name = "hidden_impacts"
+
+[cases]
+normal = "{normal_case}"
+oblique = "{oblique_case}"
+
+[[parameter]]
+name = "kn"
+min = 3.0e3
+max = 3.0e5
+scale = "log"
+keys = {{ normal = ["interaction.0.kn"], oblique = ["interaction.0.kn"] }}
+
+[[parameter]]
+name = "e"
+min = 0.3
+max = 0.95
+keys = {{ normal = ["interaction.0.restitution"], oblique = ["interaction.0.restitution"] }}
+
+[[parameter]]
+name = "mu"
+min = 0.05
+max = 0.45
+keys = {{ normal = ["interaction.0.friction"], oblique = ["interaction.0.friction"] }}
+
+[[target]]
+name = "restitution"
+case = "normal"
+metric = "impact.restitution_normal"
+measured = {en:e}
+sigma = 0.002
+
+[[target]]
+name = "contact_time"
+case = "normal"
+metric = "impact.contact_time"
+measured = {tc:e}
+sigma = {stc:e}
+
+[[target]]
+name = "tangential_restitution"
+case = "oblique"
+metric = "impact.restitution_tangential"
+measured = {et:e}
+sigma = 0.001
+
+[fit]
+budget = 200
+tolerance = 1.0e-4
+"#,
+        normal_case = repo("verification/calibration/normal_impact.toml").display(),
+        oblique_case = repo("verification/calibration/oblique_impact.toml").display(),
+        en = normal.restitution_normal,
+        tc = normal.contact_time,
+        stc = 0.005 * normal.contact_time,
+        et = oblique.restitution_tangential,
+    );
+    let spec_path = dir.path().join("spec.toml");
+    std::fs::write(&spec_path, spec).unwrap();
+    let out = dir.path().join("out");
+    let t0 = std::time::Instant::now();
+    let (code, text) = calibrate(&[
+        spec_path.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+    ]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("calibration reached"), "{text}");
+    let report = read_json(&out.join("calibration.json"));
+    assert_eq!(report["reached"], true);
+    let n_evals = report["evaluations"].as_array().unwrap().len();
+    eprintln!(
+        "{n_evals} evaluations in {:.1} s, χ² = {}",
+        t0.elapsed().as_secs_f64(),
+        report["chi2"]
+    );
+    for (name, hidden) in [("kn", kn), ("e", e), ("mu", mu)] {
+        let p = fitted(&report, name);
+        let value = p["value"].as_f64().unwrap();
+        let sigma = p["sigma"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{name} has no σ: {p}"));
+        let rel = (value - hidden).abs() / hidden;
+        eprintln!(
+            "{name}: fitted {value:.6e}, hidden {hidden:e}, {:.3} %, σ = {sigma:.3e} ({:.2} %)",
+            100.0 * rel,
+            100.0 * sigma / hidden
+        );
+        assert!(rel < 0.02, "{name} = {value}, hidden {hidden}");
+        assert!(
+            (value - hidden).abs() < 3.0 * sigma,
+            "{name} = {value} is more than 3σ = {} from {hidden}",
+            3.0 * sigma
+        );
+        assert!(
+            sigma / hidden < 0.02,
+            "{name}: σ = {sigma} resolves less than 2 %"
+        );
+        assert_eq!(p["at_bound"], "");
+    }
+    // The outputs a user reads.
+    for f in [
+        "convergence.png",
+        "target_restitution.png",
+        "target_contact_time.png",
+        "target_tangential_restitution.png",
+        "fitted/normal.toml",
+        "fitted/oblique.toml",
+        "fitted/liggghts/normal/in.liggghts",
+        "fitted/yade/normal/script.py",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // The fitted case carries the fitted values and runs as it is.
+    let fitted_case = demx::case::Case::load(&out.join("fitted/normal.toml")).unwrap();
+    let kn_fit = fitted(&report, "kn")["value"].as_f64().unwrap();
+    let written: toml::Value =
+        toml::from_str(&std::fs::read_to_string(out.join("fitted/normal.toml")).unwrap()).unwrap();
+    let kn_written = written["interaction"][0]["kn"].as_float().unwrap();
+    // (serde_json's default parser may be off by an ulp.)
+    assert!(
+        (kn_written - kn_fit).abs() <= 1e-12 * kn_fit,
+        "{kn_written} ≠ {kn_fit}"
+    );
+    assert_eq!(fitted_case.spheres.len(), 1);
+    // Only the best evaluation's runs are kept.
+    let kept: Vec<_> = std::fs::read_dir(out.join("evals")).unwrap().collect();
+    assert_eq!(kept.len(), 1);
+}
+
+/// A spec with one free parameter, e ∈ [0.75, 0.95], against e_n = 0.55 ± 0.002 (the clipped
+/// law's value for an input e = 0.5): out of reach.
+fn unreachable_spec(dir: &Path, budget: usize) -> PathBuf {
+    let spec = format!(
+        r#"version = 1
+name = "unreachable"
+
+[cases]
+normal = "{}"
+
+[[parameter]]
+name = "e"
+min = 0.75
+max = 0.95
+keys = {{ normal = ["interaction.0.restitution"] }}
+
+[[target]]
+name = "restitution"
+case = "normal"
+metric = "impact.restitution_normal"
+measured = 0.55
+sigma = 0.002
+
+[fit]
+budget = {budget}
+"#,
+        repo("verification/calibration/normal_impact.toml").display()
+    );
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    path
+}
+
+/// A target out of reach within the bounds: the search must end at e's lower bound, say that
+/// the target was not reached and where the best point is, write it, and exit 1. About 20
+/// one-run evaluations: 1–3 s.
+#[test]
+fn an_unreachable_target_is_reported_not_passed() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = unreachable_spec(dir.path(), 40);
+    let out = dir.path().join("out");
+    let (code, text) = calibrate(&[
+        spec.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("calibration NOT reached"), "{text}");
+    assert!(
+        text.contains("target restitution = 5.500000e-1 ± 2.000e-3 not reached: best"),
+        "{text}"
+    );
+    assert!(text.contains("(at its lower bound 0.75)"), "{text}");
+    assert!(!text.contains("calibration reached"), "{text}");
+    let report = read_json(&out.join("calibration.json"));
+    assert_eq!(report["reached"], false);
+    let e = fitted(&report, "e");
+    assert_eq!(e["at_bound"], "lower");
+    assert!((e["value"].as_f64().unwrap() - 0.75).abs() < 2e-4, "{e}");
+    // The best point is written all the same.
+    assert!(out.join("fitted/normal.toml").is_file());
+}
+
+/// The budget stops the search: `--budget 3` for one parameter is the two vertices of the first
+/// simplex and one search step, then the budget is named. < 1 s.
+#[test]
+fn the_budget_stops_the_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = unreachable_spec(dir.path(), 40);
+    let out = dir.path().join("out");
+    let (code, text) = calibrate(&[
+        spec.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--budget".as_ref(),
+        "3".as_ref(),
+        "--quiet".as_ref(),
+    ]);
+    assert_eq!(code, Some(1), "{text}");
+    let report = read_json(&out.join("calibration.json"));
+    let search = report["evaluations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["purpose"] != "jacobian")
+        .count();
+    assert_eq!(search, 3);
+    assert!(
+        report["termination"]
+            .as_str()
+            .unwrap()
+            .contains("the budget of 3 evaluations is spent"),
+        "{}",
+        report["termination"]
+    );
+    assert!(text.contains("the search did not converge"), "{text}");
+}
+
+/// The corpus of bad spec files (`tests/bad_cases/calibrate/`, the format of `tests/bad_input.rs`:
+/// `# key:` and `# expect:` lines): each must exit 2 with `demx: FILE: KEY: …` and the expected
+/// fragments, without a panic, and create nothing at `--out`.
+#[test]
+fn bad_spec_files_are_refused_with_file_key_and_problem() {
+    let corpus = repo("tests/bad_cases/calibrate");
+    let scratch = tempfile::tempdir().unwrap();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&corpus)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 12, "the corpus shrank: {}", files.len());
+    let mut problems = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let header: Vec<&str> = text
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .map(|l| l.trim_start_matches('#').trim())
+            .collect();
+        let key = header
+            .iter()
+            .find_map(|l| l.strip_prefix("key:"))
+            .unwrap_or_else(|| panic!("{}: no `# key:` line", f.display()))
+            .trim();
+        let expects: Vec<&str> = header
+            .iter()
+            .filter_map(|l| l.strip_prefix("expect:"))
+            .map(str::trim)
+            .collect();
+        assert!(!expects.is_empty(), "{}: no `# expect:` line", f.display());
+        let out = scratch
+            .path()
+            .join(f.file_stem().unwrap().to_string_lossy().as_ref());
+        let (code, msg) = calibrate(&[
+            f.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+            "--quiet".as_ref(),
+        ]);
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        if code != Some(2) {
+            problems.push(format!("{name}: exit {code:?}, not 2"));
+        }
+        if msg.contains("panicked") {
+            problems.push(format!("{name}: panicked"));
+        }
+        let head = format!("demx: {}: {key}: ", f.display());
+        if !msg.contains(&head) {
+            problems.push(format!("{name}: lacks {head:?}"));
+        }
+        for x in expects {
+            if !msg.contains(x) {
+                problems.push(format!("{name}: lacks {x:?}"));
+            }
+        }
+        if out.exists() {
+            problems.push(format!("{name}: --out was created"));
+        }
+        if !problems.is_empty() && problems.last().is_some_and(|p| p.starts_with(&name)) {
+            problems.push(format!("{name}: the message was: {msg}"));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
