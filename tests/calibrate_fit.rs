@@ -381,3 +381,146 @@ fn bad_spec_files_are_refused_with_file_key_and_problem() {
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
+
+/// Same spec, same result for any job count (the project's determinism contract): a fit of e
+/// to a restitution curve at three speeds (three parallel runs per evaluation), 12 evaluations,
+/// run with `--jobs 1` and `--jobs 2`, gives bitwise the same candidates and χ². (`--jobs` is
+/// capped at the free cores, so on a busy machine both may run one job: the comparison then
+/// still pins that the result does not depend on scheduling.) ~70 short runs: 3–8 s.
+#[test]
+fn the_fit_is_the_same_for_any_job_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = format!(
+        r#"version = 1
+name = "jobs"
+
+[cases]
+normal = "{}"
+
+[[parameter]]
+name = "e"
+min = 0.3
+max = 0.95
+keys = {{ normal = ["interaction.0.restitution"] }}
+
+[[target]]
+name = "restitution"
+case = "normal"
+metric = "impact.restitution_normal"
+sweep = {{ key = "particles.0.spheres.0.velocity.2", values = [-0.5, -1.0, -2.0] }}
+measured = 0.6325
+sigma = 0.002
+
+[fit]
+budget = 12
+"#,
+        repo("verification/calibration/normal_impact.toml").display()
+    );
+    let path = dir.path().join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let record = |jobs: &str| {
+        let out = dir.path().join(format!("out{jobs}"));
+        let (code, text) = calibrate(&[
+            path.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+            "--jobs".as_ref(),
+            jobs.as_ref(),
+            "--quiet".as_ref(),
+        ]);
+        assert!(code == Some(0) || code == Some(1), "{text}");
+        let r = read_json(&out.join("calibration.json"));
+        let evals: Vec<(String, String)> = r["evaluations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| (e["values"].to_string(), e["chi2"].to_string()))
+            .collect();
+        (
+            evals,
+            r["parameters"].to_string(),
+            r["statement"].to_string(),
+        )
+    };
+    let one = record("1");
+    let two = record("2");
+    assert_eq!(one.0.len(), 14, "12 of the search and 2 of the Jacobian");
+    assert_eq!(one, two);
+}
+
+/// `--confirm` carries the fitted set into the real LIGGGHTS and YADE: e fitted to e_n = 0.6325
+/// at 1 m/s (the clipped linear law's value for an input e ≈ 0.6), then run in both codes; each
+/// engine's e_n must equal the native value within 1e-3 (VERIFICATION.md §2: cross-code
+/// comparisons of e at Δt ≤ t_c/1000; measured here: equal to ~1e-15). An engine that is not
+/// installed must be reported as skipped with its package, never as a value. About 20 native
+/// runs, one LIGGGHTS and one YADE run: 5–15 s.
+#[test]
+fn confirm_runs_the_fitted_set_in_liggghts_and_yade() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = format!(
+        r#"version = 1
+name = "confirm"
+
+[cases]
+normal = "{}"
+
+[[parameter]]
+name = "e"
+min = 0.3
+max = 0.95
+keys = {{ normal = ["interaction.0.restitution"] }}
+
+[[target]]
+name = "restitution"
+case = "normal"
+metric = "impact.restitution_normal"
+measured = 0.6325
+sigma = 0.002
+
+[fit]
+budget = 30
+tolerance = 1.0e-3
+"#,
+        repo("verification/calibration/normal_impact.toml").display()
+    );
+    let path = dir.path().join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let out = dir.path().join("out");
+    let (code, text) = calibrate(&[
+        path.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--confirm".as_ref(),
+        "--quiet".as_ref(),
+    ]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("liggghts") && text.contains("yade"), "{text}");
+    let r = read_json(&out.join("calibration.json"));
+    let points = r["confirmation"].as_array().expect("a confirmation");
+    assert_eq!(points.len(), 1);
+    let native = points[0]["native"].as_f64().unwrap();
+    for e in points[0]["engines"].as_array().unwrap() {
+        let engine = e["engine"].as_str().unwrap();
+        let installed = demx::verify::Engine::parse(engine)
+            .unwrap()
+            .available()
+            .is_ok();
+        if installed {
+            assert_eq!(e["status"], "done", "{e}");
+            let v = e["value"].as_f64().unwrap();
+            eprintln!(
+                "{engine}: e_n = {v}, native {native}, Δ = {:.2e}",
+                v - native
+            );
+            assert!(
+                (v - native).abs() <= 1e-3,
+                "{engine}: {v} against native {native}"
+            );
+        } else {
+            eprintln!("SKIPPED: {engine} not installed (apt-get install {engine})");
+            assert_eq!(e["status"], "skipped", "{e}");
+            assert!(e["reason"].as_str().unwrap().contains("apt-get install"));
+            assert!(e["value"].is_null());
+        }
+    }
+}
