@@ -524,3 +524,121 @@ tolerance = 1.0e-3
         }
     }
 }
+
+/// A bulk target: μ (particle–particle and particle–wall together) fitted to the discharge rate
+/// of `hopper_quick` (1200 spheres, orifice 5 d; VERIFICATION.md §4), averaged over three
+/// packings (seeds 1–3), from a "measurement" made by native runs at a hidden μ = 0.4.
+///
+/// Resolution: a discharge is chaotic, so any change of μ moves the rate by about its
+/// seed-to-seed scatter even from the same packings (measured: 0.052, 0.056, 0.061 kg/s at
+/// μ = 0.4, a standard error of 4.5 %). σ is that standard error (at least 1 % of the rate), and
+/// the statistical resolution of μ is the change that moves the rate by σ: 1/|slope| of the
+/// pulls against μ, fitted by least squares over the search's own evaluations (a finite
+/// difference over 1 % of the range only samples the scatter: the fit must say so and give no
+/// σ). The test asks for μ within 2 % or within 3 resolutions, whichever is larger, and for that
+/// resolution to identify μ at all (3 resolutions under half the range). Each evaluation settles
+/// and runs the three packings (counted only once the steady-window R² ≥ 0.99); about 9
+/// evaluations of ~80 s on two cores: ~20 minutes.
+#[test]
+#[ignore]
+fn recovers_hidden_mu_from_a_discharge_rate() {
+    let hidden: f64 = 0.4;
+    let case = repo("verification/cases/hopper_quick.toml");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let mut rates = Vec::new();
+    for seed in 1..=3 {
+        let t = text.replace("friction = 0.5", &format!("friction = {hidden}"));
+        let t = edit(&t, "seed = 1", &format!("seed = {seed}"));
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("case.toml"), &t).unwrap();
+        let out = dir.path().join("run");
+        let status = Command::new(env!("CARGO_BIN_EXE_demx"))
+            .args(["run".as_ref(), dir.path().join("case.toml").as_os_str()])
+            .args(["--out".as_ref(), out.as_os_str(), "--quiet".as_ref()])
+            .args(["--threads", "1"])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let m = read_json(&out.join("metrics.json"));
+        assert!(m["hopper"]["discharge_r2"].as_f64().unwrap() >= 0.99, "{m}");
+        rates.push(m["hopper"]["discharge_rate_kg_s"].as_f64().unwrap());
+    }
+    let mean = rates.iter().sum::<f64>() / 3.0;
+    let sem = (rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / 2.0 / 3.0).sqrt();
+    let sigma = sem.max(0.01 * mean);
+    eprintln!("hidden μ = {hidden}: rates {rates:?}, mean {mean:.6e} ± {sem:.2e} (σ {sigma:.2e})");
+    let dir = tempfile::tempdir().unwrap();
+    let spec = format!(
+        r#"version = 1
+name = "hopper_mu"
+
+[cases]
+hopper = "{}"
+
+[[parameter]]
+name = "mu"
+min = 0.2
+max = 0.8
+keys = {{ hopper = ["interaction.0.friction", "interaction.1.friction"] }}
+
+[[target]]
+name = "discharge_rate"
+case = "hopper"
+metric = "hopper.discharge_rate_kg_s"
+measured = {mean:e}
+sigma = {sigma:e}
+seeds = {{ key = "particles.0.seed", values = [1, 2, 3] }}
+
+[fit]
+budget = 16
+tolerance = 0.05
+"#,
+        case.display()
+    );
+    let path = dir.path().join("spec.toml");
+    std::fs::write(&path, spec).unwrap();
+    let out = dir.path().join("out");
+    let (code, text) = calibrate(&[
+        path.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+    ]);
+    eprintln!("{text}");
+    assert_eq!(code, Some(0), "{text}");
+    let r = read_json(&out.join("calibration.json"));
+    let mu = fitted(&r, "mu");
+    let value = mu["value"].as_f64().unwrap();
+    // The pulls of the search against μ, and their least-squares slope.
+    let pts: Vec<(f64, f64)> = r["evaluations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["purpose"] != "jacobian")
+        .filter_map(|e| {
+            Some((
+                e["values"][0].as_f64()?,
+                e["targets"][0][0]["pull"].as_f64()?,
+            ))
+        })
+        .collect();
+    let n = pts.len() as f64;
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    let resolution = 1.0 / slope.abs();
+    let allowed = (0.02 * hidden).max(3.0 * resolution);
+    eprintln!(
+        "μ fitted {value:.4}, hidden {hidden}; pulls {pts:?}: slope {slope:.3} per unit μ, \
+         resolution {resolution:.3e}, allowed ±{allowed:.3e}; reported σ {} ({})",
+        mu["sigma"], r["sensitivity"]["notes"]
+    );
+    assert!(
+        3.0 * resolution < 0.5 * (0.8 - 0.2),
+        "the rate does not identify μ: resolution {resolution}"
+    );
+    assert!((value - hidden).abs() <= allowed, "{mu}");
+}

@@ -96,6 +96,7 @@ pub struct Objective<'a> {
 }
 
 /// One simulation of an evaluation batch: candidate, target, point, seed.
+#[derive(Clone, Copy)]
 struct Task {
     candidate: usize,
     target: usize,
@@ -198,19 +199,13 @@ impl<'a> Objective<'a> {
                         let doc = self
                             .doc_at(values, t, point, seed)
                             .map_err(|e| e.to_string());
-                        let text = doc
-                            .as_ref()
-                            .map_or(String::new(), |d| format!("{}\n{d}", target.case));
+                        let text = match &doc {
+                            Ok(d) => format!("{}\n{d}", target.case),
+                            // Never shared: each keeps its own reason.
+                            Err(_) => format!("error {t} {point} {seed}"),
+                        };
                         let run = *seen.entry((c, text)).or_insert_with(|| {
-                            runs.push((
-                                Task {
-                                    candidate: c,
-                                    target: t,
-                                    point,
-                                    seed,
-                                },
-                                doc,
-                            ));
+                            runs.push((task, doc));
                             runs.len() - 1
                         });
                         tasks.push((task, run));

@@ -8,7 +8,10 @@
 //! 1/√(JᵀJ)_jj (conditional: the others held at the optimum). This is the Gauss–Newton
 //! approximation of the χ² surface with σ taken as known, not rescaled by χ²/dof (Press et al.,
 //! *Numerical Recipes*, 3rd ed., §15.4–15.5). A singular JᵀJ means some parameter (or
-//! combination) is not identified by the targets: its σ is reported as absent, never invented.
+//! combination) is not identified by the targets: its σ is reported as absent, never invented;
+//! so is the σ of a parameter whose pulls are too noisy over the step to be linearised
+//! ([`is_rough`]: a chaotic bulk metric, where the seeds' scatter, not a derivative, sets the
+//! resolution).
 
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -73,6 +76,7 @@ pub fn sensitivity(
     let m = base.as_ref().map_or(0, Vec::len);
     let n = params.len();
     let mut jac = vec![vec![f64::NAN; n]; m];
+    let mut rough = vec![false; n];
     for j in 0..n {
         let (a, b) = (&done[2 * j], &done[2 * j + 1]);
         match (a.pulls(), b.pulls()) {
@@ -81,6 +85,18 @@ pub fn sensitivity(
                 for i in 0..m {
                     jac[i][j] = (rb[i] - ra[i]) / dx;
                 }
+                if let Some(r0) = &base {
+                    rough[j] = is_rough(r0, &ra, &rb, best.values[j], steps[j]);
+                }
+                if rough[j] {
+                    notes.push(format!(
+                        "{}: the pulls are not linear over ±{} of its range (the one-sided \
+                         derivatives differ by more than half): the metric is noisy at this \
+                         scale (a chaotic flow: more seeds, or a wider fit.jacobian_step), so no \
+                         σ is given for it",
+                        params[j].name, h
+                    ));
+                }
             }
             _ => notes.push(format!(
                 "{}: a run of the finite difference failed, no derivative",
@@ -88,13 +104,15 @@ pub fn sensitivity(
             )),
         }
     }
-    let finite = jac.iter().flatten().all(|v| v.is_finite()) && m > 0;
+    let finite = jac.iter().flatten().all(|v| v.is_finite()) && m > 0 && !rough.contains(&true);
     let jm = DMatrix::from_fn(m, n, |i, j| jac[i][j]);
     let jtj = jm.transpose() * &jm;
     let conditional_sigma = (0..n)
         .map(|j| {
+            // One parameter alone needs only its own column to be smooth.
+            let own = (0..m).all(|i| jac[i][j].is_finite()) && !rough[j];
             let d = jtj[(j, j)];
-            (finite && d > 0.0).then(|| 1.0 / d.sqrt())
+            (own && d > 0.0).then(|| 1.0 / d.sqrt())
         })
         .collect();
     let cov = if finite {
@@ -144,4 +162,41 @@ pub fn sensitivity(
         },
         done,
     )
+}
+
+/// Whether a column's pulls bend over the difference step: the backward and forward one-sided
+/// derivatives (‖·‖ over the target points) differ by more than half their mean size. A smooth
+/// metric differenced over 1 % of its range agrees to a few per cent; a chaotic one, whose value
+/// jumps by about its scatter for any change of the parameter, does not, and a central difference
+/// there would report a resolution the metric does not have.
+pub fn is_rough(r0: &[f64], ra: &[f64], rb: &[f64], x0: f64, step: [f64; 2]) -> bool {
+    let (xa, xb) = (step[0], step[1]);
+    if !(xa < x0 && x0 < xb) {
+        // One-sided at a bound: nothing to compare.
+        return false;
+    }
+    let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+    let back = |i: usize| (r0[i] - ra[i]) / (x0 - xa);
+    let fwd = |i: usize| (rb[i] - r0[i]) / (xb - x0);
+    let k = r0.len();
+    let diff = norm(&mut (0..k).map(|i| fwd(i) - back(i)));
+    let mean = norm(&mut (0..k).map(|i| 0.5 * (fwd(i) + back(i))));
+    diff > 0.5 * mean
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_rough;
+
+    #[test]
+    fn a_smooth_column_is_not_rough_and_a_noisy_one_is() {
+        // r = 3x − 1 + 0.2x² around x0 = 0.5, step 0.01.
+        let r = |x: f64| 3.0 * x - 1.0 + 0.2 * x * x;
+        let step = [0.49, 0.51];
+        assert!(!is_rough(&[r(0.5)], &[r(0.49)], &[r(0.51)], 0.5, step));
+        // A value that jumps by its scatter either side.
+        assert!(is_rough(&[0.06], &[-0.6], &[2.0], 0.5, step));
+        // At a bound (one-sided) there is nothing to compare.
+        assert!(!is_rough(&[0.0], &[0.0], &[5.0], 0.49, step));
+    }
 }
