@@ -301,6 +301,10 @@ fn auxiliary_files_and_cases_match() {
     let mut aux = Vec::new();
     for entry in std::fs::read_dir(corpus_dir()).unwrap() {
         let p = entry.unwrap().path();
+        if p.is_dir() {
+            // A corpus of its own (calibrate/: bad calibration specs, tests/calibrate_fit.rs).
+            continue;
+        }
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
         if name.ends_with(".toml") {
             cases.push_str(&std::fs::read_to_string(&p).unwrap());
