@@ -538,7 +538,15 @@ tolerance = 1.0e-3
 /// σ). The test asks for μ within 2 % or within 3 resolutions, whichever is larger, and for that
 /// resolution to identify μ at all (3 resolutions under half the range). Each evaluation settles
 /// and runs the three packings (counted only once the steady-window R² ≥ 0.99); about 9
-/// evaluations of ~80 s on two cores: ~20 minutes.
+/// evaluations of ~80 s on two cores: ~15–20 minutes.
+///
+/// Measured (2026-12-14, 2 busy cores, 13 min): this test FAILS its identifiability check. The
+/// search ends at μ = 0.352 (χ² = 0.004; the fit reports no σ: the ±1 % difference is rough, as
+/// it should be), the rate falls by 6.1σ per unit μ over the search's points, so the resolution
+/// is ±0.16 in μ (3 resolutions = 0.49, more than half the range): three packings of this small
+/// discharge do not pin μ, let alone to 2 %, which would take ~(0.16/0.008)² = 400 times the
+/// packings, or a target more sensitive to μ (an angle of repose). It is kept, ignored, as the
+/// statement of that limit; it passes only when a case and seed count that resolve μ are used.
 #[test]
 #[ignore]
 fn recovers_hidden_mu_from_a_discharge_rate() {
