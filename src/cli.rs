@@ -1,5 +1,5 @@
-//! The command line: `demx run`, `demx gen`, `demx verify`, `demx bench`, `demx pack`,
-//! `demx calibrate`, `demx check`.
+//! The command line: `demx run`, `demx gen`, `demx verify`, `demx calibrate`, `demx bench`,
+//! `demx pack`, `demx check`.
 //!
 //! Exit codes: 0 ok, 1 the run (or a comparison) failed, 2 bad input.
 
@@ -131,25 +131,48 @@ pub enum Command {
         #[arg(long)]
         native_only: bool,
     },
-    /// Calibrate contact parameters. `--from-targets FILE`: translate physical targets
-    /// (restitution, collision time or stiffness, E and ν, friction) into every pair's
-    /// parameters, native and as LIGGGHTS lines and YADE materials; write translation.json,
-    /// translation.md, liggghts_params_LAW.in and yade_materials_LAW.py, and print the table.
-    /// `--confirm` then runs each pair's normal impact in native, LIGGGHTS and YADE and checks
-    /// e within 1e-3 and t_c within 1 % (exit 1 if one fails).
+    /// Calibrate contact parameters.
+    ///
+    /// `demx calibrate SPEC`: fit contact parameters to measured targets (a calibration spec)
+    /// with native runs; write calibration.json, convergence and target plots, the fitted cases
+    /// and their LIGGGHTS and YADE translations. Exit 0 when every target is reached, 1 when not
+    /// (the best point is written all the same), 2 for bad input.
+    ///
+    /// `demx calibrate --from-targets FILE`: translate physical targets (restitution, collision
+    /// time or stiffness, E and ν, friction) into every pair's parameters, native and as
+    /// LIGGGHTS lines and YADE materials; write translation.json, translation.md,
+    /// liggghts_params_LAW.in and yade_materials_LAW.py, and print the table. `--confirm` then
+    /// runs each pair's normal impact in native, LIGGGHTS and YADE and checks e within 1e-3 and
+    /// t_c within 1 % (exit 1 if one fails).
     Calibrate {
-        /// The targets file (TOML).
+        /// The calibration spec (TOML).
+        #[arg(
+            required_unless_present = "from_targets",
+            conflicts_with = "from_targets"
+        )]
+        spec: Option<PathBuf>,
+        /// A targets file (TOML) to translate instead of fitting.
         #[arg(long, value_name = "FILE")]
         from_targets: Option<PathBuf>,
         /// The output folder (default: runs/calibrate-NAME).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Run every pair's normal impact in every engine and compare with the targets.
+        /// Simulations in parallel (default: the free cores; never more). Fitting only.
+        #[arg(long, conflicts_with = "from_targets")]
+        jobs: Option<usize>,
+        /// Evaluations at most (default: the spec's fit.budget). Fitting only.
+        #[arg(long, conflicts_with = "from_targets")]
+        budget: Option<usize>,
+        /// Run the fitted (or translated) set in LIGGGHTS and YADE and report each target per
+        /// engine.
         #[arg(long)]
         confirm: bool,
-        /// Wall-clock limit of one external run, s.
-        #[arg(long, default_value_t = 600)]
+        /// Wall-clock limit of one external run (--confirm), s.
+        #[arg(long, default_value_t = 1800)]
         time_limit: u64,
+        /// Print only the result. Fitting only.
+        #[arg(long, conflicts_with = "from_targets")]
+        quiet: bool,
     },
     /// Check a case file and print its time-step report, without running it.
     Check {
@@ -362,20 +385,25 @@ pub fn execute(cmd: Command) -> Result<()> {
             Ok(())
         }
         Command::Calibrate {
+            spec,
             from_targets,
             out,
+            jobs,
+            budget,
             confirm,
             time_limit,
-        } => {
-            let Some(targets) = from_targets else {
-                return Err(Error::input(
-                    Path::new("demx calibrate"),
-                    "--from-targets",
-                    "missing: give --from-targets FILE (a targets file)",
-                ));
-            };
-            calibrate_from_targets(&targets, out, confirm, time_limit)
-        }
+            quiet,
+        } => match (spec, from_targets) {
+            (_, Some(targets)) => calibrate_from_targets(&targets, out, confirm, time_limit),
+            (Some(spec), None) => {
+                calibrate_command(&spec, out, jobs, budget, confirm, time_limit, quiet)
+            }
+            (None, None) => Err(Error::input(
+                Path::new("demx calibrate"),
+                "SPEC",
+                "missing: give a calibration spec, or --from-targets FILE (a targets file)",
+            )),
+        },
         Command::Check { case } => {
             let case = Case::load(&case)?;
             println!(
@@ -485,6 +513,61 @@ fn calibrate_from_targets(
             "{failed} of {} confirmation runs failed (see {})",
             checks.len(),
             dir.join("confirmation.md").display()
+        )));
+    }
+    Ok(())
+}
+
+/// `demx calibrate SPEC`: the fit, its table of fitted values and its verdict.
+fn calibrate_command(
+    spec: &Path,
+    out: Option<PathBuf>,
+    jobs: Option<usize>,
+    budget: Option<usize>,
+    confirm: bool,
+    time_limit: u64,
+    quiet: bool,
+) -> Result<()> {
+    if jobs == Some(0) {
+        return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
+    }
+    let stem = spec
+        .file_stem()
+        .map_or("spec".into(), |s| s.to_string_lossy().to_string());
+    let opts = crate::calibrate::Options {
+        out: out.unwrap_or_else(|| PathBuf::from("runs").join(format!("calibrate-{stem}"))),
+        jobs: jobs.unwrap_or(usize::MAX),
+        budget,
+        confirm,
+        quiet,
+        time_limit: std::time::Duration::from_secs(time_limit),
+    };
+    let c = crate::calibrate::calibrate(spec, &opts)?;
+    let r = &c.report;
+    for p in &r.parameters {
+        let sigma = p.sigma.map_or("—".to_string(), |s| format!("{s:.3e}"));
+        println!(
+            "{:<16} {:>14.6e}  ± {sigma:<10} [{}, {}]{}",
+            p.name,
+            p.value,
+            p.min,
+            p.max,
+            if p.at_bound.is_empty() {
+                String::new()
+            } else {
+                format!("  at {} bound", p.at_bound)
+            }
+        );
+    }
+    if let Some(points) = &r.confirmation {
+        print!("{}", crate::calibrate::confirm::table(points));
+    }
+    println!("{}", r.statement);
+    println!("{}", c.out.join("calibration.json").display());
+    if !r.reached {
+        return Err(Error::Run(format!(
+            "the calibration did not reach its targets (see {})",
+            c.out.join("calibration.json").display()
         )));
     }
     Ok(())

@@ -301,7 +301,8 @@ fn auxiliary_files_and_cases_match() {
     let mut aux = Vec::new();
     for entry in std::fs::read_dir(corpus_dir()).unwrap() {
         let p = entry.unwrap().path();
-        // targets/: the bad targets files of tests/calibrate_translate.rs, a corpus of its own.
+        // A corpus of its own: targets/ (bad targets files, tests/calibrate_translate.rs) and
+        // calibrate/ (bad calibration specs, tests/calibrate_fit.rs).
         if p.is_dir() {
             continue;
         }
