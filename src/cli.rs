@@ -486,7 +486,8 @@ fn gen(
 /// Runs a case in LIGGGHTS into `dir` and writes `metrics.json` as [`run_native`] does.
 pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: bool) -> Result<()> {
     let folder = RunFolder::create(dir, quiet)?;
-    let (traj, stats) = liggghts::run(case, &folder, runner)?;
+    let (traj, stats) =
+        liggghts::run(case, &folder, runner).inspect_err(|e| folder.note(&format!("demx: {e}")))?;
     write_metrics(
         case,
         &folder,
@@ -505,7 +506,8 @@ pub const YADE_SCRIPTS: &str = "yade_scripts";
 /// entry lists the script's caveats).
 pub fn run_yade(case: &Case, dir: &Path, runner: &yade::Runner, quiet: bool) -> Result<()> {
     let folder = RunFolder::create(dir, quiet)?;
-    let (traj, report) = yade::run(case, &folder, runner)?;
+    let (traj, report) =
+        yade::run(case, &folder, runner).inspect_err(|e| folder.note(&format!("demx: {e}")))?;
     write_metrics(
         case,
         &folder,

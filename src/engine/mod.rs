@@ -4,4 +4,5 @@
 
 pub mod liggghts;
 pub mod native;
+pub mod process;
 pub mod yade;

@@ -56,6 +56,11 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
         runner.ranks.max(1),
         dir.join(deck::DECK).display()
     ));
+    // Outputs of an earlier run in this folder must not pass for this run's, should LIGGGHTS
+    // end without writing its own.
+    for f in [deck::PARTICLE_DUMP, deck::PROBE_DUMP, deck::LOADS] {
+        crate::engine::process::remove_stale(&dir.join(f))?;
+    }
     let finished = runner.run(&dir, deck::DECK)?;
     if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
         folder.log(&format!(

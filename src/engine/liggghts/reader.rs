@@ -34,6 +34,46 @@ impl DumpFrame {
             .position(|c| c == name)
             .ok_or_else(|| format!("no column {name}"))
     }
+
+    /// The index of the first of three adjacent columns `Ax Ay Az` (`first` = `Ax`).
+    pub fn col3(&self, first: &str) -> std::result::Result<usize, String> {
+        let at = self.col(first)?;
+        let base = first.strip_suffix('x').unwrap_or(first);
+        let want = [format!("{base}y"), format!("{base}z")];
+        if self.columns.get(at + 1..at + 3) == Some(&want[..]) {
+            Ok(at)
+        } else {
+            Err(format!(
+                "columns {first} {} {} are not side by side in {:?}",
+                want[0],
+                want[1],
+                self.columns.join(" ")
+            ))
+        }
+    }
+}
+
+/// The last step a dump written every `every` steps holds after a run of `steps` steps: LIGGGHTS
+/// writes a dump on the steps that are multiples of its period, from 0 (LAMMPS `dump`).
+pub fn last_dump_step(steps: u64, every: u64) -> u64 {
+    steps - steps % every.max(1)
+}
+
+/// An error unless a dump's frames reach `expected` (a run cut short, or a file cut at a frame's
+/// end, reads as well-formed frames that stop early).
+fn check_reaches(path: &Path, last: Option<u64>, expected: u64) -> Result<()> {
+    match last {
+        Some(s) if s >= expected => Ok(()),
+        Some(s) => Err(Error::Run(format!(
+            "{}: ends at step {s}, before the run's last dump at step {expected}: the file is \
+             truncated or LIGGGHTS stopped early",
+            path.display()
+        ))),
+        None => Err(Error::Run(format!(
+            "{}: holds no frame (the run's last dump is at step {expected})",
+            path.display()
+        ))),
+    }
 }
 
 /// Calls `f` on every frame of a dump file, in order.
@@ -95,6 +135,10 @@ pub fn for_each_frame(
                     format!("{} values for {} columns", row.len(), columns.len()),
                 ));
             }
+            // `nan` and `inf` parse: a diverged run must not reach the metrics as numbers.
+            if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+                return Err(bad(k, format!("{} = {} is not finite", columns[j], row[j])));
+            }
             rows.push(row);
         }
         f(DumpFrame {
@@ -130,6 +174,9 @@ pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndC
         let vals: std::result::Result<Vec<f64>, _> =
             line.split_whitespace().map(str::parse::<f64>).collect();
         let vals = vals.map_err(|e| bad(format!("{e} in {line:?}")))?;
+        if let Some(j) = vals.iter().position(|x| !x.is_finite()) {
+            return Err(bad(format!("value {} = {} is not finite", j + 1, vals[j])));
+        }
         if vals.len() != 2 + 9 * nw {
             return Err(bad(format!(
                 "{} values, expected {} for {nw} walls",
@@ -182,13 +229,16 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             .enumerate()
             .map(|(k, &id)| (id, k))
             .collect();
-        for_each_frame(&dir.join(PROBE_DUMP), |f| {
+        let path = dir.join(PROBE_DUMP);
+        let mut last = None;
+        for_each_frame(&path, |f| {
+            last = Some(f.step);
             let (id, x, v, w, fc) = (
                 f.col("id")?,
-                f.col("x")?,
-                f.col("vx")?,
-                f.col("omegax")?,
-                f.col("fx")?,
+                f.col3("x")?,
+                f.col3("vx")?,
+                f.col3("omegax")?,
+                f.col3("fx")?,
             );
             for r in &f.rows {
                 if let Some(&k) = slot.get(&(r[id] as u64)) {
@@ -203,6 +253,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             }
             Ok(())
         })?;
+        check_reaches(&path, last, last_dump_step(case.steps, layout.series_every))?;
     }
     // Decks written before the loads existed have no LOADS file: their walls stay empty.
     let loads_path = dir.join(LOADS);
@@ -214,14 +265,15 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
     let mut series = Vec::new();
     let mut frames = Vec::new();
     let g = case.gravity;
-    for_each_frame(&dir.join(PARTICLE_DUMP), |f| {
+    let path = dir.join(PARTICLE_DUMP);
+    for_each_frame(&path, |f| {
         let (id, ty, rad, x, v, w) = (
             f.col("id")?,
             f.col("type")?,
             f.col("radius")?,
-            f.col("x")?,
-            f.col("vx")?,
-            f.col("omegax")?,
+            f.col3("x")?,
+            f.col3("vx")?,
+            f.col3("omegax")?,
         );
         // `fix print` runs at the end of steps every, 2·every, …: step 0 has no count.
         let mut row = SeriesRow {
@@ -259,6 +311,11 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         frames.push(frame);
         Ok(())
     })?;
+    check_reaches(
+        &path,
+        frames.last().map(|f| f.step),
+        last_dump_step(case.steps, layout.series_every),
+    )?;
     Ok(Trajectory {
         engine: "liggghts".into(),
         dt,

@@ -1,11 +1,13 @@
 //! Starting LIGGGHTS: `liggghts -in in.liggghts` with an argument list (never a shell), in the
-//! run folder, standard output and error into `liggghts.log`, killed when it runs past its time
-//! limit. Every file it wrote is kept, whatever happened.
+//! run folder, standard output and error into `liggghts.log`, stopped with its whole process
+//! group (`mpirun`'s ranks too) when it runs past its time limit ([`process`]). Every file it
+//! wrote is kept, whatever happened.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::engine::process::{self, Ended};
 use crate::error::{Error, Result};
 
 /// The log LIGGGHTS' output goes to, in the run folder.
@@ -41,18 +43,7 @@ pub fn available() -> bool {
     on_path("liggghts")
 }
 
-/// Whether an executable of this name is on PATH.
-pub fn on_path(name: &str) -> bool {
-    std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join(name).is_file()))
-}
-
-/// The last `n` lines of a file (for error messages).
-pub fn tail(path: &Path, n: usize) -> String {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let lines: Vec<&str> = text.lines().collect();
-    lines[lines.len().saturating_sub(n)..].join("\n")
-}
+pub use crate::engine::process::{on_path, tail};
 
 /// What a finished run reports.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -84,57 +75,64 @@ impl Runner {
         } else {
             (&self.binary, Command::new(&self.binary))
         };
-        let mut child = cmd
-            .arg("-in")
+        cmd.arg("-in")
             .arg(deck)
             .current_dir(dir)
             .stdin(Stdio::null())
             .stdout(log)
-            .stderr(err)
-            .spawn()
-            .map_err(|e| {
-                if e.kind() == std::io::ErrorKind::NotFound && self.ranks > 1 {
-                    Error::Run(format!(
-                        "cannot start {}: not found. Install Open MPI (Debian/Ubuntu package \
-                         `openmpi-bin`), or run with one rank",
-                        program.display()
-                    ))
-                } else if e.kind() == std::io::ErrorKind::NotFound {
-                    Error::Run(format!(
-                        "cannot start {}: not found. Install LIGGGHTS 3.8 (Debian/Ubuntu package \
-                         `liggghts`: apt-get install liggghts)",
-                        self.binary.display()
-                    ))
-                } else {
-                    Error::Run(format!("cannot start {}: {e}", program.display()))
-                }
-            })?;
-        let status = loop {
-            match child.try_wait() {
-                Ok(Some(s)) => break s,
-                Ok(None) => {}
-                Err(e) => return Err(Error::Run(format!("waiting for LIGGGHTS: {e}"))),
+            .stderr(err);
+        let mut child = process::spawn(&mut cmd).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound && self.ranks > 1 {
+                Error::Run(format!(
+                    "cannot start {}: not found. Install Open MPI (Debian/Ubuntu package \
+                     `openmpi-bin`), or run with one rank",
+                    program.display()
+                ))
+            } else if e.kind() == std::io::ErrorKind::NotFound {
+                Error::Run(format!(
+                    "cannot start {}: not found. Install LIGGGHTS 3.8 (Debian/Ubuntu package \
+                     `liggghts`: apt-get install liggghts)",
+                    self.binary.display()
+                ))
+            } else {
+                Error::Run(format!("cannot start {}: {e}", program.display()))
             }
-            if start.elapsed() > self.timeout {
-                let _ = child.kill();
-                let _ = child.wait();
+        })?;
+        let ended = process::wait(&mut child, start, self.timeout)
+            .map_err(|e| Error::Run(format!("waiting for {}: {e}", program.display())))?;
+        let status = match ended {
+            Ended::Exited(s) => s,
+            Ended::TimedOut => {
                 return Err(Error::Run(format!(
-                    "LIGGGHTS ran past its time limit of {:.0} s and was stopped; files kept in {}; \
-                     last lines of {LOG}:\n{}",
+                    "LIGGGHTS ({}) ran past its time limit of {:.0} s (--time-limit) and was \
+                     stopped with its process group; files kept in {}; last lines of {}:\n{}",
+                    program.display(),
                     self.timeout.as_secs_f64(),
                     dir.display(),
+                    log_path.display(),
                     tail(&log_path, 20)
                 )));
             }
-            std::thread::sleep(Duration::from_millis(20));
         };
         let wall_time_s = start.elapsed().as_secs_f64();
-        let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+        let text =
+            String::from_utf8_lossy(&std::fs::read(&log_path).unwrap_or_default()).into_owned();
         // LIGGGHTS can exit 0 after `ERROR:` on some paths; treat either as a failure.
-        if !status.success() || text.lines().any(|l| l.starts_with("ERROR")) {
+        let error_line = text.lines().find(|l| l.starts_with("ERROR"));
+        if !status.success() || error_line.is_some() {
+            let what = if status.success() {
+                format!(
+                    "exited with status 0 after {:?}",
+                    error_line.unwrap_or_default()
+                )
+            } else {
+                process::describe(status)
+            };
             return Err(Error::Run(format!(
-                "LIGGGHTS failed ({status}); files kept in {}; last lines of {LOG}:\n{}",
+                "LIGGGHTS ({}) {what}; files kept in {}; last lines of {}:\n{}",
+                program.display(),
                 dir.display(),
+                log_path.display(),
                 tail(&log_path, 20)
             )));
         }

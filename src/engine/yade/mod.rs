@@ -88,6 +88,16 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     for c in &s.not_comparable {
         folder.log(&format!("not comparable: {c}"));
     }
+    // Outputs of an earlier run in this folder must not pass for this run's, should YADE end
+    // without writing its own.
+    for f in [
+        script::PARTICLES,
+        script::PROBES,
+        script::CONTACTS,
+        script::WALLS,
+    ] {
+        crate::engine::process::remove_stale(&dir.join(f))?;
+    }
     let finished = runner.run(&dir, script::SCRIPT, script::DONE)?;
     folder.log(&format!(
         "YADE finished in {:.2} s (O.realtime {:?} s)",

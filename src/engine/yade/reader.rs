@@ -37,9 +37,31 @@ fn rows(path: &Path, header: &str) -> Result<Vec<Vec<f64>>> {
                 format!("{} values for {ncols} columns", r.len()),
             ));
         }
+        // `nan` and `inf` parse: a diverged run must not reach the metrics as numbers.
+        if let Some(j) = r.iter().position(|x| !x.is_finite()) {
+            let name = header.split(',').nth(j).unwrap_or("?");
+            return Err(bad(k + 2, format!("{name} = {} is not finite", r[j])));
+        }
         out.push(r);
     }
     Ok(out)
+}
+
+/// An error unless a file's rows reach the run's last step, which the script always records (a
+/// file cut at a line's end reads as well-formed rows that stop early).
+fn check_reaches(path: &Path, last: Option<f64>, steps: u64) -> Result<()> {
+    match last {
+        Some(s) if s >= steps as f64 => Ok(()),
+        Some(s) => Err(Error::Run(format!(
+            "{}: ends at step {s}, before the run's last step {steps}: the file is truncated or \
+             YADE stopped early",
+            path.display()
+        ))),
+        None => Err(Error::Run(format!(
+            "{}: holds no row (the run records up to step {steps})",
+            path.display()
+        ))),
+    }
 }
 
 fn v3(r: &[f64], at: usize) -> [f64; 3] {
@@ -69,10 +91,12 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         .enumerate()
         .map(|(k, &id)| (id, k))
         .collect();
-    for r in rows(
-        &dir.join(PROBES),
-        "step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz",
-    )? {
+    let path = dir.join(PROBES);
+    let probe_rows = rows(&path, "step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz")?;
+    if !layout.probe_ids.is_empty() {
+        check_reaches(&path, probe_rows.last().map(|r| r[0]), case.steps)?;
+    }
+    for r in probe_rows {
         if let Some(&k) = slot.get(&(r[1] as u64)) {
             probes[k].samples.push(ProbeSample {
                 time: r[0] * dt,
@@ -88,10 +112,10 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let mut series: Vec<SeriesRow> = Vec::new();
     let mut frames: Vec<Frame> = Vec::new();
-    for r in rows(
-        &dir.join(PARTICLES),
-        "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz",
-    )? {
+    let path = dir.join(PARTICLES);
+    let particle_rows = rows(&path, "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz")?;
+    check_reaches(&path, particle_rows.last().map(|r| r[0]), case.steps)?;
+    for r in particle_rows {
         let step = r[0] as u64;
         if frames.last().is_none_or(|f| f.step != step) {
             series.push(SeriesRow {
@@ -124,11 +148,13 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         frame.velocity.push(v);
         frame.spin.push(w);
     }
-    let counts: HashMap<u64, (u64, u64)> =
-        rows(&dir.join(CONTACTS), "step,particle_contacts,wall_contacts")?
-            .into_iter()
-            .map(|r| (r[0] as u64, (r[1] as u64, r[2] as u64)))
-            .collect();
+    let path = dir.join(CONTACTS);
+    let contact_rows = rows(&path, "step,particle_contacts,wall_contacts")?;
+    check_reaches(&path, contact_rows.last().map(|r| r[0]), case.steps)?;
+    let counts: HashMap<u64, (u64, u64)> = contact_rows
+        .into_iter()
+        .map(|r| (r[0] as u64, (r[1] as u64, r[2] as u64)))
+        .collect();
     for row in &mut series {
         let step = (row.time / dt).round() as u64;
         if let Some(&(p, w)) = counts.get(&step) {

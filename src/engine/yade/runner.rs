@@ -1,7 +1,8 @@
 //! Starting YADE: `yade -n -j N -x script.py` with an argument list (never a shell), in the run
 //! folder, `OMP_WAIT_POLICY=PASSIVE` (with a busy core, OpenMP's default spinning made `-j 2` 12×
-//! slower than `-j 1`, ENGINES.md), standard output and error into `yade.log`, killed when it runs
-//! past its time limit. Every file it wrote is kept, whatever happened.
+//! slower than `-j 1`, ENGINES.md), standard output and error into `yade.log`, stopped with its
+//! whole process group when it runs past its time limit ([`process`]). Every file it wrote is
+//! kept, whatever happened.
 //!
 //! Note for users who care about open ports: every `yade` process opens a TCP Python prompt on
 //! localhost (guarded by an auth cookie) and an XML-RPC info server while it runs.
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::engine::process::{self, Ended};
 use crate::error::{Error, Result};
 
 /// The log YADE's output goes to, in the run folder.
@@ -38,16 +40,10 @@ impl Default for Runner {
 
 /// Whether `yade` can be found on PATH (for tests that skip without it).
 pub fn available() -> bool {
-    std::env::var_os("PATH")
-        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("yade").is_file()))
+    on_path("yade")
 }
 
-/// The last `n` lines of a file (for error messages).
-pub fn tail(path: &Path, n: usize) -> String {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let lines: Vec<&str> = text.lines().collect();
-    lines[lines.len().saturating_sub(n)..].join("\n")
-}
+pub use crate::engine::process::{on_path, tail};
 
 /// What a finished run reports.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -72,8 +68,8 @@ impl Runner {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let threads = self.threads.clamp(1, cores);
         let start = Instant::now();
-        let mut child = Command::new(&self.binary)
-            .arg("-n")
+        let mut cmd = Command::new(&self.binary);
+        cmd.arg("-n")
             .arg("-j")
             .arg(threads.to_string())
             .arg("-x")
@@ -83,49 +79,50 @@ impl Runner {
             .env("OMP_NUM_THREADS", threads.to_string())
             .stdin(Stdio::null())
             .stdout(log)
-            .stderr(err)
-            .spawn()
-            .map_err(|e| {
-                if e.kind() == std::io::ErrorKind::NotFound {
-                    Error::Run(format!(
-                        "cannot start {}: not found. Install YADE 2023.02 (Debian/Ubuntu package \
-                         `yade`: apt-get install yade)",
-                        self.binary.display()
-                    ))
-                } else {
-                    Error::Run(format!("cannot start {}: {e}", self.binary.display()))
-                }
-            })?;
-        let status = loop {
-            match child.try_wait() {
-                Ok(Some(s)) => break s,
-                Ok(None) => {}
-                Err(e) => return Err(Error::Run(format!("waiting for YADE: {e}"))),
+            .stderr(err);
+        let mut child = process::spawn(&mut cmd).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                Error::Run(format!(
+                    "cannot start {}: not found. Install YADE 2023.02 (Debian/Ubuntu package \
+                     `yade`: apt-get install yade)",
+                    self.binary.display()
+                ))
+            } else {
+                Error::Run(format!("cannot start {}: {e}", self.binary.display()))
             }
-            if start.elapsed() > self.timeout {
-                let _ = child.kill();
-                let _ = child.wait();
+        })?;
+        let ended = process::wait(&mut child, start, self.timeout)
+            .map_err(|e| Error::Run(format!("waiting for {}: {e}", self.binary.display())))?;
+        let status = match ended {
+            Ended::Exited(s) => s,
+            Ended::TimedOut => {
                 return Err(Error::Run(format!(
-                    "YADE ran past its time limit of {:.0} s and was stopped; files kept in {}; \
-                     last lines of {LOG}:\n{}",
+                    "YADE ({}) ran past its time limit of {:.0} s (--time-limit) and was stopped \
+                     with its process group; files kept in {}; last lines of {}:\n{}",
+                    self.binary.display(),
                     self.timeout.as_secs_f64(),
                     dir.display(),
+                    log_path.display(),
                     tail(&log_path, 20)
                 )));
             }
-            std::thread::sleep(Duration::from_millis(20));
         };
         let wall_time_s = start.elapsed().as_secs_f64();
         let done_text = std::fs::read_to_string(dir.join(done)).ok();
         if !status.success() || done_text.is_none() {
+            let what = match (status.success(), done_text.is_some()) {
+                (true, _) => "exited with status 0, but the script did not reach its end".into(),
+                (false, true) => process::describe(status),
+                (false, false) => format!(
+                    "{}, before the script reached its end",
+                    process::describe(status)
+                ),
+            };
             return Err(Error::Run(format!(
-                "YADE failed ({status}{}); files kept in {}; last lines of {LOG}:\n{}",
-                if done_text.is_none() {
-                    ", the script did not reach its end"
-                } else {
-                    ""
-                },
+                "YADE ({}) {what}; files kept in {}; last lines of {}:\n{}",
+                self.binary.display(),
                 dir.display(),
+                log_path.display(),
                 tail(&log_path, 20)
             )));
         }
