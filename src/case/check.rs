@@ -247,6 +247,21 @@ pub fn walls(
         let material = material_index(ctx, &key("material"), materials, &w.material)?;
         let shape_err = |e: ShapeError| ctx.err(key(&format!("shape.{}", e.key)), e.message);
         let generated = |shape: Shape| -> Result<WallGeometry> {
+            if let Some(d) = d {
+                let n = shape.size() / d;
+                if n > crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS {
+                    return Err(ctx.err(
+                        key("shape"),
+                        format!(
+                            "the shape is {n:.4e} particle diameters across (size {:.4e} m, \
+                             d = {d:.4e} m): more than the {} a generated mesh of triangles \
+                             about d wide can hold; give an STL mesh instead",
+                            shape.size(),
+                            crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS
+                        ),
+                    ));
+                }
+            }
             let t = shape.tessellate(d);
             let source = MeshSource::Generated {
                 shape,

@@ -66,16 +66,24 @@ pub fn given_spheres(
             ParticleSet::File { material, path } => {
                 let m = material_index(ctx, &key("material"), materials, material)?;
                 let full = ctx.relative(path);
+                let file = full.display();
                 let rows = packing::read_packing(&full)
-                    .map_err(|e| ctx.err(key("path"), format!("{}: {e}", full.display())))?;
+                    .map_err(|e| ctx.err(key("path"), format!("{file}: {e}")))?;
+                // A header alone is what a packing cut short (a full disk) leaves.
+                if rows.is_empty() {
+                    return Err(ctx.err(key("path"), format!("{file}: holds no particles")));
+                }
                 for (j, mut s) in rows.into_iter().enumerate() {
                     s.material = m;
                     // The file's line (the header is line 1), as the reader's own errors say.
                     let kk = format!("particles[{k}].path (line {})", j + 2);
                     if !(s.radius > 0.0 && s.radius.is_finite()) {
-                        return Err(ctx.err(&kk, format!("radius must be > 0, got {}", s.radius)));
+                        return Err(
+                            ctx.err(&kk, format!("{file}: radius must be > 0, got {}", s.radius))
+                        );
                     }
-                    add(ctx, &kk, &mut ids, &mut spheres, s)?;
+                    add(ctx, &kk, &mut ids, &mut spheres, s)
+                        .map_err(|e| in_file(e, &full.display().to_string()))?;
                 }
             }
             ParticleSet::Insert { .. } => {}
@@ -243,6 +251,23 @@ fn add(
     }
     spheres.push(s);
     Ok(())
+}
+
+/// An input error whose message starts with the file a value came from (a packing file, named
+/// beside the case's key).
+fn in_file(e: crate::error::Error, file: &str) -> crate::error::Error {
+    match e {
+        crate::error::Error::Input {
+            file: f,
+            key,
+            message,
+        } => crate::error::Error::Input {
+            file: f,
+            key,
+            message: format!("{file}: {message}"),
+        },
+        e => e,
+    }
 }
 
 /// The smallest and largest radius of a distribution, checked (`key`: the distribution's).

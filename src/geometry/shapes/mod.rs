@@ -104,7 +104,24 @@ impl Shape {
             Shape::Mill(s) => s.tessellate(d),
         }
     }
+
+    /// The shape's largest dimension, m: what the triangles' count grows with (as size/d along
+    /// a rim, (size/d)² over a disc) when they are kept about one particle diameter d wide.
+    pub fn size(&self) -> f64 {
+        match self {
+            Shape::Bin(s) => s.width.max(s.height),
+            Shape::Funnel(s) => s.top_diameter.max(s.height),
+            Shape::Plate(s) => s.width,
+            Shape::Mill(s) => s.diameter.max(s.length),
+        }
+    }
 }
+
+/// The largest generated shape, in particle diameters: a mill of 2,000 d is 10 m for 5 mm
+/// balls, and its end walls, in rings of triangles one d wide, already take ~10⁷ triangles.
+/// Anything larger is refused rather than tessellated until memory runs out (a fuzzed case with
+/// a 10¹² m mill did exactly that).
+pub const MAX_SIZE_IN_DIAMETERS: f64 = 2000.0;
 
 /// A shape's triangles and a one-line account of the tessellation (for the run log).
 #[derive(Clone, Debug)]
