@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The corpus must not shrink below this.
-const MIN_CASES: usize = 12;
+const MIN_CASES: usize = 85;
 
 /// Cases the corpus must keep (each pins a check someone asked for).
 const REQUIRED: &[&str] = &[
@@ -48,6 +48,10 @@ const REQUIRED: &[&str] = &[
     "missing_interaction",
     "packing_bad_row",
     "toml_syntax",
+    "mill_too_large",
+    "packing_header_only",
+    "packing_nan_radius",
+    "mesh_empty",
 ];
 
 /// A binary STL with `declared` triangles in its header and `present` triangles after it
@@ -93,6 +97,15 @@ fn generated_files() -> Vec<(&'static str, Vec<u8>)> {
         ("truncated_binary.stl", binary_stl(12, 3)),
         // 2 declared (184 bytes), 4 present (284 bytes).
         ("count_mismatch_binary.stl", binary_stl(2, 4)),
+        // A well-formed header declaring no triangle.
+        ("no_triangles_binary.stl", binary_stl(0, 0)),
+        // A packing that is not text: `id`, then bytes no UTF-8 text holds.
+        (
+            "binary.csv",
+            vec![
+                0x69, 0x64, 0xff, 0xfe, 0x00, 0x01, 0x80, 0x0a, 0x31, 0xc3, 0x28, 0x0a,
+            ],
+        ),
     ]
 }
 
