@@ -19,9 +19,12 @@
 //! solved by MIC(0)-preconditioned conjugate gradients ([`super::pcg`]).
 //!
 //! Boundaries: the four side faces are walls (no flow through them; tangential velocity
-//! no-slip or free-slip), the bottom is the inlet (given superficial velocity per face, the gas
-//! entering with ε = 1 through the distributor; no tangential velocity), the top the outlet
-//! (p = 0, zero normal gradient of the velocity).
+//! no-slip or free-slip), the bottom is the inlet (given superficial velocity U per face, no
+//! tangential velocity), the top the outlet (p = 0, zero normal gradient of the velocity). The
+//! inlet's flux is U times the face's area; its interstitial velocity, which the particles just
+//! above the distributor feel and the first face's advection sees upstream, is U/ε of the cell
+//! above it (continuity across the distributor plane: taking the plenum's U there instead cut
+//! the drag on the bottom layer of a packed bed by ~40 % and the bed's total by ~2 %).
 
 use serde::{Deserialize, Serialize};
 
@@ -430,7 +433,8 @@ impl GasSolver {
         }
         for j in 0..n[1] {
             for i in 0..n[0] {
-                self.vel[2][g.face(2, i, j, 0)] = self.inlet[i + n[0] * j];
+                let e = self.eps[g.cell(i, j, 0)];
+                self.vel[2][g.face(2, i, j, 0)] = self.inlet[i + n[0] * j] / e;
             }
         }
     }
