@@ -90,37 +90,33 @@ impl Grid {
             Some(a) => self.face_dims(a),
             None => self.n,
         };
+        // Per axis: the lower point, the step to the upper one (0 where clamped) and the
+        // fraction of the way to it. s > 0 in the middle branch, so truncation is the floor.
         let mut lo = [0usize; 3];
-        let mut hi = [0usize; 3];
+        let mut step = [0usize; 3];
         let mut t = [0.0f64; 3];
         for d in 0..3 {
             let offset = if axis == Some(d) { 0.0 } else { 0.5 };
             let s = (x[d] - self.origin[d]) / self.h[d] - offset;
             let m = dims[d];
             if m == 1 || s <= 0.0 {
-                (lo[d], hi[d], t[d]) = (0, 0, 0.0);
+                (lo[d], step[d], t[d]) = (0, 0, 0.0);
             } else if s >= (m - 1) as f64 {
-                (lo[d], hi[d], t[d]) = (m - 1, m - 1, 0.0);
+                (lo[d], step[d], t[d]) = (m - 1, 0, 0.0);
             } else {
-                let i0 = s.floor() as usize;
-                (lo[d], hi[d], t[d]) = (i0, i0 + 1, s - i0 as f64);
+                let i0 = s as usize;
+                (lo[d], step[d], t[d]) = (i0, 1, s - i0 as f64);
             }
         }
+        let stride = [1, dims[0], dims[0] * dims[1]];
+        let base = lo[0] + stride[1] * lo[1] + stride[2] * lo[2];
+        let off = [step[0], step[1] * stride[1], step[2] * stride[2]];
+        let w = |d: usize, up: usize| if up == 1 { t[d] } else { 1.0 - t[d] };
         let mut st = Stencil::default();
         for corner in 0..8 {
-            let mut idx = [0usize; 3];
-            let mut w = 1.0;
-            for d in 0..3 {
-                if corner >> d & 1 == 1 {
-                    idx[d] = hi[d];
-                    w *= t[d];
-                } else {
-                    idx[d] = lo[d];
-                    w *= 1.0 - t[d];
-                }
-            }
-            st.index[corner] = idx[0] + dims[0] * (idx[1] + dims[1] * idx[2]);
-            st.weight[corner] = w;
+            let (bx, by, bz) = (corner & 1, corner >> 1 & 1, corner >> 2 & 1);
+            st.index[corner] = base + bx * off[0] + by * off[1] + bz * off[2];
+            st.weight[corner] = w(0, bx) * w(1, by) * w(2, bz);
         }
         st
     }
