@@ -424,8 +424,9 @@ pub fn run_native(case: &Case, dir: &Path, opts: &native::RunOptions, quiet: boo
         // The log keeps why the run ended (the command line prints it too).
         folder.note(&format!("demx: {e}"));
     })?;
+    let gas = stats.gas.clone();
     let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
-    write_metrics(case, &folder, &traj, "native", stats)?;
+    write_metrics(case, &folder, &traj, "native", stats, gas)?;
     folder.log(&format!("run folder: {}", dir.display()));
     Ok(())
 }
@@ -493,6 +494,7 @@ pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: b
         &traj,
         "liggghts",
         serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?,
+        None,
     )?;
     folder.log(&format!("run folder: {}", dir.display()));
     Ok(())
@@ -512,20 +514,25 @@ pub fn run_yade(case: &Case, dir: &Path, runner: &yade::Runner, quiet: bool) -> 
         &traj,
         "yade",
         serde_json::to_value(report).map_err(|e| Error::Run(e.to_string()))?,
+        None,
     )?;
     folder.log(&format!("run folder: {}", dir.display()));
     Ok(())
 }
 
-/// `metrics.json` of any engine's trajectory.
+/// `metrics.json` of any engine's trajectory (with the native gas phase's metrics as `gas`).
 fn write_metrics(
     case: &Case,
     folder: &RunFolder,
     traj: &crate::trajectory::Trajectory,
     engine: &str,
     stats: serde_json::Value,
+    gas: Option<crate::fluid::record::GasMetrics>,
 ) -> Result<()> {
-    let metrics = verify::measure::metrics(case, traj, engine, stats);
+    let mut metrics = verify::measure::metrics(case, traj, engine, stats);
+    if let Some(g) = gas {
+        metrics["gas"] = serde_json::to_value(g).map_err(|e| Error::Run(e.to_string()))?;
+    }
     if let Some(m) = metrics.get("impact") {
         let g = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
         folder.log(&format!(

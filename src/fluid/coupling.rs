@@ -11,7 +11,8 @@
 //!    voidage over it.
 //!
 //! At every particle step each particle gets (Gidaspow 1994, model A; Zhou et al. 2010, J. Fluid
-//! Mech. 661, 482, "set II"):
+//! Mech. 661, 482, "set II"), with k, u and ∇p as it found them at the last advance (`Seen`)
+//! and v its velocity now:
 //!
 //! ```text
 //! F = k(ε, |u − v|) (u − v)        drag, k from the closure ([`super::drag`])
@@ -24,7 +25,7 @@
 use std::time::Instant;
 
 use super::drag::Closure;
-use super::grid::Grid;
+use super::grid::{Grid, Stencil};
 use super::solver::GasSolver;
 use super::voidage::{solid_volume, voidage_from_solid, Method, MIN_VOIDAGE};
 use crate::case::schema::{Gas, GasInlet};
@@ -114,12 +115,52 @@ impl Inlet {
         }
     }
 
+    /// The rate of change of the background velocity at run time t, m/s².
+    fn background_rate(&self, t: f64) -> f64 {
+        match &self.spec.ramp {
+            Some(r) if t > r.start && t < r.end => (r.to - r.from) / (r.end - r.start),
+            _ => 0.0,
+        }
+    }
+
     fn fill(&self, t: f64, out: &mut [f64]) {
         let u = self.background(t);
         let jet = self.spec.jet.map_or(u, |j| j.velocity);
         for (o, &in_jet) in out.iter_mut().zip(&self.jet) {
             *o = if in_jet { jet } else { u };
         }
+    }
+}
+
+/// What each particle sees of the gas since the last advance: the gas is frozen between
+/// advances, and a particle moves a small fraction of a cell in a coupling interval (0.1 mm per
+/// 1e-4 s step at 1 m/s, against cells of 2 d), so the drag coefficient k, the gas velocity u and
+/// the pressure gradient at its centre are taken once per advance; the drag follows the
+/// particle's velocity at every step, F = k (u − v). (CFDEM-coupling freezes the whole force over
+/// its DEM sub-steps; with `coupling_interval = 1` this is the force at every step.) The entries
+/// follow the particles through the neighbour list's reorderings by id.
+#[derive(Clone, Debug, Default)]
+struct Seen {
+    /// The particles' ids in the order the entries are kept.
+    id: Vec<u64>,
+    /// Drag coefficient, kg/s.
+    k: Vec<f64>,
+    /// Interstitial gas velocity at the centre, m/s.
+    u: Vec<[f64; 3]>,
+    /// Pressure gradient at the centre, Pa/m.
+    grad: Vec<[f64; 3]>,
+}
+
+impl Seen {
+    /// Reorders the entries to the particles' current order `ids` (a permutation of `self.id`).
+    fn follow(&mut self, ids: &[u64]) {
+        let at: std::collections::HashMap<u64, usize> =
+            self.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        let order: Vec<usize> = ids.iter().map(|id| at[id]).collect();
+        self.k = order.iter().map(|&j| self.k[j]).collect();
+        self.u = order.iter().map(|&j| self.u[j]).collect();
+        self.grad = order.iter().map(|&j| self.grad[j]).collect();
+        self.id = ids.to_vec();
     }
 }
 
@@ -143,6 +184,10 @@ pub struct GasPhase {
     eps_new: Vec<f64>,
     /// Run time the gas has reached, s; None before the first call.
     gas_time: Option<f64>,
+    /// The gas's force on all particles at the last call, less the hydrostatic buoyancy
+    /// (drag and −V ∇p), N.
+    pub particle_force: [f64; 3],
+    seen: Seen,
 }
 
 impl GasPhase {
@@ -170,6 +215,8 @@ impl GasPhase {
             solid: vec![0.0; n],
             eps_new: vec![1.0; n],
             gas_time: None,
+            particle_force: [0.0; 3],
+            seen: Seen::default(),
             solver,
         }
     }
@@ -185,6 +232,21 @@ impl GasPhase {
         self.inlet.background(t)
     }
 
+    /// The jet's width along x (m) and which inlet faces lie under it, when there is a jet.
+    pub fn jet(&self) -> Option<(f64, &[bool])> {
+        self.inlet
+            .spec
+            .jet
+            .map(|j| (j.width[0], self.inlet.jet.as_slice()))
+    }
+
+    /// The rate of change of the mean superficial inlet velocity at run time t, m/s² (the jet
+    /// holds its velocity; the background may ramp).
+    pub fn inlet_rate(&self, t: f64) -> f64 {
+        let outside = self.inlet.jet.iter().filter(|j| !**j).count();
+        self.inlet.background_rate(t) * outside as f64 / self.inlet.jet.len() as f64
+    }
+
     /// The voidage per cell from the particles, into `eps_new`.
     fn voidage(&mut self, p: &Particles) {
         let g = &self.solver.grid;
@@ -192,22 +254,39 @@ impl GasPhase {
         voidage_from_solid(g, &self.solid, &mut self.eps_new);
     }
 
-    /// The drag coefficient k of particle i in the current gas, and the gas velocity there.
+    /// The drag coefficient k of particle i in the current gas, the gas velocity there, and
+    /// the stencils over each axis's faces at its centre (for the pressure gradient and for
+    /// spreading its drag onto the gas).
     #[inline(always)]
-    fn drag_at(&self, p: &Particles, i: usize) -> (f64, [f64; 3]) {
+    fn drag_at(&self, p: &Particles, i: usize) -> (f64, [f64; 3], [Stencil; 3]) {
         let s = &self.solver;
         let x = &p.pos[i];
-        let mut u = [0.0; 3];
-        for (a, ua) in u.iter_mut().enumerate() {
-            *ua = s.grid.stencil(Some(a), x).apply(&s.vel[a]);
-        }
+        let st: [Stencil; 3] = std::array::from_fn(|a| s.grid.stencil(Some(a), x));
+        let u: [f64; 3] = std::array::from_fn(|a| st[a].apply(&s.vel[a]));
         let w = [u[0] - p.vel[i][0], u[1] - p.vel[i][1], u[2] - p.vel[i][2]];
         let slip = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
         let eps = s.eps[s.grid.cell_of(x)].max(MIN_VOIDAGE);
         let k = self
             .closure
             .coefficient(eps, 2.0 * p.radius[i], slip, s.rho, s.mu);
-        (k, u)
+        (k, u, st)
+    }
+
+    /// What each particle sees of the gas as it is now ([`Seen`]).
+    fn refresh(&mut self, p: &Particles) {
+        let n = p.len();
+        let mut c = std::mem::take(&mut self.seen);
+        c.id.clone_from(&p.id);
+        c.k.resize(n, 0.0);
+        c.u.resize(n, [0.0; 3]);
+        c.grad.resize(n, [0.0; 3]);
+        for i in 0..n {
+            let (k, u, st) = self.drag_at(p, i);
+            c.k[i] = k;
+            c.u[i] = u;
+            c.grad[i] = std::array::from_fn(|a| st[a].apply(&self.solver.grad[a]));
+        }
+        self.seen = c;
     }
 
     /// Advances the gas from its time to `time` with the particles as they are now.
@@ -225,10 +304,9 @@ impl GasPhase {
         }
         let inv_v = 1.0 / self.solver.grid.cell_volume();
         for i in 0..p.len() {
-            let (k, _) = self.drag_at(p, i);
+            let (k, _, st) = self.drag_at(p, i);
             let s = &mut self.solver;
-            for a in 0..3 {
-                let st = s.grid.stencil(Some(a), &p.pos[i]);
+            for (a, st) in st.iter().enumerate() {
                 st.spread(&mut s.drag[a], k * inv_v);
                 st.spread(&mut s.drag_v[a], k * p.vel[i][a] * inv_v);
             }
@@ -256,27 +334,32 @@ impl Coupling for GasPhase {
                 self.solver.eps.copy_from_slice(&self.eps_new);
                 self.inlet.fill(time, &mut self.solver.inlet);
                 self.gas_time = Some(time);
+                self.refresh(p);
             }
             Some(from) => {
                 if time - from >= (self.interval as f64 - 0.5) * self.dt {
                     self.advance(time, p, from);
                     self.gas_time = Some(time);
+                    self.refresh(p);
+                } else if self.seen.id != p.id {
+                    self.seen.follow(&p.id);
                 }
             }
         }
-        let s = &self.solver;
-        let rho = s.rho;
+        let rho = self.solver.rho;
         let g = self.gravity;
+        let c = &self.seen;
+        let mut total = [0.0; 3];
         for i in 0..p.len() {
-            let (k, u) = self.drag_at(p, i);
             let r = p.radius[i];
             let vol = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-            let x = &p.pos[i];
             for a in 0..3 {
-                let grad = s.grid.stencil(Some(a), x).apply(&s.grad[a]);
-                p.force[i][a] += k * (u[a] - p.vel[i][a]) - vol * grad - vol * rho * g[a];
+                let f = c.k[i] * (c.u[i][a] - p.vel[i][a]) - vol * c.grad[i][a];
+                total[a] += f;
+                p.force[i][a] += f - vol * rho * g[a];
             }
         }
+        self.particle_force = total;
         self.stats.wall_time += t0.elapsed().as_secs_f64();
     }
 

@@ -52,6 +52,12 @@ pub struct RunStats {
     /// The checkpoint step this process resumed from (its wall time and speed cover the steps
     /// after it).
     pub resumed_from_step: Option<u64>,
+    /// The gas phase's metrics, when the case has one (`metrics.json` carries them as `gas`).
+    #[serde(skip)]
+    pub gas: Option<crate::fluid::record::GasMetrics>,
+    /// Wall-clock time in the gas phase and its coupling, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gas_wall_time_s: Option<f64>,
 }
 
 /// How a native run is run, beyond what the case says.
@@ -430,9 +436,11 @@ fn run_in_pool(
     let wall_time = start.elapsed().as_secs_f64();
     sim.timers.output = output_time;
     let traj = rec.finish(&sim)?;
-    if let (Some(r), Some(g)) = (gas_rec, sim.coupling.gas()) {
-        r.finish(g)?;
-    }
+    let gas = match (gas_rec, sim.coupling.gas()) {
+        (Some(r), Some(g)) => Some(r.finish(g)?),
+        _ => None,
+    };
+    let gas_wall_time_s = sim.coupling.gas().map(|g| g.stats.wall_time);
     let t = sim.timers;
     let steps = case.steps;
     let stepped = steps - first;
@@ -452,6 +460,8 @@ fn run_in_pool(
         neighbour_builds: sim.counts.builds,
         threads,
         resumed_from_step: resume.as_ref().map(|c| c.sim.step),
+        gas,
+        gas_wall_time_s,
     };
     folder.log(&format!(
         "done: {} steps in {:.3} s, {:.4e} particle-steps/s, {} neighbour builds",
@@ -494,7 +504,7 @@ fn couple_gas<'a>(
 /// Records the gas when there is one.
 fn record_gas(rec: &mut Option<GasRecorder>, sim: &Simulation, last: bool) -> Result<()> {
     if let (Some(r), Some(g)) = (rec.as_mut(), sim.coupling.gas()) {
-        r.record(g, sim.step, sim.time, last)?;
+        r.record(g, &sim.particles, sim.step, sim.time, last)?;
     }
     Ok(())
 }

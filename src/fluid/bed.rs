@@ -1,0 +1,232 @@
+//! Packed and fluidised beds (VERIFICATION.md §6): the references a bed under a rising gas flow
+//! is checked against, and what a run's record of pressure drop against superficial velocity
+//! says about them.
+//!
+//! Below minimum fluidisation the bed is a fixed porous medium whose pressure gradient is Ergun's
+//! (1952, Chem. Eng. Prog. 48, 89):
+//!
+//! ```text
+//! ΔP/L = 150 (1−ε)² μ U / (ε³ d²) + 1.75 (1−ε) ρ U² / (ε³ d)
+//! ```
+//!
+//! with U the superficial velocity; above it the gas carries the bed, and ΔP levels off at the
+//! bed's buoyant weight per area W/A = Σ m g (1 − ρ_g/ρ_p) / A. Minimum fluidisation is where the
+//! two meet; Wen & Yu (1966, AIChE J. 12, 610) correlate it as Re_mf = √(33.7² + 0.0408 Ar) − 33.7,
+//! Ar = d³ ρ_g (ρ_p − ρ_g) g / μ².
+
+use serde::Serialize;
+
+/// Ergun's pressure gradient of a fixed bed of voidage `eps` and particle diameter `d` at
+/// superficial velocity `u` (ρ, μ the gas's), Pa/m.
+pub fn ergun_gradient(eps: f64, u: f64, d: f64, rho: f64, mu: f64) -> f64 {
+    let e3 = eps * eps * eps;
+    150.0 * (1.0 - eps).powi(2) * mu * u / (e3 * d * d)
+        + 1.75 * (1.0 - eps) * rho * u * u.abs() / (e3 * d)
+}
+
+/// The pressure drop of a column of cell rows of height `h` and mean voidages `rows` at
+/// superficial velocity `u` rising at `du_dt`, Pa: Σ h [Ergun(ε_k, U) + ρ U̇/ε_k]. The second
+/// term is the gas's own acceleration (its interstitial velocity is U/ε), which the volume-averaged
+/// momentum equation adds to the drag: small except at the start of a ramp.
+pub fn column_pressure_drop(
+    rows: &[f64],
+    h: f64,
+    u: f64,
+    du_dt: f64,
+    d: f64,
+    rho: f64,
+    mu: f64,
+) -> f64 {
+    rows.iter()
+        .map(|&e| h * (ergun_gradient(e, u, d, rho, mu) + rho * du_dt / e))
+        .sum()
+}
+
+/// Archimedes number d³ ρ_g (ρ_p − ρ_g) g / μ².
+pub fn archimedes(d: f64, rho_p: f64, rho_g: f64, mu: f64, g: f64) -> f64 {
+    d.powi(3) * rho_g * (rho_p - rho_g) * g / (mu * mu)
+}
+
+/// Wen & Yu's (1966) minimum fluidisation velocity, m/s.
+pub fn wen_yu_umf(d: f64, rho_p: f64, rho_g: f64, mu: f64, g: f64) -> f64 {
+    let ar = archimedes(d, rho_p, rho_g, mu, g);
+    let re = (33.7f64 * 33.7 + 0.0408 * ar).sqrt() - 33.7;
+    re * mu / (rho_g * d)
+}
+
+/// The superficial velocity at which the rows' Ergun pressure drop (no acceleration) equals
+/// `weight_per_area`: minimum fluidisation at the simulated voidage, m/s.
+pub fn ergun_umf(rows: &[f64], h: f64, d: f64, rho: f64, mu: f64, weight_per_area: f64) -> f64 {
+    let dp = |u: f64| column_pressure_drop(rows, h, u, 0.0, d, rho, mu);
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while dp(hi) < weight_per_area && hi < 1e6 {
+        hi *= 2.0;
+    }
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if dp(m) < weight_per_area {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// One sample of a bed's record.
+#[derive(Clone, Debug)]
+pub struct BedSample {
+    /// Run time, s.
+    pub time: f64,
+    /// Mean superficial inlet velocity, m/s.
+    pub velocity: f64,
+    /// Measured pressure drop, Pa.
+    pub pressure_drop: f64,
+    /// Ergun's pressure drop at this sample's row voidages ([`column_pressure_drop`]), Pa.
+    pub ergun: f64,
+}
+
+/// What a velocity ramp through a bed shows (`metrics.json`: `gas.packed_bed`).
+#[derive(Clone, Debug, Serialize)]
+pub struct RampAnalysis {
+    /// The bed's buoyant weight per area, Pa.
+    pub weight_per_area: f64,
+    /// The mean pressure drop while the final velocity is held after the ramp, Pa.
+    pub plateau_pressure_drop: f64,
+    /// (plateau − W/A) / (W/A).
+    pub plateau_error: f64,
+    /// The window of the plateau's mean, s.
+    pub plateau_window_s: [f64; 2],
+    /// The packed branch fitted as ΔP = a U + b U²: [a, b] (Pa·s/m, Pa·s²/m²).
+    pub packed_fit: [f64; 2],
+    /// The samples of the packed branch (ΔP below 80 % of the plateau, before it is first
+    /// reached).
+    pub packed_samples: usize,
+    /// Minimum fluidisation read from the break: where the packed branch meets the plateau, m/s.
+    pub u_mf_break: f64,
+    /// Wen & Yu's estimate, m/s.
+    pub u_mf_wen_yu: f64,
+    /// Ergun's estimate at the simulated voidage (the last packed sample's rows), m/s.
+    pub u_mf_ergun: f64,
+    /// The largest |ΔP/ΔP_Ergun − 1| over the samples with 0.25 U_mf ≤ U ≤ 0.9 U_mf (break).
+    pub max_ergun_deviation: f64,
+    /// The peak pressure drop before the plateau (the overshoot of a packed bed that the walls
+    /// hold until it breaks free), Pa.
+    pub peak_pressure_drop: f64,
+}
+
+/// Least squares fit of y = a x + b x² (a line through the origin, plus curvature).
+fn fit_through_origin(pts: &[(f64, f64)]) -> [f64; 2] {
+    let (mut s2, mut s3, mut s4, mut sy1, mut sy2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, y) in pts {
+        s2 += x * x;
+        s3 += x * x * x;
+        s4 += x * x * x * x;
+        sy1 += x * y;
+        sy2 += x * x * y;
+    }
+    let det = s2 * s4 - s3 * s3;
+    [(sy1 * s4 - sy2 * s3) / det, (s2 * sy2 - s3 * sy1) / det]
+}
+
+/// Analyses a ramp of the inlet velocity that ends at `ramp_end` (s) and is held after it.
+/// `ergun_rows` gives, for a sample index, the rows' voidages (for Ergun's U_mf at the last
+/// packed sample). None when the record cannot show a plateau (no sample after the ramp) or no
+/// packed branch.
+pub fn analyse_ramp(
+    samples: &[BedSample],
+    ramp_end: f64,
+    weight_per_area: f64,
+    u_mf_wen_yu: f64,
+    u_mf_ergun_at: impl Fn(usize) -> f64,
+) -> Option<RampAnalysis> {
+    // The plateau: the held velocity, after half a second for the bed to settle into it.
+    let start = ramp_end + 0.5;
+    let plateau: Vec<&BedSample> = samples.iter().filter(|s| s.time >= start).collect();
+    if plateau.len() < 10 {
+        return None;
+    }
+    let level = plateau.iter().map(|s| s.pressure_drop).sum::<f64>() / plateau.len() as f64;
+    let first_reach = samples
+        .iter()
+        .position(|s| s.pressure_drop >= level)
+        .unwrap_or(samples.len());
+    let packed: Vec<usize> = (0..first_reach)
+        .filter(|&i| samples[i].velocity > 0.0 && samples[i].pressure_drop < 0.8 * level)
+        .collect();
+    if packed.len() < 3 {
+        return None;
+    }
+    let pts: Vec<(f64, f64)> = packed
+        .iter()
+        .map(|&i| (samples[i].velocity, samples[i].pressure_drop))
+        .collect();
+    let [a, b] = fit_through_origin(&pts);
+    let u_mf = (-a + (a * a + 4.0 * b * level).sqrt()) / (2.0 * b);
+    let max_dev = samples[..first_reach]
+        .iter()
+        .filter(|s| s.velocity >= 0.25 * u_mf && s.velocity <= 0.9 * u_mf)
+        .map(|s| (s.pressure_drop / s.ergun - 1.0).abs())
+        .fold(0.0, f64::max);
+    let peak = samples[..samples.iter().position(|s| s.time >= start).unwrap_or(0)]
+        .iter()
+        .map(|s| s.pressure_drop)
+        .fold(0.0, f64::max);
+    let last = *packed.last().expect("packed has samples");
+    Some(RampAnalysis {
+        weight_per_area,
+        plateau_pressure_drop: level,
+        plateau_error: level / weight_per_area - 1.0,
+        plateau_window_s: [start, plateau.last().map_or(start, |s| s.time)],
+        packed_fit: [a, b],
+        packed_samples: packed.len(),
+        u_mf_break: u_mf,
+        u_mf_wen_yu,
+        u_mf_ergun: u_mf_ergun_at(last),
+        max_ergun_deviation: max_dev,
+        peak_pressure_drop: peak,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// VERIFICATION.md §6: for the seed's polystyrene (9 mm, 1042 kg/m³) in air, Wen–Yu gives
+    /// U_mf ≈ 1.7 m/s.
+    #[test]
+    fn wen_yu_for_the_seeds_polystyrene() {
+        let u = wen_yu_umf(9e-3, 1042.0, 1.2, 1.8e-5, 9.81);
+        assert!((u - 1.7125).abs() < 1e-3, "{u}");
+    }
+
+    /// A record that is exactly Ergun below the plateau and flat above gives the Ergun U_mf back.
+    #[test]
+    fn a_synthetic_ramp_breaks_at_the_ergun_velocity() {
+        let (d, rho, mu, h) = (9e-3, 1.2, 1.8e-5, 0.018);
+        let rows = [0.41; 5];
+        let w = 600.0;
+        let u_e = ergun_umf(&rows, h, d, rho, mu, w);
+        let samples: Vec<BedSample> = (0..=400)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let u = t.min(3.0);
+                let e = column_pressure_drop(&rows, h, u, 0.0, d, rho, mu);
+                BedSample {
+                    time: t,
+                    velocity: u,
+                    pressure_drop: e.min(w),
+                    ergun: e,
+                }
+            })
+            .collect();
+        let r = analyse_ramp(&samples, 3.0, w, 1.7, |_| u_e).expect("an analysis");
+        assert!(
+            (r.u_mf_break / u_e - 1.0).abs() < 1e-6,
+            "{} {u_e}",
+            r.u_mf_break
+        );
+        assert!(r.max_ergun_deviation < 1e-12);
+        assert!(r.plateau_error.abs() < 1e-12);
+    }
+}

@@ -1,0 +1,158 @@
+//! The seed's spouted bed (Yuan 1999, figure 3; DESIGN.md "spouted bed"; VERIFICATION.md §6):
+//! 800 polystyrene spheres (d = 9 mm, ρ_p = 1042 kg/m³) in a thin column 150 mm wide with a
+//! central jet, `verification/cases/gas_spouted_bed.toml`.
+//!
+//! Spouted beds (Mathur & Epstein 1974, *Spouted Beds*, ch. 2–4) show, and these tests check:
+//! - below the minimum spouting velocity U_ms the jet only opens a cavity over the orifice: no
+//!   spout reaches the surface, no fountain, the annulus stays put;
+//! - above it a spout stays open through the bed, particles rise in it at a fraction of the jet
+//!   velocity, a fountain stands above the surface, and the annulus moves down (the circulation);
+//! - while spouting, the bed's pressure drop is below its weight per area (ΔP_s/(W/A) ≈ 0.6–0.8
+//!   in conical and flat-based beds: the spout carries its particles up on the jet's momentum and
+//!   the annulus is not fluidised).
+//!
+//! U_ms is Mathur & Gishler's (1955): (d/D_c)(D_i/D_c)^(1/3) √(2 g H (ρ_p − ρ_g)/ρ_g), with the
+//! column's and the slot's widths as D_c and D_i and the measured bed depth as H; the runs sit at
+//! 0.6 and 2.1 times it. The runs take minutes, so they are `#[ignore]`d:
+//! `cargo test --release --test gas_spouted_bed -- --ignored --nocapture`.
+
+mod common;
+
+use std::path::Path;
+
+use demx::case::Case;
+use demx::engine::native;
+use demx::fluid::spout::SpoutMetrics;
+use demx::run_folder::RunFolder;
+
+const CASE: &str = include_str!("../verification/cases/gas_spouted_bed.toml");
+const D: f64 = 9e-3;
+const RHO: f64 = 1.2;
+const RHO_P: f64 = 1042.0;
+const G: f64 = 9.81;
+/// Column width, slot width (m), background velocity (m/s): as in the case.
+const WIDTH: f64 = 0.15;
+const SLOT: f64 = 0.03;
+const BACKGROUND: f64 = 0.5;
+
+/// Mathur & Gishler's (1955) minimum spouting velocity for a bed `h` deep, m/s.
+fn mathur_gishler(h: f64) -> f64 {
+    (D / WIDTH) * (SLOT / WIDTH).powf(1.0 / 3.0) * (2.0 * G * h * (RHO_P - RHO) / RHO).sqrt()
+}
+
+/// Runs the case with the jet at `jet` m/s, copies its pictures to target/verification/gas, and
+/// returns the spout metrics, the bed's weight per area and the superficial velocity.
+fn spouted(jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
+    std::env::set_var("DEMX_QUIET", "1");
+    let toml = common::edit(CASE, "velocity = 16.0", &format!("velocity = {jet:?}"));
+    let dir = tempfile::tempdir().unwrap();
+    let case = common::load_in(dir.path(), &toml).expect("the case loads");
+    let run = dir.path().join("run");
+    let folder = RunFolder::create(&run, true).unwrap();
+    let (_, stats) = native::run(&case, &folder, 1).unwrap_or_else(|e| panic!("run failed: {e}"));
+    drop(folder);
+    let gas = stats.gas.expect("gas metrics");
+    let out = common::artefact_dir("gas");
+    for entry in std::fs::read_dir(run.join("plots")).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        std::fs::copy(entry.path(), out.join(format!("spouted_{tag}_{name}"))).unwrap();
+    }
+    let u = SLOT / WIDTH * jet + (1.0 - SLOT / WIDTH) * BACKGROUND;
+    (
+        gas.spout.expect("spout metrics"),
+        gas.bed.weight_per_area,
+        u,
+    )
+}
+
+fn report(tag: &str, m: &SpoutMetrics, u: f64, u_ms: f64) {
+    println!(
+        "{tag}: U = {u:.3} m/s = {:.2} U_ms (U_ms = {u_ms:.3} m/s, H = {:.4} m); spout open {:.0} % \
+         of {:.1}–{:.1} s, spout height {:.4} m, fountain {:.4} m; particles {:+.3} m/s in the \
+         spout, {:+.4} m/s in the annulus; ΔP = {:.1} Pa = {:.3} W/A",
+        u / u_ms,
+        m.bed_height,
+        100.0 * m.open_fraction,
+        m.window_s[0],
+        m.window_s[1],
+        m.spout_height,
+        m.fountain_height,
+        m.spout_velocity,
+        m.annulus_velocity,
+        m.pressure_drop,
+        m.pressure_drop_over_weight
+    );
+}
+
+#[test]
+fn the_case_is_the_committed_one() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/gas_spouted_bed.toml");
+    let case = Case::load(&path).expect("the spouted-bed case loads");
+    assert_eq!(
+        case.file.gas.as_ref().unwrap().inlet.jet.unwrap().velocity,
+        16.0
+    );
+}
+
+/// Jet at 3 m/s: U = 1.0 m/s ≈ 0.6 U_ms. No spout, no fountain, a still annulus.
+#[test]
+#[ignore = "minutes: run with --ignored"]
+fn no_spout_below_minimum_spouting() {
+    let (m, _, u) = spouted(3.0, "below");
+    let u_ms = mathur_gishler(m.bed_height);
+    report("below U_ms", &m, u, u_ms);
+    assert!(u < 0.7 * u_ms, "U = {u} is not below U_ms = {u_ms}");
+    assert!(
+        m.open_fraction < 0.05,
+        "the spout broke through {} of the time",
+        m.open_fraction
+    );
+    // A still bed's highest top lies about a diameter above the 95th percentile.
+    assert!(
+        m.fountain_height < 1.5 * D,
+        "fountain {} m",
+        m.fountain_height
+    );
+    assert!(
+        m.annulus_velocity.abs() < 2e-3,
+        "annulus moves at {} m/s",
+        m.annulus_velocity
+    );
+}
+
+/// Jet at 16 m/s: U = 3.6 m/s ≈ 2.1 U_ms. A spout open through the bed, a fountain, particles
+/// up the spout and down the annulus, and ΔP below the bed's weight per area.
+#[test]
+#[ignore = "minutes: run with --ignored"]
+fn stable_spout_with_fountain_and_annulus_circulation() {
+    let (m, w_a, u) = spouted(16.0, "above");
+    let u_ms = mathur_gishler(m.bed_height);
+    report("above U_ms", &m, u, u_ms);
+    assert!(u > 1.5 * u_ms, "U = {u} is not above U_ms = {u_ms}");
+    assert!(
+        m.open_fraction > 0.75,
+        "the spout is open {} of the time",
+        m.open_fraction
+    );
+    assert!(
+        m.fountain_height > 3.0 * D,
+        "fountain {} m",
+        m.fountain_height
+    );
+    assert!(
+        m.spout_velocity > 0.2,
+        "spout particles move at {} m/s",
+        m.spout_velocity
+    );
+    assert!(
+        m.annulus_velocity < -5e-3,
+        "annulus particles move at {} m/s",
+        m.annulus_velocity
+    );
+    assert!(
+        m.pressure_drop < w_a,
+        "ΔP {} Pa against W/A {w_a} Pa",
+        m.pressure_drop
+    );
+}
