@@ -13,7 +13,11 @@
 //!
 //! U_ms is Mathur & Gishler's (1955): (d/D_c)(D_i/D_c)^(1/3) √(2 g H (ρ_p − ρ_g)/ρ_g), with the
 //! column's and the slot's widths as D_c and D_i and the measured bed depth as H; the runs sit at
-//! 0.6 and 2.1 times it. The runs take minutes, so they are `#[ignore]`d:
+//! 0.6 and 1.8 times it (H the settled and the spouting bed's depth). Measured (2026-12-14):
+//! at 0.59 U_ms no spout (open 0 %), fountain 0.0086 m, annulus still, ΔP = 0.251 W/A; at
+//! 1.79 U_ms the spout is open 89 % of 2–4 s, spout 0.186 m in a 0.193 m bed, fountain 0.049 m,
+//! particles +0.512 m/s up the spout and −0.097 m/s down the annulus, ΔP = 0.632 W/A. Each run
+//! costs about 25 s of CPU, so they are `#[ignore]`d:
 //! `cargo test --release --test gas_spouted_bed -- --ignored --nocapture`.
 
 mod common;
@@ -121,7 +125,8 @@ fn no_spout_below_minimum_spouting() {
     );
 }
 
-/// Jet at 16 m/s: U = 3.6 m/s ≈ 2.1 U_ms. A spout open through the bed, a fountain, particles
+/// Jet at 16 m/s: U = 3.6 m/s ≈ 2.1 U_ms of the settled bed (1.8 of the spouting one). A spout
+/// open through the bed (three quarters of the time at least), a fountain, particles
 /// up the spout and down the annulus, and ΔP below the bed's weight per area.
 #[test]
 #[ignore = "minutes: run with --ignored"]
