@@ -37,9 +37,15 @@ fn contents(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
                 out.push((rel, m.to_string().into_bytes()));
             } else if name == "report.md" {
                 let text = std::fs::read_to_string(&p).unwrap();
+                // The wall times (the totals line's "(N comparisons, T s)" and "Run times:")
+                // differ between any two runs; everything else must not.
                 let kept: Vec<&str> = text
                     .lines()
                     .filter(|l| !l.starts_with("Run times:"))
+                    .map(|l| match l.find(" comparisons, ") {
+                        Some(k) if l.starts_with("**") => &l[..k],
+                        _ => l,
+                    })
                     .collect();
                 out.push((rel, kept.join("\n").into_bytes()));
             } else if name != "run.log" && name != "summary.json" {
