@@ -45,6 +45,8 @@ fn runner() -> TestRunner {
         // Crashing inputs go to tests/fuzz_regressions/ by hand, as files a person can read.
         failure_persistence: None,
         max_shrink_iters: 4096,
+        // An input that takes long (a slow load is what is being found) shrinks slowly too.
+        max_shrink_time: 120_000,
         ..Config::default()
     })
 }

@@ -442,7 +442,9 @@ fn insert(
             .or_default()
             .push((s.position, s.radius));
     }
-    let mut out = Vec::with_capacity(count);
+    // The count is the user's (a fuzzed 2⁶³ − 1 overflowed the allocation): reserve no more than
+    // a region can plausibly take; one that fills up ends the loop below with Err.
+    let mut out = Vec::with_capacity(count.min(1 << 20));
     let mut contacts = Vec::new();
     let (lo, hi) = space.bounds();
     for _ in 0..count {
