@@ -414,21 +414,24 @@ impl Simulation {
     }
 
     /// Whether some particle, or some wall, has moved far enough to invalidate the list.
-    fn needs_rebuild(&self) -> bool {
+    /// `moved2`: the largest squared displacement since the last build, when the caller has
+    /// just measured it (the fused pass of [`Simulation::kick_drift`]); `None` measures it here.
+    fn needs_rebuild(&self, moved2: Option<f64>) -> bool {
         if self.pos_at_build.len() != self.particles.len() || self.counts.builds == 0 {
             return true;
         }
-        let max2 = self
-            .particles
-            .pos
-            .par_iter()
-            .zip(self.pos_at_build.par_iter())
-            .with_min_len(BLOCK)
-            .map(|(p, q)| {
-                let d = sub(p, q);
-                dot(&d, &d)
-            })
-            .reduce(|| 0.0, f64::max);
+        let max2 = moved2.unwrap_or_else(|| {
+            self.particles
+                .pos
+                .par_iter()
+                .zip(self.pos_at_build.par_iter())
+                .with_min_len(BLOCK)
+                .map(|(p, q)| {
+                    let d = sub(p, q);
+                    dot(&d, &d)
+                })
+                .reduce(|| 0.0, f64::max)
+        });
         let moved = max2.sqrt();
         let since = self.time - self.time_at_build;
         let wall = self
@@ -605,8 +608,14 @@ impl Simulation {
 
     /// Computes all contact forces and torques at the current positions and velocities.
     pub fn compute_forces(&mut self) {
+        self.forces_after(None);
+    }
+
+    /// [`Simulation::compute_forces`], given the largest squared displacement since the last
+    /// build when the caller has just measured it (see [`Simulation::needs_rebuild`]).
+    fn forces_after(&mut self, moved2: Option<f64>) {
         let t0 = Instant::now();
-        if self.needs_rebuild() {
+        if self.needs_rebuild(moved2) {
             self.rebuild();
         }
         let t1 = Instant::now();
@@ -1118,13 +1127,12 @@ impl Simulation {
                     self.compute_forces();
                 }
                 let t0 = Instant::now();
-                self.kick(0.5 * self.dt);
-                self.drift(self.dt);
+                let moved2 = self.kick_drift(0.5 * self.dt, self.dt);
                 self.time = (self.step + 1) as f64 * self.dt;
                 self.timers.integration += t0.elapsed().as_secs_f64();
                 // These forces belong to the state the step ends in, the one recorded next.
                 self.measuring = self.measure_due(self.step + 1);
-                self.compute_forces();
+                self.forces_after(Some(moved2));
                 if self.measuring {
                     self.rate_at_full_step_velocities(0.5 * self.dt);
                 }
@@ -1168,6 +1176,44 @@ impl Simulation {
                     w[k] += h * t[k] * ii;
                 }
             });
+    }
+
+    /// The opening half of a velocity-Verlet step in one pass over the particles:
+    /// v += h (F/m + g), ω += h T/I, then x += dt v, each particle's arithmetic exactly that of
+    /// [`Simulation::kick`] followed by [`Simulation::drift`]. The same pass measures how far each particle has moved
+    /// since the last neighbour build, so the rebuild check reads no memory of its own; returns
+    /// the largest squared displacement (0 when there was no build yet; a maximum, so the same
+    /// for any split into threads).
+    fn kick_drift(&mut self, h: f64, dt: f64) -> f64 {
+        let g = self.gravity;
+        let p = &mut self.particles;
+        let at_build = &self.pos_at_build;
+        if at_build.len() != p.pos.len() {
+            // The list is rebuilt anyway (see `needs_rebuild`).
+            self.kick(h);
+            self.drift(dt);
+            return 0.0;
+        }
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .zip(p.omega.par_iter_mut())
+            .zip(p.force.par_iter().zip(p.torque.par_iter()))
+            .zip(p.inv_mass.par_iter().zip(p.inv_inertia.par_iter()))
+            .zip(at_build.par_iter())
+            .with_min_len(BLOCK)
+            .map(|(((((x, v), w), (f, t)), (im, ii)), x0)| {
+                for k in 0..3 {
+                    v[k] += h * (f[k] * im + g[k]);
+                    w[k] += h * t[k] * ii;
+                }
+                for k in 0..3 {
+                    x[k] += dt * v[k];
+                }
+                let d = sub(x, x0);
+                dot(&d, &d)
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     /// x += h v.
