@@ -224,8 +224,10 @@ pub struct Simulation {
     list: PairList,
     shear: Vec<[f64; 3]>,
     touch: Vec<u8>,
-    fj: Vec<[f64; 3]>,
-    tj: Vec<[f64; 3]>,
+    /// For each pair, the force and torque on its partner j when j lies in another pair block
+    /// than the row (gathered by [`Simulation::gather`]); side by side, so the gather reads one
+    /// place per pair.
+    share: Vec<Share>,
     pos_at_build: Vec<[f64; 3]>,
     time_at_build: f64,
     wall_speed: Vec<f64>,
@@ -352,6 +354,199 @@ fn dissipation_rate(
     work - c.elastic * v_n - spring / dt
 }
 
+/// The force and torque a pair gives its partner j, N and N·m.
+type Share = [[f64; 3]; 2];
+
+/// What every block of the pair pass reads: the particles (each array of the same length) and
+/// the law.
+struct PairPass<'a> {
+    id: &'a [u64],
+    pos: &'a [[f64; 3]],
+    vel: &'a [[f64; 3]],
+    omega: &'a [[f64; 3]],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    material: &'a [u32],
+    list: &'a PairList,
+    pp: &'a [LawParams],
+    nm: usize,
+    attraction: bool,
+    dt: f64,
+    lever: f64,
+    measuring: bool,
+    limit: f64,
+}
+
+/// One block of rows `lo..hi` of the pair pass, with its pairs' springs and shares and its
+/// particles' forces and torques.
+struct PairJob<'a> {
+    lo: usize,
+    hi: usize,
+    shear: &'a mut [[f64; 3]],
+    touch: &'a mut [u8],
+    share: &'a mut [Share],
+    force: &'a mut [[f64; 3]],
+    torque: &'a mut [[f64; 3]],
+}
+
+/// The contacts of one block of rows, for the Hertz law or the linear one (`HERTZ`) and the
+/// Coulomb rule [`CoulombLimit::Spring`] or [`CoulombLimit::Total`] (`SPRING`). Returns the
+/// block's contact count, dissipation rate (when measuring) and worst overlap.
+///
+/// Partners inside the block get their share here, in row order; the others through the
+/// per-pair store and the gather. The arithmetic of each contact is [`contact`]'s, in the same
+/// order whatever the kernel, so every kernel gives what one general loop gives, bit for bit.
+fn pair_block<const HERTZ: bool, const SPRING: bool>(
+    ctx: &PairPass,
+    job: PairJob,
+) -> (u64, f64, Worst) {
+    let PairPass {
+        id,
+        pos,
+        vel,
+        omega,
+        radius,
+        mass,
+        material,
+        list,
+        pp,
+        nm,
+        attraction,
+        dt,
+        lever,
+        measuring,
+        limit,
+    } = *ctx;
+    let PairJob {
+        lo,
+        hi,
+        shear,
+        touch,
+        share,
+        force,
+        torque,
+    } = job;
+    // Every per-particle array cut to the same length: one bounds check on a partner j then
+    // covers them all.
+    let n = pos.len();
+    let (id, vel, omega) = (&id[..n], &vel[..n], &omega[..n]);
+    let (radius, mass, material) = (&radius[..n], &mass[..n], &material[..n]);
+    let coulomb = if SPRING {
+        CoulombLimit::Spring
+    } else {
+        CoulombLimit::Total
+    };
+    let base = list.row_start[lo] as usize;
+    let starts = &list.row_start[lo..=hi];
+    let mut contacts = 0u64;
+    let mut power = 0.0;
+    let mut worst: Worst = None;
+    force.fill([0.0; 3]);
+    torque.fill([0.0; 3]);
+    for (i, row) in (lo..hi).zip(starts.windows(2)) {
+        let pi = pos[i];
+        let vi = vel[i];
+        let wi = omega[i];
+        let ri = radius[i];
+        let mi = mass[i];
+        let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
+        let mut fi = [0.0; 3];
+        let mut ti = [0.0; 3];
+        let (q0, q1) = (row[0] as usize, row[1] as usize);
+        let (p0, p1) = (q0 - base, q1 - base);
+        // The row's slices, all of the row's length, indexed together (cheaper than zipping).
+        let js = &list.j[q0..q1];
+        let len = js.len();
+        let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
+        let share = &mut share[p0..p1][..len];
+        for k in 0..len {
+            let j = js[k] as usize;
+            let (shear, touch) = (&mut shear[k], &mut touch[k]);
+            let share = &mut share[k];
+            let d = sub(&pos[j], &pi);
+            let d2 = dot(&d, &d);
+            let rj = radius[j];
+            let rs = ri + rj;
+            if d2 >= rs * rs {
+                // A contact that just ended: forget its spring and its share for j (the gather
+                // adds every pair's share without testing).
+                if *touch != 0 {
+                    if measuring && !HERTZ {
+                        // The spring's energy is lost when the contact ends.
+                        let k_t = row_law[material[j] as usize].k_t;
+                        power += 0.5 * k_t * dot(shear, shear) / dt;
+                    }
+                    *touch = 0;
+                    *shear = [0.0; 3];
+                    *share = [[0.0; 3]; 2];
+                }
+                continue;
+            }
+            contacts += 1;
+            *touch = 1;
+            let dist = d2.sqrt();
+            let inv = 1.0 / dist;
+            let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
+            let overlap = rs - dist;
+            // One comparison per contact: the guard against a time step too large or a
+            // stiffness too low costs next to nothing.
+            let rmin = ri.min(rj);
+            if overlap > limit * rmin {
+                let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
+                worst = worse(worst, here);
+            }
+            let ci = ri - lever * overlap;
+            let cj = rj - lever * overlap;
+            let vj = vel[j];
+            let wj = omega[j];
+            let w = [
+                ci * wi[0] + cj * wj[0],
+                ci * wi[1] + cj * wj[1],
+                ci * wi[2] + cj * wj[2],
+            ];
+            let wxn = cross(&w, &nv);
+            let v_rel = [
+                vi[0] - vj[0] + wxn[0],
+                vi[1] - vj[1] + wxn[1],
+                vi[2] - vj[2] + wxn[2],
+            ];
+            let law = &row_law[material[j] as usize];
+            // Only Hertz needs R* and m* (two divisions per contact).
+            let (r_eff, m_eff) = if HERTZ {
+                (ri * rj / rs, mi * mass[j] / (mi + mass[j]))
+            } else {
+                (0.0, 0.0)
+            };
+            let before = *shear;
+            let (f, nft, f_n, c) = contact(
+                law, HERTZ, attraction, &nv, overlap, &v_rel, r_eff, m_eff, shear, dt, coulomb,
+            );
+            if measuring {
+                power += dissipation_rate(&f, f_n, &c, &nv, &v_rel, &before, shear, dt);
+            }
+            add_to(&mut fi, &f);
+            ti[0] += ci * nft[0];
+            ti[1] += ci * nft[1];
+            ti[2] += ci * nft[2];
+            let fjk = [-f[0], -f[1], -f[2]];
+            let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+            // j > i ≥ lo, so j − lo is inside this block's arrays exactly when j < hi.
+            match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
+                (Some(fo), Some(to)) => {
+                    add_to(fo, &fjk);
+                    add_to(to, &tjk);
+                }
+                _ => {
+                    *share = [fjk, tjk];
+                }
+            }
+        }
+        add_to(&mut force[i - lo], &fi);
+        add_to(&mut torque[i - lo], &ti);
+    }
+    (contacts, power, worst)
+}
+
 impl Simulation {
     /// A simulation at t = 0 of the case's initial state.
     pub fn new(case: &Case) -> Simulation {
@@ -396,8 +591,7 @@ impl Simulation {
             list: PairList::default(),
             shear: Vec::new(),
             touch: Vec::new(),
-            fj: Vec::new(),
-            tj: Vec::new(),
+            share: Vec::new(),
             pos_at_build: Vec::new(),
             time_at_build: 0.0,
             wall_speed: vec![0.0; case.walls.len()],
@@ -492,8 +686,7 @@ impl Simulation {
         let m = self.list.len();
         self.shear = vec![[0.0; 3]; m];
         self.touch = vec![0; m];
-        self.fj = vec![[0.0; 3]; m];
-        self.tj = vec![[0.0; 3]; m];
+        self.share = vec![[[0.0; 3]; 2]; m];
         for (a, b, s) in carried {
             if let Some(q) = self.list.find(a as usize, b) {
                 self.shear[q] = s;
@@ -649,20 +842,30 @@ impl Simulation {
             torque,
             ..
         } = &mut self.particles;
-        let (id, pos, vel, omega, radius, mass, material) =
-            (&*id, &*pos, &*vel, &*omega, &*radius, &*mass, &*material);
+        let ctx = PairPass {
+            id,
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            material,
+            list: &self.list,
+            pp: &self.pp,
+            nm: self.n_materials,
+            attraction: self.attraction,
+            dt: self.dt,
+            lever: self.lever,
+            measuring: self.measuring,
+            limit: self.overlap_limit,
+        };
         let list = &self.list;
-        let (hertz, attraction, dt, nm) = (self.hertz, self.attraction, self.dt, self.n_materials);
-        let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
-        let limit = self.overlap_limit;
-        let pp = &self.pp;
         // Split the per-pair and per-particle outputs into the blocks' disjoint ranges.
         let mut jobs = Vec::with_capacity(nblocks);
         {
             let mut shear = self.shear.as_mut_slice();
             let mut touch = self.touch.as_mut_slice();
-            let mut fj = self.fj.as_mut_slice();
-            let mut tj = self.tj.as_mut_slice();
+            let mut share = self.share.as_mut_slice();
             let mut force = force.as_mut_slice();
             let mut torque = torque.as_mut_slice();
             for b in 0..nblocks {
@@ -673,131 +876,33 @@ impl Simulation {
                 shear = rest;
                 let (to, rest) = std::mem::take(&mut touch).split_at_mut(pairs);
                 touch = rest;
-                let (f, rest) = std::mem::take(&mut fj).split_at_mut(pairs);
-                fj = rest;
-                let (tq, rest) = std::mem::take(&mut tj).split_at_mut(pairs);
-                tj = rest;
+                let (sh, rest) = std::mem::take(&mut share).split_at_mut(pairs);
+                share = rest;
                 let (fo, rest) = std::mem::take(&mut force).split_at_mut(hi - lo);
                 force = rest;
                 let (tor, rest) = std::mem::take(&mut torque).split_at_mut(hi - lo);
                 torque = rest;
-                jobs.push((lo, hi, s, to, f, tq, fo, tor));
+                jobs.push(PairJob {
+                    lo,
+                    hi,
+                    shear: s,
+                    touch: to,
+                    share: sh,
+                    force: fo,
+                    torque: tor,
+                });
             }
         }
+        // One kernel per law and Coulomb rule, so that neither is decided again per contact.
+        let kernel = match (self.hertz, self.coulomb) {
+            (false, CoulombLimit::Spring) => pair_block::<false, true>,
+            (false, CoulombLimit::Total) => pair_block::<false, false>,
+            (true, CoulombLimit::Spring) => pair_block::<true, true>,
+            (true, CoulombLimit::Total) => pair_block::<true, false>,
+        };
         let (contacts, power, worst) = jobs
             .into_par_iter()
-            .map(|(lo, hi, shear, touch, fj, tj, force, torque)| {
-                let base = list.row_start[lo] as usize;
-                let mut contacts = 0u64;
-                let mut power = 0.0;
-                let mut worst: Worst = None;
-                // Partners inside the block get their share here, in row order; the others
-                // through the per-pair store and the gather.
-                force.fill([0.0; 3]);
-                torque.fill([0.0; 3]);
-                for i in lo..hi {
-                    let pi = pos[i];
-                    let vi = vel[i];
-                    let wi = omega[i];
-                    let ri = radius[i];
-                    let mi = mass[i];
-                    let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
-                    let mut fi = [0.0; 3];
-                    let mut ti = [0.0; 3];
-                    let (q0, q1) = (list.row_start[i] as usize, list.row_start[i + 1] as usize);
-                    let row = list.j[q0..q1]
-                        .iter()
-                        .zip(shear[q0 - base..q1 - base].iter_mut())
-                        .zip(touch[q0 - base..q1 - base].iter_mut())
-                        .zip(
-                            fj[q0 - base..q1 - base]
-                                .iter_mut()
-                                .zip(tj[q0 - base..q1 - base].iter_mut()),
-                        );
-                    for (((&j, shear), touch), (fj, tj)) in row {
-                        let j = j as usize;
-                        let d = sub(&pos[j], &pi);
-                        let d2 = dot(&d, &d);
-                        let rj = radius[j];
-                        let rs = ri + rj;
-                        if d2 >= rs * rs {
-                            // A contact that just ended: forget its spring and its share for j
-                            // (the gather adds every pair's share without testing).
-                            if *touch != 0 {
-                                if measuring && !hertz {
-                                    // The spring's energy is lost when the contact ends.
-                                    let k_t = row_law[material[j] as usize].k_t;
-                                    power += 0.5 * k_t * dot(shear, shear) / dt;
-                                }
-                                *touch = 0;
-                                *shear = [0.0; 3];
-                                *fj = [0.0; 3];
-                                *tj = [0.0; 3];
-                            }
-                            continue;
-                        }
-                        contacts += 1;
-                        *touch = 1;
-                        let dist = d2.sqrt();
-                        let inv = 1.0 / dist;
-                        let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
-                        let overlap = rs - dist;
-                        // One comparison per contact: the guard against a time step too large
-                        // or a stiffness too low costs next to nothing.
-                        let rmin = ri.min(rj);
-                        if overlap > limit * rmin {
-                            let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
-                            worst = worse(worst, here);
-                        }
-                        let ci = ri - lever * overlap;
-                        let cj = rj - lever * overlap;
-                        let vj = vel[j];
-                        let wj = omega[j];
-                        let w = [
-                            ci * wi[0] + cj * wj[0],
-                            ci * wi[1] + cj * wj[1],
-                            ci * wi[2] + cj * wj[2],
-                        ];
-                        let wxn = cross(&w, &nv);
-                        let v_rel = [
-                            vi[0] - vj[0] + wxn[0],
-                            vi[1] - vj[1] + wxn[1],
-                            vi[2] - vj[2] + wxn[2],
-                        ];
-                        let law = &row_law[material[j] as usize];
-                        // Only Hertz needs R* and m* (two divisions per contact).
-                        let (r_eff, m_eff) = if hertz {
-                            (ri * rj / rs, mi * mass[j] / (mi + mass[j]))
-                        } else {
-                            (0.0, 0.0)
-                        };
-                        let before = *shear;
-                        let (f, nft, f_n, c) = contact(
-                            law, hertz, attraction, &nv, overlap, &v_rel, r_eff, m_eff, shear, dt,
-                            coulomb,
-                        );
-                        if measuring {
-                            power += dissipation_rate(&f, f_n, &c, &nv, &v_rel, &before, shear, dt);
-                        }
-                        add_to(&mut fi, &f);
-                        ti[0] += ci * nft[0];
-                        ti[1] += ci * nft[1];
-                        ti[2] += ci * nft[2];
-                        let fjk = [-f[0], -f[1], -f[2]];
-                        let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
-                        if j < hi {
-                            add_to(&mut force[j - lo], &fjk);
-                            add_to(&mut torque[j - lo], &tjk);
-                        } else {
-                            *fj = fjk;
-                            *tj = tjk;
-                        }
-                    }
-                    add_to(&mut force[i - lo], &fi);
-                    add_to(&mut torque[i - lo], &ti);
-                }
-                (contacts, power, worst)
-            })
+            .map(|job| kernel(&ctx, job))
             .collect::<Vec<_>>()
             .into_iter()
             // Summed in block order, so the figure does not depend on the thread count.
@@ -812,7 +917,7 @@ impl Simulation {
     /// Adds the shares of pairs whose row lies in another pair block.
     fn gather(&mut self) {
         let list = &self.list;
-        let (fj, tj) = (&self.fj, &self.tj);
+        let share = &self.share;
         let p = &mut self.particles;
         p.force
             .par_chunks_mut(BLOCK)
@@ -828,8 +933,9 @@ impl Simulation {
                     }
                     let (mut fs, mut ts) = (*f, *tq);
                     for &q in pairs {
-                        add_to(&mut fs, &fj[q as usize]);
-                        add_to(&mut ts, &tj[q as usize]);
+                        let [f, t] = &share[q as usize];
+                        add_to(&mut fs, f);
+                        add_to(&mut ts, t);
                     }
                     *f = fs;
                     *tq = ts;
@@ -1437,8 +1543,7 @@ impl Simulation {
         let m = self.list.len();
         self.shear = vec![[0.0; 3]; m];
         self.touch = vec![0; m];
-        self.fj = vec![[0.0; 3]; m];
-        self.tj = vec![[0.0; 3]; m];
+        self.share = vec![[[0.0; 3]; 2]; m];
         self.counts.pairs = m as u64;
         let index: HashMap<u64, u32> = self
             .particles
