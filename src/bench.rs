@@ -59,9 +59,15 @@ pub struct Timing {
     pub note: String,
 }
 
+/// The solid fraction of the centres' box that `--particles` fills: the dense bed's own region
+/// (5,000 spheres) has 0.23. Random sequential insertion slows down sharply as it nears its
+/// jamming limit (about 0.38); at 0.32 — what the region height once computed from the whole
+/// region at 30 % gave — 20,000 spheres did not fit in 2,000 attempts each.
+const INSERT_FRACTION: f64 = 0.23;
+
 /// Loads a bench case with `steps` steps (and `particles`, for an inserted case in a box region:
-/// the region's height grows with the count so random insertion stays below a 30 % solid
-/// fraction, as the case's own region does).
+/// the region's height grows with the count so that the spheres fill [`INSERT_FRACTION`] of the
+/// box their centres may take, as in the case's own region).
 fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
     let mut doc = read_case_doc(path)?;
     // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin)
@@ -90,10 +96,14 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
         if min.len() != 3 || max.len() != 3 {
             return Err(bad("--particles needs a box insertion region".into()));
         }
-        let area = (max[0] - min[0]) * (max[1] - min[1]);
+        // Insertion keeps whole spheres inside the region: the centres lie within r of its
+        // faces, so the centres' box is 2r narrower in each direction.
+        let area = (max[0] - min[0] - 2.0 * r) * (max[1] - min[1] - 2.0 * r);
+        if area <= 0.0 {
+            return Err(bad("--particles needs a region wider than a sphere".into()));
+        }
         let volume = n as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        // The region holds whole spheres: 2r more than the volume needs.
-        let top = min[2] + 2.0 * r + volume / (0.3 * area);
+        let top = min[2] + 2.0 * r + volume / (INSERT_FRACTION * area);
         set_key(
             &mut doc,
             "particles.0.region.max.2",
