@@ -389,6 +389,56 @@ struct PairJob<'a> {
     torque: &'a mut [[f64; 3]],
 }
 
+/// The kernel of one block of the pair pass.
+type PairKernel = fn(&PairPass, PairJob) -> (u64, f64, Worst);
+
+/// One kernel per law and Coulomb rule, so that neither is decided again per contact; on an
+/// x86-64 CPU with AVX2, the same kernels compiled for it ([`avx2`]).
+fn pair_kernel(hertz: bool, coulomb: CoulombLimit) -> PairKernel {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return avx2::pair_kernel(hertz, coulomb);
+    }
+    match (hertz, coulomb) {
+        (false, CoulombLimit::Spring) => pair_block::<false, true>,
+        (false, CoulombLimit::Total) => pair_block::<false, false>,
+        (true, CoulombLimit::Spring) => pair_block::<true, true>,
+        (true, CoulombLimit::Total) => pair_block::<true, false>,
+    }
+}
+
+/// [`pair_block`] compiled with AVX2 enabled. The three-operand VEX forms of the same SSE
+/// arithmetic spare most of the register copies the two-operand forms need, and the wider
+/// registers spill less. FMA is not enabled, and Rust never contracts a·b + c by itself, so
+/// every floating-point operation is the same IEEE operation as in the baseline kernel and
+/// the results are bitwise the same on any x86-64 CPU, with AVX2 or without.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{pair_block, CoulombLimit, PairJob, PairKernel, PairPass, Worst};
+
+    #[target_feature(enable = "avx2")]
+    fn block<const HERTZ: bool, const SPRING: bool>(
+        ctx: &PairPass,
+        job: PairJob,
+    ) -> (u64, f64, Worst) {
+        pair_block::<HERTZ, SPRING>(ctx, job)
+    }
+
+    /// The AVX2 kernels; only for a CPU that has AVX2.
+    pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit) -> PairKernel {
+        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
+        // CPU running it supports AVX2, which the assertion above has just checked (and the
+        // caller before it); the kernels are otherwise ordinary safe code.
+        match (hertz, coulomb) {
+            (false, CoulombLimit::Spring) => |c, j| unsafe { block::<false, true>(c, j) },
+            (false, CoulombLimit::Total) => |c, j| unsafe { block::<false, false>(c, j) },
+            (true, CoulombLimit::Spring) => |c, j| unsafe { block::<true, true>(c, j) },
+            (true, CoulombLimit::Total) => |c, j| unsafe { block::<true, false>(c, j) },
+        }
+    }
+}
+
 /// The contacts of one block of rows, for the Hertz law or the linear one (`HERTZ`) and the
 /// Coulomb rule [`CoulombLimit::Spring`] or [`CoulombLimit::Total`] (`SPRING`). Returns the
 /// block's contact count, dissipation rate (when measuring) and worst overlap.
@@ -396,6 +446,7 @@ struct PairJob<'a> {
 /// Partners inside the block get their share here, in row order; the others through the
 /// per-pair store and the gather. The arithmetic of each contact is [`contact`]'s, in the same
 /// order whatever the kernel, so every kernel gives what one general loop gives, bit for bit.
+#[inline(always)]
 fn pair_block<const HERTZ: bool, const SPRING: bool>(
     ctx: &PairPass,
     job: PairJob,
@@ -893,13 +944,7 @@ impl Simulation {
                 });
             }
         }
-        // One kernel per law and Coulomb rule, so that neither is decided again per contact.
-        let kernel = match (self.hertz, self.coulomb) {
-            (false, CoulombLimit::Spring) => pair_block::<false, true>,
-            (false, CoulombLimit::Total) => pair_block::<false, false>,
-            (true, CoulombLimit::Spring) => pair_block::<true, true>,
-            (true, CoulombLimit::Total) => pair_block::<true, false>,
-        };
+        let kernel = pair_kernel(self.hertz, self.coulomb);
         let (contacts, power, worst) = jobs
             .into_par_iter()
             .map(|job| kernel(&ctx, job))
