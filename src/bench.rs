@@ -70,9 +70,13 @@ const INSERT_FRACTION: f64 = 0.23;
 /// box their centres may take, as in the case's own region).
 fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
     let mut doc = read_case_doc(path)?;
-    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin)
-    // keep their own count.
-    let boxed = doc["particles"][0]["region"]["shape"].as_str() == Some("box");
+    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin,
+    // particles from a list or a packing file) keep their own count. The document is not
+    // checked yet, so every key is looked up, never indexed (indexing a missing key panics).
+    let at = |v: Option<&toml::Value>, key: &str| v.and_then(|v| v.get(key)).cloned();
+    let first = doc.get("particles").and_then(|p| p.get(0)).cloned();
+    let region = at(first.as_ref(), "region");
+    let boxed = at(region.as_ref(), "shape").is_some_and(|s| s.as_str() == Some("box"));
     if let Some(n) = particles.filter(|_| boxed) {
         let bad = |m: String| Error::input(path, "particles.0", m);
         set_key(
@@ -81,18 +85,16 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
             toml::Value::Integer(n as i64),
         )
         .map_err(bad)?;
-        let p = &doc["particles"][0];
-        let r = p["radius"]["value"]
-            .as_float()
+        let r = at(at(first.as_ref(), "radius").as_ref(), "value")
+            .and_then(|v| v.as_float())
             .ok_or_else(|| bad("--particles needs a constant radius".into()))?;
-        let min: Vec<f64> = p["region"]["min"]
-            .as_array()
-            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
-            .unwrap_or_default();
-        let max: Vec<f64> = p["region"]["max"]
-            .as_array()
-            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
-            .unwrap_or_default();
+        let corner = |key: &str| -> Vec<f64> {
+            at(region.as_ref(), key)
+                .and_then(|v| v.as_array().cloned())
+                .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
+                .unwrap_or_default()
+        };
+        let (min, max) = (corner("min"), corner("max"));
         if min.len() != 3 || max.len() != 3 {
             return Err(bad("--particles needs a box insertion region".into()));
         }
