@@ -59,14 +59,24 @@ pub struct Timing {
     pub note: String,
 }
 
+/// The solid fraction of the centres' box that `--particles` fills: the dense bed's own region
+/// (5,000 spheres) has 0.23. Random sequential insertion slows down sharply as it nears its
+/// jamming limit (about 0.38); at 0.32 — what the region height once computed from the whole
+/// region at 30 % gave — 20,000 spheres did not fit in 2,000 attempts each.
+const INSERT_FRACTION: f64 = 0.23;
+
 /// Loads a bench case with `steps` steps (and `particles`, for an inserted case in a box region:
-/// the region's height grows with the count so random insertion stays below a 30 % solid
-/// fraction, as the case's own region does).
+/// the region's height grows with the count so that the spheres fill [`INSERT_FRACTION`] of the
+/// box their centres may take, as in the case's own region).
 fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
     let mut doc = read_case_doc(path)?;
-    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin)
-    // keep their own count.
-    let boxed = doc["particles"][0]["region"]["shape"].as_str() == Some("box");
+    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin,
+    // particles from a list or a packing file) keep their own count. The document is not
+    // checked yet, so every key is looked up, never indexed (indexing a missing key panics).
+    let at = |v: Option<&toml::Value>, key: &str| v.and_then(|v| v.get(key)).cloned();
+    let first = doc.get("particles").and_then(|p| p.get(0)).cloned();
+    let region = at(first.as_ref(), "region");
+    let boxed = at(region.as_ref(), "shape").is_some_and(|s| s.as_str() == Some("box"));
     if let Some(n) = particles.filter(|_| boxed) {
         let bad = |m: String| Error::input(path, "particles.0", m);
         set_key(
@@ -75,25 +85,27 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
             toml::Value::Integer(n as i64),
         )
         .map_err(bad)?;
-        let p = &doc["particles"][0];
-        let r = p["radius"]["value"]
-            .as_float()
+        let r = at(at(first.as_ref(), "radius").as_ref(), "value")
+            .and_then(|v| v.as_float())
             .ok_or_else(|| bad("--particles needs a constant radius".into()))?;
-        let min: Vec<f64> = p["region"]["min"]
-            .as_array()
-            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
-            .unwrap_or_default();
-        let max: Vec<f64> = p["region"]["max"]
-            .as_array()
-            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
-            .unwrap_or_default();
+        let corner = |key: &str| -> Vec<f64> {
+            at(region.as_ref(), key)
+                .and_then(|v| v.as_array().cloned())
+                .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
+                .unwrap_or_default()
+        };
+        let (min, max) = (corner("min"), corner("max"));
         if min.len() != 3 || max.len() != 3 {
             return Err(bad("--particles needs a box insertion region".into()));
         }
-        let area = (max[0] - min[0]) * (max[1] - min[1]);
+        // Insertion keeps whole spheres inside the region: the centres lie within r of its
+        // faces, so the centres' box is 2r narrower in each direction.
+        let area = (max[0] - min[0] - 2.0 * r) * (max[1] - min[1] - 2.0 * r);
+        if area <= 0.0 {
+            return Err(bad("--particles needs a region wider than a sphere".into()));
+        }
         let volume = n as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        // The region holds whole spheres: 2r more than the volume needs.
-        let top = min[2] + 2.0 * r + volume / (0.3 * area);
+        let top = min[2] + 2.0 * r + volume / (INSERT_FRACTION * area);
         set_key(
             &mut doc,
             "particles.0.region.max.2",
