@@ -6,8 +6,9 @@
 //!   ([`cv::clipped_linear_restitution`], 0.550283 for a target of 0.5) when it may not
 //!   (VERIFICATION.md §2). Hertz law with LIGGGHTS' damping: the target e, independent of speed,
 //!   when attraction is allowed (VERIFICATION.md §2); clipped Hertz has no closed form.
-//! - `collision_time`: the linear law's contact duration, π/√(k/m* − (η/2m*)²) unclipped, t*/ω₀
-//!   clipped (the same closed form).
+//! - `collision_time`: the linear law's overlap duration (what `metrics::impact` measures),
+//!   π/√(k/m* − (η/2m*)²) unclipped; clipped, the force-zero time t* plus the time the spheres
+//!   take to separate from the overlap left at t* ([`cv::linear_impact`]).
 
 use crate::case::{Analysis, Case, LawKind, PairParams};
 use crate::physics::conversions as cv;
@@ -64,15 +65,8 @@ pub fn evaluate(name: &str, case: &Case) -> Result<(f64, String), String> {
             let p = pair.linear.ok_or("the pair has no linear parameters")?;
             let zeta = cv::damping_ratio_from_dashpot(p.eta_n, m_eff, p.k_n);
             let omega0 = (p.k_n / m_eff).sqrt();
-            let (e, t) = if clipped {
-                let (e, x) = cv::clipped_linear_restitution(zeta);
-                (e, x / omega0)
-            } else {
-                (
-                    cv::restitution_from_damping_ratio(zeta),
-                    cv::linear_collision_time(p.k_n, p.eta_n, m_eff),
-                )
-            };
+            let (e, x) = cv::linear_impact(zeta, clipped);
+            let t = x / omega0;
             let how = if clipped {
                 "clipped linear closed form"
             } else {
