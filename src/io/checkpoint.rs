@@ -35,8 +35,8 @@ use hdf5::types::VarLenUnicode;
 
 use super::atomic::{commit, temporary_path};
 use super::snapshot::{
-    format_err, h5err, read_attr, read_column, read_string_attr, triples, write_attr, write_column,
-    SnapshotError,
+    check_format, format_err, h5err, read_attr, read_column, read_string_attr, triples, write_attr,
+    write_column, SnapshotError,
 };
 
 /// Value of the root `format` attribute.
@@ -390,26 +390,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
     let e = h5err(path);
     let file = hdf5::File::open(path).map_err(&e)?;
     let names = file.attr_names().map_err(&e)?;
-    if !names.iter().any(|a| a == "format") {
-        return Err(format_err(
-            path,
-            "no `format` attribute; not a demx checkpoint",
-        ));
-    }
-    let format = read_string_attr(path, &file, "format")?;
-    if format != FORMAT {
-        return Err(format_err(
-            path,
-            format!("`format` attribute is \"{format}\", expected \"{FORMAT}\""),
-        ));
-    }
-    let version: u32 = read_attr(path, &file, &names, "version")?;
-    if version != VERSION {
-        return Err(format_err(
-            path,
-            format!("unsupported version {version} (this build reads version {VERSION})"),
-        ));
-    }
+    check_format(path, &file, &names, FORMAT, VERSION, "checkpoint")?;
     let count: u64 = read_attr(path, &file, &names, "count")?;
     let n = usize::try_from(count)
         .map_err(|_| format_err(path, format!("`count` {count} does not fit in memory")))?;

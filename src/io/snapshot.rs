@@ -137,26 +137,7 @@ pub fn read_snapshot(path: &Path) -> Result<Frame, SnapshotError> {
     let file = hdf5::File::open(path).map_err(&e)?;
     let names = file.attr_names().map_err(&e)?;
 
-    if !names.iter().any(|a| a == "format") {
-        return Err(format_err(
-            path,
-            format!("no `format` attribute (expected \"{FORMAT}\"); not a demx snapshot"),
-        ));
-    }
-    let format = read_string_attr(path, &file, "format")?;
-    if format != FORMAT {
-        return Err(format_err(
-            path,
-            format!("`format` attribute is \"{format}\", expected \"{FORMAT}\""),
-        ));
-    }
-    let version: u32 = read_attr(path, &file, &names, "version")?;
-    if version != VERSION {
-        return Err(format_err(
-            path,
-            format!("unsupported version {version} (this build reads version {VERSION})"),
-        ));
-    }
+    check_format(path, &file, &names, FORMAT, VERSION, "snapshot")?;
     let step: u64 = read_attr(path, &file, &names, "step")?;
     let time: f64 = read_attr(path, &file, &names, "time")?;
     let count: u64 = read_attr(path, &file, &names, "count")?;
@@ -179,6 +160,39 @@ pub fn read_snapshot(path: &Path) -> Result<Frame, SnapshotError> {
 
 pub(super) fn triples(flat: Vec<f64>) -> Vec<[f64; 3]> {
     flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// Checks the `format` and `version` attributes that every demx HDF5 file (snapshot,
+/// checkpoint) carries; `what` names the kind of file in the error.
+pub(super) fn check_format(
+    path: &Path,
+    file: &hdf5::File,
+    names: &[String],
+    expected: &str,
+    expected_version: u32,
+    what: &str,
+) -> Result<(), SnapshotError> {
+    if !names.iter().any(|a| a == "format") {
+        return Err(format_err(
+            path,
+            format!("no `format` attribute (expected \"{expected}\"); not a demx {what}"),
+        ));
+    }
+    let format = read_string_attr(path, file, "format")?;
+    if format != expected {
+        return Err(format_err(
+            path,
+            format!("`format` attribute is \"{format}\", expected \"{expected}\""),
+        ));
+    }
+    let version: u32 = read_attr(path, file, names, "version")?;
+    if version != expected_version {
+        return Err(format_err(
+            path,
+            format!("unsupported version {version} (this build reads version {expected_version})"),
+        ));
+    }
+    Ok(())
 }
 
 /// Reads a text attribute written by us (variable-length UTF-8) or by another
