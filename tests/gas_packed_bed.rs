@@ -7,8 +7,10 @@
 //!   under 0.5 Pa here).
 //! - Above it ΔP levels off at the bed's buoyant weight per area, Σ V (ρ_p − ρ_g) g / A, within
 //!   2 % (time-averaged while the velocity is held at about 1.3 U_mf): an `#[ignore]`d known
-//!   failure for now (the distributor carries part of the bed); the default test checks instead
-//!   the momentum balance ΔP + walls = W/A and that the gas's force on the particles is ΔP.
+//!   failure (the slugging bed falls back onto the distributor, which carries 3 % of it); the
+//!   default test checks instead the momentum balances of the gas and of the bed: the gas's
+//!   force on the particles is ΔP plus the momentum the gas loses in the column, and that force
+//!   plus what the distributor and the walls carry is W/A.
 //! - U_mf read from the break (where the packed branch meets the plateau) lies within 15 % of
 //!   Wen & Yu (1966): Re_mf = √(33.7² + 0.0408 Ar) − 33.7, 1.7125 m/s for these spheres in air.
 //!
@@ -114,8 +116,9 @@ fn weight_per_area(case: &Case) -> f64 {
 }
 
 /// Ergun below U_mf, U_mf from the break, the gas's force on the packed bed is ΔP·A (1 %), and
-/// the momentum balance of the fluidised bed: ΔP with what the distributor and the side walls
-/// carry holds the bed's weight (2 %).
+/// the momentum balances of the fluidised bed: the gas's force on the particles is ΔP plus the
+/// momentum flux the gas loses between inlet and outlet (1 %), and that force with what the
+/// distributor and the side walls carry holds the bed's weight (1 %).
 #[test]
 fn packed_bed_follows_ergun_then_carries_its_weight() {
     let BedRun { case, run, gas, .. } = bed_run();
@@ -175,13 +178,16 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
         worst.0
     );
 
-    // 2. The fluidised bed's momentum balance over the hold, from half a second after the ramp:
-    // the gas's force on the particles (drag and −V∇p) per area is ΔP (Newton's third law
-    // through the coupling), and ΔP plus what the distributor and the side walls carry is the
-    // bed's weight (its mean momentum does not change).
+    // 2. The fluidised bed's momentum balances over the hold, from half a second after the
+    // ramp (time means, so the gas's and the bed's own momentum drop out). The gas: its force on
+    // the particles (drag and −V∇p) per area is ΔP plus the momentum flux it brings in at the
+    // inlet less what it takes out at the outlet (it enters the bed at U/ε and leaves at U:
+    // ρU²(1/ε − 1), over 1 % of ΔP here). The bed: that force plus what the distributor and the
+    // side walls carry is its weight.
     let from = ramp.end + 0.5;
     let (level, samples) = plateau(&series, t, dp, from);
     let (force, _) = plateau(&series, t, col("particle_force_per_area"), from);
+    let (flux, _) = plateau(&series, t, col("momentum_flux_difference"), from);
     let (wn, walls) = read_csv(&run.join("series/walls.csv"));
     let wt = wn.iter().position(|n| n == "time").unwrap();
     let fz: Vec<usize> = (0..wn.len()).filter(|&c| wn[c].ends_with("_fz")).collect();
@@ -195,11 +201,14 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
         / (0.108 * 0.108);
     println!(
         "hold from {from} s ({samples} samples): ΔP {level:.2} Pa ({:+.2} % of W/A = {w_a:.2} Pa), \
-         gas force on the particles {force:.2} Pa, walls and distributor carry {carried:.2} Pa; \
-         ΔP + walls = {:.2} Pa ({:+.2} %)",
+         gas force on the particles {force:.2} Pa = ΔP + {:.2} Pa, momentum flux lost \
+         {flux:.2} Pa ({:+.2} % of ΔP off); walls and distributor carry {carried:.2} Pa; \
+         gas force + walls = {:.2} Pa ({:+.2} % of W/A)",
         100.0 * (level / w_a - 1.0),
-        level + carried,
-        100.0 * ((level + carried) / w_a - 1.0)
+        force - level,
+        100.0 * ((force - level - flux) / level),
+        force + carried,
+        100.0 * ((force + carried) / w_a - 1.0)
     );
     assert!(samples >= 200);
     // Newton's third law through the coupling, on the packed branch (from 0.25 U_mf, where the
@@ -215,9 +224,16 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
         100.0 * newton
     );
     assert!(newton < 0.01, "gas force departs from ΔP by {newton}");
+    // The gas's balance holds to the discretisation: its advection is upwind in
+    // non-conservative form, and the particles take −V∇p at their centres while the gas keeps
+    // −ε∇p on faces; 1 % as on the packed branch (measured 0.27 %; without the flux, 1.35 %).
     assert!(
-        ((level + carried) / w_a - 1.0).abs() < 0.02,
-        "ΔP {level} + walls {carried} against W/A {w_a}"
+        ((force - level - flux) / level).abs() < 0.01,
+        "gas force {force} Pa against ΔP {level} Pa + momentum flux {flux} Pa"
+    );
+    assert!(
+        ((force + carried) / w_a - 1.0).abs() < 0.01,
+        "gas force {force} + walls {carried} against W/A {w_a}"
     );
     assert!((reported.plateau_pressure_drop / level - 1.0).abs() < 1e-9);
     // 3. U_mf from the break, as demx reports it: the packed branch (ΔP = aU + bU²) meets the
@@ -249,14 +265,17 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
 }
 
 /// VERIFICATION.md §6: above U_mf ΔP levels off at the bed's weight per area within 2 %.
-/// Known to fail (measured −3.96 % at 2.4 m/s ≈ 1.3 U_mf, −4.35 % at 3.0 m/s; issue 7): the
-/// distributor carries 3–5 % of the weight in these runs, a layer of spheres resting on the flat
-/// plate in cells looser than the bed (the floor's layering), and slugging in the 12 d column
-/// moves 1 s means by ±2 %. Also here: over the hold the gas's force on the particles is 1.35 %
-/// above ΔP·A (Newton's third law through the coupling holds to 0.4 % on the packed branch).
-/// Ignored until that is resolved; never passed.
+/// Known to fail: −3.96 % at 2.4 m/s ≈ 1.3 U_mf (issue 7). The default test's balances say
+/// where the rest goes: the distributor carries 2.9 % of W/A and the gas's lost momentum flux
+/// ρU²(1/ε − 1) holds 1.0 %. The bed slugs (12 d column, 9 mm Geldart D spheres): ΔP swings
+/// 520–670 Pa with a period of about 0.4 s and the bed falls back onto the plate each time.
+/// Variants measured with the same analysis (`demx run` on edited copies of the case): held at
+/// 2.1 m/s, −4.00 % (distributor 3.5 %); Di Felice's drag −5.13 %, Beetstra's −4.47 %; a wider,
+/// shallower bed (18 d, 2700 spheres, 6.7 d deep) −10.5 % (distributor 7.4 %, the gas bypassing
+/// through bubbles while the rest sits on the plate). Ignored until that is resolved; never
+/// passed.
 #[test]
-#[ignore = "known failure: the distributor carries 3-5 % of the fluidised bed (issue 7)"]
+#[ignore = "known failure: the distributor carries 3 % of the slugging bed (issue 7)"]
 fn fluidised_pressure_drop_is_the_bed_weight() {
     let BedRun { case, run, .. } = bed_run();
     let (names, series) = read_csv(&run.join("series/gas.csv"));
@@ -264,14 +283,7 @@ fn fluidised_pressure_drop_is_the_bed_weight() {
     let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
     let from = ramp.end + 0.5;
     let (level, _) = plateau(&series, col("time"), col("pressure_drop"), from);
-    let (force, _) = plateau(&series, col("time"), col("particle_force_per_area"), from);
     let w_a = weight_per_area(case);
-    // Measured +1.35 %: while the bed bubbles the coupling's discrete drag and −V∇p on the
-    // particles exceed ΔP·A (the packed branch holds to 0.4 %).
-    assert!(
-        (force / level - 1.0).abs() < 0.01,
-        "gas force {force} Pa against ΔP {level} Pa"
-    );
     assert!(
         (level / w_a - 1.0).abs() < 0.02,
         "plateau {level} Pa, W/A {w_a} Pa"

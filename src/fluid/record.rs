@@ -25,12 +25,13 @@ use crate::plot::{line_chart, Series};
 use crate::run_folder::RunFolder;
 
 /// The columns of `series/gas.csv`.
-pub const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 10] = [
     "time",
     "inlet_velocity",
     "pressure_drop",
     "ergun_pressure_drop",
     "particle_force_per_area",
+    "momentum_flux_difference",
     "mean_voidage",
     "cg_iterations",
     "cg_residual",
@@ -200,6 +201,7 @@ impl<'a> GasRecorder<'a> {
                     ergun,
                     gas.particle_force[2]
                         / (s.grid.h[0] * s.grid.h[1] * (s.grid.n[0] * s.grid.n[1]) as f64),
+                    s.momentum_flux_difference(),
                     eps,
                     s.last.iterations as f64,
                     s.last.residual,

@@ -457,6 +457,30 @@ impl GasSolver {
         s / (g.n[0] * g.n[1]) as f64
     }
 
+    /// The vertical momentum the gas brings in through the inlet less what it takes out at the
+    /// outlet, per unit of the column's cross-section, Pa: Σ ρ U u_in A_f over the inlet faces
+    /// (U the superficial velocity of a face, u_in = U/ε its interstitial one) less Σ ρ ε u² A_f
+    /// over the outlet faces, over the column's area.
+    ///
+    /// Why it matters: over the whole column the gas's momentum balance in a steady state is
+    /// ΔP·A + (in − out) = the force of the gas on the particles. The gas enters a bed at U/ε
+    /// and leaves it above at U, so it gives the bed ρU²(1/ε − 1) per area more than ΔP: 1.3 %
+    /// of a fluidised bed of 9 mm spheres at 2.4 m/s, where ρU² is 7 Pa.
+    pub fn momentum_flux_difference(&self) -> f64 {
+        let g = &self.grid;
+        let top = g.n[2] - 1;
+        let mut s = 0.0;
+        for j in 0..g.n[1] {
+            for i in 0..g.n[0] {
+                let u_in = self.vel[2][g.face(2, i, j, 0)];
+                let u_out = self.vel[2][g.face(2, i, j, g.n[2])];
+                s +=
+                    self.inlet[i + g.n[0] * j] * u_in - self.eps[g.cell(i, j, top)] * u_out * u_out;
+            }
+        }
+        self.rho * s / (g.n[0] * g.n[1]) as f64
+    }
+
     /// The mean pressure of cell row `k`, Pa.
     pub fn row_pressure(&self, k: usize) -> f64 {
         let g = &self.grid;
