@@ -7,6 +7,7 @@
 //! `demx run --resume` continues from, bitwise as if the run had never stopped.
 
 pub mod guard;
+mod integrate;
 pub mod neighbor;
 pub mod record;
 pub mod sim;

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::integrate;
 use super::neighbor::{build, cell_order, CellGrid, PairList, BLOCK};
 
 /// Particles near walls handled together in the wall pass (fixed, for determinism).
@@ -1310,22 +1311,20 @@ impl Simulation {
         self.step += 1;
     }
 
-    /// v += h (F/m + g), ω += h T/I.
+    /// v += h (F/m + g), ω += h T/I, in fixed blocks of particles.
     fn kick(&mut self, h: f64) {
         let g = self.gravity;
         let p = &mut self.particles;
+        let (force, torque) = (&p.force, &p.torque);
+        let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
         p.vel
-            .par_iter_mut()
-            .zip(p.omega.par_iter_mut())
-            .zip(p.force.par_iter())
-            .zip(p.torque.par_iter())
-            .zip(p.inv_mass.par_iter().zip(p.inv_inertia.par_iter()))
-            .with_min_len(BLOCK)
-            .for_each(|((((v, w), f), t), (im, ii))| {
-                for k in 0..3 {
-                    v[k] += h * (f[k] * im + g[k]);
-                    w[k] += h * t[k] * ii;
-                }
+            .par_chunks_mut(BLOCK)
+            .zip(p.omega.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (v, w))| {
+                let r = b * BLOCK..b * BLOCK + v.len();
+                let (f, t) = (&force[r.clone()], &torque[r.clone()]);
+                integrate::kick(v, w, f, t, &inv_mass[r.clone()], &inv_inertia[r], h, g);
             });
     }
 
@@ -1345,24 +1344,18 @@ impl Simulation {
             self.drift(dt);
             return 0.0;
         }
+        let (force, torque) = (&p.force, &p.torque);
+        let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
         p.pos
-            .par_iter_mut()
-            .zip(p.vel.par_iter_mut())
-            .zip(p.omega.par_iter_mut())
-            .zip(p.force.par_iter().zip(p.torque.par_iter()))
-            .zip(p.inv_mass.par_iter().zip(p.inv_inertia.par_iter()))
-            .zip(at_build.par_iter())
-            .with_min_len(BLOCK)
-            .map(|(((((x, v), w), (f, t)), (im, ii)), x0)| {
-                for k in 0..3 {
-                    v[k] += h * (f[k] * im + g[k]);
-                    w[k] += h * t[k] * ii;
-                }
-                for k in 0..3 {
-                    x[k] += dt * v[k];
-                }
-                let d = sub(x, x0);
-                dot(&d, &d)
+            .par_chunks_mut(BLOCK)
+            .zip(p.vel.par_chunks_mut(BLOCK))
+            .zip(p.omega.par_chunks_mut(BLOCK))
+            .enumerate()
+            .map(|(b, ((x, v), w))| {
+                let r = b * BLOCK..b * BLOCK + x.len();
+                let (f, t) = (&force[r.clone()], &torque[r.clone()]);
+                let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+                integrate::kick_drift(x, v, w, f, t, im, ii, &at_build[r], h, dt, g)
             })
             .reduce(|| 0.0, f64::max)
     }
