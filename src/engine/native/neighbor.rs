@@ -95,10 +95,15 @@ pub struct PairList {
     /// Rows per block of the pair-force pass ([`pair_block`]).
     pub block: usize,
     /// For each particle k, the pairs whose row lies in another pair block than k (their share
-    /// for k is stored per pair and gathered): starts (len n + 1) into `rev_pair`.
+    /// for k is stored and gathered): starts (len n + 1) into `rev_pair`.
     pub rev_start: Vec<u32>,
-    /// Pair indices, grouped by partner.
+    /// Where the share of each such pair is stored, grouped by partner, in pair order. The
+    /// shares are stored compactly: the pairs that cross a block, numbered in pair order, so
+    /// that a block writes its shares one after the other.
     pub rev_pair: Vec<u32>,
+    /// For each pair block, the number of crossing pairs before it (len blocks + 1): its shares
+    /// are `cross_start[b]..cross_start[b + 1]`.
+    pub cross_start: Vec<u32>,
 }
 
 impl PairList {
@@ -227,14 +232,18 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
     }
     let mut fill = rev_start.clone();
     let mut rev_pair = vec![0u32; rev_start[n] as usize];
+    let mut cross_start = vec![0u32];
+    let mut slot = 0u32;
     for row in 0..n {
-        let first = row_start[row] as usize;
-        for (p, &jj) in j[first..row_start[row + 1] as usize].iter().enumerate() {
-            let p = first + p;
+        for &jj in &j[row_start[row] as usize..row_start[row + 1] as usize] {
             if crosses(row, jj) {
-                rev_pair[fill[jj as usize] as usize] = p as u32;
+                rev_pair[fill[jj as usize] as usize] = slot;
                 fill[jj as usize] += 1;
+                slot += 1;
             }
+        }
+        if (row + 1) % block == 0 || row + 1 == n {
+            cross_start.push(slot);
         }
     }
     PairList {
@@ -243,6 +252,7 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
         block,
         rev_start,
         rev_pair,
+        cross_start,
     }
 }
 
@@ -281,19 +291,30 @@ mod tests {
             }
         }
         assert_eq!(brute, list.len());
-        let mut crossing = 0;
-        for k in 0..n {
-            for r in list.rev_start[k]..list.rev_start[k + 1] {
-                assert_eq!(list.j[list.rev_pair[r as usize] as usize] as usize, k);
-            }
-        }
+        // The crossing pairs in pair order: each one's slot, and each block's first.
+        let mut partner_of_slot = Vec::new();
+        let mut firsts = vec![0];
         for i in 0..n {
             for p in list.row_start[i]..list.row_start[i + 1] {
-                if i / list.block != list.j[p as usize] as usize / list.block {
-                    crossing += 1;
+                let j = list.j[p as usize] as usize;
+                if i / list.block != j / list.block {
+                    partner_of_slot.push(j);
                 }
             }
+            if (i + 1) % list.block == 0 || i + 1 == n {
+                firsts.push(partner_of_slot.len() as u32);
+            }
         }
-        assert_eq!(crossing, list.rev_pair.len());
+        assert!(!partner_of_slot.is_empty(), "no pair crosses a block");
+        assert_eq!(partner_of_slot.len(), list.rev_pair.len());
+        assert_eq!(firsts, list.cross_start);
+        // Every particle's slots are its own crossing pairs, in pair order.
+        for k in 0..n {
+            let slots = &list.rev_pair[list.rev_start[k] as usize..list.rev_start[k + 1] as usize];
+            assert!(slots.windows(2).all(|w| w[0] < w[1]));
+            for &q in slots {
+                assert_eq!(partner_of_slot[q as usize], k);
+            }
+        }
     }
 }

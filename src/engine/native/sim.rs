@@ -4,7 +4,8 @@
 //! Determinism: all work is split into fixed blocks of [`BLOCK`] particles, independent of the
 //! thread count. A pair's force is computed once (half list); the row's particle i adds it
 //! directly, and so does the partner j when it lies in the same pair block; otherwise j's share
-//! is stored per pair and gathered afterwards in pair order. Sums
+//! is stored (compactly, one slot per pair that crosses a block) and gathered afterwards in
+//! pair order. Sums
 //! over particles (energies, wall loads) are reduced block by block in block order. Hence the same
 //! case gives bitwise the same result on any number of threads.
 
@@ -225,9 +226,9 @@ pub struct Simulation {
     list: PairList,
     shear: Vec<[f64; 3]>,
     touch: Vec<u8>,
-    /// For each pair, the force and torque on its partner j when j lies in another pair block
-    /// than the row (gathered by [`Simulation::gather`]); side by side, so the gather reads one
-    /// place per pair.
+    /// For each pair whose partner j lies in another pair block than the row, numbered in pair
+    /// order ([`PairList::cross_start`]), the force and torque on j (gathered by
+    /// [`Simulation::gather`]); side by side, so the gather reads one place per pair.
     share: Vec<Share>,
     pos_at_build: Vec<[f64; 3]>,
     time_at_build: f64,
@@ -378,8 +379,8 @@ struct PairPass<'a> {
     limit: f64,
 }
 
-/// One block of rows `lo..hi` of the pair pass, with its pairs' springs and shares and its
-/// particles' forces and torques.
+/// One block of rows `lo..hi` of the pair pass, with its pairs' springs, the shares of its
+/// crossing pairs (in pair order) and its particles' forces and torques.
 struct PairJob<'a> {
     lo: usize,
     hi: usize,
@@ -445,7 +446,7 @@ mod avx2 {
 /// block's contact count, dissipation rate (when measuring) and worst overlap.
 ///
 /// Partners inside the block get their share here, in row order; the others through the
-/// per-pair store and the gather. The arithmetic of each contact is [`contact`]'s, in the same
+/// block's share slots and the gather. The arithmetic of each contact is [`contact`]'s, in the same
 /// order whatever the kernel, so every kernel gives what one general loop gives, bit for bit.
 #[inline(always)]
 fn pair_block<const HERTZ: bool, const SPRING: bool>(
@@ -493,6 +494,7 @@ fn pair_block<const HERTZ: bool, const SPRING: bool>(
     let mut contacts = 0u64;
     let mut power = 0.0;
     let mut worst: Worst = None;
+    let mut slots_used = 0;
     force.fill([0.0; 3]);
     torque.fill([0.0; 3]);
     for (i, row) in (lo..hi).zip(starts.windows(2)) {
@@ -510,11 +512,14 @@ fn pair_block<const HERTZ: bool, const SPRING: bool>(
         let js = &list.j[q0..q1];
         let len = js.len();
         let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
-        let share = &mut share[p0..p1][..len];
         for k in 0..len {
             let j = js[k] as usize;
             let (shear, touch) = (&mut shear[k], &mut touch[k]);
-            let share = &mut share[k];
+            // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
+            // next one of the block's.
+            let crossing = j >= hi;
+            let slot = slots_used;
+            slots_used += usize::from(crossing);
             let d = sub(&pos[j], &pi);
             let d2 = dot(&d, &d);
             let rj = radius[j];
@@ -530,7 +535,9 @@ fn pair_block<const HERTZ: bool, const SPRING: bool>(
                     }
                     *touch = 0;
                     *shear = [0.0; 3];
-                    *share = [[0.0; 3]; 2];
+                    if crossing {
+                        share[slot] = [[0.0; 3]; 2];
+                    }
                 }
                 continue;
             }
@@ -582,14 +589,14 @@ fn pair_block<const HERTZ: bool, const SPRING: bool>(
             ti[2] += ci * nft[2];
             let fjk = [-f[0], -f[1], -f[2]];
             let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
-            // j > i ≥ lo, so j − lo is inside this block's arrays exactly when j < hi.
+            // j − lo is inside this block's arrays exactly when j < hi.
             match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
                 (Some(fo), Some(to)) => {
                     add_to(fo, &fjk);
                     add_to(to, &tjk);
                 }
                 _ => {
-                    *share = [fjk, tjk];
+                    share[slot] = [fjk, tjk];
                 }
             }
         }
@@ -738,7 +745,7 @@ impl Simulation {
         let m = self.list.len();
         self.shear = vec![[0.0; 3]; m];
         self.touch = vec![0; m];
-        self.share = vec![[[0.0; 3]; 2]; m];
+        self.share = vec![[[0.0; 3]; 2]; self.list.rev_pair.len()];
         for (a, b, s) in carried {
             if let Some(q) = self.list.find(a as usize, b) {
                 self.shear[q] = s;
@@ -928,7 +935,8 @@ impl Simulation {
                 shear = rest;
                 let (to, rest) = std::mem::take(&mut touch).split_at_mut(pairs);
                 touch = rest;
-                let (sh, rest) = std::mem::take(&mut share).split_at_mut(pairs);
+                let crossing = (list.cross_start[b + 1] - list.cross_start[b]) as usize;
+                let (sh, rest) = std::mem::take(&mut share).split_at_mut(crossing);
                 share = rest;
                 let (fo, rest) = std::mem::take(&mut force).split_at_mut(hi - lo);
                 force = rest;
@@ -1581,7 +1589,7 @@ impl Simulation {
         let m = self.list.len();
         self.shear = vec![[0.0; 3]; m];
         self.touch = vec![0; m];
-        self.share = vec![[[0.0; 3]; 2]; m];
+        self.share = vec![[[0.0; 3]; 2]; self.list.rev_pair.len()];
         self.counts.pairs = m as u64;
         let index: HashMap<u64, u32> = self
             .particles
