@@ -9,6 +9,7 @@
 //! - [`voidage`]: ε per cell from the particles (by volume, or by counting centres as the seed);
 //! - [`drag`]: the named drag closures;
 //! - [`coupling`]: the trait the particle loop calls, its dry no-op, and the gas phase;
+//! - [`turbulence`]: the k–ε model of the gas's turbulence (an option; laminar by default);
 //! - [`spout`]: a spouted bed's spout, fountain and annulus;
 //! - [`picture`]: a true-to-scale picture of a bed at one instant;
 //! - [`record`]: the gas's time series and VTK fields in a run folder.
@@ -22,6 +23,7 @@ pub mod picture;
 pub mod record;
 pub mod solver;
 pub mod spout;
+pub mod turbulence;
 pub mod voidage;
 
 pub use coupling::{Coupling, Dry, GasPhase};

@@ -25,11 +25,16 @@
 //! above the distributor feel and the first face's advection sees upstream, is U/ε of the cell
 //! above it (continuity across the distributor plane: taking the plenum's U there instead cut
 //! the drag on the bottom layer of a packed bed by ~40 % and the bed's total by ~2 %).
+//!
+//! With the k–ε option ([`super::turbulence`]) the viscous term becomes ε ∇·((μ + μ_t) ∇u), with
+//! the wall functions' stress at no-slip walls, and each step ends with the step of k and ε_d in
+//! the new velocities; without it (the default) the laminar step is exactly what it was.
 
 use serde::{Deserialize, Serialize};
 
 use super::grid::Grid;
 use super::pcg::{Poisson, SolveStats};
+use super::turbulence::KEpsilon;
 
 /// The tangential condition on the side walls.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
@@ -92,6 +97,8 @@ pub struct GasSolver {
     pub cfl: f64,
     /// The last pressure solve.
     pub last: SolveStats,
+    /// The k–ε model ([`super::turbulence`]), or None for laminar gas.
+    pub turbulence: Option<KEpsilon>,
     poisson: Poisson,
     coef: [Vec<f64>; 3],
     hat: [Vec<f64>; 3],
@@ -122,6 +129,7 @@ impl GasSolver {
             max_iterations: 2000,
             cfl: 0.5,
             last: SolveStats::default(),
+            turbulence: None,
             poisson: Poisson::new(&grid),
             coef: [faces(0), faces(1), faces(2)],
             hat: [faces(0), faces(1), faces(2)],
@@ -172,20 +180,27 @@ impl GasSolver {
             }
             rate += umax / self.grid.h[a];
         }
-        let nu = self.mu / self.rho;
+        let nu = match &self.turbulence {
+            None => self.mu / self.rho,
+            Some(t) => (self.mu + t.max_viscosity()) / self.rho,
+        };
         let visc: f64 = self.grid.h.iter().map(|h| 1.0 / (h * h)).sum();
         let dt_adv = if rate > 0.0 {
             self.cfl / rate
         } else {
             f64::INFINITY
         };
-        dt_adv.min(0.5 / (nu * visc))
+        let dt = dt_adv.min(0.5 / (nu * visc));
+        match &self.turbulence {
+            None => dt,
+            Some(t) => dt.min(t.stable_dt(self)),
+        }
     }
 
     /// Voidage on face `f` (index `idx`) normal to `a`: the mean of its two cells, the one cell
     /// at the outlet.
     #[inline(always)]
-    fn face_eps(&self, a: usize, idx: [usize; 3]) -> f64 {
+    pub(super) fn face_eps(&self, a: usize, idx: [usize; 3]) -> f64 {
         let g = &self.grid;
         let c = g.cell(
             idx[0].min(g.n[0] - 1),
@@ -218,11 +233,15 @@ impl GasSolver {
         out
     }
 
-    /// One projection step of `dt`.
+    /// One projection step of `dt`, then the turbulence's step in the new velocities.
     pub fn step(&mut self, dt: f64) {
         self.predict(dt);
         self.pressure();
         self.correct();
+        if let Some(mut t) = self.turbulence.take() {
+            t.advance(self, dt);
+            self.turbulence = Some(t);
+        }
     }
 
     /// Each velocity component with one layer of ghost faces around it (the boundary values of
@@ -275,6 +294,7 @@ impl GasSolver {
                         let u = pa[pi];
                         let mut conv = 0.0;
                         let mut lap = 0.0;
+                        let (mut up, mut down) = ([0.0; 3], [0.0; 3]);
                         for b in 0..3 {
                             let c = if b == a {
                                 u
@@ -294,11 +314,15 @@ impl GasSolver {
                                 c * (uu - u) / hb
                             };
                             lap += (uu - 2.0 * u + ud) / (hb * hb);
+                            (up[b], down[b]) = (uu, ud);
                         }
                         let e = self.face_eps(a, idx);
+                        let viscous = match &self.turbulence {
+                            None => e * mu * lap,
+                            Some(t) => e * t.viscous(g, &self.walls, mu, a, idx, u, up, down),
+                        };
                         let den = e * rho / dt + self.drag[a][f];
-                        let num =
-                            e * rho / dt * u - e * rho * conv + e * mu * lap + self.drag_v[a][f];
+                        let num = e * rho / dt * u - e * rho * conv + viscous + self.drag_v[a][f];
                         self.hat[a][f] = num / den;
                         self.coef[a][f] = e / den;
                     }

@@ -1,0 +1,205 @@
+//! The gas's k–ε model (`demx::fluid::turbulence`; issue 7), against analytic and published
+//! references.
+
+use demx::fluid::grid::Grid;
+use demx::fluid::solver::{GasSolver, WallKind};
+use demx::fluid::turbulence::{Inflow, KEpsilon};
+
+const RHO: f64 = 1.2;
+const MU: f64 = 1.8e-5;
+
+fn solver(h: [f64; 3], n: [usize; 3], walls: [WallKind; 2]) -> GasSolver {
+    let grid = Grid {
+        origin: [0.0; 3],
+        h,
+        n,
+    };
+    GasSolver::new(grid, RHO, MU, walls)
+}
+
+/// Decaying homogeneous turbulence: with u = 0 and k, ε_d uniform the model reduces to
+/// dk/dt = −ε_d, dε_d/dt = −C2 ε_d²/k, whose solution is (Launder & Spalding 1974; Pope 2000,
+/// *Turbulent Flows*, §10.4.2) k(t) = k0 (1 + (C2 − 1) ε0 t/k0)^(−1/(C2−1)). The sinks are
+/// implicit in the new value with ε_d/k from the old step (first order), so the error of k after
+/// t = 5 k0/ε0 is ≈ 0.9 f with f the step's fraction of k/ε_d: measured −0.45 % at f = 0.005
+/// and −0.22 % at f = 0.0025 (the error halves with the step: first order). Costs < 0.1 s.
+#[test]
+fn homogeneous_decay_follows_the_analytic_power_law() {
+    let (k0, e0): (f64, f64) = (0.02, 0.05);
+    let c2: f64 = 1.92;
+    let t_end = 5.0 * k0 / e0;
+    let exact_k = (1.0 + (c2 - 1.0) * e0 * t_end / k0).powf(-1.0 / (c2 - 1.0));
+    let exact_e = (1.0 + (c2 - 1.0) * e0 * t_end / k0).powf(-c2 / (c2 - 1.0));
+    let mut errors = Vec::new();
+    for f in [0.005, 0.0025] {
+        let mut s = solver([0.01; 3], [3, 3, 4], [WallKind::FreeSlip; 2]);
+        let inflow = Inflow {
+            intensity: 0.05,
+            length_scale: 0.01,
+        };
+        let mut t = KEpsilon::new(s.grid.cells(), inflow, f, MU);
+        t.set_uniform(RHO, k0, e0);
+        s.turbulence = Some(t);
+        s.advance(t_end);
+        let t = s.turbulence.as_ref().unwrap();
+        // Every cell decays alike: free-slip walls take no flux and add no wall functions.
+        let spread =
+            t.k.iter()
+                .fold(0.0f64, |m, k| m.max((k / t.k[0] - 1.0).abs()));
+        assert!(spread < 1e-12, "k not uniform: {spread:e}");
+        let ek = t.k[0] / (k0 * exact_k) - 1.0;
+        let ee = t.dissipation[0] / (e0 * exact_e) - 1.0;
+        println!("f = {f}: k {ek:+.3e}, ε_d {ee:+.3e} relative to the analytic decay");
+        errors.push(ek);
+    }
+    assert!(
+        errors[0].abs() < 5e-3,
+        "k off by {:+.3e} at f = 0.005",
+        errors[0]
+    );
+    let order = errors[0] / errors[1];
+    assert!(
+        (1.8..2.2).contains(&order),
+        "halving the step divides the error by {order:.3}, not 2 (first order)"
+    );
+}
+
+/// A plane channel `width` wide (walls at x = 0 and x = width, no-slip, with wall functions),
+/// `length` long, fed with a uniform `u` carrying the turbulence `inflow` (None: laminar), run
+/// for `flows` flow-through times.
+fn channel(
+    width: f64,
+    length: f64,
+    cells: [usize; 2],
+    u: f64,
+    inflow: Option<Inflow>,
+    flows: f64,
+) -> GasSolver {
+    let n = [cells[0], 1, cells[1]];
+    let h = [
+        width / n[0] as f64,
+        width / n[0] as f64,
+        length / n[2] as f64,
+    ];
+    let mut s = solver(h, n, [WallKind::NoSlip, WallKind::FreeSlip]);
+    s.tolerance = 1e-10;
+    s.inlet.iter_mut().for_each(|v| *v = u);
+    if let Some(inflow) = inflow {
+        let mut t = KEpsilon::new(s.grid.cells(), inflow, 0.05, MU);
+        t.start(&s);
+        s.turbulence = Some(t);
+    }
+    s.advance(flows * length / u);
+    s
+}
+
+fn inflow(intensity: f64, length_scale: f64) -> Inflow {
+    Inflow {
+        intensity,
+        length_scale,
+    }
+}
+
+/// The wall stress at row `k` (mean over both walls), from the wall's effective viscosity.
+fn wall_stress(s: &GasSolver, k: usize) -> f64 {
+    let g = &s.grid;
+    let t = s.turbulence.as_ref().unwrap();
+    let y_p = 0.5 * g.h[0];
+    let mut sum = 0.0;
+    for i in [0, g.n[0] - 1] {
+        let c = g.cell(i, 0, k);
+        let w = 0.5 * (s.vel[2][g.face(2, i, 0, k)] + s.vel[2][g.face(2, i, 0, k + 1)]);
+        sum += t.wall_mu[0][c] * w / y_p;
+    }
+    0.5 * sum
+}
+
+/// Fully developed turbulent flow in a plane channel: the wall stress against Dean's (1978,
+/// J. Fluids Eng. 100, 215) correlation c_f = τ_w/(½ ρ U_m²) = 0.073 Re_m^(−1/4), Re_m = U_m H/ν
+/// (H the channel's height, U_m the bulk velocity). The solver has no periodic boundaries, so the
+/// channel is long (60 H) with a uniform inflow at 5 % intensity; rows 48–55 H downstream are
+/// developed (their c_f differ by < 1 %). Walls at x = 0 and H = 0.1 m with wall functions, 10
+/// cells across (first cell at y+ ≈ 52 and 220: in the log layer), free slip along y.
+///
+/// Measured (c_f against Dean): −7.5 % at Re_m = 2·10⁴ and −2.3 % at 10⁵; at 2·10⁴ −8.7 %, −7.5 %,
+/// −7.3 % with 6, 10 and 20 cells across (grid-converged: the gap is the model's, the standard
+/// k–ε with wall functions, whose c_f is usually within 5–10 % of the correlations — hence the
+/// tolerance of 10 %). The momentum balance of the developed flow, −dp/dz H/2 = τ_w, holds within
+/// 1 %. Costs about 7 s (two runs of 1200 cells, three flow-through times each).
+#[test]
+fn channel_wall_stress_follows_dean() {
+    let (width, length) = (0.1, 6.0);
+    for (u, re_want) in [(3.0, 2e4), (15.0, 1e5)] {
+        let s = channel(width, length, [10, 120], u, Some(inflow(0.05, 0.01)), 3.0);
+        let re = u * width * RHO / MU;
+        assert!((re / re_want - 1.0).abs() < 0.01);
+        let dean = 0.073 * re.powf(-0.25);
+        let g = &s.grid;
+        let t = s.turbulence.as_ref().unwrap();
+        let cf = |k: usize| wall_stress(&s, k) / (0.5 * RHO * u * u);
+        let (k1, k2) = (96, 110);
+        let y_plus = RHO * 0.09f64.powf(0.25) * t.k[g.cell(0, 0, k2)].sqrt() * 0.5 * g.h[0] / MU;
+        let dpdz = (s.row_pressure(k2 - 5) - s.row_pressure(k2 + 5)) / (10.0 * g.h[2]);
+        let balance = dpdz * 0.5 * width / wall_stress(&s, k2) - 1.0;
+        println!(
+            "Re_m = {re:.0}: c_f = {:.5} against Dean's {dean:.5} ({:+.2} %), y+ = {y_plus:.0}, \
+             developed to {:+.2} %, −dp/dz H/2 = τ_w {:+.2} %",
+            cf(k2),
+            100.0 * (cf(k2) / dean - 1.0),
+            100.0 * (cf(k2) / cf(k1) - 1.0),
+            100.0 * balance
+        );
+        assert!(
+            (30.0..300.0).contains(&y_plus),
+            "first cell at y+ = {y_plus}"
+        );
+        assert!((cf(k2) / cf(k1) - 1.0).abs() < 0.01, "not developed");
+        assert!(
+            balance.abs() < 0.01,
+            "momentum balance off by {balance:+.3e}"
+        );
+        assert!(
+            (cf(k2) / dean - 1.0).abs() < 0.10,
+            "c_f = {} against Dean's {dean} at Re_m = {re}",
+            cf(k2)
+        );
+    }
+}
+
+/// The laminar limit: a channel at Re_m = 67 (H = 10 mm, 0.1 m/s) fed with little turbulence
+/// (1 % intensity, ℓ = 1 mm: μ_t/μ = C_μ^¼ k^½ ℓ ρ/μ = 0.045 at the inlet) stays laminar: the eddy
+/// viscosity decays downstream (the wall cells, in the viscous sublayer, dissipate k at
+/// 2 μ k/(ρ y_P²), and nothing produces it) and the velocity is the laminar solver's. Measured:
+/// the largest μ_t/μ of each 5 H of the channel falls from 1.1e-2 to 1.3e-3 at its end, and the
+/// velocity lies within 2.4e-4 U of the laminar run's. Costs < 0.5 s.
+#[test]
+fn little_inflow_turbulence_in_a_laminar_channel_stays_laminar() {
+    let (width, length, u) = (0.01, 0.2, 0.1);
+    let laminar = channel(width, length, [10, 40], u, None, 2.0);
+    let s = channel(width, length, [10, 40], u, Some(inflow(0.01, 0.001)), 2.0);
+    let t = s.turbulence.as_ref().unwrap();
+    let g = &s.grid;
+    let row = g.n[0] * g.n[1];
+    // The largest μ_t/μ in each stretch of 5 H (10 rows).
+    let bands: Vec<f64> = t
+        .mu_t
+        .chunks(10 * row)
+        .map(|b| b.iter().fold(0.0f64, |m, v| m.max(v / MU)))
+        .collect();
+    let dv = s.vel[2]
+        .iter()
+        .zip(&laminar.vel[2])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / u;
+    let shown: Vec<String> = bands.iter().map(|b| format!("{b:.2e}")).collect();
+    println!("largest μ_t/μ per 5 H: {shown:?}; velocity within {dv:.2e} U of the laminar run");
+    assert!(
+        bands.windows(2).all(|w| w[1] < w[0]),
+        "μ_t grows: {bands:?}"
+    );
+    assert!(bands[0] < 0.05 && bands[3] < 2e-3, "μ_t/μ: {bands:?}");
+    assert!(
+        dv < 1e-3,
+        "velocity differs from the laminar run's by {dv} U"
+    );
+}
