@@ -1,6 +1,8 @@
 //! The gas's k–ε model (`demx::fluid::turbulence`; issue 7), against analytic and published
 //! references.
 
+mod common;
+
 use demx::fluid::grid::Grid;
 use demx::fluid::solver::{GasSolver, WallKind};
 use demx::fluid::turbulence::{Inflow, KEpsilon};
@@ -125,7 +127,11 @@ fn wall_stress(s: &GasSolver, k: usize) -> f64 {
 /// −7.3 % with 6, 10 and 20 cells across (grid-converged: the gap is the model's, the standard
 /// k–ε with wall functions, whose c_f is usually within 5–10 % of the correlations — hence the
 /// tolerance of 10 %). The momentum balance of the developed flow, −dp/dz H/2 = τ_w, holds within
-/// 1 %. Costs about 7 s (two runs of 1200 cells, three flow-through times each).
+/// 1 %. A separate 1-D solution of the fully developed channel with the same model and wall
+/// functions (time-marched to steady state at a fixed bulk velocity, 10 cells across; a check
+/// made once, 2026-12-14, in Python) gives c_f 7.57 % below Dean's, the first cell's velocity
+/// 2.4238 m/s (here 2.4236) and k 0.08149 m²/s² (here 0.08160): the gap is the model's, not this
+/// solver's. Costs about 7 s (two runs of 1200 cells, three flow-through times each).
 #[test]
 fn channel_wall_stress_follows_dean() {
     let (width, length) = (0.1, 6.0);
@@ -202,4 +208,75 @@ fn little_inflow_turbulence_in_a_laminar_channel_stays_laminar() {
         dv < 1e-3,
         "velocity differs from the laminar run's by {dv} U"
     );
+}
+
+/// `[gas] turbulence = { model = "k_epsilon", … }` turns the model on in a run, and its fields go
+/// into the gas VTK files; without the key the gas is laminar and they do not. Two runs of the
+/// settling-sphere case cut to 0.02 s on 20 rows of cells with a 0.5 m/s inflow: < 1 s.
+#[test]
+fn the_case_option_turns_the_model_on_and_records_its_fields() {
+    let case = include_str!("../verification/cases/gas_settling_sphere.toml");
+    let mut toml = case.to_string();
+    for (from, to) in [
+        ("duration = 5.0", "duration = 0.02"),
+        ("cells = [3, 3, 1900]", "cells = [3, 3, 20]"),
+        (
+            "position = [0.054, 0.054, 68.0]",
+            "position = [0.054, 0.054, 0.3]",
+        ),
+        ("vtk = false", "vtk = true"),
+        ("inlet = { velocity = 0.0 }", "inlet = { velocity = 0.5 }"),
+    ] {
+        toml = common::edit(&toml, from, to);
+    }
+    let turbulent = common::edit(
+        &toml,
+        "coupling_interval = 10",
+        "coupling_interval = 10\nturbulence = { model = \"k_epsilon\", intensity = 0.05, length_scale = 0.01 }",
+    );
+    for (text, on) in [(toml, false), (turbulent, true)] {
+        let run = common::run_toml(&text, 1);
+        let gas = run.case.file.gas.as_ref().unwrap();
+        assert_eq!(gas.turbulence.intensity.is_some(), on);
+        let vtk = run.dir.path().join("run/vtk");
+        let last = std::fs::read_dir(&vtk)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "vti"))
+            .max()
+            .expect("a gas VTK file");
+        let body = std::fs::read_to_string(&last).unwrap();
+        for name in [
+            "turbulent_kinetic_energy",
+            "turbulent_dissipation",
+            "turbulent_viscosity",
+        ] {
+            assert_eq!(
+                body.contains(&format!("Name=\"{name}\"")),
+                on,
+                "{name} in {}",
+                last.display()
+            );
+        }
+        if on {
+            // k at the inlet's 3/2 (0.05 · 0.5 m/s)² = 9.4e-4 m²/s², positive and finite throughout.
+            let k = field(&body, "turbulent_kinetic_energy");
+            assert_eq!(k.len(), 180);
+            assert!(k.iter().all(|v| v.is_finite() && *v > 0.0), "{k:?}");
+            assert!(k.iter().any(|v| (v / 9.375e-4 - 1.0).abs() < 0.05), "{k:?}");
+        }
+    }
+}
+
+/// The values of the VTK data array `name` in `body`.
+fn field(body: &str, name: &str) -> Vec<f64> {
+    let start = body.find(&format!("Name=\"{name}\"")).unwrap();
+    let rest = &body[start..];
+    let open = rest.find('>').unwrap() + 1;
+    let close = rest.find("</DataArray>").unwrap();
+    rest[open..close]
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect()
 }

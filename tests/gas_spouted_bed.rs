@@ -47,8 +47,13 @@ fn mathur_gishler(h: f64) -> f64 {
 /// Runs the case with the jet at `jet` m/s, copies its pictures to target/verification/gas, and
 /// returns the spout metrics, the bed's weight per area and the superficial velocity.
 fn spouted(jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
+    spouted_in(CASE, jet, tag)
+}
+
+/// [`spouted`] for the case text `case`.
+fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
     std::env::set_var("DEMX_QUIET", "1");
-    let toml = common::edit(CASE, "velocity = 16.0", &format!("velocity = {jet:?}"));
+    let toml = common::edit(case, "velocity = 16.0", &format!("velocity = {jet:?}"));
     let dir = tempfile::tempdir().unwrap();
     let case = common::load_in(dir.path(), &toml).expect("the case loads");
     let run = dir.path().join("run");
@@ -135,6 +140,52 @@ fn stable_spout_with_fountain_and_annulus_circulation() {
     let u_ms = mathur_gishler(m.bed_height);
     report("above U_ms", &m, u, u_ms);
     assert!(u > 1.5 * u_ms, "U = {u} is not above U_ms = {u_ms}");
+    assert!(
+        m.open_fraction > 0.75,
+        "the spout is open {} of the time",
+        m.open_fraction
+    );
+    assert!(
+        m.fountain_height > 3.0 * D,
+        "fountain {} m",
+        m.fountain_height
+    );
+    assert!(
+        m.spout_velocity > 0.2,
+        "spout particles move at {} m/s",
+        m.spout_velocity
+    );
+    assert!(
+        m.annulus_velocity < -5e-3,
+        "annulus particles move at {} m/s",
+        m.annulus_velocity
+    );
+    assert!(
+        m.pressure_drop < w_a,
+        "ΔP {} Pa against W/A {w_a} Pa",
+        m.pressure_drop
+    );
+}
+
+/// The spouting run with the gas's k–ε model on (`turbulence = { model = "k_epsilon", … }`: 5 %
+/// intensity and ℓ = 2 mm, 0.07 of the slot's width, at the inlet; free-slip walls, so no wall
+/// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-14, the
+/// laminar run of the same build in brackets): spout open 97 % (89 %) of 2–4 s, bed 0.186 m
+/// (0.193 m), spout 0.185 m (0.186 m), fountain 0.045 m (0.049 m), particles +0.512 m/s
+/// (+0.512 m/s) up the spout and −0.091 m/s (−0.097 m/s) down the annulus, ΔP = 488 Pa = 0.634 W/A
+/// (487 Pa = 0.632 W/A). The particles' sink −2βk holds k down in the bed, so the turbulence
+/// changes the bed little. About 19 s (17 s laminar) on the shared 2-core machine.
+#[test]
+#[ignore = "minutes: run with --ignored"]
+fn stable_spout_with_k_epsilon_turbulence() {
+    let case = common::edit(
+        CASE,
+        "coupling_interval = 5",
+        "coupling_interval = 5\nturbulence = { model = \"k_epsilon\", intensity = 0.05, length_scale = 0.002 }",
+    );
+    let (m, w_a, u) = spouted_in(&case, 16.0, "k_epsilon");
+    let u_ms = mathur_gishler(m.bed_height);
+    report("above U_ms, k–ε", &m, u, u_ms);
     assert!(
         m.open_fraction > 0.75,
         "the spout is open {} of the time",

@@ -704,5 +704,60 @@ pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
     if g.max_iterations == Some(0) {
         return Err(ctx.err("gas.max_iterations", "must be at least 1"));
     }
+    turbulence(ctx, &g.turbulence)
+}
+
+/// Checks `[gas] turbulence`: k_epsilon needs the inflow's intensity and length scale; laminar
+/// takes no keys.
+fn turbulence(ctx: &Ctx, t: &super::schema::GasTurbulence) -> Result<()> {
+    use super::schema::TurbulenceModel;
+    let keys = [
+        ("intensity", t.intensity),
+        ("length_scale", t.length_scale),
+        ("time_step_fraction", t.time_step_fraction),
+    ];
+    match t.model {
+        TurbulenceModel::Laminar => {
+            if let Some((key, _)) = keys.iter().find(|(_, v)| v.is_some()) {
+                return Err(ctx.err(
+                    format!("gas.turbulence.{key}"),
+                    "only for model = \"k_epsilon\" (laminar gas has no turbulence to set)",
+                ));
+            }
+        }
+        TurbulenceModel::KEpsilon => {
+            let intensity = t.intensity.ok_or_else(|| {
+                ctx.err(
+                    "gas.turbulence.intensity",
+                    "missing: the inflow's turbulence intensity u′/u (e.g. 0.05), which sets its \
+                     k = 3/2 (I u)²",
+                )
+            })?;
+            ctx.positive("gas.turbulence.intensity", intensity)?;
+            if intensity > 1.0 {
+                return Err(ctx.err(
+                    "gas.turbulence.intensity",
+                    format!("must be ≤ 1 (u′/u), got {intensity}"),
+                ));
+            }
+            let scale = t.length_scale.ok_or_else(|| {
+                ctx.err(
+                    "gas.turbulence.length_scale",
+                    "missing: the inflow's turbulence length scale ℓ in m (e.g. 0.07 of the \
+                     inlet's width), which sets its ε = C_μ^¾ k^{3/2}/ℓ",
+                )
+            })?;
+            ctx.positive("gas.turbulence.length_scale", scale)?;
+            if let Some(f) = t.time_step_fraction {
+                ctx.positive("gas.turbulence.time_step_fraction", f)?;
+                if f > 1.0 {
+                    return Err(ctx.err(
+                        "gas.turbulence.time_step_fraction",
+                        format!("must be ≤ 1 (of the turbulence's time scale k/ε), got {f}"),
+                    ));
+                }
+            }
+        }
+    }
     Ok(())
 }

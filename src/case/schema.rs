@@ -530,6 +530,78 @@ pub struct Gas {
     pub pressure_tolerance: Option<f64>,
     /// Iteration limit of the pressure solve (default 2000).
     pub max_iterations: Option<usize>,
+    /// The turbulence model: `"laminar"` (default) or
+    /// `{ model = "k_epsilon", intensity, length_scale, time_step_fraction }`.
+    #[serde(default)]
+    pub turbulence: GasTurbulence,
+}
+
+/// Which turbulence model the gas has.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TurbulenceModel {
+    /// None: laminar gas (the default).
+    #[default]
+    Laminar,
+    /// The standard k–ε model (`fluid::turbulence`).
+    KEpsilon,
+}
+
+/// The `[gas] turbulence` key: a model's name, or a table with the model and its inflow
+/// (`case::check` says which keys each model needs).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct GasTurbulence {
+    /// The model.
+    pub model: TurbulenceModel,
+    /// The inflow's turbulence intensity u′/u (k_epsilon).
+    pub intensity: Option<f64>,
+    /// The inflow's turbulence length scale, m (k_epsilon).
+    pub length_scale: Option<f64>,
+    /// The largest gas step as a fraction of the smallest k/ε_d (k_epsilon; default 0.05).
+    pub time_step_fraction: Option<f64>,
+}
+
+/// The table form of [`GasTurbulence`], with its keys checked.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GasTurbulenceTable {
+    model: TurbulenceModel,
+    intensity: Option<f64>,
+    length_scale: Option<f64>,
+    time_step_fraction: Option<f64>,
+}
+
+impl<'de> Deserialize<'de> for GasTurbulence {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<GasTurbulence, D::Error> {
+        use serde::de::{self, IntoDeserializer};
+        struct Either;
+        impl<'de> de::Visitor<'de> for Either {
+            type Value = GasTurbulence;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "\"laminar\" or a table { model = \"k_epsilon\", intensity, length_scale }",
+                )
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<GasTurbulence, E> {
+                let model = TurbulenceModel::deserialize(v.into_deserializer())?;
+                Ok(GasTurbulence {
+                    model,
+                    ..GasTurbulence::default()
+                })
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<GasTurbulence, A::Error> {
+                let t =
+                    GasTurbulenceTable::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(GasTurbulence {
+                    model: t.model,
+                    intensity: t.intensity,
+                    length_scale: t.length_scale,
+                    time_step_fraction: t.time_step_fraction,
+                })
+            }
+        }
+        d.deserialize_any(Either)
+    }
 }
 
 /// The gas inlet: a background superficial velocity (constant or a ramp) and an optional jet.

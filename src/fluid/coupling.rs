@@ -27,8 +27,9 @@ use std::time::Instant;
 use super::drag::Closure;
 use super::grid::{Grid, Stencil};
 use super::solver::GasSolver;
+use super::turbulence::{Inflow, KEpsilon, DEFAULT_STEP_FRACTION};
 use super::voidage::{solid_volume, voidage_from_solid, Method, MIN_VOIDAGE};
-use crate::case::schema::{Gas, GasInlet};
+use crate::case::schema::{Gas, GasInlet, TurbulenceModel};
 use crate::engine::native::store::Particles;
 
 /// What the particle loop calls once per force evaluation.
@@ -202,6 +203,17 @@ impl GasPhase {
         solver.tolerance = gas.pressure_tolerance.unwrap_or(1e-8);
         solver.max_iterations = gas.max_iterations.unwrap_or(2000);
         solver.cfl = gas.cfl.unwrap_or(0.5);
+        if gas.turbulence.model == TurbulenceModel::KEpsilon {
+            let t = &gas.turbulence;
+            // case::check makes sure both are there for k_epsilon.
+            let inflow = Inflow {
+                intensity: t.intensity.unwrap_or_default(),
+                length_scale: t.length_scale.unwrap_or_default(),
+            };
+            let fraction = t.time_step_fraction.unwrap_or(DEFAULT_STEP_FRACTION);
+            let cells = solver.grid.cells();
+            solver.turbulence = Some(KEpsilon::new(cells, inflow, fraction, gas.viscosity));
+        }
         let inlet = Inlet::new(&gas.inlet, &solver.grid);
         let n = solver.grid.cells();
         GasPhase {
@@ -333,6 +345,7 @@ impl Coupling for GasPhase {
                 self.voidage(p);
                 self.solver.eps.copy_from_slice(&self.eps_new);
                 self.inlet.fill(time, &mut self.solver.inlet);
+                self.solver.start_turbulence();
                 self.gas_time = Some(time);
                 self.refresh(p);
             }

@@ -2,9 +2,10 @@
 //! bed pressure drop, Ergun's pressure drop at the simulated voidage, mean voidage, the pressure
 //! solver's iterations and residual), `series/gas_voidage.csv` (the mean voidage of each cell
 //! row), the gas fields at every particle snapshot as VTK image data (`vtk/gas_STEP.vti`, cell
-//! data: voidage, pressure, velocity, superficial velocity; `vtk/gas.pvd`), PNG charts of the
-//! pressure drop against time and against the inlet velocity with the Ergun line and the bed's
-//! weight per area (`plots/`), and the [`GasMetrics`] for `metrics.json`.
+//! data: voidage, pressure, velocity, superficial velocity, and with k–ε turbulence k, ε_d and μ_t
+//! as `turbulent_kinetic_energy`, `turbulent_dissipation`, `turbulent_viscosity`; `vtk/gas.pvd`),
+//! PNG charts of the pressure drop against time and against the inlet velocity with the Ergun
+//! line and the bed's weight per area (`plots/`), and the [`GasMetrics`] for `metrics.json`.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -430,6 +431,11 @@ fn write_vti(w: &mut dyn Write, gas: &GasPhase) -> std::io::Result<()> {
     };
     scalar(w, "voidage", &s.eps)?;
     scalar(w, "pressure", &s.p)?;
+    if let Some(t) = &s.turbulence {
+        scalar(w, "turbulent_kinetic_energy", &t.k)?;
+        scalar(w, "turbulent_dissipation", &t.dissipation)?;
+        scalar(w, "turbulent_viscosity", &t.mu_t)?;
+    }
     let vel = s.cell_velocity();
     for (name, sup) in [("velocity", false), ("superficial_velocity", true)] {
         writeln!(

@@ -233,6 +233,14 @@ impl GasSolver {
         out
     }
 
+    /// Starts the turbulence (if any) at what the inlet brings now ([`KEpsilon::start`]).
+    pub fn start_turbulence(&mut self) {
+        if let Some(mut t) = self.turbulence.take() {
+            t.start(self);
+            self.turbulence = Some(t);
+        }
+    }
+
     /// One projection step of `dt`, then the turbulence's step in the new velocities.
     pub fn step(&mut self, dt: f64) {
         self.predict(dt);

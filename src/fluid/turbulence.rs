@@ -118,6 +118,10 @@ impl Inflow {
     }
 }
 
+/// The default of [`KEpsilon::step_fraction`]: a decaying transient's k is then ≈ 4.5 % low
+/// after 5 k/ε_d (the error is first order); steady states do not depend on it.
+pub const DEFAULT_STEP_FRACTION: f64 = 0.05;
+
 /// The smallest k (m²/s²) the field starts with, where the inlet is still: k and ε_d stay positive
 /// from a positive start, and ε_d/k needs them so.
 pub const K_START_MIN: f64 = 1e-12;
