@@ -66,6 +66,53 @@ fn homogeneous_decay_follows_the_analytic_power_law() {
     );
 }
 
+/// The particles' sink S_k,p = −2βk, with C3 (ε_d/k) S_k,p in the ε_d equation (Elghobashi &
+/// Abou-Arab 1983, C3 = 1.2), in homogeneous turbulence at rest among particles: with a uniform
+/// drag coefficient β and voidage ε the model reduces to dk/dt = −ε_d − a k and
+/// dε_d/dt = −C2 ε_d²/k − C3 a ε_d, a = 2β/(ερ). Then ω = ε_d/k obeys the Riccati equation
+/// dω/dt = −α ω² − γ ω (α = C2 − 1, γ = (C3 − 1) a), and
+/// k(t) = k0 e^{−a t} [1 + (α ω0/γ)(1 − e^{−γ t})]^{−1/α}. β = 0.5 kg/(m³·s) on every face (the
+/// coupling's per-face drag, averaged per cell) at ε = 0.6 makes a ≈ 1.4/s against ω0 = 2.5/s:
+/// drag and dissipation both matter. The step is capped at a fraction f of the sinks' time scale
+/// 1/(ε_d/k + a): measured, at f = 0.005 and 0.0025, k +0.37 % and +0.18 % off after
+/// t = 5 k0/ε0 (first order). (With the cap on k/ε_d alone, as first written, the drag's a Δt
+/// went unresolved late in the run and k was +1.6 % off.) Costs < 0.1 s.
+#[test]
+fn particles_drain_the_turbulence_as_the_analytic_sink_gives() {
+    let (k0, e0): (f64, f64) = (0.02, 0.05);
+    let (c2, c3): (f64, f64) = (1.92, 1.2);
+    let (voidage, beta) = (0.6, 0.5);
+    let a = 2.0 * beta / (voidage * RHO);
+    let (alpha, gamma, w0) = (c2 - 1.0, (c3 - 1.0) * a, e0 / k0);
+    let t_end = 5.0 * k0 / e0;
+    let exact = k0
+        * (-a * t_end).exp()
+        * (1.0 + alpha * w0 / gamma * (1.0 - (-gamma * t_end).exp())).powf(-1.0 / alpha);
+    let mut errors = Vec::new();
+    for f in [0.005, 0.0025] {
+        let mut s = solver([0.01; 3], [3, 3, 4], [WallKind::FreeSlip; 2]);
+        s.eps.iter_mut().for_each(|e| *e = voidage);
+        for d in s.drag.iter_mut() {
+            d.iter_mut().for_each(|b| *b = beta);
+        }
+        let inflow = Inflow {
+            intensity: 0.05,
+            length_scale: 0.01,
+        };
+        let mut t = KEpsilon::new(s.grid.cells(), inflow, f, MU);
+        t.set_uniform(RHO, k0, e0);
+        s.turbulence = Some(t);
+        s.advance(t_end);
+        let k = s.turbulence.as_ref().unwrap().k[0];
+        let err = k / exact - 1.0;
+        println!("f = {f}: k = {k:.6e} against {exact:.6e} ({err:+.3e})");
+        errors.push(err);
+    }
+    assert!(errors[0].abs() < 5e-3, "k off by {:+.3e}", errors[0]);
+    let order = errors[0] / errors[1];
+    assert!((1.8..2.2).contains(&order), "error ratio {order:.3}, not 2");
+}
+
 /// A plane channel `width` wide (walls at x = 0 and x = width, no-slip, with wall functions),
 /// `length` long, fed with a uniform `u` carrying the turbulence `inflow` (None: laminar), run
 /// for `flows` flow-through times.
@@ -176,7 +223,7 @@ fn channel_wall_stress_follows_dean() {
 /// (1 % intensity, ℓ = 1 mm: μ_t/μ = C_μ^¼ k^½ ℓ ρ/μ = 0.045 at the inlet) stays laminar: the eddy
 /// viscosity decays downstream (the wall cells, in the viscous sublayer, dissipate k at
 /// 2 μ k/(ρ y_P²), and nothing produces it) and the velocity is the laminar solver's. Measured:
-/// the largest μ_t/μ of each 5 H of the channel falls from 1.1e-2 to 1.3e-3 at its end, and the
+/// the largest μ_t/μ of each 5 H of the channel falls from 1.1e-2 to 3.1e-4 at its end, and the
 /// velocity lies within 2.4e-4 U of the laminar run's. Costs < 0.5 s.
 #[test]
 fn little_inflow_turbulence_in_a_laminar_channel_stays_laminar() {

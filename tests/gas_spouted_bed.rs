@@ -170,11 +170,13 @@ fn stable_spout_with_fountain_and_annulus_circulation() {
 /// The spouting run with the gas's k–ε model on (`turbulence = { model = "k_epsilon", … }`: 5 %
 /// intensity and ℓ = 2 mm, 0.07 of the slot's width, at the inlet; free-slip walls, so no wall
 /// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-14, the
-/// laminar run of the same build in brackets): spout open 97 % (89 %) of 2–4 s, bed 0.186 m
-/// (0.193 m), spout 0.185 m (0.186 m), fountain 0.045 m (0.049 m), particles +0.512 m/s
-/// (+0.512 m/s) up the spout and −0.091 m/s (−0.097 m/s) down the annulus, ΔP = 488 Pa = 0.634 W/A
-/// (487 Pa = 0.632 W/A). The particles' sink −2βk holds k down in the bed, so the turbulence
-/// changes the bed little. About 19 s (17 s laminar) on the shared 2-core machine.
+/// laminar run of the same build in brackets): spout open 91 % (89 %) of 2–4 s, bed 0.190 m
+/// (0.193 m), spout 0.186 m (0.186 m), fountain 0.048 m (0.049 m), particles +0.517 m/s
+/// (+0.512 m/s) up the spout and −0.094 m/s (−0.097 m/s) down the annulus, ΔP = 484 Pa = 0.629 W/A
+/// (487 Pa = 0.632 W/A): the particles' sink −2βk holds k down in the bed, and the turbulence
+/// changes the bed little. The gas step is capped at 0.05 of the sinks' time scale, which in
+/// the bed is the drag's, 1/(2β/(ερ)) ~ 1 ms: the run costs 76 s against 17 s laminar on the
+/// shared 2-core machine.
 #[test]
 #[ignore = "minutes: run with --ignored"]
 fn stable_spout_with_k_epsilon_turbulence() {

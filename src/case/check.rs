@@ -753,7 +753,7 @@ fn turbulence(ctx: &Ctx, t: &super::schema::GasTurbulence) -> Result<()> {
                 if f > 1.0 {
                     return Err(ctx.err(
                         "gas.turbulence.time_step_fraction",
-                        format!("must be ≤ 1 (of the turbulence's time scale k/ε), got {f}"),
+                        format!("must be ≤ 1 (of the turbulence's time scale), got {f}"),
                     ));
                 }
             }

@@ -30,7 +30,8 @@
 //! both stay positive: under [`KEpsilon::stable_dt`] every new value is a positive combination of
 //! old ones plus positive sources. The time integration is first-order: in decaying homogeneous
 //! turbulence the relative error of k after a few k0/ε0 is ≈ 0.9 times the step's fraction of
-//! k/ε_d ([`KEpsilon::step_fraction`]). A steady state does not depend on the step.
+//! the sinks' time scale 1/(ε_d/k + 2β/(ερ)) ([`KEpsilon::step_fraction`]). A steady state does
+//! not depend on the step.
 //!
 //! **Boundaries.** The inlet brings k = 3/2 (I u)² and ε_d = C_μ^¾ k^{3/2}/ℓ (I the intensity, ℓ
 //! the length scale, u the interstitial inflow velocity of each face), by advection; the outlet is
@@ -126,6 +127,19 @@ pub const DEFAULT_STEP_FRACTION: f64 = 0.05;
 /// from a positive start, and ε_d/k needs them so.
 pub const K_START_MIN: f64 = 1e-12;
 
+/// The particles' drag coefficient β of cell `idx`: the mean of its six faces', kg/(m³·s).
+fn cell_drag(s: &GasSolver, idx: [usize; 3]) -> f64 {
+    let g = &s.grid;
+    let mut beta = 0.0;
+    for a in 0..3 {
+        let mut hi = idx;
+        hi[a] += 1;
+        beta += s.drag[a][g.face(a, idx[0], idx[1], idx[2])]
+            + s.drag[a][g.face(a, hi[0], hi[1], hi[2])];
+    }
+    beta / 6.0
+}
+
 /// The k–ε fields and their step.
 #[derive(Clone, Debug)]
 pub struct KEpsilon {
@@ -133,7 +147,8 @@ pub struct KEpsilon {
     pub constants: Constants,
     /// What the inlet brings.
     pub inflow: Inflow,
-    /// The largest step as a fraction of the smallest k/ε_d (the time integration's accuracy).
+    /// The largest step as a fraction of the shortest time scale of k's sinks,
+    /// 1/(ε_d/k + 2β/(ερ)) (the time integration's accuracy).
     pub step_fraction: f64,
     /// Turbulent kinetic energy per cell, m²/s².
     pub k: Vec<f64>,
@@ -273,8 +288,8 @@ impl KEpsilon {
     }
 
     /// The largest step that keeps k and ε_d positive (0.8 of the explicit advection and
-    /// diffusion's limit, cell by cell) and accurate ([`KEpsilon::step_fraction`] of the smallest
-    /// k/ε_d), s.
+    /// diffusion's limit, cell by cell) and accurate ([`KEpsilon::step_fraction`] of the shortest
+    /// time scale of k's sinks, 1/(ε_d/k + 2β/(ερ))), s.
     pub fn stable_dt(&self, s: &GasSolver) -> f64 {
         let g = &s.grid;
         let n = g.n;
@@ -288,7 +303,10 @@ impl KEpsilon {
                         .outflow_coefficients(s, [i, j, k], self.constants.sigma_k)
                         .max(self.outflow_coefficients(s, [i, j, k], self.constants.sigma_eps));
                     rate = rate.max(out / (s.eps[c] * s.rho * g.cell_volume()));
-                    time_scale = time_scale.min(self.k[c] / self.dissipation[c]);
+                    // k's sinks: dissipation at ε_d/k and the particles' drag at 2β/(ερ).
+                    let sinks = self.dissipation[c] / self.k[c]
+                        + 2.0 * cell_drag(s, [i, j, k]) / (s.eps[c] * s.rho);
+                    time_scale = time_scale.min(1.0 / sinks);
                 }
             }
         }
@@ -362,15 +380,13 @@ impl KEpsilon {
             for j in 0..g.n[1] {
                 for i in 0..g.n[0] {
                     let c = g.cell(i, j, k);
-                    let mut beta = 0.0;
                     for a in 0..3 {
                         let mut hi = [i, j, k];
                         hi[a] += 1;
                         let (f0, f1) = (g.face(a, i, j, k), g.face(a, hi[0], hi[1], hi[2]));
                         self.velocity[c][a] = 0.5 * (s.vel[a][f0] + s.vel[a][f1]);
-                        beta += s.drag[a][f0] + s.drag[a][f1];
                     }
-                    self.beta[c] = beta / 6.0;
+                    self.beta[c] = cell_drag(s, [i, j, k]);
                 }
             }
         }
