@@ -174,9 +174,10 @@ fn stable_spout_with_fountain_and_annulus_circulation() {
 /// (0.193 m), spout 0.186 m (0.186 m), fountain 0.048 m (0.049 m), particles +0.517 m/s
 /// (+0.512 m/s) up the spout and −0.094 m/s (−0.097 m/s) down the annulus, ΔP = 484 Pa = 0.629 W/A
 /// (487 Pa = 0.632 W/A): the particles' sink −2βk holds k down in the bed, and the turbulence
-/// changes the bed little. The gas step is capped at 0.05 of the sinks' time scale, which in
-/// the bed is the drag's, 1/(2β/(ερ)) ~ 1 ms: the run costs 76 s against 17 s laminar on the
-/// shared 2-core machine.
+/// changes the bed little (μ_t reaches 64 μ in the jet and averages 2 μ over the column at 4 s).
+/// The gas step is capped at 0.05 of the sinks' time scale, which in the bed is the drag's
+/// 1/(2β/(ερ)): 162 135 gas steps against 16 050 laminar, 47 s of CPU against 10.6 s (76 s
+/// against 17 s of wall time on the shared 2-core machine).
 #[test]
 #[ignore = "minutes: run with --ignored"]
 fn stable_spout_with_k_epsilon_turbulence() {
