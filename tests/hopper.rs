@@ -156,10 +156,12 @@ fn beverloo_case(d0: f64) -> String {
 /// spheres that the gate held, which is what opening it does. Four settlings would cost as much
 /// again as the four discharges and differ only by the packing's chance.
 ///
-/// Ignored: 60 000 spheres, one settling and four discharges of 1 + 0.5 + 0.3 + 0.3 s. Measured
-/// on the shared 2-core machine: the settling took 9.5 CPU-minutes, and a 2 s discharge at
-/// D₀ = 5 d had not ended after 37 CPU-minutes (hence the 1 s cap); the series needs over an
-/// hour of CPU.
+/// Measured (2026-12-14, 2 threads, 78 min wall and 65 CPU-minutes on the shared 2-core
+/// machine): ρ_b = 1518 kg/m³; W = 0.0589, 0.2124, 0.5054, 1.7338 kg/s at D₀/d = 5, 7.5, 10, 15
+/// (R² 0.9992, 0.9997, 0.9993, 0.99995 over their steady windows); C = 0.543, k = 1.64, free
+/// exponent 2.447 (R² 0.9989 on ln W against ln(D₀ − k d)).
+///
+/// Ignored: 60 000 spheres, one settling and four discharges of 1 + 0.5 + 0.3 + 0.3 s.
 #[test]
 #[ignore]
 fn beverloo_series() {
