@@ -14,8 +14,10 @@
 //! - U_mf read from the break (where the packed branch meets the plateau) lies within 15 % of
 //!   Wen & Yu (1966): Re_mf = √(33.7² + 0.0408 Ar) − 33.7, 1.7125 m/s for these spheres in air.
 //!
-//! The case is the committed `verification/cases/gas_packed_bed.toml` (1800 spheres in a 12 d
-//! square column, ramp 0 → 2.4 m/s over 2 s, held to 4.5 s). The references are computed here
+//! The cases are the committed `verification/cases/gas_packed_bed.toml` (1800 of the seed's
+//! spheres in a 12 d square column, ramp 0 → 2.4 m/s over 2 s, held to 4.5 s) and
+//! `gas_fluidised_bed.toml` (the same bed of 1 mm glass spheres, which fluidise smoothly where
+//! the seed's slug: there the plateau is checked within 2 %). The references are computed here
 //! from the run's own record (`series/gas.csv`: U and ΔP; `series/gas_voidage.csv`: the voidage
 //! of each cell row), independently of the metrics `demx` reports, which are checked against them.
 
@@ -32,22 +34,58 @@ use demx::run_folder::RunFolder;
 
 const RHO: f64 = 1.2;
 const MU: f64 = 1.8e-5;
-const D: f64 = 9e-3;
-const RHO_P: f64 = 1042.0;
 const G: f64 = 9.81;
-/// The cell height of the case's gas grid, m.
-const H: f64 = 0.018;
+
+/// A committed bed case: its spheres, column and gas grid.
+struct Bed {
+    /// The case file in verification/cases.
+    file: &'static str,
+    /// Prefix of the plots copied to target/verification/gas.
+    tag: &'static str,
+    /// Which shared run it is.
+    slot: usize,
+    /// Sphere diameter, m.
+    d: f64,
+    /// Sphere density, kg/m³.
+    rho_p: f64,
+    /// Width of the square column, m.
+    width: f64,
+    /// Cell height of the gas grid, m.
+    h: f64,
+}
+
+/// The seed's polystyrene spheres (Geldart D).
+const POLYSTYRENE: Bed = Bed {
+    file: "gas_packed_bed.toml",
+    tag: "packed_bed",
+    slot: 0,
+    d: 9e-3,
+    rho_p: 1042.0,
+    width: 0.108,
+    h: 0.018,
+};
+
+/// 1 mm glass spheres (Geldart B), the same bed scaled by d.
+const GLASS: Bed = Bed {
+    file: "gas_fluidised_bed.toml",
+    tag: "glass_bed",
+    slot: 1,
+    d: 1e-3,
+    rho_p: 2500.0,
+    width: 0.012,
+    h: 0.002,
+};
 
 /// Ergun's (1952) pressure gradient, Pa/m.
-fn ergun(eps: f64, u: f64) -> f64 {
-    150.0 * (1.0 - eps).powi(2) * MU * u / (eps.powi(3) * D * D)
-        + 1.75 * (1.0 - eps) * RHO * u * u / (eps.powi(3) * D)
+fn ergun(b: &Bed, eps: f64, u: f64) -> f64 {
+    150.0 * (1.0 - eps).powi(2) * MU * u / (eps.powi(3) * b.d * b.d)
+        + 1.75 * (1.0 - eps) * RHO * u * u / (eps.powi(3) * b.d)
 }
 
 /// Wen & Yu's (1966) minimum fluidisation velocity, m/s.
-fn wen_yu() -> f64 {
-    let ar = D.powi(3) * RHO * (RHO_P - RHO) * G / (MU * MU);
-    ((33.7f64 * 33.7 + 0.0408 * ar).sqrt() - 33.7) * MU / (RHO * D)
+fn wen_yu(b: &Bed) -> f64 {
+    let ar = b.d.powi(3) * RHO * (b.rho_p - RHO) * G / (MU * MU);
+    ((33.7f64 * 33.7 + 0.0408 * ar).sqrt() - 33.7) * MU / (RHO * b.d)
 }
 
 /// The columns of a CSV file of numbers, by header name.
@@ -61,7 +99,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (names, rows)
 }
 
-/// The committed case's run, shared by the tests (run once, on one thread).
+/// A committed case's run, shared by the tests (run once, on one thread).
 struct BedRun {
     case: Case,
     run: std::path::PathBuf,
@@ -69,13 +107,14 @@ struct BedRun {
     _dir: tempfile::TempDir,
 }
 
-fn bed_run() -> &'static BedRun {
-    static RUN: OnceLock<BedRun> = OnceLock::new();
-    RUN.get_or_init(|| {
+fn bed_run(b: &Bed) -> &'static BedRun {
+    static RUNS: [OnceLock<BedRun>; 2] = [OnceLock::new(), OnceLock::new()];
+    RUNS[b.slot].get_or_init(|| {
         std::env::set_var("DEMX_QUIET", "1");
-        let path =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/gas_packed_bed.toml");
-        let case = Case::load(&path).expect("the packed-bed case loads");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("verification/cases")
+            .join(b.file);
+        let case = Case::load(&path).expect("the bed case loads");
         let dir = tempfile::tempdir().unwrap();
         let run = dir.path().join("run");
         let folder = RunFolder::create(&run, true).unwrap();
@@ -86,7 +125,7 @@ fn bed_run() -> &'static BedRun {
         for png in ["pressure_drop_vs_velocity.png", "pressure_drop.png"] {
             std::fs::copy(
                 run.join("plots").join(png),
-                out.join(format!("packed_bed_{png}")),
+                out.join(format!("{}_{png}", b.tag)),
             )
             .unwrap();
         }
@@ -109,28 +148,18 @@ fn plateau(series: &[Vec<f64>], t: usize, dp: usize, from: f64) -> (f64, usize) 
     (held.iter().sum::<f64>() / held.len() as f64, held.len())
 }
 
-/// The bed's buoyant weight per area, from the case: every sphere is a 9 mm polystyrene one.
-fn weight_per_area(case: &Case) -> f64 {
+/// The bed's buoyant weight per area, from the case: every sphere is one of `b`'s.
+fn weight_per_area(b: &Bed, case: &Case) -> f64 {
     let n = case.spheres.len() as f64;
-    n * std::f64::consts::PI / 6.0 * D.powi(3) * (RHO_P - RHO) * G / (0.108 * 0.108)
+    n * std::f64::consts::PI / 6.0 * b.d.powi(3) * (b.rho_p - RHO) * G / (b.width * b.width)
 }
 
-/// Ergun below U_mf, U_mf from the break, the gas's force on the packed bed is ΔP·A (1 %), and
-/// the momentum balances of the fluidised bed: the gas's force on the particles is ΔP plus the
-/// momentum flux the gas loses between inlet and outlet (1 %), and that force with what the
-/// distributor and the side walls carry holds the bed's weight (1 %).
-#[test]
-fn packed_bed_follows_ergun_then_carries_its_weight() {
-    let BedRun { case, run, gas, .. } = bed_run();
-    let reported = gas.packed_bed.as_ref().expect("a packed-bed analysis");
-
-    let w_a = weight_per_area(case);
-    assert!((w_a / 601.43 - 1.0).abs() < 1e-4, "W/A = {w_a}");
-    assert!((gas.bed.weight_per_area / w_a - 1.0).abs() < 1e-12);
-
+/// Ergun's pressure drop (with the gas's acceleration under the ramp) at each sample of the
+/// record, from the row voidages of `series/gas_voidage.csv` (VERIFICATION.md §6).
+fn ergun_record(b: &Bed, case: &Case, run: &Path) -> Vec<f64> {
     let (names, series) = read_csv(&run.join("series/gas.csv"));
     let col = |name: &str| names.iter().position(|n| n == name).unwrap();
-    let (t, u, dp) = (col("time"), col("inlet_velocity"), col("pressure_drop"));
+    let (t, u) = (col("time"), col("inlet_velocity"));
     let (_, voidage) = read_csv(&run.join("series/gas_voidage.csv"));
     assert_eq!(series.len(), voidage.len());
     let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
@@ -142,40 +171,70 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
             0.0
         }
     };
-    let reference = |k: usize| -> f64 {
-        let (row, uk) = (&voidage[k], series[k][u]);
-        row[1..]
-            .iter()
-            .map(|&e| H * (ergun(e, uk) + RHO * rate(series[k][t]) / e))
-            .sum()
-    };
+    series
+        .iter()
+        .zip(&voidage)
+        .map(|(r, row)| {
+            row[1..]
+                .iter()
+                .map(|&e| b.h * (ergun(b, e, r[u]) + RHO * rate(r[t]) / e))
+                .sum()
+        })
+        .collect()
+}
 
-    // 1. Ergun below U_mf: from 0.1 m/s to 0.9 U_mf (Wen–Yu), during the ramp.
-    let u_wy = wen_yu();
-    let mut worst: (f64, f64) = (0.0, 0.0);
-    let mut checked = 0;
-    for (k, row) in series.iter().enumerate() {
-        let uk = row[u];
-        if row[t] < ramp.end && (0.1..=0.9 * u_wy).contains(&uk) {
-            let err = row[dp] / reference(k) - 1.0;
-            if err.abs() > worst.1.abs() {
-                worst = (uk, err);
+/// The largest departure of ΔP from Ergun during the ramp for U in `lo..=hi`: (samples, U, error).
+fn ergun_departure(b: &Bed, case: &Case, run: &Path, lo: f64, hi: f64) -> (usize, f64, f64) {
+    let reference = ergun_record(b, case, run);
+    let (names, series) = read_csv(&run.join("series/gas.csv"));
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let (t, u, dp) = (col("time"), col("inlet_velocity"), col("pressure_drop"));
+    let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
+    let mut worst = (0usize, 0.0f64, 0.0f64);
+    for (row, e) in series.iter().zip(&reference) {
+        if row[t] < ramp.end && (lo..=hi).contains(&row[u]) {
+            let err = row[dp] / e - 1.0;
+            if err.abs() > worst.2.abs() {
+                worst = (worst.0, row[u], err);
             }
-            checked += 1;
+            worst.0 += 1;
         }
     }
+    worst
+}
+
+/// Ergun below U_mf, U_mf from the break, the gas's force on the packed bed is ΔP·A (1 %), and
+/// the momentum balances of the fluidised bed: the gas's force on the particles is ΔP plus the
+/// momentum flux the gas loses between inlet and outlet (1 %), and that force with what the
+/// distributor and the side walls carry holds the bed's weight (1 %).
+#[test]
+fn packed_bed_follows_ergun_then_carries_its_weight() {
+    let b = &POLYSTYRENE;
+    let BedRun { case, run, gas, .. } = bed_run(b);
+    let reported = gas.packed_bed.as_ref().expect("a packed-bed analysis");
+
+    let w_a = weight_per_area(b, case);
+    assert!((w_a / 601.43 - 1.0).abs() < 1e-4, "W/A = {w_a}");
+    assert!((gas.bed.weight_per_area / w_a - 1.0).abs() < 1e-12);
+
+    let (names, series) = read_csv(&run.join("series/gas.csv"));
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let (t, u, dp) = (col("time"), col("inlet_velocity"), col("pressure_drop"));
+    let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
+
+    // 1. Ergun below U_mf: from 0.1 m/s to 0.9 U_mf (Wen–Yu), during the ramp.
+    let u_wy = wen_yu(b);
+    let (checked, at, worst) = ergun_departure(b, case, run, 0.1, 0.9 * u_wy);
     println!(
-        "Ergun: {checked} samples from 0.1 to {:.3} m/s, worst {:+.2} % at U = {:.3} m/s",
+        "Ergun: {checked} samples from 0.1 to {:.3} m/s, worst {:+.2} % at U = {at:.3} m/s",
         0.9 * u_wy,
-        100.0 * worst.1,
-        worst.0
+        100.0 * worst,
     );
     assert!(checked > 100, "{checked} samples");
     assert!(
-        worst.1.abs() < 0.05,
-        "ΔP departs from Ergun by {:+.2} % at U = {}",
-        100.0 * worst.1,
-        worst.0
+        worst.abs() < 0.05,
+        "ΔP departs from Ergun by {:+.2} % at U = {at}",
+        100.0 * worst,
     );
 
     // 2. The fluidised bed's momentum balances over the hold, from half a second after the
@@ -198,7 +257,7 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
         .map(|r| fz.iter().map(|&c| r[c]).sum::<f64>())
         .sum::<f64>()
         / held.len() as f64
-        / (0.108 * 0.108);
+        / (b.width * b.width);
     println!(
         "hold from {from} s ({samples} samples): ΔP {level:.2} Pa ({:+.2} % of W/A = {w_a:.2} Pa), \
          gas force on the particles {force:.2} Pa = ΔP + {:.2} Pa, momentum flux lost \
@@ -264,6 +323,99 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
     );
 }
 
+/// VERIFICATION.md §6 on a bed that fluidises smoothly: 1 mm glass spheres (Geldart B) in the
+/// same 12 d column (`verification/cases/gas_fluidised_bed.toml`). ΔP follows Ergun within 5 %
+/// up to 0.9 U_mf; above U_mf it levels off at W/A within 2 %; U_mf from the break lies within
+/// 15 % of Ergun's at the simulated voidage; the gas's and the bed's momentum balances hold
+/// (1 %). Wen & Yu's U_mf (0.538 m/s) is printed, not checked: its viscous coefficient stands
+/// for beds of ε_mf ≈ 0.38 (the case file says why). Measured: Ergun within 3.53 %, plateau
+/// 160.20 Pa against W/A = 160.44 Pa (−0.15 %), U_mf from the break 0.667 m/s against Ergun's
+/// 0.656 (+1.6 %) and Wen–Yu's 0.538 (+23.9 %); the distributor and the walls together carry
+/// −0.3 % (the walls' friction on the rising spheres outweighs the distributor). About 40 s on
+/// one thread.
+#[test]
+fn glass_bed_levels_off_at_its_weight() {
+    let b = &GLASS;
+    let BedRun { case, run, gas, .. } = bed_run(b);
+    let reported = gas.packed_bed.as_ref().expect("a packed-bed analysis");
+    let w_a = weight_per_area(b, case);
+    assert!((gas.bed.weight_per_area / w_a - 1.0).abs() < 1e-12);
+    let (names, series) = read_csv(&run.join("series/gas.csv"));
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let (t, u, dp) = (col("time"), col("inlet_velocity"), col("pressure_drop"));
+    let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
+    let u_wy = wen_yu(b);
+
+    // 1. Ergun during the ramp, from 0.1 to 0.9 U_mf (Wen–Yu's, the lower of the two).
+    let (checked, at, worst) = ergun_departure(b, case, run, 0.1 * u_wy, 0.9 * u_wy);
+    println!(
+        "glass: Ergun over {checked} samples, worst {:+.2} % at U = {at:.3} m/s",
+        100.0 * worst
+    );
+    assert!(checked > 50, "{checked} samples");
+    assert!(worst.abs() < 0.05, "ΔP departs from Ergun by {worst}");
+
+    // 2. The plateau, from half a second after the ramp, and the momentum balances.
+    let from = ramp.end + 0.5;
+    let (level, samples) = plateau(&series, t, dp, from);
+    let (force, _) = plateau(&series, t, col("particle_force_per_area"), from);
+    let (flux, _) = plateau(&series, t, col("momentum_flux_difference"), from);
+    let (wn, walls) = read_csv(&run.join("series/walls.csv"));
+    let wt = wn.iter().position(|n| n == "time").unwrap();
+    let fz: Vec<usize> = (0..wn.len()).filter(|&c| wn[c].ends_with("_fz")).collect();
+    let held: Vec<&Vec<f64>> = walls.iter().filter(|r| r[wt] >= from).collect();
+    let carried = -held
+        .iter()
+        .map(|r| fz.iter().map(|&c| r[c]).sum::<f64>())
+        .sum::<f64>()
+        / held.len() as f64
+        / (b.width * b.width);
+    println!(
+        "glass: plateau {level:.2} Pa over {samples} samples ({:+.2} % of W/A = {w_a:.2} Pa); gas \
+         force {force:.2} Pa, momentum flux lost {flux:.3} Pa, walls and distributor {carried:.2} Pa",
+        100.0 * (level / w_a - 1.0)
+    );
+    assert!(samples >= 40, "{samples} samples");
+    assert!(
+        (level / w_a - 1.0).abs() < 0.02,
+        "plateau {level} Pa, W/A {w_a} Pa"
+    );
+    assert!(((force - level - flux) / level).abs() < 0.01);
+    assert!(((force + carried) / w_a - 1.0).abs() < 0.01);
+    assert!((reported.plateau_pressure_drop / level - 1.0).abs() < 1e-9);
+
+    // 3. U_mf from the break against Ergun's at the voidage of the bed just before it: the U
+    // where Σ_rows h ∂p/∂z(ε_row, U) reaches the plateau (bisection).
+    let u_mf = reported.u_mf_break;
+    let (_, voidage) = read_csv(&run.join("series/gas_voidage.csv"));
+    let k = series
+        .iter()
+        .rposition(|r| r[t] < ramp.end && r[u] <= u_mf)
+        .expect("a packed sample before the break");
+    let column = |uu: f64| -> f64 { voidage[k][1..].iter().map(|&e| b.h * ergun(b, e, uu)).sum() };
+    let (mut lo, mut hi) = (0.0, 10.0 * u_wy);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if column(mid) < level {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let u_ergun = 0.5 * (lo + hi);
+    println!(
+        "glass: U_mf from the break {u_mf:.4} m/s; Ergun at the simulated voidage {u_ergun:.4} \
+         m/s ({:+.2} %; demx reports {:.4}); Wen–Yu {u_wy:.4} m/s ({:+.2} %)",
+        100.0 * (u_mf / u_ergun - 1.0),
+        reported.u_mf_ergun,
+        100.0 * (u_mf / u_wy - 1.0)
+    );
+    assert!(
+        (u_mf / u_ergun - 1.0).abs() < 0.15,
+        "U_mf {u_mf} m/s against Ergun's {u_ergun} m/s"
+    );
+}
+
 /// VERIFICATION.md §6: above U_mf ΔP levels off at the bed's weight per area within 2 %.
 /// Known to fail: −3.96 % at 2.4 m/s ≈ 1.3 U_mf (issue 7). The default test's balances say
 /// where the rest goes: the distributor carries 2.9 % of W/A and the gas's lost momentum flux
@@ -272,18 +424,20 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
 /// Variants measured with the same analysis (`demx run` on edited copies of the case): held at
 /// 2.1 m/s, −4.00 % (distributor 3.5 %); Di Felice's drag −5.13 %, Beetstra's −4.47 %; a wider,
 /// shallower bed (18 d, 2700 spheres, 6.7 d deep) −10.5 % (distributor 7.4 %, the gas bypassing
-/// through bubbles while the rest sits on the plate). Ignored until that is resolved; never
-/// passed.
+/// through bubbles while the rest sits on the plate). The same column of 1 mm glass spheres,
+/// which fluidise smoothly, meets the 2 % ([`glass_bed_levels_off_at_its_weight`]: −0.17 %).
+/// Ignored: a known failure of this slugging bed; never passed.
 #[test]
 #[ignore = "known failure: the distributor carries 3 % of the slugging bed (issue 7)"]
 fn fluidised_pressure_drop_is_the_bed_weight() {
-    let BedRun { case, run, .. } = bed_run();
+    let b = &POLYSTYRENE;
+    let BedRun { case, run, .. } = bed_run(b);
     let (names, series) = read_csv(&run.join("series/gas.csv"));
     let col = |name: &str| names.iter().position(|n| n == name).unwrap();
     let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
     let from = ramp.end + 0.5;
     let (level, _) = plateau(&series, col("time"), col("pressure_drop"), from);
-    let w_a = weight_per_area(case);
+    let w_a = weight_per_area(b, case);
     assert!(
         (level / w_a - 1.0).abs() < 0.02,
         "plateau {level} Pa, W/A {w_a} Pa"
