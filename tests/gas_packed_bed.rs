@@ -203,6 +203,47 @@ fn ergun_departure(b: &Bed, case: &Case, run: &Path, lo: f64, hi: f64) -> (usize
     worst
 }
 
+/// Time means over the hold, from `from` on, per area of the column, Pa.
+struct Hold {
+    /// ΔP.
+    level: f64,
+    /// Samples in the mean.
+    samples: usize,
+    /// The gas's force on the particles.
+    force: f64,
+    /// The momentum flux the gas brings in less what it takes out.
+    flux: f64,
+    /// What the distributor and the side walls carry.
+    carried: f64,
+}
+
+fn hold(b: &Bed, run: &Path, from: f64) -> Hold {
+    let (names, series) = read_csv(&run.join("series/gas.csv"));
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let t = col("time");
+    let (level, samples) = plateau(&series, t, col("pressure_drop"), from);
+    let (force, _) = plateau(&series, t, col("particle_force_per_area"), from);
+    let (flux, _) = plateau(&series, t, col("momentum_flux_difference"), from);
+    let (wn, walls) = read_csv(&run.join("series/walls.csv"));
+    let wt = wn.iter().position(|n| n == "time").unwrap();
+    let fz: Vec<usize> = (0..wn.len()).filter(|&c| wn[c].ends_with("_fz")).collect();
+    let held: Vec<&Vec<f64>> = walls.iter().filter(|r| r[wt] >= from).collect();
+    // The walls' series is the force on each wall: minus what it exerts on the particles.
+    let carried = -held
+        .iter()
+        .map(|r| fz.iter().map(|&c| r[c]).sum::<f64>())
+        .sum::<f64>()
+        / held.len() as f64
+        / (b.width * b.width);
+    Hold {
+        level,
+        samples,
+        force,
+        flux,
+        carried,
+    }
+}
+
 /// Ergun below U_mf, U_mf from the break, the gas's force on the packed bed is ΔP·A (1 %), and
 /// the momentum balances of the fluidised bed: the gas's force on the particles is ΔP plus the
 /// momentum flux the gas loses between inlet and outlet (1 %), and that force with what the
@@ -244,20 +285,13 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
     // ρU²(1/ε − 1), over 1 % of ΔP here). The bed: that force plus what the distributor and the
     // side walls carry is its weight.
     let from = ramp.end + 0.5;
-    let (level, samples) = plateau(&series, t, dp, from);
-    let (force, _) = plateau(&series, t, col("particle_force_per_area"), from);
-    let (flux, _) = plateau(&series, t, col("momentum_flux_difference"), from);
-    let (wn, walls) = read_csv(&run.join("series/walls.csv"));
-    let wt = wn.iter().position(|n| n == "time").unwrap();
-    let fz: Vec<usize> = (0..wn.len()).filter(|&c| wn[c].ends_with("_fz")).collect();
-    let held: Vec<&Vec<f64>> = walls.iter().filter(|r| r[wt] >= from).collect();
-    // The walls' series is the force on each wall: minus what it exerts on the particles.
-    let carried = -held
-        .iter()
-        .map(|r| fz.iter().map(|&c| r[c]).sum::<f64>())
-        .sum::<f64>()
-        / held.len() as f64
-        / (b.width * b.width);
+    let Hold {
+        level,
+        samples,
+        force,
+        flux,
+        carried,
+    } = hold(b, run, from);
     println!(
         "hold from {from} s ({samples} samples): ΔP {level:.2} Pa ({:+.2} % of W/A = {w_a:.2} Pa), \
          gas force on the particles {force:.2} Pa = ΔP + {:.2} Pa, momentum flux lost \
@@ -342,7 +376,7 @@ fn glass_bed_levels_off_at_its_weight() {
     assert!((gas.bed.weight_per_area / w_a - 1.0).abs() < 1e-12);
     let (names, series) = read_csv(&run.join("series/gas.csv"));
     let col = |name: &str| names.iter().position(|n| n == name).unwrap();
-    let (t, u, dp) = (col("time"), col("inlet_velocity"), col("pressure_drop"));
+    let (t, u) = (col("time"), col("inlet_velocity"));
     let ramp = case.file.gas.as_ref().unwrap().inlet.ramp.expect("a ramp");
     let u_wy = wen_yu(b);
 
@@ -357,19 +391,13 @@ fn glass_bed_levels_off_at_its_weight() {
 
     // 2. The plateau, from half a second after the ramp, and the momentum balances.
     let from = ramp.end + 0.5;
-    let (level, samples) = plateau(&series, t, dp, from);
-    let (force, _) = plateau(&series, t, col("particle_force_per_area"), from);
-    let (flux, _) = plateau(&series, t, col("momentum_flux_difference"), from);
-    let (wn, walls) = read_csv(&run.join("series/walls.csv"));
-    let wt = wn.iter().position(|n| n == "time").unwrap();
-    let fz: Vec<usize> = (0..wn.len()).filter(|&c| wn[c].ends_with("_fz")).collect();
-    let held: Vec<&Vec<f64>> = walls.iter().filter(|r| r[wt] >= from).collect();
-    let carried = -held
-        .iter()
-        .map(|r| fz.iter().map(|&c| r[c]).sum::<f64>())
-        .sum::<f64>()
-        / held.len() as f64
-        / (b.width * b.width);
+    let Hold {
+        level,
+        samples,
+        force,
+        flux,
+        carried,
+    } = hold(b, run, from);
     println!(
         "glass: plateau {level:.2} Pa over {samples} samples ({:+.2} % of W/A = {w_a:.2} Pa); gas \
          force {force:.2} Pa, momentum flux lost {flux:.3} Pa, walls and distributor {carried:.2} Pa",

@@ -140,6 +140,12 @@ fn stable_spout_with_fountain_and_annulus_circulation() {
     let u_ms = mathur_gishler(m.bed_height);
     report("above U_ms", &m, u, u_ms);
     assert!(u > 1.5 * u_ms, "U = {u} is not above U_ms = {u_ms}");
+    assert_spouts(&m, w_a);
+}
+
+/// A stable spout: open over 75 % of the time, a fountain above three diameters, particles up
+/// the spout and down the annulus, and ΔP below the bed's weight per area `w_a`.
+fn assert_spouts(m: &SpoutMetrics, w_a: f64) {
     assert!(
         m.open_fraction > 0.75,
         "the spout is open {} of the time",
@@ -189,29 +195,5 @@ fn stable_spout_with_k_epsilon_turbulence() {
     let (m, w_a, u) = spouted_in(&case, 16.0, "k_epsilon");
     let u_ms = mathur_gishler(m.bed_height);
     report("above U_ms, k–ε", &m, u, u_ms);
-    assert!(
-        m.open_fraction > 0.75,
-        "the spout is open {} of the time",
-        m.open_fraction
-    );
-    assert!(
-        m.fountain_height > 3.0 * D,
-        "fountain {} m",
-        m.fountain_height
-    );
-    assert!(
-        m.spout_velocity > 0.2,
-        "spout particles move at {} m/s",
-        m.spout_velocity
-    );
-    assert!(
-        m.annulus_velocity < -5e-3,
-        "annulus particles move at {} m/s",
-        m.annulus_velocity
-    );
-    assert!(
-        m.pressure_drop < w_a,
-        "ΔP {} Pa against W/A {w_a} Pa",
-        m.pressure_drop
-    );
+    assert_spouts(&m, w_a);
 }
