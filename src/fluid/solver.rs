@@ -529,8 +529,14 @@ impl GasSolver {
 
     /// The velocity at cell centres (the mean of each cell's two faces per axis), m/s.
     pub fn cell_velocity(&self) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; self.grid.cells()];
+        self.cell_velocity_into(&mut out);
+        out
+    }
+
+    /// [`GasSolver::cell_velocity`] into `out` (one entry per cell), without allocating.
+    pub fn cell_velocity_into(&self, out: &mut [[f64; 3]]) {
         let g = &self.grid;
-        let mut out = vec![[0.0; 3]; g.cells()];
         for k in 0..g.n[2] {
             for j in 0..g.n[1] {
                 for i in 0..g.n[0] {
@@ -545,7 +551,6 @@ impl GasSolver {
                 }
             }
         }
-        out
     }
 }
 

@@ -376,17 +376,11 @@ impl KEpsilon {
     /// Cell-centre velocities and per-cell drag coefficients β.
     fn gather(&mut self, s: &GasSolver) {
         let g = &s.grid;
+        s.cell_velocity_into(&mut self.velocity);
         for k in 0..g.n[2] {
             for j in 0..g.n[1] {
                 for i in 0..g.n[0] {
-                    let c = g.cell(i, j, k);
-                    for a in 0..3 {
-                        let mut hi = [i, j, k];
-                        hi[a] += 1;
-                        let (f0, f1) = (g.face(a, i, j, k), g.face(a, hi[0], hi[1], hi[2]));
-                        self.velocity[c][a] = 0.5 * (s.vel[a][f0] + s.vel[a][f1]);
-                    }
-                    self.beta[c] = cell_drag(s, [i, j, k]);
+                    self.beta[g.cell(i, j, k)] = cell_drag(s, [i, j, k]);
                 }
             }
         }

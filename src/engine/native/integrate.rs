@@ -25,11 +25,35 @@ pub(super) fn kick(
     let (w, f, t) = (&mut w[..n], &f[..n], &t[..n]);
     let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
     for i in 0..n {
-        let (im, ii) = (inv_mass[i], inv_inertia[i]);
-        for k in 0..3 {
-            v[i][k] += h * (f[i][k] * im + g[k]);
-            w[i][k] += h * t[i][k] * ii;
-        }
+        kick_one(
+            &mut v[i],
+            &mut w[i],
+            &f[i],
+            &t[i],
+            inv_mass[i],
+            inv_inertia[i],
+            h,
+            g,
+        );
+    }
+}
+
+/// The kick of one particle: v += h (F/m + g), ω += h T/I.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kick_one(
+    v: &mut [f64; 3],
+    w: &mut [f64; 3],
+    f: &[f64; 3],
+    t: &[f64; 3],
+    inv_mass: f64,
+    inv_inertia: f64,
+    h: f64,
+    g: [f64; 3],
+) {
+    for k in 0..3 {
+        v[k] += h * (f[k] * inv_mass + g[k]);
+        w[k] += h * t[k] * inv_inertia;
     }
 }
 
@@ -56,11 +80,16 @@ pub(super) fn kick_drift(
     let (inv_mass, inv_inertia, x0) = (&inv_mass[..n], &inv_inertia[..n], &x0[..n]);
     let mut max2: f64 = 0.0;
     for i in 0..n {
-        let (im, ii) = (inv_mass[i], inv_inertia[i]);
-        for k in 0..3 {
-            v[i][k] += h * (f[i][k] * im + g[k]);
-            w[i][k] += h * t[i][k] * ii;
-        }
+        kick_one(
+            &mut v[i],
+            &mut w[i],
+            &f[i],
+            &t[i],
+            inv_mass[i],
+            inv_inertia[i],
+            h,
+            g,
+        );
         let mut d2 = 0.0;
         for k in 0..3 {
             x[i][k] += dt * v[i][k];
