@@ -2,6 +2,11 @@
 //! same snapshots. The case settles 2,000 spheres into a dense bed in a box (insertion from a
 //! seed, then settling under gravity, which exercises neighbour rebuilds, the spatial reordering,
 //! tangential springs carried across rebuilds, and wall contacts), then runs 1,000 steps.
+//!
+//! The pair pass has two kernels with the same arithmetic (src/engine/native/pair_pass.rs): a
+//! step that records the dissipation computes each contact alone, the others four side by
+//! side. Recording every step or only every 250th must then give the same snapshots, bit for
+//! bit, for the linear law and for Hertz.
 
 mod common;
 
@@ -71,27 +76,28 @@ series_interval = 1.0e-3
     )
 }
 
+/// The last snapshot of a run.
+fn last(r: &common::Run) -> demx::io::frame::Frame {
+    let dir = r.dir.path().join("run/snapshots");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    read_snapshot(files.last().unwrap()).unwrap()
+}
+
+fn bits(v: &[[f64; 3]]) -> Vec<u64> {
+    v.iter().flat_map(|x| x.map(f64::to_bits)).collect()
+}
+
 #[test]
 fn one_and_two_threads_give_bitwise_identical_snapshots() {
     let toml = bed(1000);
     let a = common::run_toml(&toml, 1);
     let b = common::run_toml(&toml, 2);
-    let last = |r: &common::Run| {
-        let dir = r.dir.path().join("run/snapshots");
-        let mut files: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .collect();
-        files.sort();
-        read_snapshot(files.last().unwrap()).unwrap()
-    };
     let (fa, fb) = (last(&a), last(&b));
     assert_eq!(fa.len(), 2000);
-    let bits = |v: &[[f64; 3]]| {
-        v.iter()
-            .flat_map(|x| x.map(f64::to_bits))
-            .collect::<Vec<u64>>()
-    };
     assert_eq!(fa.id, fb.id);
     assert_eq!(
         bits(&fa.position),
@@ -114,4 +120,54 @@ fn one_and_two_threads_give_bitwise_identical_snapshots() {
         row.particle_contacts > 2000,
         "the bed did not settle into contact"
     );
+}
+
+/// The bed with the Hertz law (LIGGGHTS' Coulomb rule and contact point, no attraction).
+fn hertz_bed(steps: u64) -> String {
+    let toml = common::edit(
+        &bed(steps),
+        "law = \"linear\"\nattraction = false",
+        "law = \"hertz\"\nattraction = false\ncoulomb_limit = \"spring\"\nlever_arm = \"overlap_midpoint\"",
+    );
+    let linear = "friction = 0.5\nkn = 1.0e4\ndamping_n = 0.33040503\ndamping_t = 0.17660892";
+    let toml = toml.replace(linear, "friction = 0.5\nrestitution = 0.5");
+    toml.replace(
+        "density = 2500.0",
+        "density = 2500.0\nyoungs_modulus = 5.0e6\npoisson_ratio = 0.25",
+    )
+}
+
+#[test]
+fn single_and_batched_contacts_give_bitwise_identical_snapshots() {
+    for (law, toml) in [("linear", bed(1000)), ("hertz", hertz_bed(1000))] {
+        // Every step records (and so measures the dissipation) against every 250th.
+        let every = common::edit(
+            &toml,
+            "series_interval = 1.0e-3",
+            "series_interval = 4.0e-6",
+        );
+        let a = common::run_toml(&toml, 2);
+        let b = common::run_toml(&every, 2);
+        let (fa, fb) = (last(&a), last(&b));
+        assert_eq!(fa.len(), 2000);
+        assert_eq!(fa.id, fb.id, "{law}");
+        assert_eq!(
+            bits(&fa.position),
+            bits(&fb.position),
+            "{law}: positions differ"
+        );
+        assert_eq!(
+            bits(&fa.velocity),
+            bits(&fb.velocity),
+            "{law}: velocities differ"
+        );
+        assert_eq!(bits(&fa.spin), bits(&fb.spin), "{law}: spins differ");
+        let rows = b.traj.series.len();
+        assert!(rows >= 1000, "{law}: not every step recorded ({rows} rows)");
+        let contacts = b.traj.series.last().unwrap().particle_contacts;
+        assert!(
+            contacts > 2000,
+            "{law}: the bed did not settle into contact ({contacts})"
+        );
+    }
 }

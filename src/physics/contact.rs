@@ -20,6 +20,7 @@
 //!   equals the seed's t = v_s/|v_s| whenever the slip direction is steady.
 
 use super::conversions::SQRT_FIVE_OVER_SIX;
+use super::real::Real;
 
 /// Where the contact point lies, for the slip velocity and the torque.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -32,49 +33,65 @@ pub enum LeverArm {
     OverlapMidpoint,
 }
 
-/// The coefficients a normal law gives at one overlap.
+/// The coefficients a normal law gives at one overlap (per lane, for [`Lanes`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Coefficients {
+pub struct Coefficients<T = f64> {
     /// Elastic normal force, N (k_n δ for the linear law).
-    pub elastic: f64,
+    pub elastic: T,
     /// Normal dashpot, N·s/m.
-    pub gamma_n: f64,
+    pub gamma_n: T,
     /// Tangential stiffness, N/m.
-    pub k_t: f64,
+    pub k_t: T,
+    /// 1/k_t, m/N, or 0 where k_t = 0 ([`compliance`]): resets the spring while sliding.
+    pub inv_k_t: T,
     /// Tangential dashpot, N·s/m.
-    pub gamma_t: f64,
+    pub gamma_t: T,
 }
 
 /// Parameters of one material pair under the linear law (all absolute, SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LinearParams {
+pub struct LinearParams<T = f64> {
     /// Normal stiffness, N/m.
-    pub k_n: f64,
+    pub k_n: T,
     /// Tangential stiffness, N/m.
-    pub k_t: f64,
+    pub k_t: T,
     /// Normal dashpot, N·s/m.
-    pub eta_n: f64,
+    pub eta_n: T,
     /// Tangential dashpot, N·s/m.
-    pub eta_t: f64,
+    pub eta_t: T,
 }
 
 /// Parameters of one material pair under the Hertz law (LIGGGHTS `model hertz`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HertzParams {
+pub struct HertzParams<T = f64> {
     /// Effective Young's modulus E*, Pa.
-    pub e_star: f64,
+    pub e_star: T,
     /// Effective shear modulus G*, Pa.
-    pub g_star: f64,
+    pub g_star: T,
     /// β = ln e / √(ln² e + π²) (≤ 0).
-    pub beta: f64,
+    pub beta: T,
 }
 
-/// Linear normal part (seed eq. 1): elastic force k_n δ and a constant dashpot.
-pub fn linear_coefficients(p: &LinearParams, overlap: f64) -> Coefficients {
+/// 1/k_t where k_t > 0, else 0 (a law without a tangential spring has nothing to reset).
+#[inline(always)]
+pub fn compliance<T: Real>(k_t: T) -> T {
+    let zero = T::splat(0.0);
+    T::select(k_t.gt(zero), T::splat(1.0) / k_t, zero)
+}
+
+/// Linear normal part (seed eq. 1): elastic force k_n δ and a constant dashpot. `inv_k_t` is
+/// [`compliance`]`(p.k_t)`, a constant of the pair that the caller computes once.
+#[inline(always)]
+pub fn linear_coefficients<T: Real>(
+    p: &LinearParams<T>,
+    inv_k_t: T,
+    overlap: T,
+) -> Coefficients<T> {
     Coefficients {
         elastic: p.k_n * overlap,
         gamma_n: p.eta_n,
         k_t: p.k_t,
+        inv_k_t,
         gamma_t: p.eta_t,
     }
 }
@@ -82,27 +99,36 @@ pub fn linear_coefficients(p: &LinearParams, overlap: f64) -> Coefficients {
 /// Hertz–Mindlin part with LIGGGHTS' definitions (LIGGGHTS-PUBLIC `src/normal_model_hertz.h`):
 /// S_n = 2E*√(R*δ), S_t = 8G*√(R*δ), F_el = 4/3 E*√(R*δ) δ, k_t = S_t,
 /// γ_n = −2√(5/6) β √(S_n m*), γ_t = −2√(5/6) β √(S_t m*).
-pub fn hertz_coefficients(p: &HertzParams, overlap: f64, r_eff: f64, m_eff: f64) -> Coefficients {
+#[inline(always)]
+pub fn hertz_coefficients<T: Real>(
+    p: &HertzParams<T>,
+    overlap: T,
+    r_eff: T,
+    m_eff: T,
+) -> Coefficients<T> {
     let root = (r_eff * overlap).sqrt();
-    let s_n = 2.0 * p.e_star * root;
-    let s_t = 8.0 * p.g_star * root;
+    let s_n = T::splat(2.0) * p.e_star * root;
+    let s_t = T::splat(8.0) * p.g_star * root;
+    let damping = T::splat(-2.0 * SQRT_FIVE_OVER_SIX) * p.beta;
     Coefficients {
-        elastic: 4.0 / 3.0 * p.e_star * root * overlap,
-        gamma_n: -2.0 * SQRT_FIVE_OVER_SIX * p.beta * (s_n * m_eff).sqrt(),
+        elastic: T::splat(4.0 / 3.0) * p.e_star * root * overlap,
+        gamma_n: damping * (s_n * m_eff).sqrt(),
         k_t: s_t,
-        gamma_t: -2.0 * SQRT_FIVE_OVER_SIX * p.beta * (s_t * m_eff).sqrt(),
+        inv_k_t: compliance(s_t),
+        gamma_t: damping * (s_t * m_eff).sqrt(),
     }
 }
 
 /// Normal force magnitude F_n = elastic + γ_n v_n (positive = repulsive), clipped at zero when
 /// attraction is not allowed.
 #[inline(always)]
-pub fn normal_force(c: &Coefficients, v_n: f64, attraction: bool) -> f64 {
+pub fn normal_force<T: Real>(c: &Coefficients<T>, v_n: T, attraction: bool) -> T {
     let f = c.elastic + c.gamma_n * v_n;
-    if attraction || f > 0.0 {
+    if attraction {
         f
     } else {
-        0.0
+        let zero = T::splat(0.0);
+        T::select(f.gt(zero), f, zero)
     }
 }
 
@@ -128,28 +154,28 @@ pub enum CoulombLimit {
 /// force (seed eq. 5).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn tangential_force(
-    c: &Coefficients,
-    shear: &mut [f64; 3],
-    n: &[f64; 3],
-    v_t: &[f64; 3],
-    f_n: f64,
-    mu: f64,
-    dt: f64,
+pub fn tangential_force<T: Real>(
+    c: &Coefficients<T>,
+    shear: &mut [T; 3],
+    n: &[T; 3],
+    v_t: &[T; 3],
+    f_n: T,
+    mu: T,
+    dt: T,
     limit_rule: CoulombLimit,
-) -> [f64; 3] {
+) -> [T; 3] {
     for k in 0..3 {
-        shear[k] += v_t[k] * dt;
+        shear[k] = shear[k] + v_t[k] * dt;
     }
     // Keep the spring in the current tangent plane (LIGGGHTS projects without rescaling).
     let along = shear[0] * n[0] + shear[1] * n[1] + shear[2] * n[2];
     for k in 0..3 {
-        shear[k] -= along * n[k];
+        shear[k] = shear[k] - along * n[k];
     }
     let limit = mu * f_n.abs();
     // Written without data-dependent branches: in a dense packing sticking and sliding contacts
-    // alternate at random, and a mispredicted branch here cost more than the division.
-    let inv_kt = if c.k_t > 0.0 { 1.0 / c.k_t } else { 0.0 };
+    // alternate at random, and a mispredicted branch here cost more than the division; it is
+    // also what lets four contacts go through it side by side.
     let spring = [-c.k_t * shear[0], -c.k_t * shear[1], -c.k_t * shear[2]];
     let trial = match limit_rule {
         CoulombLimit::Total => [
@@ -160,21 +186,21 @@ pub fn tangential_force(
         CoulombLimit::Spring => spring,
     };
     let size = (trial[0] * trial[0] + trial[1] * trial[1] + trial[2] * trial[2]).sqrt();
-    let sliding = size > limit;
+    let sliding = size.gt(limit);
     // Sliding (seed eqs. 4–6): scale to μ|F_n|; the spring alone then carries the limited force
     // (DESIGN.md: "the spring is reset to match the limited force"). Folding the dashpot into the
     // reset spring as well (LAMMPS, Luding 2008) leaves a spring pulling along the slip whenever
     // γ_t|v_t| > μ|F_n| — the first steps of every Hertz contact — and the next step then sticks
     // below the limit, losing 16 % of the friction impulse in Chung & Ooi's test 6.
-    let ratio = if sliding { limit / size } else { 1.0 };
-    let mut f = [0.0; 3];
+    let ratio = T::select(sliding, limit / size, T::splat(1.0));
+    let mut f = [T::splat(0.0); 3];
     for k in 0..3 {
         let capped = trial[k] * ratio;
-        shear[k] = if sliding { -capped * inv_kt } else { shear[k] };
+        shear[k] = T::select(sliding, -capped * c.inv_k_t, shear[k]);
         // Sticking under LIGGGHTS' rule: the dashpot is added to the spring, uncapped.
-        f[k] = match (limit_rule, sliding) {
-            (CoulombLimit::Spring, false) => spring[k] - c.gamma_t * v_t[k],
-            _ => capped,
+        f[k] = match limit_rule {
+            CoulombLimit::Spring => T::select(sliding, capped, spring[k] - c.gamma_t * v_t[k]),
+            CoulombLimit::Total => capped,
         };
     }
     f
@@ -190,6 +216,7 @@ mod tests {
             elastic: 1.0,
             gamma_n: 2.0,
             k_t: 0.0,
+            inv_k_t: compliance(0.0),
             gamma_t: 0.0,
         };
         assert_eq!(normal_force(&c, -1.0, true), -1.0);
@@ -203,6 +230,7 @@ mod tests {
             elastic: 10.0,
             gamma_n: 0.0,
             k_t: 100.0,
+            inv_k_t: compliance(100.0),
             gamma_t: 1.0,
         };
         for rule in [CoulombLimit::Total, CoulombLimit::Spring] {
@@ -222,6 +250,7 @@ mod tests {
             elastic: 1.0,
             gamma_n: 0.0,
             k_t: 100.0,
+            inv_k_t: compliance(100.0),
             gamma_t: 10.0,
         };
         let v_t = [1.0, 0.0, 0.0];
@@ -245,6 +274,7 @@ mod tests {
             elastic: 10.0,
             gamma_n: 0.0,
             k_t: 1.0,
+            inv_k_t: compliance(1.0),
             gamma_t: 0.0,
         };
         let mut shear = [0.0, 0.0, 0.3];

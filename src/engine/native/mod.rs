@@ -8,7 +8,9 @@
 
 pub mod guard;
 mod integrate;
+mod law;
 pub mod neighbor;
+mod pair_pass;
 pub mod record;
 pub mod sim;
 pub mod store;

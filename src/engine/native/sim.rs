@@ -15,7 +15,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::integrate;
+use super::law::{contact, dissipation_rate, LawParams};
 use super::neighbor::{build, cell_order, CellGrid, PairList, BLOCK};
+use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
 
 /// Particles near walls handled together in the wall pass (fixed, for determinism).
 const WALL_BLOCK: usize = 128;
@@ -25,51 +27,8 @@ use crate::geometry::mesh::MeshContact;
 use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::io::checkpoint::{PairSpring, ParticleState, SimState, WallSpring};
-use crate::physics::contact::{
-    hertz_coefficients, linear_coefficients, normal_force, tangential_force, Coefficients,
-    CoulombLimit, HertzParams, LeverArm, LinearParams,
-};
-
-/// The parameters of one material pair, flattened for the force loop.
-#[derive(Clone, Copy, Debug, Default)]
-struct LawParams {
-    k_n: f64,
-    k_t: f64,
-    eta_n: f64,
-    eta_t: f64,
-    e_star: f64,
-    g_star: f64,
-    beta: f64,
-    mu: f64,
-}
-
-impl LawParams {
-    #[inline(always)]
-    fn coefficients(&self, hertz: bool, overlap: f64, r_eff: f64, m_eff: f64) -> Coefficients {
-        if hertz {
-            hertz_coefficients(
-                &HertzParams {
-                    e_star: self.e_star,
-                    g_star: self.g_star,
-                    beta: self.beta,
-                },
-                overlap,
-                r_eff,
-                m_eff,
-            )
-        } else {
-            linear_coefficients(
-                &LinearParams {
-                    k_n: self.k_n,
-                    k_t: self.k_t,
-                    eta_n: self.eta_n,
-                    eta_t: self.eta_t,
-                },
-                overlap,
-            )
-        }
-    }
-}
+use crate::physics::contact::{Coefficients, CoulombLimit, LeverArm};
+use crate::physics::real::{add_to, cross, dot, sub};
 
 /// The tangential spring of one particle–wall contact.
 #[derive(Clone, Copy, Debug)]
@@ -163,11 +122,11 @@ pub enum Alarm {
 }
 
 /// The largest overlap beyond the limit seen in one block: (fraction, particle, other).
-type Worst = Option<(f64, u32, Touching)>;
+pub(super) type Worst = Option<(f64, u32, Touching)>;
 
 /// Keeps the larger of two block results; the earlier block wins a tie, so the choice does not
 /// depend on the thread count.
-fn worse(a: Worst, b: Worst) -> Worst {
+pub(super) fn worse(a: Worst, b: Worst) -> Worst {
     match (a, b) {
         (Some(x), Some(y)) if y.0 > x.0 => Some(y),
         (Some(x), _) => Some(x),
@@ -248,374 +207,16 @@ pub struct Simulation {
     pub coupling: Box<dyn crate::fluid::Coupling>,
 }
 
-fn flatten(p: Option<&crate::case::PairParams>) -> LawParams {
-    let Some(p) = p else {
-        return LawParams::default();
-    };
-    let mut out = LawParams {
-        mu: p.mu,
-        ..LawParams::default()
-    };
-    if let Some(l) = p.linear {
-        out.k_n = l.k_n;
-        out.k_t = l.k_t;
-        out.eta_n = l.eta_n;
-        out.eta_t = l.eta_t;
-    }
-    if let Some(h) = p.hertz {
-        out.e_star = h.e_star;
-        out.g_star = h.g_star;
-        out.beta = h.beta;
-    }
-    out
-}
-
-#[inline(always)]
-fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline(always)]
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline(always)]
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline(always)]
-fn add_to(a: &mut [f64; 3], b: &[f64; 3]) {
-    a[0] += b[0];
-    a[1] += b[1];
-    a[2] += b[2];
-}
-
-/// The relative velocity split, the contact forces, and the torque arm of one contact.
-/// Returns (force on i, n × F_t, F_n, the law's coefficients at this overlap).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn contact(
-    law: &LawParams,
-    hertz: bool,
-    attraction: bool,
-    n: &[f64; 3],
-    overlap: f64,
-    v_rel: &[f64; 3],
-    r_eff: f64,
-    m_eff: f64,
-    shear: &mut [f64; 3],
-    dt: f64,
-    coulomb: CoulombLimit,
-) -> ([f64; 3], [f64; 3], f64, Coefficients) {
-    let v_n = dot(v_rel, n);
-    let v_t = [
-        v_rel[0] - v_n * n[0],
-        v_rel[1] - v_n * n[1],
-        v_rel[2] - v_n * n[2],
-    ];
-    let c = law.coefficients(hertz, overlap, r_eff, m_eff);
-    let f_n = normal_force(&c, v_n, attraction);
-    let f_t = tangential_force(&c, shear, n, &v_t, f_n, law.mu, dt, coulomb);
-    let f = [
-        -f_n * n[0] + f_t[0],
-        -f_n * n[1] + f_t[1],
-        -f_n * n[2] + f_t[2],
-    ];
-    (f, cross(n, &f_t), f_n, c)
-}
-
-/// The rate at which one contact dissipates energy, W: the power the contact force takes out of
-/// the relative motion, less what goes into its springs. Normal: (F_n − F_elastic)·δ̇ (the dashpot,
-/// or the spring energy lost while the force is clipped at zero); tangential: −F_t·v_t less the
-/// change of the spring energy ½k_t|ξ|² over the step (the dashpot while sticking, Coulomb sliding
-/// when the spring is reset). At steady state in a mill their sum over all contacts balances the
-/// drive power τω (VERIFICATION.md §5), a check that the contact bookkeeping loses nothing.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn dissipation_rate(
-    f: &[f64; 3],
-    f_n: f64,
-    c: &Coefficients,
-    n: &[f64; 3],
-    v_rel: &[f64; 3],
-    shear_before: &[f64; 3],
-    shear_after: &[f64; 3],
-    dt: f64,
-) -> f64 {
-    let v_n = dot(v_rel, n);
-    // −F·v_rel over the contact: the normal part of F on i is −F_n n, so −F·v_rel = F_n v_n − F_t·v_t.
-    let work = -dot(f, v_rel);
-    let spring = 0.5 * c.k_t * (dot(shear_after, shear_after) - dot(shear_before, shear_before));
-    debug_assert!(f_n.is_finite());
-    work - c.elastic * v_n - spring / dt
-}
-
-/// The force and torque a pair gives its partner j, N and N·m.
-type Share = [[f64; 3]; 2];
-
-/// What every block of the pair pass reads: the particles (each array of the same length) and
-/// the law.
-struct PairPass<'a> {
-    id: &'a [u64],
-    pos: &'a [[f64; 3]],
-    vel: &'a [[f64; 3]],
-    omega: &'a [[f64; 3]],
-    radius: &'a [f64],
-    mass: &'a [f64],
-    material: &'a [u32],
-    list: &'a PairList,
-    pp: &'a [LawParams],
-    nm: usize,
-    attraction: bool,
-    dt: f64,
-    lever: f64,
-    measuring: bool,
-    limit: f64,
-}
-
-/// One block of rows `lo..hi` of the pair pass, with its pairs' springs, the shares of its
-/// crossing pairs (in pair order) and its particles' forces and torques.
-struct PairJob<'a> {
-    lo: usize,
-    hi: usize,
-    shear: &'a mut [[f64; 3]],
-    touch: &'a mut [u8],
-    share: &'a mut [Share],
-    force: &'a mut [[f64; 3]],
-    torque: &'a mut [[f64; 3]],
-}
-
-/// The kernel of one block of the pair pass.
-type PairKernel = fn(&PairPass, PairJob) -> (u64, f64, Worst);
-
-/// One kernel per law and Coulomb rule, so that neither is decided again per contact; on an
-/// x86-64 CPU with AVX2, the same kernels compiled for it ([`avx2`]).
-fn pair_kernel(hertz: bool, coulomb: CoulombLimit) -> PairKernel {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        return avx2::pair_kernel(hertz, coulomb);
-    }
-    match (hertz, coulomb) {
-        (false, CoulombLimit::Spring) => pair_block::<false, true>,
-        (false, CoulombLimit::Total) => pair_block::<false, false>,
-        (true, CoulombLimit::Spring) => pair_block::<true, true>,
-        (true, CoulombLimit::Total) => pair_block::<true, false>,
-    }
-}
-
-/// [`pair_block`] compiled with AVX2 enabled. The three-operand VEX forms of the same SSE
-/// arithmetic spare most of the register copies the two-operand forms need, and the wider
-/// registers spill less. FMA is not enabled, and Rust never contracts a·b + c by itself, so
-/// every floating-point operation is the same IEEE operation as in the baseline kernel and
-/// the results are bitwise the same on any x86-64 CPU, with AVX2 or without.
-#[cfg(target_arch = "x86_64")]
-mod avx2 {
-    use super::{pair_block, CoulombLimit, PairJob, PairKernel, PairPass, Worst};
-
-    #[target_feature(enable = "avx2")]
-    fn block<const HERTZ: bool, const SPRING: bool>(
-        ctx: &PairPass,
-        job: PairJob,
-    ) -> (u64, f64, Worst) {
-        pair_block::<HERTZ, SPRING>(ctx, job)
-    }
-
-    /// The AVX2 kernels; only for a CPU that has AVX2.
-    pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit) -> PairKernel {
-        assert!(std::arch::is_x86_feature_detected!("avx2"));
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
-        // CPU running it supports AVX2, which the assertion above has just checked (and the
-        // caller before it); the kernels are otherwise ordinary safe code.
-        match (hertz, coulomb) {
-            (false, CoulombLimit::Spring) => |c, j| unsafe { block::<false, true>(c, j) },
-            (false, CoulombLimit::Total) => |c, j| unsafe { block::<false, false>(c, j) },
-            (true, CoulombLimit::Spring) => |c, j| unsafe { block::<true, true>(c, j) },
-            (true, CoulombLimit::Total) => |c, j| unsafe { block::<true, false>(c, j) },
-        }
-    }
-}
-
-/// The contacts of one block of rows, for the Hertz law or the linear one (`HERTZ`) and the
-/// Coulomb rule [`CoulombLimit::Spring`] or [`CoulombLimit::Total`] (`SPRING`). Returns the
-/// block's contact count, dissipation rate (when measuring) and worst overlap.
-///
-/// Partners inside the block get their share here, in row order; the others through the
-/// block's share slots and the gather. The arithmetic of each contact is [`contact`]'s, in the same
-/// order whatever the kernel, so every kernel gives what one general loop gives, bit for bit.
-#[inline(always)]
-fn pair_block<const HERTZ: bool, const SPRING: bool>(
-    ctx: &PairPass,
-    job: PairJob,
-) -> (u64, f64, Worst) {
-    let PairPass {
-        id,
-        pos,
-        vel,
-        omega,
-        radius,
-        mass,
-        material,
-        list,
-        pp,
-        nm,
-        attraction,
-        dt,
-        lever,
-        measuring,
-        limit,
-    } = *ctx;
-    let PairJob {
-        lo,
-        hi,
-        shear,
-        touch,
-        share,
-        force,
-        torque,
-    } = job;
-    // Every per-particle array cut to the same length: one bounds check on a partner j then
-    // covers them all.
-    let n = pos.len();
-    let (id, vel, omega) = (&id[..n], &vel[..n], &omega[..n]);
-    let (radius, mass, material) = (&radius[..n], &mass[..n], &material[..n]);
-    let coulomb = if SPRING {
-        CoulombLimit::Spring
-    } else {
-        CoulombLimit::Total
-    };
-    let base = list.row_start[lo] as usize;
-    let starts = &list.row_start[lo..=hi];
-    let mut contacts = 0u64;
-    let mut power = 0.0;
-    let mut worst: Worst = None;
-    let mut slots_used = 0;
-    force.fill([0.0; 3]);
-    torque.fill([0.0; 3]);
-    for (i, row) in (lo..hi).zip(starts.windows(2)) {
-        let pi = pos[i];
-        let vi = vel[i];
-        let wi = omega[i];
-        let ri = radius[i];
-        let mi = mass[i];
-        let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
-        let mut fi = [0.0; 3];
-        let mut ti = [0.0; 3];
-        let (q0, q1) = (row[0] as usize, row[1] as usize);
-        let (p0, p1) = (q0 - base, q1 - base);
-        // The row's slices, all of the row's length, indexed together (cheaper than zipping).
-        let js = &list.j[q0..q1];
-        let len = js.len();
-        let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
-        for k in 0..len {
-            let j = js[k] as usize;
-            let (shear, touch) = (&mut shear[k], &mut touch[k]);
-            // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
-            // next one of the block's.
-            let crossing = j >= hi;
-            let slot = slots_used;
-            slots_used += usize::from(crossing);
-            let d = sub(&pos[j], &pi);
-            let d2 = dot(&d, &d);
-            let rj = radius[j];
-            let rs = ri + rj;
-            if d2 >= rs * rs {
-                // A contact that just ended: forget its spring and its share for j (the gather
-                // adds every pair's share without testing).
-                if *touch != 0 {
-                    if measuring && !HERTZ {
-                        // The spring's energy is lost when the contact ends.
-                        let k_t = row_law[material[j] as usize].k_t;
-                        power += 0.5 * k_t * dot(shear, shear) / dt;
-                    }
-                    *touch = 0;
-                    *shear = [0.0; 3];
-                    if crossing {
-                        share[slot] = [[0.0; 3]; 2];
-                    }
-                }
-                continue;
-            }
-            contacts += 1;
-            *touch = 1;
-            let dist = d2.sqrt();
-            let inv = 1.0 / dist;
-            let nv = [d[0] * inv, d[1] * inv, d[2] * inv];
-            let overlap = rs - dist;
-            // One comparison per contact: the guard against a time step too large or a
-            // stiffness too low costs next to nothing.
-            let rmin = ri.min(rj);
-            if overlap > limit * rmin {
-                let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
-                worst = worse(worst, here);
-            }
-            let ci = ri - lever * overlap;
-            let cj = rj - lever * overlap;
-            let vj = vel[j];
-            let wj = omega[j];
-            let w = [
-                ci * wi[0] + cj * wj[0],
-                ci * wi[1] + cj * wj[1],
-                ci * wi[2] + cj * wj[2],
-            ];
-            let wxn = cross(&w, &nv);
-            let v_rel = [
-                vi[0] - vj[0] + wxn[0],
-                vi[1] - vj[1] + wxn[1],
-                vi[2] - vj[2] + wxn[2],
-            ];
-            let law = &row_law[material[j] as usize];
-            // Only Hertz needs R* and m* (two divisions per contact).
-            let (r_eff, m_eff) = if HERTZ {
-                (ri * rj / rs, mi * mass[j] / (mi + mass[j]))
-            } else {
-                (0.0, 0.0)
-            };
-            let before = *shear;
-            let (f, nft, f_n, c) = contact(
-                law, HERTZ, attraction, &nv, overlap, &v_rel, r_eff, m_eff, shear, dt, coulomb,
-            );
-            if measuring {
-                power += dissipation_rate(&f, f_n, &c, &nv, &v_rel, &before, shear, dt);
-            }
-            add_to(&mut fi, &f);
-            ti[0] += ci * nft[0];
-            ti[1] += ci * nft[1];
-            ti[2] += ci * nft[2];
-            let fjk = [-f[0], -f[1], -f[2]];
-            let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
-            // j − lo is inside this block's arrays exactly when j < hi.
-            match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
-                (Some(fo), Some(to)) => {
-                    add_to(fo, &fjk);
-                    add_to(to, &tjk);
-                }
-                _ => {
-                    share[slot] = [fjk, tjk];
-                }
-            }
-        }
-        add_to(&mut force[i - lo], &fi);
-        add_to(&mut torque[i - lo], &ti);
-    }
-    (contacts, power, worst)
-}
-
 impl Simulation {
     /// A simulation at t = 0 of the case's initial state.
     pub fn new(case: &Case) -> Simulation {
         let particles = Particles::new(&case.spheres, &case.materials);
         let n = case.materials.len();
         let pp = (0..n * n)
-            .map(|k| flatten(case.pairs.particle[k].as_ref()))
+            .map(|k| LawParams::of(case.pairs.particle[k].as_ref()))
             .collect();
         let pw = (0..n * n)
-            .map(|k| flatten(case.pairs.wall[k].as_ref()))
+            .map(|k| LawParams::of(case.pairs.wall[k].as_ref()))
             .collect();
         Simulation {
             particles,
@@ -953,7 +554,7 @@ impl Simulation {
                 });
             }
         }
-        let kernel = pair_kernel(self.hertz, self.coulomb);
+        let kernel = pair_kernel(self.hertz, self.coulomb, self.measuring);
         let (contacts, power, worst) = jobs
             .into_par_iter()
             .map(|job| kernel(&ctx, job))

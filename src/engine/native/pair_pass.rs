@@ -1,0 +1,719 @@
+//! The particle–particle contacts of one pair block: the distance test over the block's listed
+//! pairs, each contact's force and torque, and their sums onto the block's particles (partners in
+//! another block get a share, gathered afterwards in pair order; see [`super::sim`]).
+//!
+//! Two kernels do the same arithmetic. [`batched`], the one a step uses, gathers the contacts it
+//! finds, [`BATCH`] at a time, computes them [`LANES`] side by side with the law's own code (on
+//! [`Lanes`]), and then adds them up one by one in the order it found them. [`scalar`] computes
+//! each contact as it finds it, and measures the dissipation on the steps that record it. Each
+//! lane does the IEEE operations the scalar code does, and the sums run in the same order, so the
+//! two kernels, and a step that measures and one that does not, give bitwise the same forces.
+
+use super::law::{contact_forces, dissipation_rate, LawParams};
+use super::neighbor::PairList;
+use super::sim::{worse, Touching, Worst};
+use crate::physics::contact::{Coefficients, CoulombLimit};
+use crate::physics::real::{add_to, cross, dot, sub, Lanes, Real, LANES};
+
+/// The force and torque a pair gives its partner j, N and N·m.
+pub(super) type Share = [[f64; 3]; 2];
+
+/// What every block of the pair pass reads: the particles (each array of the same length) and
+/// the law.
+pub(super) struct PairPass<'a> {
+    pub id: &'a [u64],
+    pub pos: &'a [[f64; 3]],
+    pub vel: &'a [[f64; 3]],
+    pub omega: &'a [[f64; 3]],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    pub material: &'a [u32],
+    pub list: &'a PairList,
+    pub pp: &'a [LawParams],
+    pub nm: usize,
+    pub attraction: bool,
+    pub dt: f64,
+    pub lever: f64,
+    pub measuring: bool,
+    pub limit: f64,
+}
+
+/// One block of rows `lo..hi` of the pair pass, with its pairs' springs, the shares of its
+/// crossing pairs (in pair order) and its particles' forces and torques.
+pub(super) struct PairJob<'a> {
+    pub lo: usize,
+    pub hi: usize,
+    pub shear: &'a mut [[f64; 3]],
+    pub touch: &'a mut [u8],
+    pub share: &'a mut [Share],
+    pub force: &'a mut [[f64; 3]],
+    pub torque: &'a mut [[f64; 3]],
+}
+
+/// The kernel of one block of the pair pass. Returns the block's contact count, dissipation
+/// rate (when measuring) and worst overlap.
+pub(super) type PairKernel = fn(&PairPass, PairJob) -> (u64, f64, Worst);
+
+/// One kernel per law and Coulomb rule, so that neither is decided again per contact: the
+/// [`scalar`] one on steps that measure the dissipation, the [`batched`] one otherwise; on an
+/// x86-64 CPU with AVX2, the same kernels compiled for it ([`avx2`]).
+pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit, measuring: bool) -> PairKernel {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return avx2::pair_kernel(hertz, coulomb, measuring);
+    }
+    match (measuring, hertz, coulomb) {
+        (true, false, CoulombLimit::Spring) => scalar::<false, true>,
+        (true, false, CoulombLimit::Total) => scalar::<false, false>,
+        (true, true, CoulombLimit::Spring) => scalar::<true, true>,
+        (true, true, CoulombLimit::Total) => scalar::<true, false>,
+        (false, false, CoulombLimit::Spring) => batched::<false, true>,
+        (false, false, CoulombLimit::Total) => batched::<false, false>,
+        (false, true, CoulombLimit::Spring) => batched::<true, true>,
+        (false, true, CoulombLimit::Total) => batched::<true, false>,
+    }
+}
+
+/// The kernels compiled with AVX2 enabled: [`batched`] then computes its four lanes in one
+/// register, and in both the three-operand VEX forms spare most register copies. FMA is not
+/// enabled, and Rust never contracts a·b + c by itself, so every floating-point operation is the
+/// same IEEE operation as in the baseline kernels, and the results are bitwise the same on any
+/// x86-64 CPU, with AVX2 or without.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{batched, scalar, CoulombLimit, PairJob, PairKernel, PairPass, Worst};
+
+    #[target_feature(enable = "avx2")]
+    fn scalar_avx2<const HERTZ: bool, const SPRING: bool>(
+        ctx: &PairPass,
+        job: PairJob,
+    ) -> (u64, f64, Worst) {
+        scalar::<HERTZ, SPRING>(ctx, job)
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn batched_avx2<const HERTZ: bool, const SPRING: bool>(
+        ctx: &PairPass,
+        job: PairJob,
+    ) -> (u64, f64, Worst) {
+        batched::<HERTZ, SPRING>(ctx, job)
+    }
+
+    /// The AVX2 kernels; only for a CPU that has AVX2.
+    pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit, measuring: bool) -> PairKernel {
+        assert!(std::arch::is_x86_feature_detected!("avx2"));
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
+        // CPU running it supports AVX2, which the assertion above has just checked (and the
+        // caller before it); the kernels are otherwise ordinary safe code.
+        match (measuring, hertz, coulomb) {
+            (true, false, CoulombLimit::Spring) => {
+                |c, j| unsafe { scalar_avx2::<false, true>(c, j) }
+            }
+            (true, false, CoulombLimit::Total) => {
+                |c, j| unsafe { scalar_avx2::<false, false>(c, j) }
+            }
+            (true, true, CoulombLimit::Spring) => |c, j| unsafe { scalar_avx2::<true, true>(c, j) },
+            (true, true, CoulombLimit::Total) => |c, j| unsafe { scalar_avx2::<true, false>(c, j) },
+            (false, false, CoulombLimit::Spring) => {
+                |c, j| unsafe { batched_avx2::<false, true>(c, j) }
+            }
+            (false, false, CoulombLimit::Total) => {
+                |c, j| unsafe { batched_avx2::<false, false>(c, j) }
+            }
+            (false, true, CoulombLimit::Spring) => {
+                |c, j| unsafe { batched_avx2::<true, true>(c, j) }
+            }
+            (false, true, CoulombLimit::Total) => {
+                |c, j| unsafe { batched_avx2::<true, false>(c, j) }
+            }
+        }
+    }
+}
+
+/// How two particles i and j in contact meet (one contact, or several side by side): the
+/// separation d = x_j − x_i and its square, the radii, the masses (Hertz only), the relative
+/// velocity of the centres v_i − v_j, and the spins.
+struct Approach<T> {
+    d: [T; 3],
+    d2: T,
+    ri: T,
+    rj: T,
+    mi: T,
+    mj: T,
+    dv: [T; 3],
+    wi: [T; 3],
+    wj: [T; 3],
+}
+
+/// What one contact gives: the force on i, n × F_t, the normal force and the law's
+/// coefficients, the normal, the slip velocity, the overlap and the two lever arms.
+struct Outcome<T> {
+    f: [T; 3],
+    nft: [T; 3],
+    f_n: T,
+    c: Coefficients<T>,
+    n: [T; 3],
+    v_rel: [T; 3],
+    overlap: T,
+    ci: T,
+    cj: T,
+}
+
+/// One particle–particle contact (seed eqs. 1–6 and 3): the normal n = d/|d|, the overlap
+/// δ = r_i + r_j − |d|, the lever arms c = r − lever·δ, the slip velocity
+/// v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, and the law's forces, advancing the spring.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_contact<T: Real, const HERTZ: bool>(
+    a: &Approach<T>,
+    law: &LawParams<T>,
+    shear: &mut [T; 3],
+    lever: T,
+    dt: T,
+    attraction: bool,
+    coulomb: CoulombLimit,
+) -> Outcome<T> {
+    let dist = a.d2.sqrt();
+    let inv = T::splat(1.0) / dist;
+    let n = [a.d[0] * inv, a.d[1] * inv, a.d[2] * inv];
+    let rs = a.ri + a.rj;
+    let overlap = rs - dist;
+    let ci = a.ri - lever * overlap;
+    let cj = a.rj - lever * overlap;
+    let w = [
+        ci * a.wi[0] + cj * a.wj[0],
+        ci * a.wi[1] + cj * a.wj[1],
+        ci * a.wi[2] + cj * a.wj[2],
+    ];
+    let wxn = cross(&w, &n);
+    let v_rel = [a.dv[0] + wxn[0], a.dv[1] + wxn[1], a.dv[2] + wxn[2]];
+    // Only Hertz needs R* and m* (two divisions per contact).
+    let (r_eff, m_eff) = if HERTZ {
+        (a.ri * a.rj / rs, a.mi * a.mj / (a.mi + a.mj))
+    } else {
+        (T::splat(0.0), T::splat(0.0))
+    };
+    let c = law.coefficients(HERTZ, overlap, r_eff, m_eff);
+    let (f, nft, f_n) = contact_forces(&c, law.mu, attraction, &n, &v_rel, shear, dt, coulomb);
+    Outcome {
+        f,
+        nft,
+        f_n,
+        c,
+        n,
+        v_rel,
+        overlap,
+        ci,
+        cj,
+    }
+}
+
+/// The coulomb rule a kernel's `SPRING` names.
+fn coulomb_rule<const SPRING: bool>() -> CoulombLimit {
+    if SPRING {
+        CoulombLimit::Spring
+    } else {
+        CoulombLimit::Total
+    }
+}
+
+/// The contacts of one block of rows, computed one at a time as they are found, for the Hertz
+/// law or the linear one (`HERTZ`) and the Coulomb rule [`CoulombLimit::Spring`] or
+/// [`CoulombLimit::Total`] (`SPRING`); measures the dissipation when the step asks for it.
+///
+/// Partners inside the block get their share here, in row order; the others through the
+/// block's share slots and the gather.
+#[inline(always)]
+fn scalar<const HERTZ: bool, const SPRING: bool>(
+    ctx: &PairPass,
+    job: PairJob,
+) -> (u64, f64, Worst) {
+    let PairPass {
+        id,
+        pos,
+        vel,
+        omega,
+        radius,
+        mass,
+        material,
+        list,
+        pp,
+        nm,
+        attraction,
+        dt,
+        lever,
+        measuring,
+        limit,
+    } = *ctx;
+    let PairJob {
+        lo,
+        hi,
+        shear,
+        touch,
+        share,
+        force,
+        torque,
+    } = job;
+    // Every per-particle array cut to the same length: one bounds check on a partner j then
+    // covers them all.
+    let n = pos.len();
+    let (id, vel, omega) = (&id[..n], &vel[..n], &omega[..n]);
+    let (radius, mass, material) = (&radius[..n], &mass[..n], &material[..n]);
+    let coulomb = coulomb_rule::<SPRING>();
+    let base = list.row_start[lo] as usize;
+    let starts = &list.row_start[lo..=hi];
+    let mut contacts = 0u64;
+    let mut power = 0.0;
+    let mut worst: Worst = None;
+    let mut slots_used = 0;
+    force.fill([0.0; 3]);
+    torque.fill([0.0; 3]);
+    for (i, row) in (lo..hi).zip(starts.windows(2)) {
+        let pi = pos[i];
+        let ri = radius[i];
+        let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
+        let mut fi = [0.0; 3];
+        let mut ti = [0.0; 3];
+        let (q0, q1) = (row[0] as usize, row[1] as usize);
+        let (p0, p1) = (q0 - base, q1 - base);
+        // The row's slices, all of the row's length, indexed together (cheaper than zipping).
+        let js = &list.j[q0..q1];
+        let len = js.len();
+        let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
+        for k in 0..len {
+            let j = js[k] as usize;
+            let (shear, touch) = (&mut shear[k], &mut touch[k]);
+            // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
+            // next one of the block's.
+            let crossing = j >= hi;
+            let slot = slots_used;
+            slots_used += usize::from(crossing);
+            let d = sub(&pos[j], &pi);
+            let d2 = dot(&d, &d);
+            let rj = radius[j];
+            let rs = ri + rj;
+            if d2 >= rs * rs {
+                // A contact that just ended: forget its spring and its share for j (the gather
+                // adds every pair's share without testing).
+                if *touch != 0 {
+                    if measuring && !HERTZ {
+                        // The spring's energy is lost when the contact ends.
+                        let k_t = row_law[material[j] as usize].k_t;
+                        power += 0.5 * k_t * dot(shear, shear) / dt;
+                    }
+                    *touch = 0;
+                    *shear = [0.0; 3];
+                    if crossing {
+                        share[slot] = [[0.0; 3]; 2];
+                    }
+                }
+                continue;
+            }
+            contacts += 1;
+            *touch = 1;
+            let approach = Approach {
+                d,
+                d2,
+                ri,
+                rj,
+                mi: mass[i],
+                mj: mass[j],
+                dv: sub(&vel[i], &vel[j]),
+                wi: omega[i],
+                wj: omega[j],
+            };
+            let law = &row_law[material[j] as usize];
+            let before = *shear;
+            let out =
+                pair_contact::<f64, HERTZ>(&approach, law, shear, lever, dt, attraction, coulomb);
+            // One comparison per contact: the guard against a time step too large or a
+            // stiffness too low costs next to nothing.
+            let rmin = ri.min(rj);
+            if out.overlap > limit * rmin {
+                let here = Some((out.overlap / rmin, i as u32, Touching::Particle(id[j])));
+                worst = worse(worst, here);
+            }
+            if measuring {
+                power += dissipation_rate(
+                    &out.f, out.f_n, &out.c, &out.n, &out.v_rel, &before, shear, dt,
+                );
+            }
+            let (f, nft, ci, cj) = (out.f, out.nft, out.ci, out.cj);
+            add_to(&mut fi, &f);
+            ti[0] += ci * nft[0];
+            ti[1] += ci * nft[1];
+            ti[2] += ci * nft[2];
+            let fjk = [-f[0], -f[1], -f[2]];
+            let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+            // j − lo is inside this block's arrays exactly when j < hi.
+            match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
+                (Some(fo), Some(to)) => {
+                    add_to(fo, &fjk);
+                    add_to(to, &tjk);
+                }
+                _ => {
+                    share[slot] = [fjk, tjk];
+                }
+            }
+        }
+        add_to(&mut force[i - lo], &fi);
+        add_to(&mut torque[i - lo], &ti);
+    }
+    (contacts, power, worst)
+}
+
+/// Contacts a [`batched`] kernel gathers before it computes them: a multiple of [`LANES`],
+/// small enough that what it keeps of them stays in the L1 cache.
+const BATCH: usize = 64;
+
+/// A contact the distance test found: its row i, partner j, pair (within the block) and share
+/// slot ([`INSIDE`] when j is in the block).
+#[derive(Clone, Copy, Default)]
+struct Found {
+    i: u32,
+    j: u32,
+    pair: u32,
+    slot: u32,
+}
+
+/// The share slot of a pair whose partner lies inside the block.
+const INSIDE: u32 = u32::MAX;
+
+/// What the distance test already has of [`LANES`] found contacts, lane by lane: the
+/// separation d = x_j − x_i, its square, and the radii.
+#[derive(Clone, Copy, Default)]
+struct Near {
+    d: [[f64; LANES]; 3],
+    d2: [f64; LANES],
+    ri: [f64; LANES],
+    rj: [f64; LANES],
+}
+
+/// What [`LANES`] computed contacts give, lane by lane: the spring after the step, the force on
+/// i, the torques c_i n × F_t on i and c_j n × F_t on j, and whether the overlap passed the
+/// guard's limit.
+#[derive(Clone, Copy, Default)]
+struct Given {
+    shear: [[f64; LANES]; 3],
+    f: [[f64; LANES]; 3],
+    ti: [[f64; LANES]; 3],
+    tj: [[f64; LANES]; 3],
+    overlap: [f64; LANES],
+    rmin: [f64; LANES],
+    over: [bool; LANES],
+}
+
+/// Where the distance test of a [`batched`] kernel has got to: the row, the listed pair, and
+/// the share slots used so far.
+struct Cursor {
+    i: usize,
+    q: usize,
+    slots: u32,
+}
+
+/// The force and torque of the row being summed (row i's own sums, added to the particle when
+/// the row ends, as [`scalar`] does).
+struct RowSum {
+    row: usize,
+    f: [f64; 3],
+    t: [f64; 3],
+}
+
+impl RowSum {
+    fn new(row: usize) -> RowSum {
+        RowSum {
+            row,
+            f: [0.0; 3],
+            t: [0.0; 3],
+        }
+    }
+
+    /// Adds the row's sums to its particle. A row without contacts adds +0.0, which changes
+    /// nothing: the particle's sums start at +0.0 and so can never be −0.0.
+    fn close(&self, lo: usize, force: &mut [[f64; 3]], torque: &mut [[f64; 3]]) {
+        add_to(&mut force[self.row - lo], &self.f);
+        add_to(&mut torque[self.row - lo], &self.t);
+    }
+}
+
+/// The contacts of one block of rows, found [`BATCH`] at a time by the distance test, computed
+/// [`LANES`] side by side, and added up one by one in the order they were found; for the law
+/// and rule of [`scalar`], whose forces, springs, shares and guard it gives bit for bit. Never
+/// measures the dissipation (the [`scalar`] kernel does, on the steps that record it).
+#[inline(always)]
+fn batched<const HERTZ: bool, const SPRING: bool>(
+    ctx: &PairPass,
+    job: PairJob,
+) -> (u64, f64, Worst) {
+    debug_assert!(!ctx.measuring, "the batched kernel does not measure");
+    let PairJob {
+        lo,
+        hi,
+        shear,
+        touch,
+        share,
+        force,
+        torque,
+    } = job;
+    force.fill([0.0; 3]);
+    torque.fill([0.0; 3]);
+    let mut cursor = Cursor {
+        i: lo,
+        q: ctx.list.row_start[lo] as usize,
+        slots: 0,
+    };
+    let mut found = [Found::default(); BATCH];
+    let mut near = [Near::default(); BATCH / LANES];
+    let mut given = [Given::default(); BATCH / LANES];
+    let mut sum = RowSum::new(lo);
+    let mut contacts = 0u64;
+    let mut worst: Worst = None;
+    loop {
+        let (m, more) = find(
+            ctx,
+            lo,
+            hi,
+            &mut cursor,
+            touch,
+            shear,
+            share,
+            &mut found,
+            &mut near,
+        );
+        contacts += m as u64;
+        let groups = m.div_ceil(LANES);
+        // The lanes past the last contact repeat it: their loads stay in bounds, and what
+        // they give is never read.
+        if m > 0 {
+            let last = found[m - 1];
+            found[m..groups * LANES].fill(last);
+        }
+        compute::<HERTZ, SPRING>(
+            ctx,
+            shear,
+            &found[..groups * LANES],
+            &near[..groups],
+            &mut given[..groups],
+        );
+        for (c, at) in found[..m].iter().enumerate() {
+            let (g, l) = (&given[c / LANES], c % LANES);
+            let (i, j) = (at.i as usize, at.j as usize);
+            if i != sum.row {
+                sum.close(lo, force, torque);
+                sum = RowSum::new(i);
+            }
+            if g.over[l] {
+                let here = Some((
+                    g.overlap[l] / g.rmin[l],
+                    i as u32,
+                    Touching::Particle(ctx.id[j]),
+                ));
+                worst = worse(worst, here);
+            }
+            shear[at.pair as usize] = [g.shear[0][l], g.shear[1][l], g.shear[2][l]];
+            add_to(&mut sum.f, &[g.f[0][l], g.f[1][l], g.f[2][l]]);
+            add_to(&mut sum.t, &[g.ti[0][l], g.ti[1][l], g.ti[2][l]]);
+            let fj = [-g.f[0][l], -g.f[1][l], -g.f[2][l]];
+            let tj = [g.tj[0][l], g.tj[1][l], g.tj[2][l]];
+            if at.slot == INSIDE {
+                add_to(&mut force[j - lo], &fj);
+                add_to(&mut torque[j - lo], &tj);
+            } else {
+                share[at.slot as usize] = [fj, tj];
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    sum.close(lo, force, torque);
+    (contacts, 0.0, worst)
+}
+
+/// The distance test over the block's listed pairs from the cursor on, until [`BATCH`]
+/// contacts are found or the block ends. A contact that just ended has its spring and its
+/// share for j forgotten (the gather adds every pair's share without testing). Returns the
+/// contacts found and whether pairs remain.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn find(
+    ctx: &PairPass,
+    lo: usize,
+    hi: usize,
+    cursor: &mut Cursor,
+    touch: &mut [u8],
+    shear: &mut [[f64; 3]],
+    share: &mut [Share],
+    found: &mut [Found; BATCH],
+    near: &mut [Near; BATCH / LANES],
+) -> (usize, bool) {
+    let PairPass {
+        pos, radius, list, ..
+    } = *ctx;
+    let radius = &radius[..pos.len()];
+    let base = list.row_start[lo] as usize;
+    let mut m = 0;
+    while cursor.i < hi {
+        let i = cursor.i;
+        let (pi, ri) = (pos[i], radius[i]);
+        let end = list.row_start[i + 1] as usize;
+        while cursor.q < end {
+            if m == BATCH {
+                return (m, true);
+            }
+            let q = cursor.q;
+            cursor.q += 1;
+            let j = list.j[q] as usize;
+            let pair = q - base;
+            // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
+            // next one of the block's.
+            let crossing = j >= hi;
+            let slot = cursor.slots;
+            cursor.slots += u32::from(crossing);
+            let d = sub(&pos[j], &pi);
+            let d2 = dot(&d, &d);
+            let rj = radius[j];
+            let rs = ri + rj;
+            if d2 >= rs * rs {
+                if touch[pair] != 0 {
+                    touch[pair] = 0;
+                    shear[pair] = [0.0; 3];
+                    if crossing {
+                        share[slot as usize] = [[0.0; 3]; 2];
+                    }
+                }
+                continue;
+            }
+            touch[pair] = 1;
+            found[m] = Found {
+                i: i as u32,
+                j: j as u32,
+                pair: pair as u32,
+                slot: if crossing { slot } else { INSIDE },
+            };
+            let (g, l) = (&mut near[m / LANES], m % LANES);
+            for (lanes, x) in g.d.iter_mut().zip(d) {
+                lanes[l] = x;
+            }
+            g.d2[l] = d2;
+            g.ri[l] = ri;
+            g.rj[l] = rj;
+            m += 1;
+        }
+        cursor.i += 1;
+    }
+    (m, false)
+}
+
+/// The lanes of a per-particle (or per-pair) vector, at the given indices.
+#[inline(always)]
+fn gather3(a: &[[f64; 3]], at: [usize; LANES]) -> [Lanes; 3] {
+    let v = at.map(|k| a[k]);
+    [0, 1, 2].map(|c| Lanes(v.map(|x| x[c])))
+}
+
+/// The lanes of a per-particle value, at the given indices.
+#[inline(always)]
+fn gather1(a: &[f64], at: [usize; LANES]) -> Lanes {
+    Lanes(at.map(|k| a[k]))
+}
+
+/// The law of each lane: one load when all lanes share a material pair (the common case).
+#[inline(always)]
+fn gather_law(pp: &[LawParams], q: [usize; LANES]) -> LawParams<Lanes> {
+    let same = q.iter().all(|&x| x == q[0]);
+    let lanes = |get: fn(&LawParams) -> f64| -> Lanes {
+        if same {
+            Lanes::splat(get(&pp[q[0]]))
+        } else {
+            Lanes(q.map(|x| get(&pp[x])))
+        }
+    };
+    LawParams {
+        k_n: lanes(|p| p.k_n),
+        k_t: lanes(|p| p.k_t),
+        inv_k_t: lanes(|p| p.inv_k_t),
+        eta_n: lanes(|p| p.eta_n),
+        eta_t: lanes(|p| p.eta_t),
+        e_star: lanes(|p| p.e_star),
+        g_star: lanes(|p| p.g_star),
+        beta: lanes(|p| p.beta),
+        mu: lanes(|p| p.mu),
+    }
+}
+
+/// The found contacts' forces, [`LANES`] at a time, each lane with [`scalar`]'s operations.
+#[inline(always)]
+fn compute<const HERTZ: bool, const SPRING: bool>(
+    ctx: &PairPass,
+    shear: &[[f64; 3]],
+    found: &[Found],
+    near: &[Near],
+    given: &mut [Given],
+) {
+    let PairPass {
+        pos,
+        vel,
+        omega,
+        mass,
+        material,
+        pp,
+        nm,
+        ..
+    } = *ctx;
+    let (lever, dt, limit) = (
+        Lanes::splat(ctx.lever),
+        Lanes::splat(ctx.dt),
+        Lanes::splat(ctx.limit),
+    );
+    // Every per-particle array cut to the same length: one check of an index then covers
+    // them all.
+    let n = pos.len();
+    let (vel, omega, mass, material) = (&vel[..n], &omega[..n], &mass[..n], &material[..n]);
+    for ((at, near), out) in found.chunks_exact(LANES).zip(near).zip(given.iter_mut()) {
+        let at: &[Found; LANES] = at.try_into().expect("chunks of LANES");
+        let i = at.map(|c| c.i as usize);
+        let j = at.map(|c| c.j as usize);
+        assert!(i.iter().chain(&j).all(|&k| k < n));
+        let (ri, rj) = (Lanes(near.ri), Lanes(near.rj));
+        let (vi, vj) = (gather3(vel, i), gather3(vel, j));
+        let (mi, mj) = if HERTZ {
+            (gather1(mass, i), gather1(mass, j))
+        } else {
+            (Lanes::splat(0.0), Lanes::splat(0.0))
+        };
+        let approach = Approach {
+            d: near.d.map(Lanes),
+            d2: Lanes(near.d2),
+            ri,
+            rj,
+            mi,
+            mj,
+            dv: sub(&vi, &vj),
+            wi: gather3(omega, i),
+            wj: gather3(omega, j),
+        };
+        let q = std::array::from_fn(|l| material[i[l]] as usize * nm + material[j[l]] as usize);
+        let law = gather_law(pp, q);
+        let mut spring = gather3(shear, at.map(|c| c.pair as usize));
+        let o = pair_contact::<Lanes, HERTZ>(
+            &approach,
+            &law,
+            &mut spring,
+            lever,
+            dt,
+            ctx.attraction,
+            coulomb_rule::<SPRING>(),
+        );
+        let rmin = Lanes(std::array::from_fn(|l| ri.0[l].min(rj.0[l])));
+        *out = Given {
+            shear: spring.map(|x| x.0),
+            f: o.f.map(|x| x.0),
+            ti: o.nft.map(|x| (o.ci * x).0),
+            tj: o.nft.map(|x| (o.cj * x).0),
+            overlap: o.overlap.0,
+            rmin: rmin.0,
+            over: o.overlap.gt(limit * rmin),
+        };
+    }
+}
