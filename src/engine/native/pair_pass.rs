@@ -574,17 +574,23 @@ fn find(
             let d2 = dot(&d, &d);
             let rj = radius[j];
             let rs = ri + rj;
-            if d2 >= rs * rs {
-                if touch[pair] != 0 {
-                    touch[pair] = 0;
-                    shear[pair] = [0.0; 3];
-                    if crossing {
-                        share[slot as usize] = [[0.0; 3]; 2];
-                    }
+            // No branch on whether the pair touches: in a dense bed that is a coin toss, and a
+            // mispredicted branch would wait each time for x_j to load and the distance to be
+            // computed. The record is written anyway and kept (m advances) only for a contact.
+            let apart = d2 >= rs * rs;
+            let contact = !apart;
+            // One branch, on a contact that just ended (rare): touched before (1), not now (0).
+            let now = u8::from(contact);
+            let ended = touch[pair] > now;
+            touch[pair] = now;
+            if ended {
+                // A contact that just ended: forget its spring and its share for j (the gather
+                // adds every pair's share without testing).
+                shear[pair] = [0.0; 3];
+                if crossing {
+                    share[slot as usize] = [[0.0; 3]; 2];
                 }
-                continue;
             }
-            touch[pair] = 1;
             found[m] = Found {
                 i: i as u32,
                 j: j as u32,
@@ -598,7 +604,7 @@ fn find(
             g.d2[l] = d2;
             g.ri[l] = ri;
             g.rj[l] = rj;
-            m += 1;
+            m += usize::from(contact);
         }
         cursor.i += 1;
     }
