@@ -362,9 +362,10 @@ fn scalar<const HERTZ: bool, const SPRING: bool>(
     (contacts, power, worst)
 }
 
-/// Contacts a [`batched`] kernel gathers before it computes them: a multiple of [`LANES`],
-/// small enough that what it keeps of them stays in the L1 cache.
-const BATCH: usize = 64;
+/// Contacts a [`batched`] kernel gathers before it computes them: a multiple of [`LANES`]. What
+/// it keeps of them (about 45 KB) stays in the L2 cache; on the settled 20,000-sphere bed 256
+/// ran about 6 % faster than 64 and 2 % faster than 512.
+const BATCH: usize = 256;
 
 /// A contact the distance test found: its row i, partner j, pair (within the block) and share
 /// slot ([`INSIDE`] when j is in the block).
