@@ -1,4 +1,4 @@
-//! Calibration: contact parameters for the native solver, LIGGGHTS and YADE (DESIGN.md: users
+//! Calibration: contact parameters for the native solver, LIGGGHTS and YADE (docs/design.md: users
 //! calibrate stiffness, damping and friction and carry the set into the code they use).
 //!
 //! - [`translate`]: direct translation of physical targets, `demx calibrate --from-targets FILE`.

@@ -12,7 +12,7 @@
 //! Steady state before a bulk metric:
 //! - `hopper.*`: the discharge rate is the slope over the steady window (20–80 % of the discharged
 //!   mass, `metrics::hopper`); it counts only when that fit's R² reaches `fit.min_r2` (0.99,
-//!   VERIFICATION.md §4).
+//!   docs/verification.md §4).
 //! - `mill.*`: averaged over the last `verify::measure::MILL_REVOLUTIONS` revolutions; it counts
 //!   only when the run lasts at least twice that, so as many revolutions of spin-up precede the
 //!   average as are averaged.

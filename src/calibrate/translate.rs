@@ -163,7 +163,7 @@ pub struct Timestep {
     pub controlling: String,
     /// demx's limit, t_c/10 (a larger step is refused by a case).
     pub dt_max: f64,
-    /// The step for a 1e-3 restitution, t_c/1000 (VERIFICATION.md §2).
+    /// The step for a 1e-3 restitution, t_c/1000 (docs/verification.md §2).
     pub dt_accurate: f64,
     /// Hertz: the smallest Rayleigh time, s, and its material.
     pub rayleigh: Option<(f64, String)>,
@@ -267,7 +267,7 @@ fn inputs(t: &Targets, law: LawKind, p: &Pair) -> Result<Inputs> {
         LawKind::Hertz => {
             let e_in = cv::hertz_restitution_input(e, clipped)
                 .ok_or_else(|| bad(format!("{e} is below what the Hertz law can give")))?;
-            // LIGGGHTS' model hertz takes 0.05 < e ≤ 1 (VERIFICATION.md §3).
+            // LIGGGHTS' model hertz takes 0.05 < e ≤ 1 (docs/verification.md §3).
             if e_in <= 0.05 {
                 return Err(bad(format!(
                     "{e} needs LIGGGHTS' coefficientRestitution {e_in:.6}, below the 0.05 its model hertz accepts{}",
@@ -421,7 +421,7 @@ fn generated_path(t: &Targets, law: LawKind, what: &str) -> PathBuf {
 }
 
 /// A pair's normal-impact case: sphere on plane, or head-on spheres at ±v/2, starting a
-/// twentieth of the contact time apart, Δt = t_c/2000 (VERIFICATION.md §2: a 1e-3 restitution
+/// twentieth of the contact time apart, Δt = t_c/2000 (docs/verification.md §2: a 1e-3 restitution
 /// needs Δt ≤ t_c/1000), run until half a contact time after the separation.
 pub fn impact_case_text(t: &Targets, law: LawKind, k: usize, i: &Inputs, t_c: f64) -> String {
     let p = &t.pairs[k];

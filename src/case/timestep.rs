@@ -1,7 +1,7 @@
 //! Time-step safety: the collision time of the stiffest, lightest pair (and the Rayleigh time for
 //! Hertz) bounds the step. A step above t_c/10 is refused unless the case allows it; with a step of
 //! t_c/50 the linear law's restitution already carries a 0.5 % discretisation error
-//! (VERIFICATION.md §2).
+//! (docs/verification.md §2).
 
 use super::check::Ctx;
 use super::resolve::PairTable;

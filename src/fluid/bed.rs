@@ -1,4 +1,4 @@
-//! Packed and fluidised beds (VERIFICATION.md §6): the references a bed under a rising gas flow
+//! Packed and fluidised beds (docs/verification.md §6): the references a bed under a rising gas flow
 //! is checked against, and what a run's record of pressure drop against superficial velocity
 //! says about them.
 //!
@@ -192,7 +192,7 @@ pub fn analyse_ramp(
 mod tests {
     use super::*;
 
-    /// VERIFICATION.md §6: for the seed's polystyrene (9 mm, 1042 kg/m³) in air, Wen–Yu gives
+    /// docs/verification.md §6: for the seed's polystyrene (9 mm, 1042 kg/m³) in air, Wen–Yu gives
     /// U_mf ≈ 1.7 m/s.
     #[test]
     fn wen_yu_for_the_seeds_polystyrene() {

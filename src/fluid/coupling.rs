@@ -1,4 +1,4 @@
-//! The coupling between the particle loop and the gas (STYLE.md example 10): the native engine
+//! The coupling between the particle loop and the gas: the native engine
 //! calls [`Coupling::add_forces`] at the end of every force evaluation; a dry run uses [`Dry`],
 //! which adds nothing (so a dry run is bitwise what it was before the gas existed).
 //!

@@ -23,7 +23,7 @@ pub enum Closure {
 }
 
 /// The Schiller & Naumann (1933) drag coefficient of a sphere at Reynolds number `re`:
-/// C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (VERIFICATION.md §6).
+/// C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (docs/verification.md §6).
 pub fn schiller_naumann(re: f64) -> f64 {
     if re < 1000.0 {
         24.0 / re * (1.0 + 0.15 * re.powf(0.687))

@@ -1,4 +1,4 @@
-//! The gas phase (the seed's section 2; DESIGN.md "The gas phase"; issue 7): an Eulerian,
+//! The gas phase (the seed's section 2; docs/design.md "The gas phase"; issue 7): an Eulerian,
 //! volume-averaged incompressible gas on a uniform Cartesian grid, coupled both ways to the
 //! particles. Native engine only: neither LIGGGHTS nor YADE (as Debian ships them) has one.
 //!

@@ -1,4 +1,4 @@
-//! Hopper discharge metrics from the common trajectory of any engine (VERIFICATION.md §4).
+//! Hopper discharge metrics from the common trajectory of any engine (docs/verification.md §4).
 //!
 //! - **Discharged mass against time.** A particle is discharged the first frame its centre lies
 //!   more than its radius below the orifice plane (it has then wholly left the bin), and is
@@ -8,7 +8,7 @@
 //!   missing. Particles already below the plane when the orifice opens are not counted: they
 //!   never left through it. A particle inserted after the opening counts once it leaves.
 //! - **Steady rate W**: the slope of a least-squares line through the curve's points whose mass
-//!   lies in a window of the finally discharged mass, 20 %–80 % by default (VERIFICATION.md §4),
+//!   lies in a window of the finally discharged mass, 20 %–80 % by default (docs/verification.md §4),
 //!   with R² reported.
 //! - **Bulk density ρ_b** of the packing before opening: the mass inside a measuring region
 //!   (a box or a cylinder the caller places inside the bin, a few d from the walls and below the
@@ -22,13 +22,13 @@
 //!   cubic packing reads π/6 within 6·10⁻⁴). Exact partial-sphere volumes exist for a
 //!   half-space but not for a cylinder's curved face, and one method for both shapes keeps the
 //!   two regions comparable.
-//! - **Beverloo fit** over a series of orifice sizes D₀ (VERIFICATION.md §4):
+//! - **Beverloo fit** over a series of orifice sizes D₀ (docs/verification.md §4):
 //!   W = C ρ_b √g (D₀ − k d)^p with p = 5/2 for a circular orifice in a flat-bottomed 3-D bin
 //!   and p = 3/2 for a slot (W then per unit slot length). Raising both sides to 1/p gives the
 //!   straight line W^(1/p) = A (D₀ − k d), A = (C ρ_b √g)^(1/p), so a least-squares line
 //!   through (D₀, W^(1/p)) gives k = −intercept/(slope·d) and C = slope^p/(ρ_b √g); its R² is
 //!   reported. The exponent is then fitted freely as the slope of ln W against ln(D₀ − k d),
-//!   which VERIFICATION.md §4 asks to be 2.5 ± 0.15.
+//!   which docs/verification.md §4 asks to be 2.5 ± 0.15.
 
 use std::collections::BTreeMap;
 use std::io::{self, Write};
@@ -65,7 +65,7 @@ pub struct DischargeSpec {
     pub bulk_region: Option<Region>,
 }
 
-/// The default steady window, fractions of the finally discharged mass (VERIFICATION.md §4).
+/// The default steady window, fractions of the finally discharged mass (docs/verification.md §4).
 pub const STEADY_WINDOW: [f64; 2] = [0.2, 0.8];
 
 /// A measuring region for the bulk density.
@@ -370,7 +370,7 @@ pub struct SteadyRate {
 }
 
 /// W as the slope over the points whose mass lies within `window` (fractions of the finally
-/// discharged mass), VERIFICATION.md §4.
+/// discharged mass), docs/verification.md §4.
 pub fn steady_rate(curve: &DischargeCurve, window: [f64; 2]) -> Result<SteadyRate, String> {
     let [lo, hi] = window;
     if !(0.0..1.0).contains(&lo) || !(lo..=1.0).contains(&hi) || hi <= lo {
@@ -478,7 +478,7 @@ pub enum Orifice {
 }
 
 impl Orifice {
-    /// The exponent p of (D₀ − k d) (VERIFICATION.md §4).
+    /// The exponent p of (D₀ − k d) (docs/verification.md §4).
     pub fn exponent(self) -> f64 {
         match self {
             Orifice::Circular => 2.5,
@@ -768,7 +768,7 @@ mod tests {
         (frames, 3.0 * sphere_mass(RHO, r) / 0.01)
     }
 
-    /// VERIFICATION.md §4: W is the slope of discharged mass against time over the steady
+    /// docs/verification.md §4: W is the slope of discharged mass against time over the steady
     /// window; a constant-rate discharge gives it exactly, with R² = 1.
     #[test]
     fn constant_rate_gives_w_exactly() {
@@ -919,7 +919,7 @@ mod tests {
         assert!(bulk_density(&f, &[RHO], &flat).is_err());
     }
 
-    /// VERIFICATION.md §4: W = C ρ_b √g (D₀ − k d)^(5/2). Synthetic rates from known C and k
+    /// docs/verification.md §4: W = C ρ_b √g (D₀ − k d)^(5/2). Synthetic rates from known C and k
     /// give them back, and the free exponent is 5/2.
     #[test]
     fn beverloo_recovers_c_and_k() {
@@ -949,7 +949,7 @@ mod tests {
         assert!(json.get("bulk_density").is_none());
     }
 
-    /// VERIFICATION.md §4: a slot discharges as (D₀ − k d)^(3/2) per unit length.
+    /// docs/verification.md §4: a slot discharges as (D₀ − k d)^(3/2) per unit length.
     #[test]
     fn beverloo_slot_variant() {
         let (c, k, rho_b, g, d): (f64, f64, f64, f64, f64) = (1.03, 2.0, 1600.0, 9.81, 1e-3);

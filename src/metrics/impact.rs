@@ -1,8 +1,8 @@
-//! Metrics of a single impact, from the common trajectory of any engine (VERIFICATION.md §1–2).
+//! Metrics of a single impact, from the common trajectory of any engine (docs/verification.md §1–2).
 //!
 //! The contact is located from the gap between the surfaces (centre distance minus radii, or the
 //! distance to the wall minus the radius): it starts and ends where the gap crosses zero, found by
-//! linear interpolation between samples (VERIFICATION.md §2: "interpolating the zero crossing of
+//! linear interpolation between samples (docs/verification.md §2: "interpolating the zero crossing of
 //! the overlap, not counting steps"). Velocities before and after are the last sample before and
 //! the first sample after the contact. For a law whose force is clipped at zero the particle leaves
 //! the force before the overlap closes, moving freely, so the velocities are the same either way

@@ -1,4 +1,4 @@
-//! Mill charge metrics from the common trajectory of any engine (VERIFICATION.md §5).
+//! Mill charge metrics from the common trajectory of any engine (docs/verification.md §5).
 //!
 //! **The section frame.** Everything is measured in the drum's cross-section, in a frame with
 //! its origin on the axis, y up (against gravity, projected onto the section) and x horizontal
@@ -50,9 +50,9 @@
 //! **Torque and power.** The trajectory holds the torque of the particles *on* each wall about
 //! a point o; about the axis through c it is a·(τ_o + (o − c) × F). Summed over the walls that
 //! turn with the drum, averaged over the window, this is τ_wall; the drive supplies the
-//! opposite, τ = −τ_wall, and its power is P = τ ω (VERIFICATION.md §5), both about the spec's
+//! opposite, τ = −τ_wall, and its power is P = τ ω (docs/verification.md §5), both about the spec's
 //! +axis. The mean contact dissipation rate over the same window is reported beside it: at
-//! steady state the two agree (VERIFICATION.md §5).
+//! steady state the two agree (docs/verification.md §5).
 
 use std::f64::consts::PI;
 use std::io::{self, Write};
@@ -803,7 +803,7 @@ mod tests {
         }
     }
 
-    /// A synthetic charge filling a known circular segment (VERIFICATION.md §5's charge
+    /// A synthetic charge filling a known circular segment (docs/verification.md §5's charge
     /// profile): toe and shoulder at the chord's ends (270° + β ∓ α), the centre of mass at β
     /// from the vertical, the free surface at the chord's angle β, and the map's solid fraction
     /// π/6 inside (exact: the lattice repeats with the cell) and 0 outside.
@@ -872,7 +872,7 @@ mod tests {
         }
     }
 
-    /// VERIFICATION.md §5: P = τ ω, τ the axial torque the drive supplies, the opposite of the
+    /// docs/verification.md §5: P = τ ω, τ the axial torque the drive supplies, the opposite of the
     /// particles' torque on shell and lifters; torques about another point are moved to the
     /// axis with (o − c) × F. Samples outside the window, and walls not driven, do not count.
     #[test]

@@ -188,7 +188,7 @@ pub fn tangential_force<T: Real>(
     let size = (trial[0] * trial[0] + trial[1] * trial[1] + trial[2] * trial[2]).sqrt();
     let sliding = size.gt(limit);
     // Sliding (seed eqs. 4–6): scale to μ|F_n|; the spring alone then carries the limited force
-    // (DESIGN.md: "the spring is reset to match the limited force"). Folding the dashpot into the
+    // (docs/design.md: "the spring is reset to match the limited force"). Folding the dashpot into the
     // reset spring as well (LAMMPS, Luding 2008) leaves a spring pulling along the slip whenever
     // γ_t|v_t| > μ|F_n| — the first steps of every Hertz contact — and the next step then sticks
     // below the limit, losing 16 % of the friction impulse in Chung & Ooi's test 6.

@@ -28,14 +28,14 @@ pub fn reduced_mass(m_i: f64, m_j: Option<f64>) -> f64 {
 }
 
 /// Damping ratio of the linear spring–dashpot from the restitution (unclipped law):
-/// ζ = −ln e / √(π² + ln² e) (DESIGN.md, "Linear model reference results"; e = 1 gives 0).
+/// ζ = −ln e / √(π² + ln² e) (docs/design.md, "Linear model reference results"; e = 1 gives 0).
 pub fn damping_ratio_from_restitution(e: f64) -> f64 {
     let l = e.ln();
     -l / (PI * PI + l * l).sqrt()
 }
 
-/// Restitution of the unclipped linear spring–dashpot: e = exp(−πζ/√(1−ζ²)) (DESIGN.md;
-/// VERIFICATION.md §2). Valid for ζ < 1.
+/// Restitution of the unclipped linear spring–dashpot: e = exp(−πζ/√(1−ζ²)) (docs/design.md;
+/// docs/verification.md §2). Valid for ζ < 1.
 pub fn restitution_from_damping_ratio(zeta: f64) -> f64 {
     (-PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
 }
@@ -52,13 +52,13 @@ pub fn damping_ratio_from_dashpot(eta: f64, m_eff: f64, k: f64) -> f64 {
 
 /// Normal stiffness of the linear law that gives collision time t_c with restitution e
 /// (unclipped): k_n = m*(π² + ln² e)/t_c², from t_c = π/√(k_n/m* − (η_n/2m*)²) with
-/// η_n = 2ζ√(m* k_n) (DESIGN.md; the same relation as YADE's ViscElMat, VERIFICATION.md §3).
+/// η_n = 2ζ√(m* k_n) (docs/design.md; the same relation as YADE's ViscElMat, docs/verification.md §3).
 pub fn stiffness_from_collision_time(m_eff: f64, t_c: f64, e: f64) -> f64 {
     let l = e.ln();
     m_eff * (PI * PI + l * l) / (t_c * t_c)
 }
 
-/// Collision time of the unclipped linear law, t_c = π/√(k_n/m* − (η_n/2m*)²) (DESIGN.md).
+/// Collision time of the unclipped linear law, t_c = π/√(k_n/m* − (η_n/2m*)²) (docs/design.md).
 /// Returns infinity for an overdamped contact.
 pub fn linear_collision_time(k_n: f64, eta_n: f64, m_eff: f64) -> f64 {
     let w2 = k_n / m_eff - (eta_n / (2.0 * m_eff)).powi(2);
@@ -73,7 +73,7 @@ pub fn linear_collision_time(k_n: f64, eta_n: f64, m_eff: f64) -> f64 {
 /// attraction): the contact ends when k δ + η δ̇ first reaches zero, before the overlap does.
 /// With δ(t) = (v₀/ω_d) e^{−ζω₀t} sin(ω_d t), the force vanishes where
 /// tan(ω_d t*) = 2ζ√(1−ζ²)/(2ζ² − 1) (the first zero, ω_d t* in (0, π)), and e = −δ̇(t*)/v₀. Derived
-/// here; VERIFICATION.md §2 quotes e = 0.550283 for a target of 0.5.
+/// here; docs/verification.md §2 quotes e = 0.550283 for a target of 0.5.
 pub fn clipped_linear_restitution(zeta: f64) -> (f64, f64) {
     // Time in units of 1/ω₀; returns (e, t* ω₀).
     if zeta <= 0.0 {
@@ -87,7 +87,7 @@ pub fn clipped_linear_restitution(zeta: f64) -> (f64, f64) {
     (-vel, t)
 }
 
-/// Effective Young's modulus E* = 1/((1−ν₁²)/E₁ + (1−ν₂²)/E₂) (Hertz; VERIFICATION.md §1;
+/// Effective Young's modulus E* = 1/((1−ν₁²)/E₁ + (1−ν₂²)/E₂) (Hertz; docs/verification.md §1;
 /// LIGGGHTS `Yeff` in `src/contact_model_constants.h`/`global_properties.cpp`).
 pub fn effective_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
     1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2)
@@ -100,24 +100,24 @@ pub fn effective_shear_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
 }
 
 /// LIGGGHTS' Hertz damping factor β = ln e / √(ln² e + π²) (negative; LIGGGHTS-PUBLIC
-/// `src/global_properties.cpp`, `betaeff`; VERIFICATION.md §2).
+/// `src/global_properties.cpp`, `betaeff`; docs/verification.md §2).
 pub fn hertz_beta(e: f64) -> f64 {
     let l = e.ln();
     l / (l * l + PI * PI).sqrt()
 }
 
 /// Hertz contact time at impact speed v: t_c = 2.868 (m*² / (R* E*² v))^(1/5)
-/// (VERIFICATION.md §1, Chung & Ooi 2011).
+/// (docs/verification.md §1, Chung & Ooi 2011).
 pub fn hertz_collision_time(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
     2.868 * (m_eff * m_eff / (r_eff * e_star * e_star * v)).powf(0.2)
 }
 
-/// Hertz peak overlap δ_max = (15 m* v² / (16 E* √R*))^(2/5) (VERIFICATION.md §1).
+/// Hertz peak overlap δ_max = (15 m* v² / (16 E* √R*))^(2/5) (docs/verification.md §1).
 pub fn hertz_max_overlap(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
     (15.0 * m_eff * v * v / (16.0 * e_star * r_eff.sqrt())).powf(0.4)
 }
 
-/// Hertz peak force F_max = 4/3 E* √R* δ_max^(3/2) (VERIFICATION.md §1).
+/// Hertz peak force F_max = 4/3 E* √R* δ_max^(3/2) (docs/verification.md §1).
 pub fn hertz_max_force(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
     4.0 / 3.0 * e_star * r_eff.sqrt() * hertz_max_overlap(m_eff, r_eff, e_star, v).powf(1.5)
 }
@@ -173,7 +173,7 @@ pub fn yade_mindlin_damping(beta: f64) -> f64 {
 /// 1/E*_Y = (1−ν_p²)/E_p + c_w, so c_w = √ρ/E* − (1−ν_p²)/E_p, with E_p, ν_p the particle's
 /// material and E* native's pair modulus. For a wall of the particle's own material
 /// (E* = E′/2, E′ = E/(1−ν²)) and ν_w = ν: E_w/E = 1/(2√ρ − 1) = 1.57980 for facets (ρ = 2/3)
-/// and 2.41421 = 1 + √2 for `utils.wall` (ρ = 1/2), the factors ENGINES.md measured. c_w ≤ 0 means
+/// and 2.41421 = 1 + √2 for `utils.wall` (ρ = 1/2), the factors docs/engines.md measured. c_w ≤ 0 means
 /// no wall material can do it: native's wall is more than 1/(1/√ρ − 1) = 4.45× (facets) stiffer
 /// than the particle in E/(1−ν²).
 pub fn yade_wall_compliance(e_p: f64, nu_p: f64, e_star: f64, radius_ratio: f64) -> f64 {
@@ -204,7 +204,7 @@ pub fn yade_wall_poisson(
 
 /// A normal impact of the linear spring–dashpot in units of 1/ω₀, ω₀ = √(k_n/m*): the
 /// restitution and ω₀ × the duration of the overlap (what `metrics::impact` measures: the gap's
-/// zero crossings). Unclipped: e = exp(−πζ/√(1−ζ²)), ω₀t_c = π/√(1−ζ²) (DESIGN.md). Clipped
+/// zero crossings). Unclipped: e = exp(−πζ/√(1−ζ²)), ω₀t_c = π/√(1−ζ²) (docs/design.md). Clipped
 /// ([`clipped_linear_restitution`]): the force reaches zero at ω₀t* while the spheres still
 /// overlap by δ(t*), and they separate at the constant speed e v₀, so the overlap lasts
 /// ω₀t* + ω₀δ(t*)/(e v₀), with ω₀δ(t*)/v₀ = e^{−ζω₀t*} sin(ω_d t*)/√(1−ζ²). Derived here.
@@ -220,7 +220,7 @@ pub fn linear_impact(zeta: f64, clipped: bool) -> (f64, f64) {
 
 /// The damping ratio ζ whose [`linear_impact`] restitution is `e` (bisection; e in (0, 1]).
 /// Unclipped this is [`damping_ratio_from_restitution`]; clipped, the inverse of the clipped
-/// closed form (VERIFICATION.md §2: 0.550283 for ζ of 0.5, so a target 0.550283 gives ζ(0.5)).
+/// closed form (docs/verification.md §2: 0.550283 for ζ of 0.5, so a target 0.550283 gives ζ(0.5)).
 /// `None` when no ζ < 1 gives so low a clipped restitution.
 pub fn linear_damping_ratio_for(e: f64, clipped: bool) -> Option<f64> {
     if !clipped {
@@ -259,7 +259,7 @@ const HERTZ_STEPS_PER_UNIT: f64 = 4000.0;
 /// speed. `clipped`: the force is held at zero once it would pull (LIGGGHTS `limitForce on`,
 /// YADE), from where the spheres separate at constant speed. Integrated by RK4 and the ends
 /// interpolated linearly within a step (the overlap's zero; clipped, the force's zero, then
-/// the free flight x/|x′|). Derived here; VERIFICATION.md §2 quotes the clipped values.
+/// the free flight x/|x′|). Derived here; docs/verification.md §2 quotes the clipped values.
 pub fn hertz_impact(beta: f64, clipped: bool) -> (f64, f64) {
     hertz_impact_with_step(beta, clipped, 1.0 / HERTZ_STEPS_PER_UNIT)
 }
@@ -300,7 +300,7 @@ fn hertz_impact_with_step(beta: f64, clipped: bool, h: f64) -> (f64, f64) {
 
 /// The `coefficientRestitution` e_in to give LIGGGHTS' Hertz law (β = [`hertz_beta`](e_in)) so
 /// that the impact rebounds at e ([`hertz_impact`]; bisection). Unclipped the two agree to a
-/// few 1e-4 (VERIFICATION.md §2: within 1e-3); clipped, e_in is lower (VERIFICATION.md §2: an
+/// few 1e-4 (docs/verification.md §2: within 1e-3); clipped, e_in is lower (docs/verification.md §2: an
 /// input of 0.5 gives 0.550). `None` when no e_in > 0 gives so low an e.
 pub fn hertz_restitution_input(e: f64, clipped: bool) -> Option<f64> {
     if e >= 1.0 {
@@ -343,13 +343,13 @@ mod tests {
             let z = damping_ratio_from_restitution(e);
             assert!((restitution_from_damping_ratio(z) - e).abs() < 1e-14);
         }
-        // ENGINES.md: e = 0.5 → ζ = 0.215454.
+        // docs/engines.md: e = 0.5 → ζ = 0.215454.
         assert!((damping_ratio_from_restitution(0.5) - 0.215_454).abs() < 1e-6);
     }
 
     #[test]
     fn clipped_value_from_verification_md() {
-        // VERIFICATION.md §2: target 0.5, clipped law → 0.550283.
+        // docs/verification.md §2: target 0.5, clipped law → 0.550283.
         let (e, _) = clipped_linear_restitution(damping_ratio_from_restitution(0.5));
         assert!((e - 0.550_283).abs() < 1e-6, "{e}");
         assert_eq!(clipped_linear_restitution(0.0).0, 1.0);
@@ -366,7 +366,7 @@ mod tests {
 
     #[test]
     fn hertz_chung_ooi_test1_glass() {
-        // VERIFICATION.md §1 test 1: glass δ_max = 274.1 µm, F_max = 10.70 kN, t_c = 40.34 µs.
+        // docs/verification.md §1 test 1: glass δ_max = 274.1 µm, F_max = 10.70 kN, t_c = 40.34 µs.
         let r = 0.01;
         let m = sphere_mass(2800.0, r);
         let es = effective_modulus(4.8e10, 0.2, 4.8e10, 0.2);
@@ -379,7 +379,7 @@ mod tests {
 
     #[test]
     fn yade_wall_factors_from_engines_md() {
-        // ENGINES.md: a wall of the particles' own material needs E × 2.41421 as `utils.wall`
+        // docs/engines.md: a wall of the particles' own material needs E × 2.41421 as `utils.wall`
         // (R = r/2) and × 1.57980 as a facet (R = 2r/3), whatever ν.
         for nu in [0.0, 0.23, 0.3, 0.45] {
             let e = 7.0e10;
@@ -419,7 +419,7 @@ mod tests {
 
     #[test]
     fn yade_damping_from_engines_md() {
-        // ENGINES.md: e = 0.5 → √(5/6)|β| = 0.196681.
+        // docs/engines.md: e = 0.5 → √(5/6)|β| = 0.196681.
         assert!((yade_mindlin_damping(hertz_beta(0.5)) - 0.196_681).abs() < 1e-6);
     }
 
@@ -434,7 +434,7 @@ mod tests {
                 );
             }
         }
-        // VERIFICATION.md §2: ζ(0.5) clipped rebounds at 0.550283.
+        // docs/verification.md §2: ζ(0.5) clipped rebounds at 0.550283.
         let z = damping_ratio_from_restitution(0.5);
         assert!((linear_damping_ratio_for(0.550_283, true).unwrap() - z).abs() < 1e-5);
         let (_, t) = linear_impact(z, false);
@@ -443,7 +443,7 @@ mod tests {
 
     #[test]
     fn hertz_impact_against_closed_forms() {
-        // Elastic: the duration is Chung & Ooi's 2.868 (m*²/(R*E*²v))^(1/5) (VERIFICATION.md §1),
+        // Elastic: the duration is Chung & Ooi's 2.868 (m*²/(R*E*²v))^(1/5) (docs/verification.md §1),
         // whose constant is given to four digits.
         let (m, r, es, v) = (1e-3, 2e-3, 1e9, 1.5);
         let (e, tau) = hertz_impact(0.0, false);
@@ -453,7 +453,7 @@ mod tests {
             (t / hertz_collision_time(m, r, es, v) - 1.0).abs() < 2e-4,
             "{t}"
         );
-        // VERIFICATION.md §2: unclipped, e equals the input within 1e-3; clipped, the input
+        // docs/verification.md §2: unclipped, e equals the input within 1e-3; clipped, the input
         // 0.1, 0.3, 0.5, 0.7, 0.9 gives 0.253, 0.397, 0.550, 0.718, 0.902.
         for (e_in, clipped_e) in [
             (0.1, 0.253),

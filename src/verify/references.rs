@@ -4,8 +4,8 @@
 //! - `restitution`: the normal restitution of the impact's contact law. Linear law: the target
 //!   e = exp(−πζ/√(1−ζ²)) when the force may turn attractive, the clipped closed form
 //!   ([`cv::clipped_linear_restitution`], 0.550283 for a target of 0.5) when it may not
-//!   (VERIFICATION.md §2). Hertz law with LIGGGHTS' damping: the target e, independent of speed,
-//!   when attraction is allowed (VERIFICATION.md §2); clipped Hertz has no closed form.
+//!   (docs/verification.md §2). Hertz law with LIGGGHTS' damping: the target e, independent of speed,
+//!   when attraction is allowed (docs/verification.md §2); clipped Hertz has no closed form.
 //! - `collision_time`: the linear law's overlap duration (what `metrics::impact` measures),
 //!   π/√(k/m* − (η/2m*)²) unclipped; clipped, the force-zero time t* plus the time the spheres
 //!   take to separate from the overlap left at t* ([`cv::linear_impact`]).

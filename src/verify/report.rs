@@ -270,7 +270,7 @@ pub fn write_plots(
     Ok(written)
 }
 
-/// Beverloo's C and k for the reference line of a discharge plot (VERIFICATION.md §4: C ≈
+/// Beverloo's C and k for the reference line of a discharge plot (docs/verification.md §4: C ≈
 /// 0.55–0.65, k ≈ 1.5 for spheres).
 const BEVERLOO_C: f64 = 0.58;
 const BEVERLOO_K: f64 = 1.5;

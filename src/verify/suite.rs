@@ -20,7 +20,7 @@
 //! reference = { analytic = "restitution" }    # or { engine = "native" }, { value = 0.55 },
 //!                                             # or { metric = "mill.power_w" } (same run)
 //! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 } or { spread = 2.0 }
-//! source = "VERIFICATION.md §2: within 1e-3 at dt ≤ t_c/1000"
+//! source = "docs/verification.md §2: within 1e-3 at dt ≤ t_c/1000"
 //! ```
 //!
 //! Every key is checked when the suite is read, with an error naming the file and the key.

@@ -2,7 +2,7 @@
 //! for a wall pair, head-on spheres for a particle pair; [`super::impact_case_text`]) with the
 //! translated parameters, run natively and in the real LIGGGHTS and YADE through demx's engines,
 //! measured by the one metrics code (`metrics::impact`), against the targets: e within 1e-3
-//! (VERIFICATION.md §1 test 3 and §2: what the clipped law supports at Δt = t_c/2000) and t_c
+//! (docs/verification.md §1 test 3 and §2: what the clipped law supports at Δt = t_c/2000) and t_c
 //! within 1 % (§1). An engine that is not installed is reported as skipped with its package; a
 //! pair YADE cannot express, with the reason — neither is a pass.
 

@@ -122,7 +122,7 @@ pub fn markdown(tr: &Translation) -> String {
         let ts = &law.timestep;
         let _ = writeln!(
             s,
-            "\nTime step: the shortest contact is {} ({} s at the smallest radii): dt ≤ t_c/10 = {} s (demx refuses more), dt ≤ t_c/1000 = {} s for e within 1e-3 (VERIFICATION.md §2).",
+            "\nTime step: the shortest contact is {} ({} s at the smallest radii): dt ≤ t_c/10 = {} s (demx refuses more), dt ≤ t_c/1000 = {} s for e within 1e-3 (docs/verification.md §2).",
             ts.controlling,
             g(ts.collision_time),
             g(ts.dt_max),
@@ -173,7 +173,7 @@ pub fn markdown(tr: &Translation) -> String {
             }
         }
         if law.law == crate::case::LawKind::Linear && law.pairs.iter().any(|p| p.pair.wall) {
-            let _ = writeln!(s, "YADE walls: facets or utils.wall take the same ViscElMat (the linear law has no contact radius); utils.wall's lever arm r − δ changes oblique impacts by 1–2 % (ENGINES.md).");
+            let _ = writeln!(s, "YADE walls: facets or utils.wall take the same ViscElMat (the linear law has no contact radius); utils.wall's lever arm r − δ changes oblique impacts by 1–2 % (docs/engines.md).");
         }
         s.push('\n');
     }
@@ -184,7 +184,7 @@ pub fn markdown(tr: &Translation) -> String {
 fn utils_wall_line(p: &PairResult) -> Option<String> {
     p.yade_utils_wall.as_ref().map(|r| match r {
         Ok((e, nu, shear)) => format!(
-            "as a utils.wall (contact radius r/2, not a facet's 2r/3) the wall material needs young = {e:e} Pa, poisson = {nu:e} (conversions::yade_wall_compliance{}); its lever arm r − δ changes oblique impacts by 1–2 % (ENGINES.md)",
+            "as a utils.wall (contact radius r/2, not a facet's 2r/3) the wall material needs young = {e:e} Pa, poisson = {nu:e} (conversions::yade_wall_compliance{}); its lever arm r − δ changes oblique impacts by 1–2 % (docs/engines.md)",
             if *shear { ", yade_wall_poisson: the shear stiffness is native's too" } else { "; no ν in (−1, 1) also gives native's shear stiffness: the wall keeps its own ν and tangential forces differ" }
         ),
         Err(why) => why.clone(),
@@ -286,11 +286,11 @@ pub fn liggghts(tr: &Translation, law: &LawResult) -> String {
     let _ = writeln!(s, "# needs: atom_style granular, atom_modify map array, newton off, communicate single vel yes.");
     let _ = writeln!(
         s,
-        "# walls: fix ID all wall/gran {} — the keywords after `primitive type T …` / `mesh …` (ENGINES.md).",
+        "# walls: fix ID all wall/gran {} — the keywords after `primitive type T …` / `mesh …` (docs/engines.md).",
         law.liggghts_wall.replacen(" ... ", " primitive type T zplane 0.0 ", 1)
     );
     if tr.targets.clipped() {
-        let _ = writeln!(s, "# limitForce on clips the normal force at zero; the targets' rebound assumes it (with limitForce off e is lower, VERIFICATION.md §2).");
+        let _ = writeln!(s, "# limitForce on clips the normal force at zero; the targets' rebound assumes it (with limitForce off e is lower, docs/verification.md §2).");
     } else {
         let _ = writeln!(s, "# limitForce off: the normal force may pull at the end of a contact, as the targets assume.");
     }
@@ -361,7 +361,7 @@ pub fn yade(tr: &Translation, law: &LawResult) -> String {
     let _ = writeln!(s, "#   InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),");
     let _ = writeln!(
         s,
-        "#   NewtonIntegrator(damping=0) (its default 0.2 changes the physics, ENGINES.md)."
+        "#   NewtonIntegrator(damping=0) (its default 0.2 changes the physics, docs/engines.md)."
     );
     for l in &header {
         let _ = writeln!(s, "# {}", pcomment(l));

@@ -1,7 +1,7 @@
 //! The LIGGGHTS 3.8 engine: write an equivalent deck ([`deck`]), run Debian's `liggghts` on it
 //! ([`runner`]), read its dumps back into the common trajectory ([`reader`]).
 //!
-//! What the deck says, and why (ENGINES.md has the measurements behind it):
+//! What the deck says, and why (docs/engines.md has the measurements behind it):
 //!
 //! - linear law → `model hooke/stiffness tangential history absolute_damping on`, with per type
 //!   pair `kn`, `kt`, `gamman_abs`, `gammat_abs` taken from the resolved pair table (LIGGGHTS:

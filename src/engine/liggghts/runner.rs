@@ -63,7 +63,7 @@ impl Runner {
         let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
         let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
         let start = Instant::now();
-        // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (ENGINES.md): keep the screen
+        // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (docs/engines.md): keep the screen
         // output and send it to the log instead.
         let (program, mut cmd) = if self.ranks > 1 {
             let mut c = Command::new(&self.mpirun);

@@ -135,7 +135,7 @@ pub(super) fn contact(
 /// or the spring energy lost while the force is clipped at zero); tangential: −F_t·v_t less the
 /// change of the spring energy ½k_t|ξ|² over the step (the dashpot while sticking, Coulomb sliding
 /// when the spring is reset). At steady state in a mill their sum over all contacts balances the
-/// drive power τω (VERIFICATION.md §5), a check that the contact bookkeeping loses nothing.
+/// drive power τω (docs/verification.md §5), a check that the contact bookkeeping loses nothing.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(super) fn dissipation_rate(

@@ -851,7 +851,7 @@ impl Simulation {
     /// velocities after the closing half kick, Δv = h·F/m: it changes by −Σ_c (f_c − e_c)·Δv_rel,c
     /// (e_c the elastic part), which sums by particle to −Σ_i (F_i − E_i)·Δv_i + T_i·Δω_i (a
     /// wall's velocity does not change). Without it the rate is too high by O(dt) (2 % in a mill
-    /// at dt = t_c/40, where the power balance of VERIFICATION.md §5 must hold to 2 %).
+    /// at dt = t_c/40, where the power balance of docs/verification.md §5 must hold to 2 %).
     fn rate_at_full_step_velocities(&mut self, h: f64) {
         let g = self.gravity;
         let p = &self.particles;

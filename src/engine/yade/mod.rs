@@ -1,7 +1,7 @@
 //! The YADE 2023.02 engine: write an equivalent script and its data ([`script`]), run Debian's
 //! `yade` on it ([`runner`]), read its CSV output back into the common trajectory ([`reader`]).
 //!
-//! What the script says, and why (ENGINES.md has the measurements behind it):
+//! What the script says, and why (docs/engines.md has the measurements behind it):
 //!
 //! - linear law → `ViscElMat` with explicit `kn`, `ks`, `cn`, `cs` (never the tc/en mode, which
 //!   gives a wall the sphere's mass), per-material values solved so that YADE's series

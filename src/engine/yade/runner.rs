@@ -1,6 +1,6 @@
 //! Starting YADE: `yade -n -j N -x script.py` with an argument list (never a shell), in the run
 //! folder, `OMP_WAIT_POLICY=PASSIVE` (with a busy core, OpenMP's default spinning made `-j 2` 12×
-//! slower than `-j 1`, ENGINES.md), standard output and error into `yade.log`, stopped with its
+//! slower than `-j 1`, docs/engines.md), standard output and error into `yade.log`, stopped with its
 //! whole process group when it runs past its time limit ([`process`]). Every file it wrote is
 //! kept, whatever happened.
 //!

@@ -590,7 +590,7 @@ fn segment_distance(p0: &Vec3, p1: &Vec3, q0: &Vec3, q1: &Vec3) -> f64 {
 /// The particles whose straight path over the run (initial velocity × duration; gravity and
 /// collisions ignored, so a heuristic meant for impact cases) passes within their radius of an
 /// edge that two facets of a mesh or tessellated wall share: YADE 2023.02 makes a contact with
-/// each facet there (e = 0.4455 instead of 0.5503 measured, ENGINES.md), LIGGGHTS and native one.
+/// each facet there (e = 0.4455 instead of 0.5503 measured, docs/engines.md), LIGGGHTS and native one.
 /// Checked for cases of up to 200 particles (beyond, the walls' caveat says it in general).
 fn shared_edge_hits(case: &Case) -> Vec<String> {
     let mut out = Vec::new();

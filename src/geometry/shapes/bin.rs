@@ -1,4 +1,4 @@
-//! A flat-bottomed bin with an orifice centred in its floor (the hopper of VERIFICATION.md §4:
+//! A flat-bottomed bin with an orifice centred in its floor (the hopper of docs/verification.md §4:
 //! Beverloo's law holds for this geometry): a vertical side wall, circular (a cylindrical bin) or
 //! square (a box), of `height` above a flat floor, open at the top, with a circular or square
 //! orifice. The axis is +z through the floor's centre.

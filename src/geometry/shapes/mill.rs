@@ -1,4 +1,4 @@
-//! A drum ball mill (the seed's figure 1; VERIFICATION.md §5): a cylindrical shell of diameter D
+//! A drum ball mill (the seed's figure 1; docs/verification.md §5): a cylindrical shell of diameter D
 //! and length L about a horizontal axis, closed by two end walls, with N_l semicircular lifter
 //! bars of radius r_l evenly spaced on the inner wall, turning about its axis at a fraction of
 //! the critical speed

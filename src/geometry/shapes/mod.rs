@@ -6,7 +6,7 @@
 //! files of the LIGGGHTS deck, YADE's facets), so one generator gives all three the identical
 //! surface.
 //!
-//! Tessellation. ENGINES.md measured that triangles narrower than the particles add false
+//! Tessellation. docs/engines.md measured that triangles narrower than the particles add false
 //! contacts in LIGGGHTS and YADE: a sphere pressed into a finely faceted curved wall touches
 //! several facets, each pushing with the full stiffness (a 64-segment cylinder gave e = 0.424 and
 //! 0.387 where 16 segments gave the right 0.550 with 5 mm spheres). Each generator therefore

@@ -1,0 +1,91 @@
+//! Helpers shared by the verification tests: run a case given as TOML text natively.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use demx::case::Case;
+use demx::engine::native;
+use demx::metrics::impact::{self, ImpactMetrics};
+use demx::run_folder::RunFolder;
+use demx::trajectory::Trajectory;
+
+/// A finished native run.
+pub struct Run {
+    pub case: Case,
+    pub traj: Trajectory,
+    pub dir: tempfile::TempDir,
+}
+
+impl Run {
+    /// The impact metrics of the case's `[analysis]`.
+    pub fn impact(&self) -> ImpactMetrics {
+        impact::measure_case(&self.case, &self.traj)
+            .expect("impact metrics")
+            .expect("the case has an impact analysis")
+    }
+}
+
+/// Loads a case from TOML text as if it were the file `dir/case.toml` (relative paths in the case
+/// resolve against `dir`).
+pub fn load_in(dir: &Path, toml: &str) -> demx::Result<Case> {
+    let path = dir.join("case.toml");
+    std::fs::write(&path, toml).unwrap();
+    Case::load(&path)
+}
+
+/// Runs a case given as TOML text natively on `threads` threads, in a fresh temporary folder.
+pub fn run_toml(toml: &str, threads: usize) -> Run {
+    run_toml_with(toml, threads, &[])
+}
+
+/// As [`run_toml`], with extra files (name, bytes) written beside the case first (meshes,
+/// packings).
+pub fn run_toml_with(toml: &str, threads: usize, files: &[(&str, Vec<u8>)]) -> Run {
+    std::env::set_var("DEMX_QUIET", "1");
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in files {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let case = load_in(dir.path(), toml).unwrap_or_else(|e| panic!("case does not load: {e}"));
+    let folder = RunFolder::create(&dir.path().join("run"), true).unwrap();
+    let (traj, _) =
+        native::run(&case, &folder, threads).unwrap_or_else(|e| panic!("run failed: {e}"));
+    drop(folder);
+    Run { case, traj, dir }
+}
+
+/// Where tests leave curves and plots for people to look at: target/verification/NAME.
+pub fn artefact_dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/verification")
+        .join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Relative difference |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// `text` with `from` replaced by `to`; `from` must occur exactly once (a case edited for a
+/// test must change what was meant, not something else that looks the same).
+pub fn edit(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "`{from}` is not once in the case"
+    );
+    text.replacen(from, to, 1)
+}
+
+/// What a cross-code test does when its engine is not installed: with `DEMX_REQUIRE_ENGINES=1`
+/// (which `.ci/run` sets) it fails, so that a missing engine is never counted as a pass;
+/// otherwise it prints why it is skipped and the caller returns early.
+pub fn engine_missing(engine: &str) {
+    let why = format!("{engine} not installed (apt-get install {engine})");
+    if std::env::var("DEMX_REQUIRE_ENGINES").is_ok_and(|v| v == "1") {
+        panic!("DEMX_REQUIRE_ENGINES=1 and {why}");
+    }
+    eprintln!("SKIPPED: {why}");
+}

@@ -1,0 +1,50 @@
+//! The integration and verification tests, one test crate (one link of the library instead of one
+//! per file). Each module is one file of this folder; `cargo test --release --test all NAME::`
+//! runs one of them. The cross-code modules run the real `liggghts` and `yade`: where one is missing
+//! they fail when `DEMX_REQUIRE_ENGINES=1` (CI) and are skipped with the reason printed otherwise.
+
+mod common;
+mod liggghts_common;
+mod yade_common;
+mod meshes;
+
+mod bad_input;
+mod calibrate_fit;
+mod calibrate_translate;
+mod checkpoint;
+mod chung_ooi;
+mod concurrency;
+mod determinism;
+mod energy;
+mod external_faults;
+mod fuzz_readers;
+mod gas_k_epsilon;
+mod gas_packed_bed;
+mod gas_settling;
+mod gas_spouted_bed;
+mod guards;
+mod hopper;
+mod injection_strings;
+mod liggghts_chung_ooi;
+mod liggghts_drum_hopper;
+mod liggghts_gen_check;
+mod liggghts_injection;
+mod liggghts_mesh;
+mod liggghts_mpi;
+mod liggghts_oblique;
+mod liggghts_restitution;
+mod liggghts_shapes;
+mod liggghts_wall_loads;
+mod mill;
+mod restitution_linear;
+mod shapes;
+mod verify_quick;
+mod wall_kinds;
+mod yade_drum;
+mod yade_gen_check;
+mod yade_gravity;
+mod yade_hertz;
+mod yade_hopper;
+mod yade_injection;
+mod yade_oblique;
+mod yade_restitution;

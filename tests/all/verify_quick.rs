@@ -1,0 +1,173 @@
+//! Issue 6: the harness. `demx verify` on the quick suite with every installed engine must pass
+//! (restitution in native, LIGGGHTS and YADE against the closed forms and each other), report
+//! YADE's known limits as "not comparable" rather than as passes, and write its reports; and a
+//! deliberately broken translation — YADE given the contact stiffness and damping without the
+//! series correction (docs/engines.md: e = 0.6457 instead of 0.5503) — must fail the comparison with a
+//! message a person can read: the harness catches what it exists to catch.
+
+use std::path::Path;
+use std::process::Command;
+
+use demx::case::Case;
+use demx::verify::compare::{compare, Status};
+use demx::verify::execute::{Outcome, Runs, Variant};
+use demx::verify::{Engine, Suite};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn quick_suite_passes_in_every_installed_engine() {
+    let out = root().join("target/verification/verify-quick");
+    let _ = std::fs::remove_dir_all(&out);
+    let status = Command::new(env!("CARGO_BIN_EXE_demx"))
+        .args(["verify", "--quiet", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .status()
+        .expect("demx runs");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary.json"))
+            .unwrap();
+    let comparisons = summary["comparisons"].as_array().unwrap();
+    let failed: Vec<String> = comparisons
+        .iter()
+        .filter(|c| c["status"] == "fail")
+        .map(|c| format!("{}: {}", c["name"], c["reason"]))
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "failed comparisons:\n{}",
+        failed.join("\n")
+    );
+    assert!(status.success(), "demx verify exited with {status}");
+    for engine in ["liggghts", "yade"] {
+        if summary["engines"][engine]["available"] != true {
+            println!(
+                "SKIPPED engine {engine}: {} — its comparisons are reported as skipped",
+                summary["engines"][engine]["reason"]
+            );
+        }
+    }
+    // Every comparison that could not be made says why, and YADE's attraction and shared-edge
+    // limits are among them (never silent passes).
+    for c in comparisons {
+        if c["status"] == "not_comparable" || c["status"] == "skipped" {
+            assert!(
+                !c["reason"].as_str().unwrap_or("").is_empty(),
+                "{} has no reason",
+                c["name"]
+            );
+        }
+    }
+    if summary["engines"]["yade"]["available"] == true {
+        let nc = |entry: &str| {
+            comparisons.iter().any(|c| {
+                c["entry"] == entry && c["engine"] == "yade" && c["status"] == "not_comparable"
+            })
+        };
+        assert!(nc("plane_unclipped"), "YADE's clipping not reported");
+        assert!(nc("mesh_edge"), "YADE's shared edge not reported");
+    }
+    let pass = comparisons.iter().filter(|c| c["status"] == "pass").count();
+    assert!(pass >= 30, "only {pass} comparisons passed");
+    // The reports exist and are complete files.
+    let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
+    assert!(junit.trim_end().ends_with("</testsuites>"));
+    assert_eq!(junit.matches("<testcase ").count(), comparisons.len());
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for line in md.lines().filter(|l| l.starts_with("![")) {
+        let rel = &line[line.find('(').unwrap() + 1..line.len() - 1];
+        let png = std::fs::read(out.join(rel)).unwrap_or_else(|_| panic!("{rel} missing"));
+        assert!(png.starts_with(b"\x89PNG"), "{rel} is not a PNG");
+    }
+}
+
+#[test]
+fn a_yade_translation_without_the_series_correction_fails_the_comparison() {
+    if !demx::engine::yade::runner::available() {
+        println!("SKIPPED: `yade` is not on PATH (apt-get install yade)");
+        return;
+    }
+    let case_path = root().join("verification/cases/impact_plane_clipped.toml");
+    let case = Case::load(&case_path).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let script = demx::engine::yade::script::generate(&case).unwrap();
+    script.write_to(dir.path()).unwrap();
+    // Break the translation the way a user would by hand: give each YADE material the contact's
+    // own kn, ks, cn, cs, forgetting that ViscElMat combines two materials in series (halving
+    // them).
+    let data_path = dir.path().join(demx::engine::yade::script::DATA);
+    let mut data: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&data_path).unwrap()).unwrap();
+    for m in data["materials"].as_array_mut().unwrap() {
+        for k in ["kn", "ks", "cn", "cs"] {
+            m[k] = serde_json::json!(m[k].as_f64().unwrap() / 2.0);
+        }
+    }
+    std::fs::write(&data_path, serde_json::to_vec(&data).unwrap()).unwrap();
+    let runner = demx::engine::yade::Runner::default();
+    runner
+        .run(
+            dir.path(),
+            demx::engine::yade::script::SCRIPT,
+            demx::engine::yade::script::DONE,
+        )
+        .expect("yade runs the broken script");
+    let traj = demx::engine::yade::reader::read(&case, &script.layout, dir.path()).unwrap();
+    let metrics = demx::verify::measure::metrics(&case, &traj, "yade", serde_json::Value::Null);
+
+    let suite_path = dir.path().join("suite.toml");
+    std::fs::write(
+        &suite_path,
+        format!(
+            r#"version = 1
+name = "broken"
+[[entry]]
+name = "plane"
+case = {case_path:?}
+engines = ["yade"]
+[[entry.check]]
+metric = "impact.restitution_normal"
+reference = {{ analytic = "restitution" }}
+tolerance = {{ absolute = 1.0e-3 }}
+source = "docs/verification.md §2"
+"#
+        ),
+    )
+    .unwrap();
+    let suite = Suite::load(&suite_path).unwrap();
+    let runs = Runs {
+        variants: vec![Variant {
+            entry: 0,
+            point: 0,
+            sweep_value: None,
+            label: String::new(),
+            seed: 0,
+            case,
+            dir: dir.path().to_path_buf(),
+        }],
+        outcomes: vec![vec![(
+            Engine::Yade,
+            Outcome::Done {
+                metrics,
+                not_comparable: Vec::new(),
+                wall_time_s: 0.0,
+            },
+        )]],
+    };
+    let cs = compare(&suite, &runs);
+    assert_eq!(cs.len(), 1);
+    let c = &cs[0];
+    println!("{}: {}", c.name, c.reason);
+    assert_eq!(c.status, Status::Fail);
+    let e = c.values["yade"].unwrap();
+    // docs/engines.md: without the doubling YADE gives 0.6457.
+    assert!((e - 0.6457).abs() < 2e-3, "e = {e}");
+    assert!(
+        c.reason.contains("yade") && c.reason.contains("0.55") && c.reason.contains("allowed"),
+        "unreadable: {}",
+        c.reason
+    );
+}
