@@ -89,16 +89,22 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Run a verification suite (default: the quick suite) in every installed engine, compare
+    /// Run a verification suite (default: the quick suite) in every engine it names, compare
     /// the results with each other and with analytic and published references, and write
     /// report.md, summary.json and junit.xml. Exit 0 if nothing failed, 1 if a comparison
-    /// failed, 2 for bad input.
+    /// failed or stayed inconclusive, or an engine the suite needs is not installed (unless
+    /// excluded by name with --engines or --allow-missing), 2 for bad input.
     Verify {
         /// The suite file (default: verification/quick.toml).
         suite: Option<PathBuf>,
-        /// The engines to use, comma-separated (default: all; those not installed are skipped).
+        /// The engines to run, comma-separated (default: all; the others are excluded and
+        /// reported as skipped).
         #[arg(long, value_delimiter = ',')]
         engines: Option<Vec<String>>,
+        /// Engines that may be missing, comma-separated: skipped (and reported so) when not
+        /// installed, instead of failing the run.
+        #[arg(long, value_delimiter = ',', value_name = "ENGINES")]
+        allow_missing: Option<Vec<String>>,
         /// The output folder (default: runs/verify-SUITE).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -351,11 +357,12 @@ pub fn execute(cmd: Command) -> Result<()> {
         Command::Verify {
             suite,
             engines,
+            allow_missing,
             out,
             jobs,
             time_limit,
             quiet,
-        } => verify_command(suite, engines, out, jobs, time_limit, quiet),
+        } => verify_command(suite, engines, allow_missing, out, jobs, time_limit, quiet),
         Command::Bench {
             cases,
             particles,
@@ -419,9 +426,27 @@ pub fn execute(cmd: Command) -> Result<()> {
     }
 }
 
+/// Engine names from the command line (`--engines`, `--allow-missing`).
+fn engine_list(option: &str, names: &[String]) -> Result<Vec<verify::Engine>> {
+    names
+        .iter()
+        .map(|n| {
+            verify::Engine::parse(n.trim()).ok_or_else(|| {
+                Error::input(
+                    Path::new(option),
+                    option,
+                    format!("unknown engine {n:?} (native, liggghts, yade)"),
+                )
+            })
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
 fn verify_command(
     suite: Option<PathBuf>,
     engines: Option<Vec<String>>,
+    allow_missing: Option<Vec<String>>,
     out: Option<PathBuf>,
     jobs: Option<usize>,
     time_limit: u64,
@@ -430,19 +455,9 @@ fn verify_command(
     let suite = suite.unwrap_or_else(|| PathBuf::from(verify::QUICK_SUITE));
     let engines = match engines {
         None => verify::Engine::ALL.to_vec(),
-        Some(names) => names
-            .iter()
-            .map(|n| {
-                verify::Engine::parse(n.trim()).ok_or_else(|| {
-                    Error::input(
-                        Path::new("--engines"),
-                        "--engines",
-                        format!("unknown engine {n:?} (native, liggghts, yade)"),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>>>()?,
+        Some(names) => engine_list("--engines", &names)?,
     };
+    let allow_missing = engine_list("--allow-missing", &allow_missing.unwrap_or_default())?;
     if jobs == Some(0) {
         return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
     }
@@ -451,6 +466,7 @@ fn verify_command(
         .map_or("suite".into(), |s| s.to_string_lossy().to_string());
     let opts = verify::Options {
         engines,
+        allow_missing,
         out: out.unwrap_or_else(|| PathBuf::from("runs").join(format!("verify-{stem}"))),
         jobs: jobs.unwrap_or(usize::MAX),
         time_limit: std::time::Duration::from_secs(time_limit),

@@ -35,6 +35,12 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Line or markers.
     pub style: Style,
+    /// The colour (default: the next of the palette).
+    pub colour: Option<RGBColor>,
+    /// Line width, pixels.
+    pub width: u32,
+    /// A dashed line (references, so they read apart from measurements).
+    pub dashed: bool,
 }
 
 impl Series {
@@ -44,16 +50,50 @@ impl Series {
             label: label.into(),
             points,
             style: Style::Line,
+            colour: None,
+            width: 2,
+            dashed: false,
         }
     }
 
     /// A series drawn as markers.
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
         Series {
-            label: label.into(),
-            points,
             style: Style::Points,
+            ..Series::line(label, points)
         }
+    }
+
+    /// The same series in a given colour.
+    pub fn coloured(self, colour: RGBColor) -> Series {
+        Series {
+            colour: Some(colour),
+            ..self
+        }
+    }
+
+    /// The same series with a line this wide.
+    pub fn width(self, width: u32) -> Series {
+        Series { width, ..self }
+    }
+
+    /// The same series dashed.
+    pub fn dashed(self) -> Series {
+        Series {
+            dashed: true,
+            ..self
+        }
+    }
+}
+
+/// Each engine's colour, the same in every plot (references are black).
+pub fn engine_colour(engine: &str) -> RGBColor {
+    match engine {
+        "native" => COLOURS[0],
+        "liggghts" => COLOURS[1],
+        "yade" => COLOURS[2],
+        "lammps" => COLOURS[4],
+        _ => BLACK,
     }
 }
 
@@ -248,26 +288,35 @@ fn draw(
     // to the last digit) show as concentric dots instead of hiding each other.
     let mut marker = 10;
     for (k, s) in order {
-        let colour = COLOURS[k % COLOURS.len()];
+        let colour = s.colour.unwrap_or(COLOURS[k % COLOURS.len()]);
         let pts = data[k].clone();
         match s.style {
             Style::Line => {
-                chart
-                    .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                    .map_err(to_io)?
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
-                    });
+                let stroke = colour.stroke_width(s.width);
+                let drawn = if s.dashed {
+                    chart.draw_series(DashedLineSeries::new(pts, 10, 6, stroke))
+                } else {
+                    chart.draw_series(LineSeries::new(pts, stroke))
+                }
+                .map_err(to_io)?;
+                // An unlabelled series (one seed of several) stays out of the legend.
+                if !s.label.is_empty() {
+                    drawn
+                        .label(s.label.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], stroke));
+                }
             }
             Style::Points => {
                 let r = marker;
                 marker = (marker - 3).max(3);
-                chart
+                let drawn = chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, r, colour.filled())))
-                    .map_err(to_io)?
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 12, y), r.min(7), colour.filled()));
+                    .map_err(to_io)?;
+                if !s.label.is_empty() {
+                    drawn
+                        .label(s.label.as_str())
+                        .legend(move |(x, y)| Circle::new((x + 12, y), r.min(7), colour.filled()));
+                }
             }
         }
     }

@@ -1,10 +1,14 @@
 //! Turning runs into comparisons: for every check of every entry, at every sweep point, each
 //! engine's value against the check's reference, with the tolerance and its source.
 //!
-//! With seeds, an engine's value is its mean over the seeds, and its spread is the sample
-//! standard deviation s. A `spread` tolerance allows f · √(s_a²/n_a + s_b²/n_b), the standard
-//! error of the difference of two means (a reference that is a number or a formula has no
-//! spread): a chaotic flow's engines are held to what the flow itself decides, measured.
+//! With seeds, an engine's value is its mean over the seeds, reported with its standard error.
+//! An `absolute` or `relative` tolerance then applies to the means. An `equivalence` tolerance
+//! is the ensemble test of [`super::stats`]: the paired difference over the seeds both engines
+//! ran, its 90 % interval against the suite's margin — equivalent (pass), different (fail) or
+//! inconclusive (not a pass: more packings are needed).
+//!
+//! A run that ran but carries a known artefact (`not_comparable`: YADE's doubled facet
+//! contacts, measured) is never scored, whatever the metric — maps included.
 
 use std::collections::BTreeMap;
 
@@ -14,19 +18,24 @@ use super::engines::Engine;
 use super::execute::{Outcome, Runs};
 use super::measure::{lookup, lookup_map, Missing};
 use super::references;
-use super::suite::{Reference, Suite, Tolerance};
+use super::stats::{self, Equivalence, MeanSe};
+use super::suite::{Check, Margin, Reference, Suite, Tolerance};
 
 /// The verdict of one comparison.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// Within tolerance.
+    /// Within tolerance (for an ensemble: equivalent within the margin).
     Pass,
-    /// Outside tolerance, or a run failed.
+    /// Outside tolerance (for an ensemble: different by more than the margin), or a run failed.
     Fail,
-    /// An engine is not installed (or not selected).
+    /// An ensemble whose interval straddles the margin after the suite's seed budget: more
+    /// packings are needed. Not a pass: `demx verify` exits 1.
+    Inconclusive,
+    /// The engine was excluded by the user (`--engines`, `--allow-missing`).
     Skipped,
-    /// The engine cannot run the case's physics; never counted as a pass.
+    /// The engine cannot run the case's physics, or its run carries a measured artefact; never
+    /// counted as a pass.
     NotComparable,
 }
 
@@ -36,20 +45,38 @@ impl Status {
         match self {
             Status::Pass => "pass",
             Status::Fail => "FAIL",
+            Status::Inconclusive => "INCONCLUSIVE",
             Status::Skipped => "skipped",
             Status::NotComparable => "not comparable",
         }
+    }
+
+    /// The key in `summary.json` totals (the serialised name).
+    pub fn key(self) -> &'static str {
+        match self {
+            Status::Pass => "pass",
+            Status::Fail => "fail",
+            Status::Inconclusive => "inconclusive",
+            Status::Skipped => "skipped",
+            Status::NotComparable => "not_comparable",
+        }
+    }
+
+    /// Whether the verdict stops `demx verify` with exit code 1.
+    pub fn fails_the_run(self) -> bool {
+        matches!(self, Status::Fail | Status::Inconclusive)
     }
 }
 
 /// The tolerance as applied.
 #[derive(Clone, Debug, Serialize)]
 pub struct AppliedTolerance {
-    /// `absolute`, `relative` or `spread`.
+    /// `absolute`, `relative` or `equivalence (… margin)`.
     pub kind: &'static str,
     /// The number given in the suite.
     pub value: f64,
-    /// The largest difference allowed here, in the metric's units.
+    /// The largest difference allowed here, in the metric's units (an equivalence test's
+    /// margin Δ).
     pub allowed: Option<f64>,
     /// Where it comes from.
     pub source: String,
@@ -74,8 +101,12 @@ pub struct Comparison {
     pub reference: String,
     /// Values by engine and reference (means over seeds).
     pub values: BTreeMap<String, Option<f64>>,
-    /// Spreads (sample standard deviations over seeds) by engine, where there are seeds.
-    pub spreads: BTreeMap<String, f64>,
+    /// Means with their standard errors over the seeds, by engine, where there are seeds.
+    pub ensembles: BTreeMap<String, MeanSe>,
+    /// The per-seed values (seed index, value) behind them, by engine.
+    pub samples: BTreeMap<String, Vec<(usize, f64)>>,
+    /// The equivalence test of an ensemble check.
+    pub equivalence: Option<Equivalence>,
     /// |value − reference|.
     pub difference: Option<f64>,
     /// The tolerance.
@@ -86,15 +117,40 @@ pub struct Comparison {
     pub reason: String,
 }
 
-/// The per-seed values of one metric for one engine at one sweep point, or why there are none.
+/// Why an engine's values are not there: the verdict it gives and the reason.
+type NoValues = (Status, String);
+
+/// The per-seed values (seed index, value) of one metric for one engine at one sweep point, or
+/// why there are none. A run with a measured artefact is not comparable, whatever the metric.
 fn values_of(
     runs: &Runs,
     entry: usize,
     point: usize,
     engine: Engine,
     metric: &str,
-) -> Result<Vec<f64>, (Status, String)> {
+) -> Result<Vec<(usize, f64)>, NoValues> {
     let mut out = Vec::new();
+    for_each_run(runs, entry, point, engine, |seed, metrics| {
+        let v = lookup(metrics, metric).map_err(|e| match e {
+            Missing::NotReported(r) => (Status::NotComparable, r),
+            Missing::Error(r) => (Status::Fail, r),
+        })?;
+        out.push((seed, v));
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// Calls `f(seed, metrics)` for every comparable run of `engine` at (entry, point); the first
+/// run that is not comparable, skipped or failed ends it with its verdict.
+fn for_each_run(
+    runs: &Runs,
+    entry: usize,
+    point: usize,
+    engine: Engine,
+    mut f: impl FnMut(usize, &serde_json::Value) -> Result<(), NoValues>,
+) -> Result<(), NoValues> {
+    let mut any = false;
     for (v, outcomes) in runs.variants.iter().zip(&runs.outcomes) {
         if v.entry != entry || v.point != point {
             continue;
@@ -111,20 +167,18 @@ fn values_of(
                 if !not_comparable.is_empty() {
                     return Err((Status::NotComparable, not_comparable.join("; ")));
                 }
-                out.push(lookup(metrics, metric).map_err(|e| match e {
-                    Missing::NotReported(r) => (Status::NotComparable, r),
-                    Missing::Error(r) => (Status::Fail, r),
-                })?);
+                f(v.seed, metrics)?;
+                any = true;
             }
             Outcome::Skipped(r) => return Err((Status::Skipped, r.clone())),
             Outcome::NotComparable(r) => return Err((Status::NotComparable, r.clone())),
             Outcome::Failed(r) => return Err((Status::Fail, format!("the run failed: {r}"))),
         }
     }
-    if out.is_empty() {
+    if !any {
         return Err((Status::Fail, "no run".into()));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// A number for a message: fixed notation where it reads well, scientific otherwise.
@@ -136,41 +190,85 @@ pub fn number(v: f64) -> String {
     }
 }
 
-/// The map of (entry, point) in an engine's run (maps are compared without seeds).
-fn map_of(
+/// The seed-averaged map of (entry, point) in an engine's runs, over the given seeds (all when
+/// `None`); `Ok(None)` when the metric is not a map. Not-comparable, skipped and failed runs give
+/// their verdict, as for numbers.
+fn mean_map(
     runs: &Runs,
     entry: usize,
     point: usize,
     engine: Engine,
     metric: &str,
-) -> Option<Vec<f64>> {
-    runs.variants
-        .iter()
-        .zip(&runs.outcomes)
-        .filter(|(v, _)| v.entry == entry && v.point == point)
-        .flat_map(|(_, o)| o.iter())
-        .find_map(|(e, o)| match o {
-            Outcome::Done { metrics, .. } if *e == engine => lookup_map(metrics, metric),
-            _ => None,
-        })
+    seeds: Option<&[usize]>,
+) -> Result<Option<(Vec<f64>, Vec<usize>)>, NoValues> {
+    let mut sum: Option<Vec<f64>> = None;
+    let mut used = Vec::new();
+    let mut not_a_map = false;
+    for_each_run(runs, entry, point, engine, |seed, metrics| {
+        if seeds.is_some_and(|s| !s.contains(&seed)) {
+            return Ok(());
+        }
+        let Some(m) = lookup_map(metrics, metric) else {
+            not_a_map = true;
+            return Ok(());
+        };
+        match &mut sum {
+            None => sum = Some(m),
+            Some(acc) if acc.len() == m.len() => acc.iter_mut().zip(&m).for_each(|(a, b)| *a += b),
+            Some(acc) => {
+                return Err((
+                    Status::Fail,
+                    format!(
+                        "{}'s maps differ in size ({} and {} cells)",
+                        engine.name(),
+                        acc.len(),
+                        m.len()
+                    ),
+                ))
+            }
+        }
+        used.push(seed);
+        Ok(())
+    })?;
+    if not_a_map {
+        return Ok(None);
+    }
+    Ok(sum.map(|s| {
+        let n = used.len() as f64;
+        (s.into_iter().map(|x| x / n).collect(), used)
+    }))
 }
 
 /// When the metric is a map (an array: the mill's occupancy), the comparison is the L1 distance
-/// Σ|a − b| / Σ|b|, the share of the reference's charge found elsewhere (0 for identical maps),
-/// against the tolerance as a number. `None` when the metric is not a map in both runs.
+/// Σ|a − b| / Σ|b| between the two engines' seed-averaged maps over the seeds both ran (the
+/// share of the reference's charge found elsewhere, 0 for identical maps), against the
+/// tolerance as a number. `None` when the metric is not a map in both engines' runs.
 fn compare_maps(
     runs: &Runs,
     entry: usize,
     point: usize,
     engine: Engine,
     reference: Engine,
-    check: &super::suite::Check,
+    check: &Check,
     template: &Comparison,
 ) -> Option<Comparison> {
-    let a = map_of(runs, entry, point, engine, &check.metric)?;
-    let b = map_of(runs, entry, point, reference, &check.metric)?;
     let mut c = template.clone();
     c.metric = format!("{} (L1 distance)", check.metric);
+    let maps = mean_map(runs, entry, point, reference, &check.metric, None).and_then(|b| {
+        let Some((b, seeds)) = b else {
+            return Ok(None);
+        };
+        Ok(mean_map(runs, entry, point, engine, &check.metric, Some(&seeds))?.map(|a| (a, b)))
+    });
+    let ((a, used), b) = match maps {
+        Ok(Some(m)) => m,
+        Ok(None) => return None,
+        Err((status, why)) => {
+            c.status = status;
+            c.reason = why;
+            return Some(c);
+        }
+    };
     if a.len() != b.len() {
         c.status = Status::Fail;
         c.reason = format!(
@@ -183,9 +281,7 @@ fn compare_maps(
     let total: f64 = b.iter().map(|x| x.abs()).sum();
     let l1 =
         a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f64>() / total.max(f64::MIN_POSITIVE);
-    let allowed = match check.tolerance {
-        Tolerance::Absolute(t) | Tolerance::Relative(t) | Tolerance::Spread(t) => t,
-    };
+    let allowed = check.tolerance.value();
     c.values.insert(engine.name().into(), Some(l1));
     c.values.insert(reference.name().into(), Some(0.0));
     c.difference = Some(l1);
@@ -196,20 +292,75 @@ fn compare_maps(
         Status::Fail
     };
     c.reason = format!(
-        "L1 distance Σ|{e} − {r}| / Σ|{r}| = {} of the time-averaged solid fraction",
+        "L1 distance Σ|{e} − {r}| / Σ|{r}| = {} of the time-averaged solid fraction, maps averaged over {} seed(s)",
         number(l1),
+        used.len(),
         e = engine.name(),
         r = reference.name()
     );
     Some(c)
 }
 
-fn mean_spread(v: &[f64]) -> (f64, Option<f64>) {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let spread = (v.len() > 1)
-        .then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
-    (mean, spread)
+/// The engine's and the reference's per-seed values paired by seed (the seeds both have).
+fn paired(a: &[(usize, f64)], b: &[(usize, f64)]) -> (Vec<f64>, Vec<f64>) {
+    a.iter()
+        .filter_map(|&(s, x)| b.iter().find(|(t, _)| *t == s).map(|&(_, y)| (x, y)))
+        .unzip()
+}
+
+fn just_values(v: &[(usize, f64)]) -> Vec<f64> {
+    v.iter().map(|&(_, x)| x).collect()
+}
+
+/// The verdict of an ensemble check of `engine` (values `mine`) against `reference` (`theirs`).
+fn judge_ensemble(
+    c: &mut Comparison,
+    margin: Margin,
+    mine: &[(usize, f64)],
+    theirs: &[(usize, f64)],
+    source: &str,
+) {
+    let (a, b) = paired(mine, theirs);
+    let reference_mean = stats::mean_se(&just_values(theirs)).mean;
+    let delta = match margin {
+        Margin::Absolute(d) => d,
+        Margin::Relative(r) => r * reference_mean.abs(),
+    };
+    c.tolerance.allowed = Some(delta);
+    let Some(e) = stats::equivalence(&a, &b, delta) else {
+        c.status = Status::Inconclusive;
+        c.reason = format!(
+            "{} seed(s) ran in both {} and {}: an interval needs two",
+            a.len(),
+            c.engine,
+            c.reference
+        );
+        return;
+    };
+    c.difference = Some(e.difference.abs());
+    let (lo, hi) = e.interval;
+    let what = format!(
+        "paired difference {} − {} = {} ± {} (SE, {} seeds), 90 % interval [{}, {}] against the margin ±{} ({source})",
+        c.engine,
+        c.reference,
+        number(e.difference),
+        number(e.se),
+        e.n,
+        number(lo),
+        number(hi),
+        number(delta)
+    );
+    let (status, verdict) = match e.outcome {
+        stats::Outcome::Equivalent => (Status::Pass, "equivalent"),
+        stats::Outcome::Different => (Status::Fail, "different"),
+        stats::Outcome::Inconclusive => (
+            Status::Inconclusive,
+            "inconclusive (the interval straddles the margin: more packings are needed)",
+        ),
+    };
+    c.status = status;
+    c.reason = format!("{verdict}: {what}");
+    c.equivalence = Some(e);
 }
 
 /// Every comparison of the suite, in entry, check, point, engine order.
@@ -228,11 +379,11 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                 };
                 let reference_label = check.reference.label();
                 // The reference: (per-seed values, how it was obtained) or why there is none.
-                let common: Result<(Vec<f64>, String), (Status, String)> = match &check.reference {
+                let common: Result<(Vec<(usize, f64)>, String), NoValues> = match &check.reference {
                     Reference::Analytic(a) => references::evaluate(a, &first.case)
-                        .map(|(v, how)| (vec![v], how))
+                        .map(|(v, how)| (vec![(0, v)], how))
                         .map_err(|r| (Status::NotComparable, r)),
-                    Reference::Value(v) => Ok((vec![*v], check.source.clone())),
+                    Reference::Value(v) => Ok((vec![(0, *v)], check.source.clone())),
                     Reference::Engine(e) => values_of(runs, k, point, *e, &check.metric)
                         .map(|v| (v, String::new()))
                         .map_err(|(s, r)| (s, format!("reference {}: {r}", e.name()))),
@@ -243,11 +394,6 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                     if check.reference == Reference::Engine(engine) {
                         continue;
                     }
-                    let (kind, value) = match check.tolerance {
-                        Tolerance::Absolute(t) => ("absolute", t),
-                        Tolerance::Relative(t) => ("relative", t),
-                        Tolerance::Spread(t) => ("spread", t),
-                    };
                     let mut c = Comparison {
                         name: format!(
                             "{}{} {}: {} vs {}",
@@ -268,11 +414,13 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                         engine: engine.name().to_string(),
                         reference: reference_label.clone(),
                         values: BTreeMap::new(),
-                        spreads: BTreeMap::new(),
+                        ensembles: BTreeMap::new(),
+                        samples: BTreeMap::new(),
+                        equivalence: None,
                         difference: None,
                         tolerance: AppliedTolerance {
-                            kind,
-                            value,
+                            kind: check.tolerance.kind(),
+                            value: check.tolerance.value(),
                             allowed: None,
                             source: check.source.clone(),
                         },
@@ -292,64 +440,29 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                         _ => common.clone(),
                     };
                     let mine = values_of(runs, k, point, engine, &check.metric);
-                    if let Ok(v) = &mine {
-                        let (m, s) = mean_spread(v);
-                        c.values.insert(engine.name().into(), Some(m));
-                        if let Some(s) = s {
-                            c.spreads.insert(engine.name().into(), s);
-                        }
-                    }
-                    if let Ok((v, _)) = &reference {
-                        let (m, s) = mean_spread(v);
-                        c.values.insert(reference_label.clone(), Some(m));
-                        if let Some(s) = s {
-                            c.spreads.insert(reference_label.clone(), s);
+                    for (label, v) in [
+                        (engine.name().to_string(), mine.as_ref().ok()),
+                        (
+                            reference_label.clone(),
+                            reference.as_ref().ok().map(|r| &r.0),
+                        ),
+                    ] {
+                        if let Some(v) = v {
+                            let m = stats::mean_se(&just_values(v));
+                            c.values.insert(label.clone(), Some(m.mean));
+                            if entry.seeds.is_some() && v.len() > 1 {
+                                c.ensembles.insert(label.clone(), m);
+                                c.samples.insert(label, v.clone());
+                            }
                         }
                     }
                     match (&mine, &reference) {
-                        (Err((s, r)), _) => {
-                            c.status = *s;
-                            c.reason = r.clone();
-                        }
-                        (_, Err((s, r))) => {
+                        (Err((s, r)), _) | (_, Err((s, r))) => {
                             c.status = *s;
                             c.reason = r.clone();
                         }
                         (Ok(v), Ok((rv, how))) => {
-                            let (m, s) = mean_spread(v);
-                            let (rm, rs) = mean_spread(rv);
-                            let allowed = match check.tolerance {
-                                Tolerance::Absolute(t) => t,
-                                Tolerance::Relative(t) => t * rm.abs(),
-                                Tolerance::Spread(f) => {
-                                    let se = |s: Option<f64>, n: usize| {
-                                        s.map_or(0.0, |s| s * s / n as f64)
-                                    };
-                                    f * (se(s, v.len()) + se(rs, rv.len())).sqrt()
-                                }
-                            };
-                            let d = (m - rm).abs();
-                            c.difference = Some(d);
-                            c.tolerance.allowed = Some(allowed);
-                            c.status = if d <= allowed {
-                                Status::Pass
-                            } else {
-                                Status::Fail
-                            };
-                            c.reason = if c.status == Status::Fail {
-                                format!(
-                                    "{} = {} differs from {} = {} by {}, more than the {} allowed ({kind} {value}: {})",
-                                    engine.name(),
-                                    number(m),
-                                    reference_label,
-                                    number(rm),
-                                    number(d),
-                                    number(allowed),
-                                    check.source
-                                )
-                            } else {
-                                how.clone()
-                            };
+                            judge(&mut c, check, v, rv, how);
                         }
                     }
                     out.push(c);
@@ -360,15 +473,45 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn spread_is_the_sample_standard_deviation() {
-        let (m, s) = mean_spread(&[1.0, 2.0, 3.0]);
-        assert_eq!(m, 2.0);
-        assert_eq!(s, Some(1.0));
-        assert_eq!(mean_spread(&[4.0]).1, None);
-    }
+/// The verdict of a check with both sides' values.
+fn judge(
+    c: &mut Comparison,
+    check: &Check,
+    mine: &[(usize, f64)],
+    theirs: &[(usize, f64)],
+    how: &str,
+) {
+    let m = stats::mean_se(&just_values(mine)).mean;
+    let rm = stats::mean_se(&just_values(theirs)).mean;
+    let allowed = match check.tolerance {
+        Tolerance::Absolute(t) => t,
+        Tolerance::Relative(t) => t * rm.abs(),
+        Tolerance::Equivalence(margin) => {
+            return judge_ensemble(c, margin, mine, theirs, &check.source);
+        }
+    };
+    let d = (m - rm).abs();
+    c.difference = Some(d);
+    c.tolerance.allowed = Some(allowed);
+    c.status = if d <= allowed {
+        Status::Pass
+    } else {
+        Status::Fail
+    };
+    c.reason = if c.status == Status::Fail {
+        format!(
+            "{} = {} differs from {} = {} by {}, more than the {} allowed ({} {}: {})",
+            c.engine,
+            number(m),
+            c.reference,
+            number(rm),
+            number(d),
+            number(allowed),
+            c.tolerance.kind,
+            c.tolerance.value,
+            check.source
+        )
+    } else {
+        how.to_string()
+    };
 }

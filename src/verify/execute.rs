@@ -79,11 +79,73 @@ pub fn case_at(suite: &Suite, k: usize, value: f64) -> Result<Case> {
     load_case_doc(&path, &doc)
 }
 
-/// Loads every variant of the suite (bad cases and bad sweep keys are input errors naming the
-/// suite's key).
-pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate::case::Settle>)>> {
+/// Which runs to make: per entry, the seed indices (into `seeds.values`; `[0]` without seeds)
+/// and the engines (those of the entry, or fewer when seeds are added for an inconclusive test).
+#[derive(Clone, Debug, Default)]
+pub struct Plan {
+    /// `entries[k]`: (seed indices, engines) of entry k; empty seeds run nothing.
+    pub entries: Vec<(Vec<usize>, Vec<Engine>)>,
+}
+
+impl Plan {
+    /// The first round: every entry in all its engines, at its `initial` seeds (all without).
+    pub fn initial(suite: &Suite) -> Plan {
+        Plan {
+            entries: suite
+                .file
+                .entries
+                .iter()
+                .map(|e| {
+                    let n = e
+                        .seeds
+                        .as_ref()
+                        .map_or(1, |s| s.initial.unwrap_or(s.values.len()));
+                    ((0..n).collect(), e.engines.clone())
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether the plan runs nothing.
+    pub fn is_empty(&self) -> bool {
+        self.entries.iter().all(|(s, _)| s.is_empty())
+    }
+}
+
+impl Runs {
+    /// Adds another round's runs.
+    pub fn extend(&mut self, more: Runs) {
+        self.variants.extend(more.variants);
+        self.outcomes.extend(more.outcomes);
+    }
+
+    /// The seed indices run so far for entry k.
+    pub fn seeds_of(&self, k: usize) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .variants
+            .iter()
+            .filter(|v| v.entry == k)
+            .map(|v| v.seed)
+            .collect();
+        s.sort_unstable();
+        s.dedup();
+        s
+    }
+}
+
+/// Loads the variants of the suite that `plan` asks for (bad cases and bad sweep keys are input
+/// errors naming the suite's key).
+pub fn variants(
+    suite: &Suite,
+    out: &Path,
+    plan: &Plan,
+) -> Result<Vec<(Variant, Option<crate::case::Settle>)>> {
     let mut all = Vec::new();
     for (k, e) in suite.file.entries.iter().enumerate() {
+        let wanted = &plan.entries[k].0;
+        if wanted.is_empty() {
+            continue;
+        }
         let path = suite.case_path(e);
         let doc = read_case_doc(&path)?;
         let points: Vec<Option<&toml::Value>> = match &e.sweep {
@@ -96,6 +158,9 @@ pub fn variants(suite: &Suite, out: &Path) -> Result<Vec<(Variant, Option<crate:
         };
         for (p, value) in points.iter().enumerate() {
             for (s, seed) in seeds.iter().enumerate() {
+                if !wanted.contains(&s) {
+                    continue;
+                }
                 let mut d = doc.clone();
                 let mut label = String::new();
                 for (what, sweep, v) in [("sweep", &e.sweep, value), ("seeds", &e.seeds, seed)] {
@@ -167,16 +232,18 @@ pub fn parallel<T: Sync, R: Send>(tasks: &[T], jobs: usize, f: impl Fn(&T) -> R 
         .collect()
 }
 
-/// Settles every variant that asks (in parallel) and runs every engine of every variant.
+/// Settles every variant of the plan that asks (in parallel) and runs each in the plan's engines
+/// of its entry; an engine in `excluded` (with the reason) is reported as skipped, not run.
 pub fn run_all(
     suite: &Suite,
     out: &Path,
-    engines: &[Engine],
+    plan: &Plan,
+    excluded: &[(Engine, String)],
     jobs: usize,
     time_limit: Duration,
     say: &(dyn Fn(&str) + Sync),
 ) -> Result<Runs> {
-    let loaded = variants(suite, out)?;
+    let loaded = variants(suite, out, plan)?;
     let threads = if jobs > 1 { 1 } else { free_cores() };
     let settled: Vec<Result<Variant>> = parallel(&loaded, jobs, |(v, settle)| {
         let mut v = Variant {
@@ -204,23 +271,15 @@ pub fn run_all(
     let tasks: Vec<(usize, Engine)> = variants
         .iter()
         .enumerate()
-        .flat_map(|(k, v)| {
-            suite.file.entries[v.entry]
-                .engines
-                .iter()
-                .map(move |&e| (k, e))
-        })
+        .flat_map(|(k, v)| plan.entries[v.entry].1.iter().map(move |&e| (k, e)))
         .collect();
     let done = AtomicUsize::new(0);
     let total = tasks.len();
     let outcomes = parallel(&tasks, jobs, |&(k, engine)| {
         let v = &variants[k];
-        let outcome = if !engines.contains(&engine) {
-            Outcome::Skipped(format!("{} not selected (--engines)", engine.name()))
-        } else if let Err(why) = engine.available() {
-            Outcome::Skipped(why)
-        } else {
-            run_one(v, engine, threads, time_limit)
+        let outcome = match excluded.iter().find(|(e, _)| *e == engine) {
+            Some((_, why)) => Outcome::Skipped(why.clone()),
+            None => run_one(v, engine, threads, time_limit),
         };
         let n = done.fetch_add(1, Ordering::SeqCst) + 1;
         let status = match &outcome {
@@ -233,8 +292,8 @@ pub fn run_all(
             "[{n}/{total}] {} {}{} {}: {status}",
             suite.file.entries[v.entry].name,
             v.label,
-            if v.seed > 0 || suite.file.entries[v.entry].seeds.is_some() {
-                format!(" seed {}", v.seed)
+            if suite.file.entries[v.entry].seeds.is_some() {
+                format!(" seed {}", seed_label(suite, v))
             } else {
                 String::new()
             },
@@ -250,6 +309,64 @@ pub fn run_all(
         variants,
         outcomes: per,
     })
+}
+
+/// A variant's seed as the suite writes it (the value the case key is set to, `seed 1`), not
+/// its index.
+pub fn seed_label(suite: &Suite, v: &Variant) -> String {
+    suite.file.entries[v.entry]
+        .seeds
+        .as_ref()
+        .and_then(|s| s.values.get(v.seed))
+        .map_or_else(|| (v.seed + 1).to_string(), |x| x.to_string())
+}
+
+/// The seeds to add after a round: for each entry whose `seeds` allow growth (`initial`), the
+/// engines of its inconclusive equivalence checks (and their references) at as many further
+/// seeds as the interval's 1/√n shrinkage predicts it needs (at least one), within the seeds the
+/// suite gives. Empty when nothing is inconclusive or the budget is spent.
+pub fn more_seeds(suite: &Suite, runs: &Runs, comparisons: &[super::compare::Comparison]) -> Plan {
+    let entries = suite
+        .file
+        .entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let none = (Vec::new(), Vec::new());
+            let Some(seeds) = e.seeds.as_ref().filter(|s| s.initial.is_some()) else {
+                return none;
+            };
+            let ran = runs.seeds_of(k);
+            let budget = seeds.values.len();
+            let mut target = ran.len();
+            let mut engines: Vec<Engine> = Vec::new();
+            for c in comparisons
+                .iter()
+                .filter(|c| c.entry == e.name && c.status == super::compare::Status::Inconclusive)
+            {
+                let need = match &c.equivalence {
+                    Some(eq) => super::stats::seeds_needed(eq).unwrap_or(budget),
+                    None => ran.len() + 1,
+                };
+                target = target.max(need.max(ran.len() + 1).min(budget));
+                for name in [&c.engine, &c.reference] {
+                    if let Some(en) = Engine::parse(name).filter(|en| !engines.contains(en)) {
+                        engines.push(en);
+                    }
+                }
+            }
+            let add: Vec<usize> = (0..budget)
+                .filter(|s| !ran.contains(s))
+                .take(target.saturating_sub(ran.len()))
+                .collect();
+            if add.is_empty() || engines.is_empty() {
+                return none;
+            }
+            engines.sort();
+            (add, engines)
+        })
+        .collect();
+    Plan { entries }
 }
 
 /// Settles a case natively in `dir/settle` on `threads` threads: the case every engine then

@@ -4,7 +4,12 @@
 //!
 //! Pipeline: [`suite`] (what to run and compare) → [`execute`] (settle once, run every engine,
 //! in parallel) → [`measure`] (metrics.json of each run) → [`compare`] (values against
-//! [`references`] or other engines, with tolerances) → [`report`].
+//! [`references`] or other engines, with tolerances; ensembles by [`stats`], with more packings
+//! added while a test is inconclusive) → [`report`].
+//!
+//! Verdicts fail closed: an engine that the suite runs and that is not installed stops the run
+//! (exit 1) unless the user excluded it by name (`--engines`, `--allow-missing`); the excluded
+//! ones are reported as skipped, with who excluded them.
 
 pub mod compare;
 pub mod engines;
@@ -12,6 +17,7 @@ pub mod execute;
 pub mod measure;
 pub mod references;
 pub mod report;
+pub mod stats;
 pub mod suite;
 
 use std::path::{Path, PathBuf};
@@ -29,8 +35,10 @@ pub const QUICK_SUITE: &str = "verification/quick.toml";
 /// How to run a suite.
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// The engines allowed (others are reported as skipped).
+    /// The engines to run (the others are excluded: reported as skipped).
     pub engines: Vec<Engine>,
+    /// Engines that may be missing: skipped, not failed, when not installed.
+    pub allow_missing: Vec<Engine>,
     /// The output folder.
     pub out: PathBuf,
     /// Runs in parallel (capped at the free cores).
@@ -50,9 +58,9 @@ pub struct Verdict {
 }
 
 impl Verdict {
-    /// Whether any comparison failed.
+    /// Whether any comparison failed or stayed inconclusive.
     pub fn failed(&self) -> bool {
-        self.comparisons.iter().any(|c| c.status == Status::Fail)
+        self.comparisons.iter().any(|c| c.status.fails_the_run())
     }
 }
 
@@ -68,21 +76,9 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
             eprintln!("{m}");
         }
     };
-    let availability: Vec<(Engine, std::result::Result<(), String>)> = Engine::ALL
-        .iter()
-        .map(|&e| {
-            let a = if opts.engines.contains(&e) {
-                e.available()
-            } else {
-                Err("not selected (--engines)".to_string())
-            };
-            (e, a)
-        })
-        .collect();
-    for (e, a) in &availability {
-        if let Err(r) = a {
-            say(&format!("{}: skipped — {r}", e.name()));
-        }
+    let (availability, excluded) = engine_availability(&suite, opts)?;
+    for (e, why) in &excluded {
+        say(&format!("{}: skipped — {why}", e.name()));
     }
     say(&format!(
         "suite {} ({}): {} entries, {jobs} job(s)",
@@ -90,14 +86,38 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
         suite.path.display(),
         suite.file.entries.len()
     ));
-    let runs = execute::run_all(
-        &suite,
-        &opts.out,
-        &opts.engines,
-        jobs,
-        opts.time_limit,
-        &say,
-    )?;
+    let mut plan = execute::Plan::initial(&suite);
+    let mut runs = execute::Runs {
+        variants: Vec::new(),
+        outcomes: Vec::new(),
+    };
+    let mut round = 1;
+    while !plan.is_empty() {
+        let more = execute::run_all(
+            &suite,
+            &opts.out,
+            &plan,
+            &excluded,
+            jobs,
+            opts.time_limit,
+            &say,
+        )?;
+        runs.extend(more);
+        plan = execute::more_seeds(&suite, &runs, &compare::compare(&suite, &runs));
+        round += 1;
+        for (k, (seeds, engines)) in plan.entries.iter().enumerate() {
+            if !seeds.is_empty() {
+                let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
+                say(&format!(
+                    "round {round}: {} is inconclusive after {} seed(s); adding {} in {}",
+                    suite.file.entries[k].name,
+                    runs.seeds_of(k).len(),
+                    seeds.len(),
+                    names.join(", ")
+                ));
+            }
+        }
+    }
     let comparisons = compare::compare(&suite, &runs);
     let wall = t0.elapsed().as_secs_f64();
     let curve = |k: usize, n: usize| reference_curve(&suite, k, n);
@@ -125,6 +145,56 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
         comparisons,
         out: opts.out.clone(),
     })
+}
+
+/// Each engine's availability for the report (`Err` with the reason where it does not run),
+/// and the engines excluded from this run with the reason. An engine that an entry of the suite
+/// runs, that the user did not exclude and that is not installed is an error: the run fails
+/// closed, naming the package.
+#[allow(clippy::type_complexity)]
+fn engine_availability(
+    suite: &Suite,
+    opts: &Options,
+) -> Result<(
+    Vec<(Engine, std::result::Result<(), String>)>,
+    Vec<(Engine, String)>,
+)> {
+    let mut availability = Vec::new();
+    let mut excluded = Vec::new();
+    let mut missing = Vec::new();
+    for e in Engine::ALL {
+        let used = suite.file.entries.iter().any(|x| x.engines.contains(&e));
+        let why = if !opts.engines.contains(&e) {
+            Some("excluded by --engines".to_string())
+        } else {
+            match e.available() {
+                Ok(()) => None,
+                Err(r) if opts.allow_missing.contains(&e) => {
+                    Some(format!("not installed, allowed by --allow-missing: {r}"))
+                }
+                Err(r) => {
+                    if used {
+                        missing.push(r.clone());
+                    }
+                    Some(r)
+                }
+            }
+        };
+        match why {
+            Some(w) => {
+                availability.push((e, Err(w.clone())));
+                excluded.push((e, w));
+            }
+            None => availability.push((e, Ok(()))),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(Error::Run(format!(
+            "{} (or exclude it by name: --engines native,… or --allow-missing NAME)",
+            missing.join("; ")
+        )));
+    }
+    Ok((availability, excluded))
 }
 
 /// An analytic reference of entry k's check n as a curve over the sweep's range (40 points),
@@ -169,10 +239,10 @@ pub fn print_table(v: &Verdict) {
         while name.chars().count() < width {
             name.push(' ');
         }
-        let why = if c.status == Status::Pass {
+        let why = if c.status == Status::Pass && c.equivalence.is_none() {
             String::new()
         } else {
-            format!("  {}", c.reason.chars().take(160).collect::<String>())
+            format!("  {}", c.reason)
         };
         println!(
             "{name}  {:>12}  {:>12}  {:<14}{why}",
@@ -183,9 +253,10 @@ pub fn print_table(v: &Verdict) {
     }
     let t = report::totals(&v.comparisons);
     println!(
-        "{} pass, {} fail, {} skipped, {} not comparable — {}",
+        "{} pass, {} fail, {} inconclusive, {} skipped, {} not comparable — {}",
         t["pass"],
         t["fail"],
+        t["inconclusive"],
         t["skipped"],
         t["not_comparable"],
         v.out.join("report.md").display()

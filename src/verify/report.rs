@@ -24,16 +24,12 @@ pub fn totals(comparisons: &[Comparison]) -> BTreeMap<&'static str, usize> {
     for s in [
         Status::Pass,
         Status::Fail,
+        Status::Inconclusive,
         Status::Skipped,
         Status::NotComparable,
     ] {
         t.insert(
-            match s {
-                Status::Pass => "pass",
-                Status::Fail => "fail",
-                Status::Skipped => "skipped",
-                Status::NotComparable => "not_comparable",
-            },
+            s.key(),
             comparisons.iter().filter(|c| c.status == s).count(),
         );
     }
@@ -104,12 +100,12 @@ pub fn write_junit(path: &Path, suite: &Suite, comparisons: &[Comparison]) -> Re
         "<testsuites name=\"{}\" tests=\"{}\" failures=\"{}\" skipped=\"{}\">",
         xml_escape(&suite.file.name),
         comparisons.len(),
-        t["fail"],
+        t["fail"] + t["inconclusive"],
         t["skipped"] + t["not_comparable"]
     );
     for e in &suite.file.entries {
         let cs: Vec<&Comparison> = comparisons.iter().filter(|c| c.entry == e.name).collect();
-        let fails = cs.iter().filter(|c| c.status == Status::Fail).count();
+        let fails = cs.iter().filter(|c| c.status.fails_the_run()).count();
         let skips = cs
             .iter()
             .filter(|c| matches!(c.status, Status::Skipped | Status::NotComparable))
@@ -130,10 +126,11 @@ pub fn write_junit(path: &Path, suite: &Suite, comparisons: &[Comparison]) -> Re
             );
             match c.status {
                 Status::Pass => x.push_str("/>\n"),
-                Status::Fail => {
+                Status::Fail | Status::Inconclusive => {
                     let _ = writeln!(
                         x,
-                        ">\n      <failure message=\"{}\"/>\n    </testcase>",
+                        ">\n      <failure message=\"{}: {}\"/>\n    </testcase>",
+                        c.status.word(),
                         xml_escape(&c.reason)
                     );
                 }
@@ -309,7 +306,7 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
                 let dir = v.dir.join(engine.name());
                 if metrics.get("hopper").is_some() {
                     if let Some(c) = read_curve(&dir.join("discharge.csv")) {
-                        curves.push((format!("{} seed {}", engine.name(), v.seed + 1), c));
+                        curves.push((engine.name(), c));
                     }
                     if *engine == Engine::Native && beverloo.is_none() {
                         let rho = metrics["hopper"]["bulk_density"].as_f64();
@@ -356,20 +353,21 @@ pub fn bulk_sections(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<(Stri
             }
         }
         if !curves.is_empty() {
-            let mut series: Vec<Series> = curves
-                .into_iter()
-                .map(|(label, c)| Series::line(label, c))
-                .collect();
+            let mut series = discharge_series(&curves);
             if let Some((w, t)) = beverloo {
-                series.push(Series::line(
-                    format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
-                    (0..=10)
-                        .map(|i| {
-                            let x = t * i as f64 / 10.0;
-                            (x, w * x)
-                        })
-                        .collect(),
-                ));
+                series.push(
+                    Series::line(
+                        format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
+                        (0..=10)
+                            .map(|i| {
+                                let x = t * i as f64 / 10.0;
+                                (x, w * x)
+                            })
+                            .collect(),
+                    )
+                    .coloured(crate::plot::engine_colour("reference"))
+                    .dashed(),
+                );
             }
             let rel = format!("plots/{}_discharge.png", e.name);
             let path = out.join(&rel);
@@ -542,9 +540,10 @@ pub fn write_markdown(
     }
     let _ = writeln!(
         s,
-        "**{} pass, {} fail, {} skipped, {} not comparable** ({} comparisons, {:.0} s).\n",
+        "**{} pass, {} fail, {} inconclusive, {} skipped, {} not comparable** ({} comparisons, {:.0} s).\n",
         t["pass"],
         t["fail"],
+        t["inconclusive"],
         t["skipped"],
         t["not_comparable"],
         comparisons.len(),
@@ -570,9 +569,10 @@ pub fn write_markdown(
         if let Some(sd) = &e.seeds {
             let _ = write!(
                 s,
-                ", repeated over {} packings (`{}`); values are means, tolerances from the measured spread",
-                sd.values.len(),
-                sd.key
+                ", repeated over packings (`{}`, {} run of at most {}); values are means over them",
+                sd.key,
+                runs.seeds_of(k).len(),
+                sd.values.len()
             );
         }
         s.push_str(".\n");
@@ -589,6 +589,13 @@ pub fn write_markdown(
                 c.status.word(),
                 cell(&c.reason)
             );
+        }
+        s.push_str(&ensemble_table(
+            comparisons.iter().filter(|c| c.entry == e.name),
+        ));
+        let out = path.parent().unwrap_or(Path::new("."));
+        if let Some(rel) = ensemble_plot(out, &e.name, comparisons)? {
+            let _ = writeln!(s, "\n![{} ensembles]({rel})", e.name);
         }
         let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
         let _ = writeln!(s, "\nTolerances: {}.", cell(&sources.join("; ")));
@@ -624,6 +631,146 @@ pub fn write_markdown(
         }
     }
     write_text(path, &s)
+}
+
+/// The discharge curves of every engine and seed: each seed a thin line in its engine's colour,
+/// the engine's ensemble mean (over the samples all its seeds have) a bold one.
+fn discharge_series(curves: &[(&'static str, Vec<(f64, f64)>)]) -> Vec<Series> {
+    let mut series: Vec<Series> = curves
+        .iter()
+        .map(|(engine, c)| {
+            Series::line("", c.clone())
+                .coloured(crate::plot::engine_colour(engine))
+                .width(1)
+        })
+        .collect();
+    let mut engines: Vec<&str> = Vec::new();
+    for (e, _) in curves {
+        if !engines.contains(e) {
+            engines.push(e);
+        }
+    }
+    for engine in engines {
+        let mine: Vec<&Vec<(f64, f64)>> = curves
+            .iter()
+            .filter(|(e, _)| *e == engine)
+            .map(|(_, c)| c)
+            .collect();
+        let n = mine.iter().map(|c| c.len()).min().unwrap_or(0);
+        let mean: Vec<(f64, f64)> = (0..n)
+            .map(|i| {
+                let k = mine.len() as f64;
+                (
+                    mine.iter().map(|c| c[i].0).sum::<f64>() / k,
+                    mine.iter().map(|c| c[i].1).sum::<f64>() / k,
+                )
+            })
+            .collect();
+        series.push(
+            Series::line(format!("{engine}, mean of {} seeds", mine.len()), mean)
+                .coloured(crate::plot::engine_colour(engine))
+                .width(3),
+        );
+    }
+    series
+}
+
+/// The ensemble checks of an entry as a plot (`plots/ENTRY_equivalence.png`): each test's 90 %
+/// interval and mean difference in units of its margin, so that the margin is ±1 for every
+/// metric; `None` where the entry has no ensemble test.
+fn ensemble_plot(out: &Path, entry: &str, comparisons: &[Comparison]) -> Result<Option<String>> {
+    let tests: Vec<(&Comparison, &super::stats::Equivalence)> = comparisons
+        .iter()
+        .filter(|c| c.entry == entry)
+        .filter_map(|c| c.equivalence.as_ref().map(|e| (c, e)))
+        .collect();
+    if tests.is_empty() {
+        return Ok(None);
+    }
+    let mut series = Vec::new();
+    for (k, (c, e)) in tests.iter().enumerate() {
+        let x = (k + 1) as f64;
+        let colour = crate::plot::engine_colour(&c.engine);
+        series.push(
+            Series::line(
+                format!(
+                    "{k}: {} {} − {}",
+                    c.metric,
+                    c.engine,
+                    c.reference,
+                    k = k + 1
+                ),
+                vec![(x, e.interval.0 / e.margin), (x, e.interval.1 / e.margin)],
+            )
+            .coloured(colour)
+            .width(4),
+        );
+        series.push(Series::points("", vec![(x, e.difference / e.margin)]).coloured(colour));
+    }
+    let span = (0.5, tests.len() as f64 + 0.5);
+    for bound in [-1.0, 1.0] {
+        series.push(
+            Series::line(
+                if bound > 0.0 { "margin ±Δ" } else { "" },
+                vec![(span.0, bound), (span.1, bound)],
+            )
+            .coloured(crate::plot::engine_colour("reference"))
+            .dashed(),
+        );
+    }
+    let rel = format!("plots/{entry}_equivalence.png");
+    let path = out.join(&rel);
+    std::fs::create_dir_all(path.parent().unwrap_or(out)).map_err(|err| Error::io(out, err))?;
+    line_chart(
+        &path,
+        &format!("{entry}: paired differences, 90 % intervals"),
+        "test",
+        "difference / margin Δ",
+        &series,
+    )
+    .map_err(|err| Error::io(&path, err))?;
+    Ok(Some(rel))
+}
+
+/// The ensemble checks of an entry as a table: each engine's mean ± standard error, the paired
+/// difference with its 90 % interval, the margin and the outcome (empty without any).
+fn ensemble_table<'a>(comparisons: impl Iterator<Item = &'a Comparison>) -> String {
+    let mut s = String::new();
+    for c in comparisons {
+        let Some(eq) = &c.equivalence else { continue };
+        if s.is_empty() {
+            s.push_str("\nEnsembles (paired over the seeds both engines ran; equivalence by two one-sided tests at 90 %):\n\n| metric | engine (mean ± SE) | reference (mean ± SE) | difference ± SE | 90 % interval | margin | seeds | outcome |\n|---|---|---|---|---|---|---|---|\n");
+        }
+        let side = |label: &str| {
+            c.ensembles.get(label).map_or("—".to_string(), |m| {
+                format!(
+                    "{} {} ± {}",
+                    label,
+                    super::compare::number(m.mean),
+                    fmt(m.se)
+                )
+            })
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} ± {} | [{}, {}] | ±{} | {} | {} |",
+            cell(&c.metric),
+            side(&c.engine),
+            side(&c.reference),
+            super::compare::number(eq.difference),
+            super::compare::number(eq.se),
+            super::compare::number(eq.interval.0),
+            super::compare::number(eq.interval.1),
+            super::compare::number(eq.margin),
+            eq.n,
+            match eq.outcome {
+                super::stats::Outcome::Equivalent => "equivalent",
+                super::stats::Outcome::Different => "**different**",
+                super::stats::Outcome::Inconclusive => "**inconclusive**",
+            }
+        );
+    }
+    s
 }
 
 #[cfg(test)]

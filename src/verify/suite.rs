@@ -10,16 +10,18 @@
 //! engines = ["native", "liggghts", "yade"]
 //! # Optional: one run per value, the case's key set to it (a dotted path, numbers index arrays).
 //! sweep = { key = "interaction.0.restitution", values = [0.1, 0.5, 0.9], label = "target e" }
-//! # Optional: repeat every run over several packings; the check compares means and takes its
-//! # tolerance from the spread (see `Tolerance::Spread`).
-//! seeds = { key = "particles.0.seed", values = [1, 2, 3] }
+//! # Optional: repeat every run over several packings (the budget: at most these seeds). With
+//! # `initial`, the first `initial` seeds run, and more are added while an equivalence check is
+//! # inconclusive (see `Tolerance::Equivalence`).
+//! seeds = { key = "particles.0.seed", values = [1, 2, 3, 4, 5, 6], initial = 3 }
 //!
 //! [[entry.check]]
 //! metric = "impact.restitution_normal"        # a number in the run's metrics.json; an array
 //!                                             # (mill.occupancy) against an engine compares maps
 //! reference = { analytic = "restitution" }    # or { engine = "native" }, { value = 0.55 },
 //!                                             # or { metric = "mill.power_w" } (same run)
-//! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 } or { spread = 2.0 }
+//! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 }, or for seeds
+//!                                             # { equivalence = { relative = 0.05 } }
 //! source = "docs/verification.md §2: within 1e-3 at dt ≤ t_c/1000"
 //! ```
 //!
@@ -78,6 +80,9 @@ pub struct Sweep {
     pub values: Vec<toml::Value>,
     /// Axis label in plots (default: the key).
     pub label: Option<String>,
+    /// Seeds only: how many of `values` run first; the rest are added while an equivalence
+    /// check stays inconclusive (default: all of them at once).
+    pub initial: Option<usize>,
 }
 
 /// One metric compared with one reference.
@@ -128,9 +133,41 @@ pub enum Tolerance {
     Absolute(f64),
     /// |value − reference| ≤ this × |reference|.
     Relative(f64),
-    /// |mean − reference mean| ≤ this × the standard error of the difference of the two means
-    /// over the entry's seeds (each engine's spread measured, not assumed).
-    Spread(f64),
+    /// Over the entry's seeds, the 90 % interval of the paired difference lies inside ± this
+    /// margin (the equivalence test of `stats`): a margin fixed by the use, never by the
+    /// engines' scatter.
+    Equivalence(Margin),
+}
+
+/// An equivalence margin.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Margin {
+    /// Δ in the metric's units.
+    Absolute(f64),
+    /// Δ = this × |the reference's mean|.
+    Relative(f64),
+}
+
+impl Tolerance {
+    /// The number given in the suite (for an equivalence test, the margin's).
+    pub fn value(self) -> f64 {
+        match self {
+            Tolerance::Absolute(t)
+            | Tolerance::Relative(t)
+            | Tolerance::Equivalence(Margin::Absolute(t) | Margin::Relative(t)) => t,
+        }
+    }
+
+    /// The name in reports.
+    pub fn kind(self) -> &'static str {
+        match self {
+            Tolerance::Absolute(_) => "absolute",
+            Tolerance::Relative(_) => "relative",
+            Tolerance::Equivalence(Margin::Absolute(_)) => "equivalence (absolute margin)",
+            Tolerance::Equivalence(Margin::Relative(_)) => "equivalence (relative margin)",
+        }
+    }
 }
 
 /// A suite read and checked.
@@ -211,6 +248,23 @@ impl Suite {
                     if s.values.is_empty() {
                         return Err(err(key(&format!("{name}.values")), "is empty".into()));
                     }
+                    if let Some(i) = s.initial {
+                        if name == "sweep" {
+                            return Err(err(
+                                key("sweep.initial"),
+                                "only seeds grow while a test is inconclusive".into(),
+                            ));
+                        }
+                        if i < 2 || i > s.values.len() {
+                            return Err(err(
+                                key("seeds.initial"),
+                                format!(
+                                    "must be between 2 and the {} seeds given, got {i}",
+                                    s.values.len()
+                                ),
+                            ));
+                        }
+                    }
                     if s.key.split('.').any(str::is_empty) {
                         return Err(err(
                             key(&format!("{name}.key")),
@@ -243,19 +297,24 @@ impl Suite {
                         ));
                     }
                 }
-                let t = match ch.tolerance {
-                    Tolerance::Absolute(t) | Tolerance::Relative(t) | Tolerance::Spread(t) => t,
-                };
+                let t = ch.tolerance.value();
                 if !(t.is_finite() && t > 0.0) {
                     return Err(err(key("tolerance"), format!("must be > 0, got {t}")));
                 }
-                if matches!(ch.tolerance, Tolerance::Spread(_))
-                    && e.seeds.as_ref().is_none_or(|s| s.values.len() < 3)
-                {
-                    return Err(err(
-                        key("tolerance"),
-                        "a spread tolerance needs `seeds` with at least three values".into(),
-                    ));
+                if let Tolerance::Equivalence(_) = ch.tolerance {
+                    if e.seeds.as_ref().is_none_or(|s| s.values.len() < 2) {
+                        return Err(err(
+                            key("tolerance"),
+                            "an equivalence test needs `seeds` with at least two values".into(),
+                        ));
+                    }
+                    if !matches!(ch.reference, Reference::Engine(_)) {
+                        return Err(err(
+                            key("tolerance"),
+                            "an equivalence test compares two engines: give reference = { engine = … }"
+                                .into(),
+                        ));
+                    }
                 }
                 if ch.source.trim().is_empty() {
                     return Err(err(

@@ -517,7 +517,7 @@ tolerance = 1.0e-3
                 "{engine}: {v} against native {native}"
             );
         } else {
-            eprintln!("SKIPPED: {engine} not installed (apt-get install {engine})");
+            crate::common::engine_missing(engine);
             assert_eq!(e["status"], "skipped", "{e}");
             assert!(e["reason"].as_str().unwrap().contains("apt-get install"));
             assert!(e["value"].is_null());

@@ -331,8 +331,7 @@ fn files_carry_every_pair() {
 /// The real YADE execs a `yade_materials_LAW.py` and builds every set in it (skipped, with the
 /// reason, where `yade` is not installed). One YADE start, about 3 s.
 fn yade_execs(py: &Path, scratch: &Path) {
-    if !demx::engine::yade::runner::available() {
-        eprintln!("SKIPPED: yade not installed (apt-get install yade)");
+    if !crate::yade_common::yade_or_skip() {
         return;
     }
     let script = scratch.join("exec_sets.py");

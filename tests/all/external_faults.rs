@@ -505,8 +505,13 @@ source = "docs/verification.md §2 (clipped closed form, 0.550283 for 0.5)"
 
 /// `demx verify` with the stand-ins installed: the statuses by engine, and the reasons.
 fn verify(w: &World) -> (i32, Vec<(String, String, String)>) {
+    verify_with(w, &[])
+}
+
+/// `demx verify` with extra options.
+fn verify_with(w: &World, extra: &[&str]) -> (i32, Vec<(String, String, String)>) {
     std::fs::write(w.path("suite.toml"), SUITE).unwrap();
-    let (out, took) = w.demx(&[
+    let mut args = vec![
         "verify",
         "suite.toml",
         "--out",
@@ -514,7 +519,9 @@ fn verify(w: &World) -> (i32, Vec<(String, String, String)>) {
         "--quiet",
         "--time-limit",
         "1",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let (out, took) = w.demx(&args);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(took < Duration::from_secs(60), "took {took:?}");
@@ -548,20 +555,57 @@ fn status_of<'a>(rows: &'a [(String, String, String)], engine: &str) -> (&'a str
     (&r.1, &r.2)
 }
 
+/// Issue 16, fail closed: with no `liggghts` or `yade` on PATH, `demx verify` exits 1 naming
+/// both packages before it runs anything, rather than passing on native alone.
 #[test]
-fn verify_skips_missing_codes_and_still_passes_native() {
+fn verify_fails_when_an_engine_is_missing() {
     let w = World::new();
-    let (code, rows) = verify(&w);
-    assert_eq!(status_of(&rows, "native").0, "pass", "{rows:?}");
-    for (engine, package) in [
-        ("liggghts", "apt-get install liggghts"),
-        ("yade", "apt-get install yade"),
-    ] {
-        let (status, reason) = status_of(&rows, engine);
-        assert_eq!(status, "skipped", "{rows:?}");
-        assert!(reason.contains(package), "{reason}");
+    std::fs::write(w.path("suite.toml"), SUITE).unwrap();
+    let (out, _) = w.demx(&["verify", "suite.toml", "--out", "v", "--quiet"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    for package in ["apt-get install liggghts", "apt-get install yade"] {
+        assert!(stderr.contains(package), "{stderr}");
     }
-    assert_eq!(code, 0, "{rows:?}");
+    assert!(stderr.contains("--allow-missing"), "{stderr}");
+    assert!(
+        !w.path("v/summary.json").exists(),
+        "a report for a run that did not start"
+    );
+}
+
+/// Excluded by name, a missing engine is reported as skipped — with who excluded it and, where
+/// allowed missing, the package — and native alone decides the exit code.
+#[test]
+fn verify_skips_engines_excluded_by_name() {
+    for (extra, why) in [
+        (["--engines", "native"], "excluded by --engines"),
+        (
+            ["--allow-missing", "liggghts,yade"],
+            "allowed by --allow-missing",
+        ),
+    ] {
+        let w = World::new();
+        let (code, rows) = verify_with(&w, &extra);
+        assert_eq!(status_of(&rows, "native").0, "pass", "{rows:?}");
+        for engine in ["liggghts", "yade"] {
+            let (status, reason) = status_of(&rows, engine);
+            assert_eq!(status, "skipped", "{rows:?}");
+            assert!(reason.contains(why), "{reason}");
+            if extra[0] == "--allow-missing" {
+                assert!(
+                    reason.contains(&format!("apt-get install {engine}")),
+                    "{reason}"
+                );
+            }
+        }
+        assert_eq!(code, 0, "{rows:?}");
+        let report = std::fs::read_to_string(w.path("v/report.md")).unwrap();
+        assert!(
+            report.contains(why),
+            "the report does not say what was excluded"
+        );
+    }
 }
 
 #[test]

@@ -20,8 +20,8 @@ use crate::liggghts_common;
 
 use std::f64::consts::PI;
 
-use demx::engine::liggghts::{deck, reader};
 use crate::meshes;
+use demx::engine::liggghts::{deck, reader};
 use demx::geometry::Vec3;
 use demx::io::packing::read_packing;
 use meshes::{hopper_mesh, stl};

@@ -5,8 +5,8 @@
 
 mod common;
 mod liggghts_common;
-mod yade_common;
 mod meshes;
+mod yade_common;
 
 mod bad_input;
 mod calibrate_fit;

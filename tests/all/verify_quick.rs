@@ -17,8 +17,24 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The verdicts the quick suite must give, per engine: (pass, not comparable). Nothing may fail,
+/// be inconclusive or be skipped. YADE's not-comparable ones are its known limits: attraction
+/// (it always clips), the shared facet edge, and its bulk runs, in which it measurably gives
+/// spheres doubled contacts on the meshes' shared edges and vertices.
+const EXPECTED: [(&str, usize, usize); 3] = [("native", 0, 0), ("liggghts", 0, 0), ("yade", 0, 0)];
+
 #[test]
-fn quick_suite_passes_in_every_installed_engine() {
+fn quick_suite_passes_in_every_engine() {
+    for engine in ["liggghts", "yade"] {
+        if demx::verify::Engine::parse(engine)
+            .unwrap()
+            .available()
+            .is_err()
+        {
+            crate::common::engine_missing(engine);
+            return;
+        }
+    }
     let out = root().join("target/verification/verify-quick");
     let _ = std::fs::remove_dir_all(&out);
     let status = Command::new(env!("CARGO_BIN_EXE_demx"))
@@ -42,14 +58,23 @@ fn quick_suite_passes_in_every_installed_engine() {
         failed.join("\n")
     );
     assert!(status.success(), "demx verify exited with {status}");
-    for engine in ["liggghts", "yade"] {
-        if summary["engines"][engine]["available"] != true {
-            println!(
-                "SKIPPED engine {engine}: {} — its comparisons are reported as skipped",
-                summary["engines"][engine]["reason"]
-            );
+    for (engine, pass, not_comparable) in EXPECTED {
+        let count = |status: &str| {
+            comparisons
+                .iter()
+                .filter(|c| c["engine"] == engine && c["status"] == status)
+                .count()
+        };
+        assert_eq!(
+            (count("pass"), count("not_comparable")),
+            (pass, not_comparable),
+            "{engine}: (pass, not comparable)"
+        );
+        for status in ["fail", "inconclusive", "skipped"] {
+            assert_eq!(count(status), 0, "{engine}: {status}");
         }
     }
+    planted_bias_is_different(comparisons);
     // Every comparison that could not be made says why, and YADE's attraction and shared-edge
     // limits are among them (never silent passes).
     for c in comparisons {
@@ -70,8 +95,6 @@ fn quick_suite_passes_in_every_installed_engine() {
         assert!(nc("plane_unclipped"), "YADE's clipping not reported");
         assert!(nc("mesh_edge"), "YADE's shared edge not reported");
     }
-    let pass = comparisons.iter().filter(|c| c["status"] == "pass").count();
-    assert!(pass >= 30, "only {pass} comparisons passed");
     // The reports exist and are complete files.
     let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
     assert!(junit.trim_end().ends_with("</testsuites>"));
@@ -84,10 +107,55 @@ fn quick_suite_passes_in_every_installed_engine() {
     }
 }
 
+/// Issue 16: the hopper's ensemble test has the power to see a 10 % difference. The quick suite's
+/// own per-seed discharge rates of each engine found equivalent to native, with a planted bias
+/// (the rates 10 % low, what a friction or a damping mistranslated by that much would give),
+/// must come out "different" against native under the suite's 5 % margin, and unchanged
+/// "equivalent" (as the suite said).
+fn planted_bias_is_different(comparisons: &[serde_json::Value]) {
+    use demx::verify::stats::{equivalence, Outcome};
+    let mut tested = 0;
+    for c in comparisons.iter().filter(|c| {
+        c["metric"] == "hopper.discharge_rate_kg_s" && c["equivalence"]["outcome"] == "equivalent"
+    }) {
+        let samples = |engine: &serde_json::Value| -> Vec<(u64, f64)> {
+            c["samples"][engine.as_str().unwrap()]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| (p[0].as_u64().unwrap(), p[1].as_f64().unwrap()))
+                .collect()
+        };
+        let (mine, native) = (samples(&c["engine"]), samples(&c["reference"]));
+        let paired: Vec<(f64, f64)> = mine
+            .iter()
+            .filter_map(|&(s, x)| native.iter().find(|n| n.0 == s).map(|n| (x, n.1)))
+            .collect();
+        let (a, b): (Vec<f64>, Vec<f64>) = paired.into_iter().unzip();
+        let margin = c["equivalence"]["margin"].as_f64().unwrap();
+        assert_eq!(
+            equivalence(&a, &b, margin).unwrap().outcome,
+            Outcome::Equivalent
+        );
+        let low: Vec<f64> = a.iter().map(|x| 0.9 * x).collect();
+        let e = equivalence(&low, &b, margin).unwrap();
+        assert_eq!(
+            e.outcome,
+            Outcome::Different,
+            "{}: 10 % low gives {e:?}",
+            c["engine"]
+        );
+        tested += 1;
+    }
+    assert!(
+        tested >= 1,
+        "no engine's discharge rate was found equivalent to native's"
+    );
+}
+
 #[test]
 fn a_yade_translation_without_the_series_correction_fails_the_comparison() {
-    if !demx::engine::yade::runner::available() {
-        println!("SKIPPED: `yade` is not on PATH (apt-get install yade)");
+    if !crate::yade_common::yade_or_skip() {
         return;
     }
     let case_path = root().join("verification/cases/impact_plane_clipped.toml");

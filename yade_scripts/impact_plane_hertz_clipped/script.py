@@ -38,7 +38,7 @@
 # forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes
 # v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.
 # (A PyRunner first in O.engines would see the previous step's forces.)
-# CAVEAT: Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ (0.5–2 % in oblique impacts, ENGINES.md)
+# CAVEAT: Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ (0.5–2 % in oblique impacts, docs/engines.md)
 
 DATA_FILE = 'case.json'
 
@@ -112,7 +112,13 @@ for k, w in enumerate(D['walls']):
     if wall_motion[k] is not None:
         motion.append(wall_motion[k])
 sphere_rows.sort()  # ids increasing, as a frame's
-facet_set = set(i for ids in wall_ids for i in ids)
+facet_wall = {i: k for k, ids in enumerate(wall_ids) for i in ids}
+# Two contacts of one sphere with one wall whose normals agree within 30 degrees touch one
+# physical surface twice: coplanar facets meeting at an edge or a vertex, a convex edge, or
+# neighbouring facets of a tessellated curve. Native and LIGGGHTS count such a touch once; YADE
+# gives each facet its own contact, so the count of such spheres, per wall and frame, is
+# recorded and any nonzero count makes the run not comparable (docs/engines.md "Shared edges").
+ONE_SURFACE = 0.8660254037844387  # cos 30 degrees
 wall_origin = [Vector3(*w.get('motion', {}).get('origin', [0.0, 0.0, 0.0])) for w in D['walls']]
 
 out = D['outputs']
@@ -123,7 +129,7 @@ f_parts.write('step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz\n')
 f_contacts = open(out['contacts'], 'w')
 f_contacts.write('step,particle_contacts,wall_contacts\n')
 f_walls = open(out['walls'], 'w')
-f_walls.write('step,wall,fx,fy,fz,tx,ty,tz\n')
+f_walls.write('step,wall,fx,fy,fz,tx,ty,tz,doubled\n')
 probe_bodies = [(pid, body[pid]) for pid in D['probes'] if pid in body]
 GRAVITY = Vector3(*D['gravity'])
 
@@ -149,13 +155,23 @@ def demx_record():
         p, v, w, f = state_now(i)
         f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + list(p) + list(v) + list(w))))
     npp = nw = 0
+    touching = {}  # (sphere, wall) -> unit normals from the contact points to the centre
     for I in O.interactions:
         if not I.isReal:
             continue
-        if I.id1 in facet_set or I.id2 in facet_set:
-            nw += 1
-        else:
+        k = facet_wall.get(I.id1, facet_wall.get(I.id2))
+        if k is None:
             npp += 1
+            continue
+        nw += 1
+        s = I.id2 if I.id1 in facet_wall else I.id1
+        n = O.bodies[s].state.pos - I.geom.contactPoint
+        if n.norm() > 0.0:
+            touching.setdefault((s, k), []).append(n / n.norm())
+    doubled = [0] * len(wall_ids)
+    for (s, k), ns in touching.items():
+        if any(ns[a].dot(ns[b]) > ONE_SURFACE for a in range(len(ns)) for b in range(a)):
+            doubled[k] += 1
     f_contacts.write('%d,%d,%d\n' % (step, npp, nw))
     for k, ids in enumerate(wall_ids):
         F = Vector3(0, 0, 0)
@@ -164,7 +180,7 @@ def demx_record():
             fi = O.forces.f(i, sync=True)
             F += fi
             T += O.forces.t(i, sync=True) + (O.bodies[i].state.pos - wall_origin[k]).cross(fi)
-        f_walls.write('%d,%d,%s\n' % (step, k, row(list(F) + list(T))))
+        f_walls.write('%d,%d,%s,%d\n' % (step, k, row(list(F) + list(T)), doubled[k]))
 
 O.engines = [
     ForceResetter(),

@@ -328,6 +328,12 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             .zip(wall_samples)
             .collect(),
         last: frames.last().cloned(),
-        frames,
+        frames: {
+            crate::trajectory::keep_snapshot_frames(
+                &mut frames,
+                crate::trajectory::snapshot_every(case.file.output.snapshot_interval, dt),
+            );
+            frames
+        },
     })
 }

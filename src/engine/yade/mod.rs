@@ -66,6 +66,8 @@ pub struct RunReport {
     pub caveats: Vec<String>,
     /// Why this run is not comparable with the other engines (empty: it is).
     pub not_comparable: Vec<String>,
+    /// Per wall, the spheres YADE gave more than one contact with one surface.
+    pub doubled_contacts: Vec<reader::DoubledContacts>,
 }
 
 /// Runs a case in YADE: settles its particles natively first when the case asks, writes the
@@ -103,13 +105,24 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
         "YADE finished in {:.2} s (O.realtime {:?} s)",
         finished.wall_time_s, finished.realtime_s
     ));
-    let traj = reader::read(&case, &s.layout, &dir)?;
+    let (traj, doubled_contacts) = reader::read_all(&case, &s.layout, &dir)?;
+    let mut not_comparable = s.not_comparable;
+    // Measured, not predicted: whatever the geometry, a run in which YADE touched one surface
+    // twice is not scored.
+    for reason in doubled_contacts
+        .iter()
+        .filter_map(reader::DoubledContacts::reason)
+    {
+        folder.log(&format!("not comparable: {reason}"));
+        not_comparable.push(reason);
+    }
     Ok((
         traj,
         RunReport {
             finished,
             caveats: s.caveats,
-            not_comparable: s.not_comparable,
+            not_comparable,
+            doubled_contacts,
         },
     ))
 }

@@ -68,8 +68,46 @@ fn v3(r: &[f64], at: usize) -> [f64; 3] {
     [r[at], r[at + 1], r[at + 2]]
 }
 
+/// Spheres that YADE gave more than one contact with one surface of a wall (the script's
+/// `doubled` column of walls.csv: contacts with one wall whose normals agree within 30°).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DoubledContacts {
+    /// The wall's name.
+    pub wall: String,
+    /// The most such spheres in one recorded frame.
+    pub max: u64,
+    /// Their mean over the recorded frames.
+    pub mean: f64,
+    /// Frames with at least one.
+    pub frames: usize,
+    /// Frames recorded.
+    pub of_frames: usize,
+}
+
+impl DoubledContacts {
+    /// Why a run with these doubled contacts is not comparable (`None` where there are none).
+    pub fn reason(&self) -> Option<String> {
+        (self.max > 0).then(|| {
+            format!(
+                "YADE gave spheres two or more contacts with one surface of wall {} (facets meeting at an edge or a vertex): up to {} spheres at once, {:.2} on average, in {} of {} frames; native and LIGGGHTS count one",
+                self.wall, self.max, self.mean, self.frames, self.of_frames
+            )
+        })
+    }
+}
+
 /// Reads the CSV files in `dir` of a run of `case`.
 pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
+    read_all(case, layout, dir).map(|(t, _)| t)
+}
+
+/// Reads the CSV files in `dir` of a run of `case`: the trajectory, and per wall the spheres
+/// YADE gave doubled contacts.
+pub fn read_all(
+    case: &Case,
+    layout: &Layout,
+    dir: &Path,
+) -> Result<(Trajectory, Vec<DoubledContacts>)> {
     let dt = case.dt;
     let spheres: HashMap<u64, &crate::case::InitialSphere> =
         case.spheres.iter().map(|s| (s.id, s)).collect();
@@ -167,7 +205,18 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         .iter()
         .map(|w| (w.name.clone(), Vec::new()))
         .collect();
-    for r in rows(&dir.join(WALLS), "step,wall,fx,fy,fz,tx,ty,tz")? {
+    let mut doubled: Vec<DoubledContacts> = case
+        .walls
+        .iter()
+        .map(|w| DoubledContacts {
+            wall: w.name.clone(),
+            max: 0,
+            mean: 0.0,
+            frames: 0,
+            of_frames: 0,
+        })
+        .collect();
+    for r in rows(&dir.join(WALLS), "step,wall,fx,fy,fz,tx,ty,tz,doubled")? {
         let k = r[1] as usize;
         let w = walls
             .get_mut(k)
@@ -177,14 +226,30 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             force: v3(&r, 2),
             torque: v3(&r, 5),
         });
+        let d = &mut doubled[k];
+        let n = r[8] as u64;
+        d.max = d.max.max(n);
+        d.mean += n as f64;
+        d.frames += usize::from(n > 0);
+        d.of_frames += 1;
     }
-    Ok(Trajectory {
+    for d in &mut doubled {
+        d.mean /= d.of_frames.max(1) as f64;
+    }
+    let traj = Trajectory {
         engine: "yade".into(),
         dt,
         probes,
         series,
         walls,
         last: frames.last().cloned(),
-        frames,
-    })
+        frames: {
+            crate::trajectory::keep_snapshot_frames(
+                &mut frames,
+                crate::trajectory::snapshot_every(case.file.output.snapshot_interval, dt),
+            );
+            frames
+        },
+    };
+    Ok((traj, doubled))
 }
