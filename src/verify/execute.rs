@@ -88,7 +88,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The first round: every entry in all its engines, at its `initial` seeds (all without).
+    /// The first round: every entry in all its engines, at all its seeds — or, where the seeds
+    /// grow (`initial`), at the first seed alone (see [`rest_of_initial`]).
     pub fn initial(suite: &Suite) -> Plan {
         Plan {
             entries: suite
@@ -96,10 +97,10 @@ impl Plan {
                 .entries
                 .iter()
                 .map(|e| {
-                    let n = e
-                        .seeds
-                        .as_ref()
-                        .map_or(1, |s| s.initial.unwrap_or(s.values.len()));
+                    let n = e.seeds.as_ref().map_or(1, |s| match s.initial {
+                        Some(_) => 1,
+                        None => s.values.len(),
+                    });
                     ((0..n).collect(), e.engines.clone())
                 })
                 .collect(),
@@ -319,6 +320,41 @@ pub fn seed_label(suite: &Suite, v: &Variant) -> String {
         .as_ref()
         .and_then(|s| s.values.get(v.seed))
         .map_or_else(|| (v.seed + 1).to_string(), |x| x.to_string())
+}
+
+/// The second round of entries whose seeds grow: their other `initial` seeds, in the engines
+/// whose first run is comparable. An engine whose first packing ran with a measured artefact,
+/// or that cannot run the case, is not comparable whatever further packings give, so they are
+/// not run; one that failed has failed.
+pub fn rest_of_initial(suite: &Suite, runs: &Runs) -> Plan {
+    let entries = suite
+        .file
+        .entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let Some(initial) = e.seeds.as_ref().and_then(|s| s.initial) else {
+                return (Vec::new(), Vec::new());
+            };
+            let comparable = |engine: Engine| {
+                runs.variants
+                    .iter()
+                    .zip(&runs.outcomes)
+                    .filter(|(v, _)| v.entry == k)
+                    .flat_map(|(_, o)| o.iter())
+                    .filter(|(en, _)| *en == engine)
+                    .all(|(_, o)| {
+                        matches!(o, Outcome::Done { not_comparable, .. } if not_comparable.is_empty())
+                    })
+            };
+            let engines: Vec<Engine> = e.engines.iter().copied().filter(|&en| comparable(en)).collect();
+            if engines.is_empty() {
+                return (Vec::new(), Vec::new());
+            }
+            ((1..initial).collect(), engines)
+        })
+        .collect();
+    Plan { entries }
 }
 
 /// The seeds to add after a round: for each entry whose `seeds` allow growth (`initial`), the

@@ -103,10 +103,25 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
             &say,
         )?;
         runs.extend(more);
-        plan = execute::more_seeds(&suite, &runs, &compare::compare(&suite, &runs));
+        plan = if round == 1 {
+            execute::rest_of_initial(&suite, &runs)
+        } else {
+            execute::more_seeds(&suite, &runs, &compare::compare(&suite, &runs))
+        };
         round += 1;
         for (k, (seeds, engines)) in plan.entries.iter().enumerate() {
-            if !seeds.is_empty() {
+            if round == 2 {
+                let entry = &suite.file.entries[k];
+                for en in entry.engines.iter().filter(|en| !engines.contains(en)) {
+                    if entry.seeds.as_ref().is_some_and(|s| s.initial.is_some()) {
+                        say(&format!(
+                            "{}: {}'s first packing is not comparable (or failed): not run on more",
+                            entry.name,
+                            en.name()
+                        ));
+                    }
+                }
+            } else if !seeds.is_empty() {
                 let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
                 say(&format!(
                     "round {round}: {} is inconclusive after {} seed(s); adding {} in {}",

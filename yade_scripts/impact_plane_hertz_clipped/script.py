@@ -38,7 +38,7 @@
 # forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes
 # v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.
 # (A PyRunner first in O.engines would see the previous step's forces.)
-# CAVEAT: Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ (0.5–2 % in oblique impacts, docs/engines.md)
+# CAVEAT: Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ: little in gross sliding, by up to +156 % in the rebound spin at 5° incidence (docs/engines.md, "YADE's Hertz tangential spring in oblique impacts")
 
 DATA_FILE = 'case.json'
 

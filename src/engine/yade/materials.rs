@@ -482,7 +482,7 @@ fn hertz(case: &Case, layout: &Layout, pairs: &[SlotPair], phi: &[f64]) -> Resul
         lines.extend(derivation[slot].iter().map(|d| format!("      {d}")));
         lines.push(format!("  {}", fallback_line(phi)));
     }
-    caveats.push("Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ (0.5–2 % in oblique impacts, docs/engines.md)".to_string());
+    caveats.push("Hertz tangential spring: YADE's is incremental (F_s −= ks(δ) Δu_s), native's and LIGGGHTS' total (F_t = −k_t(δ) ξ): under a tangential load with a changing overlap the forces differ: little in gross sliding, by up to +156 % in the rebound spin at 5° incidence (docs/engines.md, \"YADE's Hertz tangential spring in oblique impacts\")".to_string());
     let materials = (0..ns)
         .map(|s| {
             let m = &case.materials[layout.slot_material[s] as usize];
