@@ -201,8 +201,8 @@ impl World {
             n,
         );
         let walls = table(
-            "step,wall,fx,fy,fz,tx,ty,tz",
-            &|k| format!("{k},0,0.0,0.0,0.0,0.0,0.0,0.0"),
+            "step,wall,fx,fy,fz,tx,ty,tz,doubled",
+            &|k| format!("{k},0,0.0,0.0,0.0,0.0,0.0,0.0,0"),
             n,
         );
         let last_row = |p: &str| p.trim_end().rfind('\n').unwrap() + 1;
