@@ -246,6 +246,14 @@ pub fn print_table(v: &Verdict) {
         .max()
         .unwrap_or(10)
         .min(100);
+    let mut header = String::from("comparison");
+    while header.chars().count() < width {
+        header.push(' ');
+    }
+    println!(
+        "{header}  {:>12}  {:>12}  {:<14}  reason",
+        "value", "reference", "verdict"
+    );
     for c in &v.comparisons {
         let value = c.values.get(&c.engine).copied().flatten();
         let reference = c.values.get(&c.reference).copied().flatten();

@@ -102,8 +102,11 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     }
     let finished = runner.run(&dir, script::SCRIPT, script::DONE)?;
     folder.log(&format!(
-        "YADE finished in {:.2} s (O.realtime {:?} s)",
-        finished.wall_time_s, finished.realtime_s
+        "YADE finished in {:.2} s ({})",
+        finished.wall_time_s,
+        finished.realtime_s.map_or("no O.realtime reported".to_string(), |t| format!(
+            "O.realtime {t:.3} s"
+        ))
     ));
     let (traj, doubled_contacts) = reader::read_all(&case, &s.layout, &dir)?;
     let mut not_comparable = s.not_comparable;
