@@ -15,19 +15,40 @@ use crate::geometry::walls::WallBody;
 use crate::geometry::Vec3;
 use crate::trajectory::{Probe, Trajectory};
 
-/// The measured impact.
+/// Where the impact's tangential direction t comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tangent {
+    /// The incoming tangential velocity of the centre (relative to the target).
+    CentreVelocity,
+    /// The centre has none: the incoming slip of the contact point, v_cp = v + (ω r + ω_o r_o)
+    /// × n, which is what friction opposes (a spinning sphere dropped normally, Chung & Ooi
+    /// test 6, docs/verification.md §1).
+    ContactPointSlip,
+    /// Neither has one (a normal impact without spin): no tangential direction.
+    Undefined,
+}
+
+/// The measured impact. A metric that needs a tangential direction or divides by the incoming
+/// tangential velocity is `None` where that is missing (`null` in metrics.json, with the reason
+/// of [`ImpactMetrics::undefined`]), never a number standing for "undefined".
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ImpactMetrics {
     /// e_n = −v′_n / v_n of the relative centre velocity.
     pub restitution_normal: f64,
-    /// e_t = v′_t / v_t of the relative centre velocity (NaN for a normal impact).
-    pub restitution_tangential: f64,
-    /// Rebound angle of the contact-point velocity from the normal, degrees (Chung & Ooi's θ′).
-    pub rebound_angle_deg: f64,
-    /// Spin after the impact about n × t (t: the incoming tangential direction), rad/s.
-    pub spin_after: f64,
+    /// e_t = v′_t / v_t of the relative centre velocity along t; `None` where the centre has no
+    /// incoming tangential velocity (v_t = 0).
+    pub restitution_tangential: Option<f64>,
+    /// Rebound angle of the contact-point velocity from the normal, signed along t, degrees
+    /// (Chung & Ooi's θ′); `None` without a tangential direction.
+    pub rebound_angle_deg: Option<f64>,
+    /// Spin after the impact about n × t, rad/s; `None` without a tangential direction (the
+    /// spin itself is in `spin_after_vector`).
+    pub spin_after: Option<f64>,
     /// Spin vector after the impact, rad/s.
     pub spin_after_vector: [f64; 3],
+    /// Where t comes from.
+    pub tangent: Tangent,
     /// Duration of the overlap, s.
     pub contact_time: f64,
     /// Largest overlap, m.
@@ -38,6 +59,28 @@ pub struct ImpactMetrics {
     pub impact_speed_normal: f64,
     /// Tangential speed before the impact, m/s.
     pub impact_speed_tangential: f64,
+}
+
+/// Why the centre has no e_t.
+const NO_CENTRE_TANGENT: &str = "the centre has no incoming tangential velocity (v_t = 0): \
+     e_t = v′_t/v_t is undefined";
+/// Why the direction-dependent metrics have no number.
+const NO_TANGENT: &str = "neither the centre nor the contact point has an incoming tangential \
+     velocity (a normal impact without spin): there is no tangential direction to sign it along";
+
+impl ImpactMetrics {
+    /// The metrics that are `None`, by their name in metrics.json, each with why.
+    pub fn undefined(&self) -> Vec<(&'static str, &'static str)> {
+        match self.tangent {
+            Tangent::CentreVelocity => Vec::new(),
+            Tangent::ContactPointSlip => vec![("restitution_tangential", NO_CENTRE_TANGENT)],
+            Tangent::Undefined => vec![
+                ("restitution_tangential", NO_CENTRE_TANGENT),
+                ("rebound_angle_deg", NO_TANGENT),
+                ("spin_after", NO_TANGENT),
+            ],
+        }
+    }
 }
 
 /// What the particle hits.
@@ -127,32 +170,33 @@ pub fn measure(probe: &Probe, target: &Target) -> Result<ImpactMetrics, String> 
     let vn_a = va.dot(&n);
     let vt_b = vb - n * vn_b;
     let vt_a = va - n * vn_a;
-    let t_dir = if vt_b.norm() > 1e-12 * vb.norm() {
-        vt_b / vt_b.norm()
-    } else {
-        Vec3::zeros()
-    };
-    let restitution_tangential = if t_dir.norm() > 0.0 {
-        vt_a.dot(&t_dir) / vt_b.dot(&t_dir)
-    } else {
-        f64::NAN
-    };
-    // Contact-point velocity after the impact, with the full radii (the spheres have separated).
+    // Contact-point velocities, with the full radii (before the contact and after it the
+    // spheres are apart).
     let (w_o, r_o) = other_spin(after);
     let w_a = v3(s[after].spin);
     let v_cp = va + (w_a * r + w_o * r_o).cross(&n);
-    let rebound_angle_deg = if t_dir.norm() > 0.0 {
-        v_cp.dot(&t_dir).atan2(-vn_a).to_degrees()
+    let (w_ob, r_ob) = other_spin(before);
+    let cp_b = vb + (v3(s[before].spin) * r + w_ob * r_ob).cross(&n);
+    let cp_t_b = cp_b - n * cp_b.dot(&n);
+    let (tangent, t_dir) = if vt_b.norm() > 1e-12 * vb.norm() {
+        (Tangent::CentreVelocity, vt_b / vt_b.norm())
+    } else if cp_t_b.norm() > 1e-12 * cp_b.norm() {
+        (Tangent::ContactPointSlip, cp_t_b / cp_t_b.norm())
     } else {
-        0.0
+        (Tangent::Undefined, Vec3::zeros())
     };
+    let along = tangent != Tangent::Undefined;
+    let restitution_tangential =
+        (tangent == Tangent::CentreVelocity).then(|| vt_a.dot(&t_dir) / vt_b.dot(&t_dir));
+    let rebound_angle_deg = along.then(|| v_cp.dot(&t_dir).atan2(-vn_a).to_degrees());
     let axis = n.cross(&t_dir);
     Ok(ImpactMetrics {
         restitution_normal: -vn_a / vn_b,
         restitution_tangential,
         rebound_angle_deg,
-        spin_after: w_a.dot(&axis),
+        spin_after: along.then(|| w_a.dot(&axis)),
         spin_after_vector: s[after].spin,
+        tangent,
         contact_time,
         max_overlap,
         max_force,
@@ -188,4 +232,104 @@ pub fn measure_case(case: &Case, traj: &Trajectory) -> Result<Option<ImpactMetri
         (None, None) => return Err("the impact names no target".into()),
     };
     measure(probe, &target).map(Some)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::ProbeSample;
+
+    const R: f64 = 1e-3;
+
+    /// Probe 1 (radius R) approaches probe 2 (at rest at x = 3R) along +x: apart, touching,
+    /// apart, with velocity and spin `before` and `after` the contact.
+    fn pair(before: ([f64; 3], [f64; 3]), after: ([f64; 3], [f64; 3])) -> (Probe, Probe) {
+        let sample = |time: f64, x: f64, (velocity, spin): ([f64; 3], [f64; 3])| ProbeSample {
+            time,
+            position: [x, 0.0, 0.0],
+            velocity,
+            spin,
+            force: [0.0; 3],
+        };
+        let at_rest = |time: f64| sample(time, 3.0 * R, ([0.0; 3], [0.0; 3]));
+        let probe = |id: u64, samples: Vec<ProbeSample>| Probe {
+            id,
+            radius: R,
+            mass: 1.0,
+            samples,
+        };
+        let one = probe(
+            1,
+            vec![
+                sample(0.0, 0.5 * R, before),
+                sample(1.0, 0.9 * R, before),
+                sample(2.0, 1.1 * R, before),
+                sample(3.0, 0.9 * R, after),
+                sample(4.0, 0.5 * R, after),
+            ],
+        );
+        let two = probe(2, (0..5).map(|k| at_rest(f64::from(k))).collect());
+        (one, two)
+    }
+
+    /// A sphere spinning about z hits head on (no tangential velocity of its centre, Chung &
+    /// Ooi test 6's set-up): the contact point slips along +y, so the rebound angle and the
+    /// spin about n × t are defined; e_t = v′_t/0 is not.
+    #[test]
+    fn spin_only_impact_signs_along_the_contact_point_slip() {
+        let w = 20.0;
+        let (one, two) = pair(
+            ([1.0, 0.0, 0.0], [0.0, 0.0, w]),
+            ([-0.5, 0.1, 0.0], [0.0, 0.0, 0.5 * w]),
+        );
+        let m = measure(&one, &Target::Particle(&two)).unwrap();
+        assert_eq!(m.tangent, Tangent::ContactPointSlip);
+        assert_eq!(m.restitution_tangential, None);
+        assert!((m.restitution_normal - 0.5).abs() < 1e-12);
+        // t = +y, n = +x: v′_cp · t = 0.1 + R ω′ = 0.11, −v′_n = 0.5.
+        let theta = m.rebound_angle_deg.unwrap();
+        assert!(
+            (theta - (0.11f64).atan2(0.5).to_degrees()).abs() < 1e-9,
+            "{theta}"
+        );
+        // n × t = +z: the sphere leaves spinning at +10 rad/s about it.
+        assert!((m.spin_after.unwrap() - 0.5 * w).abs() < 1e-12);
+        assert_eq!(
+            m.undefined(),
+            vec![("restitution_tangential", NO_CENTRE_TANGENT)]
+        );
+    }
+
+    /// A head-on impact without spin has no tangential direction: e_t, the rebound angle and
+    /// the spin about n × t are all undefined, not 0 or NaN.
+    #[test]
+    fn normal_impact_without_spin_has_no_tangential_metrics() {
+        let (one, two) = pair(([1.0, 0.0, 0.0], [0.0; 3]), ([-0.5, 0.0, 0.0], [0.0; 3]));
+        let m = measure(&one, &Target::Particle(&two)).unwrap();
+        assert_eq!(m.tangent, Tangent::Undefined);
+        assert_eq!(
+            (m.restitution_tangential, m.rebound_angle_deg, m.spin_after),
+            (None, None, None)
+        );
+        let json = serde_json::to_value(m).unwrap();
+        for (key, _) in m.undefined() {
+            assert!(json[key].is_null(), "{key}");
+        }
+        assert_eq!(m.undefined().len(), 3);
+    }
+
+    /// An oblique impact keeps the centre's tangential direction, and every metric.
+    #[test]
+    fn oblique_impact_defines_every_metric() {
+        let (one, two) = pair(
+            ([1.0, 0.5, 0.0], [0.0; 3]),
+            ([-0.5, 0.25, 0.0], [0.0, 0.0, -100.0]),
+        );
+        let m = measure(&one, &Target::Particle(&two)).unwrap();
+        assert_eq!(m.tangent, Tangent::CentreVelocity);
+        assert!((m.restitution_tangential.unwrap() - 0.5).abs() < 1e-12);
+        assert!((m.spin_after.unwrap() + 100.0).abs() < 1e-12);
+        assert!(m.rebound_angle_deg.is_some());
+        assert!(m.undefined().is_empty());
+    }
 }

@@ -14,7 +14,18 @@
 //!   (the falling half and the bottom, typically 200°–250°), the shoulder in (−90°, 270°]
 //!   (typically 0°–90°), so neither wraps in any regime short of centrifuging.
 //! - centre of mass: the angle of the charge's mean position from the vertical below the axis,
-//!   positive towards the rising side, atan2(x̄, −ȳ).
+//!   positive towards the rising side, atan2(x̄, −ȳ); undefined (`None`) for a centrifuged
+//!   charge, whose mean position lies near the axis, so that its angle follows the scatter of a
+//!   few particles (at 1.2 ω_c mill_quick's read 68.9° for a centre of mass 8 mm from the axis).
+//!
+//! **Centrifuged.** The charge is centrifuged when both hold: the Froude number of a particle
+//! touching the shell, Fr = ω² (D − d)/(2|g|), is at least 1 (the critical speed ω_c =
+//! √(2g/(D − d)), docs/verification.md §5: below it the shell's normal force on a particle at the
+//! top, m(ω² (D − d)/2 − g), is negative, so no charge can line the top of the shell), and the
+//! charge lines the whole shell (every angular bin of the shell layer at least the toe's
+//! threshold, so there is no toe nor shoulder). The speed alone does not make it: just above
+//! ω_c the inner layers still slip and cascade; the filled shell alone does not either: an
+//! overfilled drum touches all of its shell at any speed.
 //! - dynamic angle of repose: the angle of the fitted free surface from the horizontal,
 //!   positive where the surface rises towards the rising side.
 //!
@@ -82,7 +93,7 @@ pub struct MillSpec {
     pub centre: [f64; 3],
     /// The axis direction (need not be a unit vector); `omega` is about it.
     pub axis: [f64; 3],
-    /// The direction against gravity.
+    /// The direction against gravity; its length is |g|, m/s² (the Froude number uses it).
     pub up: [f64; 3],
     /// Inner diameter of the shell, m.
     pub diameter: f64,
@@ -520,8 +531,15 @@ pub struct MillMetrics {
     pub shoulder_angle_deg: Option<f64>,
     /// Toe angle, degrees.
     pub toe_angle_deg: Option<f64>,
-    /// Centre-of-mass angle, degrees.
-    pub com_angle_deg: f64,
+    /// Centre-of-mass angle, degrees; `None` when the charge is centrifuged.
+    pub com_angle_deg: Option<f64>,
+    /// Distance of the time-averaged centre of mass from the axis, m.
+    pub com_radius_m: f64,
+    /// Froude number ω² (D − d)/(2|g|) of a particle touching the shell (d the mean diameter):
+    /// 1 at the critical speed.
+    pub froude: f64,
+    /// Whether the charge is centrifuged (the module doc gives the criterion).
+    pub centrifuged: bool,
     /// Dynamic angle of repose, degrees.
     pub dynamic_repose_deg: Option<f64>,
     /// Mean contact dissipation rate over the window, W; `None` where the engine does not
@@ -661,7 +679,12 @@ pub fn measure(
     if counted == 0 {
         return Err("the drum holds no particles in the window".into());
     }
-    let com_angle_deg = sx.atan2(-sy).to_degrees();
+    let (cx, cy) = (sx / counted as f64, sy / counted as f64);
+    let g = v3(spec.up).norm();
+    let froude = spec.omega * spec.omega * (spec.diameter - d) / (2.0 * g);
+    let lined = lines_whole_shell(&occ, &profile, options.charge_threshold);
+    let centrifuged = froude >= 1.0 && lined;
+    let com_angle_deg = (!centrifuged).then(|| cx.atan2(-cy).to_degrees());
     let torque = if spec.drive_walls.is_empty() {
         None
     } else {
@@ -681,6 +704,9 @@ pub fn measure(
             shoulder_angle_deg: profile.shoulder_deg,
             toe_angle_deg: profile.toe_deg,
             com_angle_deg,
+            com_radius_m: cx.hypot(cy),
+            froude,
+            centrifuged,
             dynamic_repose_deg: profile.repose_deg,
             dissipation_w,
             bed_solid_fraction: profile.bed_solid_fraction,
@@ -692,6 +718,60 @@ pub fn measure(
         occupancy: occ,
         profile,
     })
+}
+
+/// Whether the charge lines the whole shell: every bin of the shell layer reaches the toe's
+/// threshold, `charge_threshold` of the layer's level.
+fn lines_whole_shell(occ: &Occupancy, profile: &ChargeProfile, charge_threshold: f64) -> bool {
+    let threshold = charge_threshold * profile.shell_level;
+    occ.shell.iter().all(|&f| f >= threshold)
+}
+
+impl MillMetrics {
+    /// The metrics that are `None` because the charge gives them no meaning, by their name in
+    /// metrics.json, each with why (a missing drive or dissipation rate is not reported, not
+    /// undefined, and is left out).
+    pub fn undefined(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        if self.com_angle_deg.is_none() {
+            out.push((
+                "com_angle_deg",
+                format!(
+                    "the charge is centrifuged (Froude number {:.3} ≥ 1 and it lines the whole \
+                     shell): its centre of mass lies {:.4} m from the axis, so its angle has no \
+                     meaning",
+                    self.froude, self.com_radius_m
+                ),
+            ));
+        }
+        let why = if self.centrifuged {
+            "the charge is centrifuged: it lines the whole shell"
+        } else {
+            "the charge touches all of the shell or none of it"
+        };
+        if self.toe_angle_deg.is_none() {
+            out.push(("toe_angle_deg", format!("{why}, so it has no toe")));
+        }
+        if self.shoulder_angle_deg.is_none() {
+            out.push((
+                "shoulder_angle_deg",
+                format!("{why}, so it has no shoulder"),
+            ));
+        }
+        if self.dynamic_repose_deg.is_none() {
+            out.push((
+                "dynamic_repose_deg",
+                if self.toe_angle_deg.is_none() {
+                    format!("{why}, so it has no free surface between toe and shoulder")
+                } else {
+                    "no free surface could be fitted between toe and shoulder (fewer than three \
+                     points of it, or a chord shorter than a cell)"
+                        .to_string()
+                },
+            ));
+        }
+        out
+    }
 }
 
 /// Writes the occupancy map as CSV (`i,j,x,y,solid_fraction`, cell centres in the section
@@ -817,7 +897,10 @@ mod tests {
             (got.shoulder_angle_deg.unwrap() - shoulder).abs() < 0.6,
             "{got:?}"
         );
-        assert!((got.com_angle_deg - BETA_DEG).abs() < 0.3, "{got:?}");
+        assert!(
+            (got.com_angle_deg.unwrap() - BETA_DEG).abs() < 0.3,
+            "{got:?}"
+        );
         assert!(
             (got.dynamic_repose_deg.unwrap() - BETA_DEG).abs() < 0.5,
             "{got:?}"
@@ -968,26 +1051,51 @@ mod tests {
         assert!(measure(&traj, &short, &opts).is_err());
     }
 
-    /// A charge spread round the whole shell (centrifuging) touches it everywhere: no toe,
-    /// shoulder or free surface.
-    #[test]
-    fn centrifuged_charge_has_no_toe() {
+    /// A ring of charge along the shell over 16 frames, seen by a drum turning at `fraction`
+    /// of its critical speed (Fr = fraction²; `spec`'s |g| is 1 m/s²).
+    fn ring(fraction: f64) -> Mill {
+        // ω_c = √(2g/(D − d)) with d the lattice's sphere diameter.
+        let critical = (2.0 / (2.0 * R - 2.0 * R_P)).sqrt();
+        let mut s = spec(fraction * critical);
+        s.drive_walls.clear();
+        // The frames span the two revolutions of the window.
+        let period = 2.0 * PI / s.omega;
         let frames = (0..=16)
             .map(|k| {
                 let offset = ((k % 4) as f64 / 4.0, ((k / 4) % 4) as f64 / 4.0);
-                lattice_frame(0.8 * k as f64, offset, false, |x, y| x.hypot(y) > 0.8 * R)
+                let time = 2.0 * period * k as f64 / 16.0;
+                lattice_frame(time, offset, false, |x, y| x.hypot(y) > 0.8 * R)
             })
             .collect();
         let traj = Trajectory {
             frames,
             ..Trajectory::default()
         };
-        let mut s = spec(1.0);
-        s.drive_walls.clear();
-        let m = measure(&traj, &s, &ProfileOptions::default()).unwrap();
+        measure(&traj, &s, &ProfileOptions::default()).unwrap()
+    }
+
+    /// A charge spread round the whole shell above the critical speed is centrifuged: no toe,
+    /// shoulder, free surface nor centre-of-mass angle, each `null` with its reason; its centre
+    /// of mass lies on the axis.
+    #[test]
+    fn centrifuged_charge_has_no_toe() {
+        let m = ring(1.2);
         assert_eq!(m.metrics.toe_angle_deg, None);
         assert_eq!(m.metrics.shoulder_angle_deg, None);
         assert_eq!(m.metrics.dynamic_repose_deg, None);
+        assert!(
+            (m.metrics.froude - 1.44).abs() < 1e-12,
+            "{}",
+            m.metrics.froude
+        );
+        assert!(m.metrics.centrifuged);
+        assert_eq!(m.metrics.com_angle_deg, None);
+        // The ring is symmetric about the axis but for the lattice's offsets.
+        assert!(
+            m.metrics.com_radius_m < 0.02 * R,
+            "{}",
+            m.metrics.com_radius_m
+        );
         let json = serde_json::to_value(m.metrics).unwrap();
         for key in [
             "power_w",
@@ -995,11 +1103,40 @@ mod tests {
             "shoulder_angle_deg",
             "toe_angle_deg",
             "com_angle_deg",
+            "com_radius_m",
+            "froude",
+            "centrifuged",
             "dynamic_repose_deg",
             "dissipation_w",
         ] {
             assert!(json.get(key).is_some(), "{key}");
         }
+        let why: Vec<&str> = m.metrics.undefined().iter().map(|(k, _)| *k).collect();
+        assert_eq!(
+            why,
+            [
+                "com_angle_deg",
+                "toe_angle_deg",
+                "shoulder_angle_deg",
+                "dynamic_repose_deg"
+            ]
+        );
+    }
+
+    /// The same ring below the critical speed is not centrifuged (gravity would pull it off
+    /// the top of the shell): its centre-of-mass angle is reported.
+    #[test]
+    fn ring_below_critical_speed_is_not_centrifuged() {
+        let m = ring(0.9);
+        assert!(m.metrics.froude < 1.0);
+        assert!(!m.metrics.centrifuged);
+        assert!(m.metrics.com_angle_deg.is_some());
+        assert_eq!(
+            m.metrics.undefined().len(),
+            3,
+            "{:?}",
+            m.metrics.undefined()
+        );
     }
 
     /// The chord stencil deposits each sphere's whole volume.

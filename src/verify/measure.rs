@@ -40,7 +40,7 @@ pub fn metrics(
         "run": stats,
     });
     match impact::measure_case(case, traj) {
-        Ok(Some(i)) => m["impact"] = json!(i),
+        Ok(Some(i)) => m["impact"] = with_reasons(json!(i), &i.undefined()),
         Ok(None) => {}
         Err(e) => m["impact_error"] = json!(e),
     }
@@ -53,7 +53,7 @@ pub fn metrics(
     if let Some(spec) = mill_spec(case) {
         match mill::measure(traj, &spec, &mill_options()) {
             Ok(x) => {
-                m["mill"] = json!(x.metrics);
+                m["mill"] = with_reasons(json!(x.metrics), &x.metrics.undefined());
                 // The map itself, so engines can be compared cell by cell (`mill.occupancy`).
                 m["mill"]["occupancy"] = json!(x.occupancy.solid_fraction);
                 m["mill"]["occupancy_cells"] = json!(x.occupancy.cells);
@@ -63,6 +63,25 @@ pub fn metrics(
     }
     m
 }
+
+/// `group` with the reasons its `null` metrics have no number, as `undefined: {name: why}`
+/// (what [`lookup`] reports for them).
+fn with_reasons<S: AsRef<str>>(
+    mut group: serde_json::Value,
+    reasons: &[(&str, S)],
+) -> serde_json::Value {
+    if !reasons.is_empty() {
+        group[UNDEFINED] = reasons
+            .iter()
+            .map(|(k, why)| ((*k).to_string(), json!(why.as_ref())))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
+    }
+    group
+}
+
+/// The key, in a group of metrics.json, of the reasons its `null` metrics are undefined.
+pub const UNDEFINED: &str = "undefined";
 
 fn mill_options() -> ProfileOptions {
     ProfileOptions {
@@ -224,8 +243,10 @@ pub fn mill_spec(case: &Case) -> Option<MillSpec> {
 /// Why a metric has no number.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Missing {
-    /// The engine ran but does not report it (`null` in metrics.json: YADE and LIGGGHTS have no
-    /// contact dissipation rate; a centrifuging charge has no toe).
+    /// The engine ran but does not report it, or the metric is undefined for this run (`null`
+    /// in metrics.json: YADE and LIGGGHTS have no contact dissipation rate; a centrifuged
+    /// charge has no toe nor centre-of-mass angle; a normal impact has no e_t). The reason is
+    /// the group's `undefined` entry where it has one.
     NotReported(String),
     /// It is not there at all, or not a number: a failure of the run or of the metric.
     Error(String),
@@ -262,6 +283,18 @@ fn at_path<'a>(
 pub fn lookup(metrics: &serde_json::Value, path: &str) -> Result<f64, Missing> {
     let at = at_path(metrics, path)?;
     if at.is_null() {
+        let (group, name) = path.rsplit_once('.').unwrap_or(("", path));
+        let group = if group.is_empty() {
+            Ok(metrics)
+        } else {
+            at_path(metrics, group)
+        };
+        if let Some(why) = group
+            .ok()
+            .and_then(|g| g.get(UNDEFINED)?.get(name)?.as_str())
+        {
+            return Err(Missing::NotReported(format!("{path} is undefined: {why}")));
+        }
         let engine = metrics["engine"].as_str().unwrap_or("the engine");
         return Err(Missing::NotReported(format!(
             "{engine} does not report {path}"
@@ -281,4 +314,44 @@ pub fn lookup_map(metrics: &serde_json::Value, path: &str) -> Option<Vec<f64>> {
         .iter()
         .map(serde_json::Value::as_f64)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `null` metric with a reason in its group's `undefined` is not comparable for that
+    /// reason; one without is not reported by the engine; a missing one is an error.
+    #[test]
+    fn null_metrics_carry_their_reason() {
+        let m = json!({
+            "engine": "native",
+            "impact": with_reasons(
+                json!({"restitution_normal": 0.9, "restitution_tangential": null}),
+                &[("restitution_tangential", "v_t = 0")],
+            ),
+            "mill": {"dissipation_w": null},
+        });
+        assert_eq!(lookup(&m, "impact.restitution_normal"), Ok(0.9));
+        assert_eq!(
+            lookup(&m, "impact.restitution_tangential"),
+            Err(Missing::NotReported(
+                "impact.restitution_tangential is undefined: v_t = 0".into()
+            ))
+        );
+        assert_eq!(
+            lookup(&m, "mill.dissipation_w"),
+            Err(Missing::NotReported(
+                "native does not report mill.dissipation_w".into()
+            ))
+        );
+        assert!(matches!(
+            lookup(&m, "impact.spin_after"),
+            Err(Missing::Error(_))
+        ));
+        // No reasons, no `undefined` key.
+        assert!(with_reasons(json!({"a": 1.0}), &[] as &[(&str, &str)])
+            .get(UNDEFINED)
+            .is_none());
+    }
 }

@@ -138,7 +138,7 @@ tolerance = 1.0e-4
         en = normal.restitution_normal,
         tc = normal.contact_time,
         stc = 0.005 * normal.contact_time,
-        et = oblique.restitution_tangential,
+        et = oblique.restitution_tangential.unwrap(),
     );
     let spec_path = dir.path().join("spec.toml");
     std::fs::write(&spec_path, spec).unwrap();

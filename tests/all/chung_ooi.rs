@@ -25,6 +25,7 @@ use std::io::Write;
 use std::path::Path;
 
 use demx::io::atomic::write_atomic;
+use demx::metrics::impact::Tangent;
 use demx::plot::{line_chart, Series};
 use demx::trajectory::Probe;
 
@@ -503,9 +504,9 @@ fn test4_oblique_impacts() {
         let et_raw = dot(raw.v_after, t) / dot(raw.v, t);
         let w_raw = dot(raw.w_after, axis);
         let th_raw = dot(raw.cp_after, t).atan2(raw.v_n_after).to_degrees();
-        assert!((im.restitution_tangential - et_raw).abs() < 1e-9);
-        assert!((im.spin_after - w_raw).abs() < 1e-9 * w_raw.abs().max(1.0));
-        assert!((im.rebound_angle_deg - th_raw).abs() < 1e-7);
+        assert!((im.restitution_tangential.unwrap() - et_raw).abs() < 1e-9);
+        assert!((im.spin_after.unwrap() - w_raw).abs() < 1e-9 * w_raw.abs().max(1.0));
+        assert!((im.rebound_angle_deg.unwrap() - th_raw).abs() < 1e-7);
         assert_eq!(norm(raw.w), 0.0);
 
         let sliding = th.tan() > 3.5 * k;
@@ -513,9 +514,9 @@ fn test4_oblique_impacts() {
         let w_ref = -2.5 * k * speed * th.cos() / r;
         let thp_ref = ((th.tan() - 3.5 * k) / e).atan().to_degrees();
         let (m_et, m_w, m_th) = (
-            im.restitution_tangential,
-            im.spin_after,
-            im.rebound_angle_deg,
+            im.restitution_tangential.unwrap(),
+            im.spin_after.unwrap(),
+            im.rebound_angle_deg.unwrap(),
         );
         println!(
             "  {deg:4.0} {m_et:9.5} {et_ref:9.5} {:7.3} {m_w:11.3} {w_ref:11.3} {:7.3} {m_th:8.3} \
@@ -768,6 +769,16 @@ fn test6_spinning_sphere_on_plane() {
         let s0 = norm(raw.cp);
         assert!(common::rel(s0, r * w0) < 1e-12);
         let t0 = scale(raw.cp, 1.0 / s0);
+        // The harness's metrics take t from the contact point's slip here (the centre has no
+        // tangential velocity): the spin about n × t₀ and the rebound angle are defined, e_t
+        // is not (metrics.json: null with its reason).
+        let im = run.impact();
+        assert_eq!(im.tangent, Tangent::ContactPointSlip);
+        assert_eq!(im.restitution_tangential, None);
+        let w_raw = dot(raw.w_after, cross([0.0, 0.0, -1.0], t0));
+        assert!((im.spin_after.unwrap() - w_raw).abs() < 1e-9 * w_raw.abs().max(1.0));
+        let th_raw = dot(raw.cp_after, t0).atan2(raw.v_n_after).to_degrees();
+        assert!((im.rebound_angle_deg.unwrap() - th_raw).abs() < 1e-7);
         let e_out = raw.v_n_after / raw.v_n;
         let x = 3.5 * mu * (raw.v_n + raw.v_n_after) / s0;
         let beta = -dot(raw.cp_after, t0) / s0;

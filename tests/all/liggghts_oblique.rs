@@ -63,21 +63,21 @@ fn liggghts_oblique_rebound_and_spin_match_native() {
         let l = liggghts_common::run_liggghts(&toml, &[]).impact();
         println!(
             "mu = {mu}: vx' native {:.6} LIGGGHTS {:.6}; e_n native {:.6} LIGGGHTS {:.6}; spin native {:.6} LIGGGHTS {:.6} rad/s",
-            n.restitution_tangential,
-            l.restitution_tangential,
+            n.restitution_tangential.unwrap(),
+            l.restitution_tangential.unwrap(),
             n.restitution_normal,
             l.restitution_normal,
-            n.spin_after,
-            l.spin_after
+            n.spin_after.unwrap(),
+            l.spin_after.unwrap()
         );
         for (what, a, b) in [
             (
                 "tangential rebound",
-                l.restitution_tangential,
-                n.restitution_tangential,
+                l.restitution_tangential.unwrap(),
+                n.restitution_tangential.unwrap(),
             ),
             ("normal rebound", l.restitution_normal, n.restitution_normal),
-            ("spin", l.spin_after, n.spin_after),
+            ("spin", l.spin_after.unwrap(), n.spin_after.unwrap()),
         ] {
             assert!(
                 common::rel(a, b) < 1e-3,

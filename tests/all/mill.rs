@@ -261,11 +261,15 @@ fn regime_changes_with_speed() {
     for (f, x) in fractions.iter().zip(&runs) {
         let m = &x.metrics;
         println!(
-            "{f} ω_c: toe {:?}°, shoulder {:?}°, centre of mass {:.1}°, repose {:?}°, {:.3} of \
-             the charge within 3 d of the shell",
+            "{f} ω_c: toe {:?}°, shoulder {:?}°, centre of mass {:?}° at {:.4} m from the axis, \
+             Fr = {:.3}, centrifuged {}, repose {:?}°, {:.3} of the charge within 3 d of the \
+             shell",
             m.toe_angle_deg,
             m.shoulder_angle_deg,
             m.com_angle_deg,
+            m.com_radius_m,
+            m.froude,
+            m.centrifuged,
             m.dynamic_repose_deg,
             at_the_shell(x)
         );
@@ -294,6 +298,10 @@ fn regime_changes_with_speed() {
     );
     assert!(runs[2].metrics.toe_angle_deg.is_none());
     assert!(runs[2].metrics.shoulder_angle_deg.is_none());
+    // Centrifuged at 1.5 ω_c only, and then without a centre-of-mass angle.
+    assert!(!runs[0].metrics.centrifuged && !runs[1].metrics.centrifuged);
+    assert!(runs[0].metrics.com_angle_deg.is_some() && runs[1].metrics.com_angle_deg.is_some());
+    assert!(runs[2].metrics.centrifuged && runs[2].metrics.com_angle_deg.is_none());
     assert!(at_the_shell(&runs[2]) > 0.9);
     assert!(at_the_shell(&runs[0]) < at_the_shell(&runs[2]));
 }

@@ -177,7 +177,12 @@ fn oblique_impact_across_a_shared_edge_matches_the_plane() {
     )
     .impact();
     println!("plane {plane:?}\nmesh {mesh:?}");
-    assert!(common::rel(mesh.restitution_tangential, plane.restitution_tangential) < 1e-3);
-    assert!(common::rel(mesh.spin_after, plane.spin_after) < 1e-3);
+    assert!(
+        common::rel(
+            mesh.restitution_tangential.unwrap(),
+            plane.restitution_tangential.unwrap()
+        ) < 1e-3
+    );
+    assert!(common::rel(mesh.spin_after.unwrap(), plane.spin_after.unwrap()) < 1e-3);
     assert!(common::rel(mesh.restitution_normal, plane.restitution_normal) < 1e-3);
 }

@@ -79,21 +79,21 @@ fn yade_oblique_rebound_and_spin_on_a_facet_match_native() {
         let y = yade_common::run_yade(&toml, &files).impact();
         println!(
             "mu = {mu}: vx'/vx native {:.6} YADE {:.6}; e_n native {:.6} YADE {:.6}; spin native {:.6} YADE {:.6} rad/s",
-            n.restitution_tangential,
-            y.restitution_tangential,
+            n.restitution_tangential.unwrap(),
+            y.restitution_tangential.unwrap(),
             n.restitution_normal,
             y.restitution_normal,
-            n.spin_after,
-            y.spin_after
+            n.spin_after.unwrap(),
+            y.spin_after.unwrap()
         );
         for (what, a, b) in [
             (
                 "tangential rebound",
-                y.restitution_tangential,
-                n.restitution_tangential,
+                y.restitution_tangential.unwrap(),
+                n.restitution_tangential.unwrap(),
             ),
             ("normal rebound", y.restitution_normal, n.restitution_normal),
-            ("spin", y.spin_after, n.spin_after),
+            ("spin", y.spin_after.unwrap(), n.spin_after.unwrap()),
         ] {
             assert!(
                 common::rel(a, b) < 1e-3,
