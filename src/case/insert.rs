@@ -206,6 +206,7 @@ pub fn initial_spheres(
                 st.kinetic_energy_per_particle,
             )?;
             ctx.positive(&key("settle.max_time"), st.max_time)?;
+            check_settle_stop(ctx, &key("settle"), st)?;
             settle = Some(st.clone());
         }
         next_id = next_id.max(spheres.iter().map(|s| s.id + 1).max().unwrap_or(1));
@@ -234,6 +235,43 @@ pub fn initial_spheres(
     }
     spheres.sort_by_key(|s| s.id);
     Ok((spheres, settle, notes))
+}
+
+/// The opt-in settling criteria: `max_speed` positive; `height_change` and `height_window`
+/// positive, both or neither, the window shorter than `max_time`.
+fn check_settle_stop(ctx: &Ctx, key: &str, st: &Settle) -> Result<()> {
+    if let Some(v) = st.max_speed {
+        ctx.positive(&format!("{key}.max_speed"), v)?;
+    }
+    match (st.height_change, st.height_window) {
+        (None, None) => {}
+        (Some(dh), Some(w)) => {
+            ctx.positive(&format!("{key}.height_change"), dh)?;
+            ctx.positive(&format!("{key}.height_window"), w)?;
+            if w >= st.max_time {
+                return Err(ctx.err(
+                    format!("{key}.height_window"),
+                    format!(
+                        "must be shorter than max_time ({} s), got {w} s",
+                        st.max_time
+                    ),
+                ));
+            }
+        }
+        (Some(_), None) => {
+            return Err(ctx.err(
+                format!("{key}.height_window"),
+                "missing: height_change needs the time it is measured over",
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(ctx.err(
+                format!("{key}.height_change"),
+                "missing: height_window needs the change it bounds",
+            ))
+        }
+    }
+    Ok(())
 }
 
 fn add(

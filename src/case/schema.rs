@@ -277,6 +277,17 @@ pub struct Settle {
     pub kinetic_energy_per_particle: f64,
     /// Give up after this much simulated time, s.
     pub max_time: f64,
+    /// Opt-in: stop only once the fastest particle is also slower than this, m/s (a mean
+    /// energy lets a few particles still fall onto the bed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// Opt-in, with `height_window`: stop only once the bed's top (the 95th percentile of the
+    /// particle tops along −g) has also moved by less than this over the last `height_window`, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_change: Option<f64>,
+    /// The time over which `height_change` is measured, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_window: Option<f64>,
 }
 
 /// A wall: a body of infinite mass.

@@ -18,7 +18,7 @@ pub mod store;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::case::Case;
+use crate::case::{Case, Settle};
 use crate::error::{Error, Result};
 use crate::fluid::record::GasRecorder;
 use crate::fluid::GasPhase;
@@ -32,6 +32,7 @@ use crate::trajectory::Trajectory;
 use guard::{Guard, Limits, Stop, CHECK_EVERY};
 use record::Recorder;
 pub use sim::Simulation;
+use store::Particles;
 
 /// What a native run reports besides its trajectory.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -149,10 +150,12 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
     let n = sim.particles.len().max(1) as f64;
     let steps = (st.max_time / case.dt).ceil() as u64;
     let check = ((1e-3 / case.dt).round() as u64).max(1);
+    let stop = SettleStop::new(st, case.gravity, check as f64 * case.dt);
     folder.log(&format!(
-        "settling {} particles: until kinetic energy < {:e} J per particle, at most {} s",
+        "settling {} particles: until kinetic energy < {:e} J per particle{}, at most {} s",
         sim.particles.len(),
         st.kinetic_energy_per_particle,
+        stop.describe(),
         st.max_time
     ));
     // Particles inserted at rest start below any threshold: do not stop before they have had
@@ -172,6 +175,7 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
     };
     let mut progress = Progress::new("settle", steps);
     let mut settled = false;
+    let mut tops = Vec::new();
     let name = "last_good_settle";
     for k in 0..steps {
         sim.step();
@@ -187,7 +191,13 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
                 .check_energy(&sim, e)
                 .map_err(|s| stopped(folder, s, name))?;
             progress.set(k + 1);
-            if sim.time >= min_time && (e[0] + e[1]) / n < st.kinetic_energy_per_particle {
+            if let Some(top) = stop.top(&sim.particles) {
+                tops.push(top);
+            }
+            if sim.time >= min_time
+                && (e[0] + e[1]) / n < st.kinetic_energy_per_particle
+                && stop.met(&sim.particles, &tops)
+            {
                 settled = true;
                 break;
             }
@@ -197,14 +207,15 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
     progress.finish();
     let e = sim.energies();
     folder.log(&format!(
-        "settling {} after {:.4} s: kinetic energy {:.3e} J per particle",
+        "settling {} after {:.4} s: kinetic energy {:.3e} J per particle{}",
         if settled {
             "done"
         } else {
             "stopped at max_time"
         },
         sim.time,
-        (e[0] + e[1]) / n
+        (e[0] + e[1]) / n,
+        stop.state(&sim.particles, &tops)
     ));
     let spheres = sim.particles.spheres();
     let path = folder.path("packing.csv")?;
@@ -213,6 +224,122 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
     out.spheres = spheres;
     out.settle = None;
     Ok(out)
+}
+
+/// The opt-in criteria that settling must also meet (`max_speed`, `height_change` over
+/// `height_window` of [`Settle`]): a mean kinetic energy lets a few particles still fall onto
+/// the bed, which then stands too high. Without them settling ends as it always has.
+struct SettleStop {
+    max_speed: Option<f64>,
+    /// The bed top's largest change, m, and the checks it is measured over.
+    height: Option<(f64, usize)>,
+    /// The unit vector against gravity (+z without gravity).
+    up: [f64; 3],
+}
+
+impl SettleStop {
+    /// The criteria of `st`, checked every `interval` s of settling.
+    fn new(st: &Settle, gravity: [f64; 3], interval: f64) -> SettleStop {
+        let g =
+            (gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]).sqrt();
+        let up = if g > 0.0 {
+            [-gravity[0] / g, -gravity[1] / g, -gravity[2] / g]
+        } else {
+            [0.0, 0.0, 1.0]
+        };
+        SettleStop {
+            max_speed: st.max_speed,
+            height: st
+                .height_change
+                .zip(st.height_window)
+                .map(|(dh, w)| (dh, ((w / interval).round() as usize).max(1))),
+            up,
+        }
+    }
+
+    /// The criteria for the run log's first line.
+    fn describe(&self) -> String {
+        let mut out = String::new();
+        if let Some(v) = self.max_speed {
+            out += &format!(", the fastest particle < {v:e} m/s");
+        }
+        if let Some((dh, k)) = self.height {
+            out += &format!(", the bed top moving < {dh:e} m over {k} checks");
+        }
+        out
+    }
+
+    /// The bed top: the 95th percentile of the particle tops along `up`, m; `None` without the
+    /// height criterion (which alone uses it) or particles.
+    fn top(&self, p: &Particles) -> Option<f64> {
+        if self.height.is_none() || p.is_empty() {
+            return None;
+        }
+        let u = self.up;
+        let mut tops: Vec<f64> = (0..p.len())
+            .map(|i| p.pos[i][0] * u[0] + p.pos[i][1] * u[1] + p.pos[i][2] * u[2] + p.radius[i])
+            .collect();
+        tops.sort_by(f64::total_cmp);
+        Some(tops[(tops.len() - 1) * 95 / 100])
+    }
+
+    /// The largest particle speed, m/s.
+    fn fastest(p: &Particles) -> f64 {
+        p.vel
+            .iter()
+            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            .fold(0.0, f64::max)
+    }
+
+    /// The bed top's largest departure from its last value over the window, m, or `None`
+    /// while fewer checks than the window have been made.
+    fn top_change(&self, tops: &[f64]) -> Option<f64> {
+        let (_, k) = self.height?;
+        let last = *tops.last()?;
+        (tops.len() > k).then(|| {
+            tops[tops.len() - 1 - k..]
+                .iter()
+                .map(|t| (t - last).abs())
+                .fold(0.0, f64::max)
+        })
+    }
+
+    /// Whether the criteria hold, `tops` the bed tops of every check so far.
+    fn met(&self, p: &Particles, tops: &[f64]) -> bool {
+        let slow = self.max_speed.is_none_or(|v| Self::fastest(p) < v);
+        let still = match self.height {
+            None => true,
+            Some((dh, _)) => self.top_change(tops).is_some_and(|c| c < dh),
+        };
+        slow && still
+    }
+
+    /// The state of the criteria for the run log's last line: each one's value, and whether it
+    /// was met (settling ends once all are).
+    fn state(&self, p: &Particles, tops: &[f64]) -> String {
+        let met = |ok: bool| if ok { "met" } else { "NOT met" };
+        let mut out = String::new();
+        if let Some(v) = self.max_speed {
+            let fastest = Self::fastest(p);
+            out += &format!(
+                ", the fastest particle at {fastest:.3e} m/s (< {v:e}: {})",
+                met(fastest < v)
+            );
+        }
+        if let Some((dh, _)) = self.height {
+            match self.top_change(tops) {
+                Some(c) => {
+                    out += &format!(
+                        ", the bed top at {:.6} m moved {c:.3e} m over the window (< {dh:e}: {})",
+                        tops.last().copied().unwrap_or(0.0),
+                        met(c < dh)
+                    )
+                }
+                None => out += ", the bed top not yet watched over a whole window (NOT met)",
+            }
+        }
+        out
+    }
 }
 
 /// Runs a case natively, writing the run folder's files; returns the trajectory and statistics.
