@@ -97,11 +97,17 @@ pub struct RampAnalysis {
     pub plateau_error: f64,
     /// The window of the plateau's mean, s.
     pub plateau_window_s: [f64; 2],
-    /// The packed branch fitted as ΔP = a U + b U²: [a, b] (Pa·s/m, Pa·s²/m²).
+    /// The packed branch fitted as ΔP = a U + b U² with b ≥ 0 (Ergun's inertial term cannot be
+    /// negative): [a, b] (Pa·s/m, Pa·s²/m²).
     pub packed_fit: [f64; 2],
-    /// The samples of the packed branch (ΔP below 80 % of the plateau, before it is first
-    /// reached).
+    /// Whether the unconstrained fit gave b < 0, so that b = 0 and a is the line's slope.
+    pub packed_fit_constrained: bool,
+    /// The samples of the packed branch: before ΔP first reaches the plateau, while the bed
+    /// keeps its starting voidage (its Ergun U_mf within [`PACKED_VOIDAGE_TOLERANCE`] of the
+    /// first sample's).
     pub packed_samples: usize,
+    /// The largest superficial velocity of the packed branch, m/s.
+    pub packed_velocity_max: f64,
     /// Minimum fluidisation read from the break: where the packed branch meets the plateau, m/s.
     pub u_mf_break: f64,
     /// Wen & Yu's estimate, m/s.
@@ -115,8 +121,17 @@ pub struct RampAnalysis {
     pub peak_pressure_drop: f64,
 }
 
-/// Least squares fit of y = a x + b x² (a line through the origin, plus curvature).
-fn fit_through_origin(pts: &[(f64, f64)]) -> [f64; 2] {
+/// How far the Ergun U_mf at a sample's voidage may lie from the settled bed's for the bed to
+/// count as packed: 1 %, a voidage change of about 0.001 at ε ≈ 0.41 (U_mf ∝ ε³/(1 − ε) where
+/// the viscous term rules), under which Ergun's ΔP differs by about 1 % too. A bed the gas has
+/// begun to loosen has a higher U_mf at its voidage and a ΔP rising slower than U²: fitted
+/// with it, the branch bends down (b < 0, docs/verification.md §6).
+pub const PACKED_VOIDAGE_TOLERANCE: f64 = 0.01;
+
+/// Least squares fit of y = a x + b x² (a line through the origin, plus curvature) with b ≥ 0,
+/// and whether the constraint acted (then b = 0: the convex problem's optimum lies on the
+/// boundary).
+fn fit_through_origin(pts: &[(f64, f64)]) -> ([f64; 2], bool) {
     let (mut s2, mut s3, mut s4, mut sy1, mut sy2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for &(x, y) in pts {
         s2 += x * x;
@@ -126,7 +141,12 @@ fn fit_through_origin(pts: &[(f64, f64)]) -> [f64; 2] {
         sy2 += x * x * y;
     }
     let det = s2 * s4 - s3 * s3;
-    [(sy1 * s4 - sy2 * s3) / det, (s2 * sy2 - s3 * sy1) / det]
+    let b = (s2 * sy2 - s3 * sy1) / det;
+    if b >= 0.0 {
+        ([(sy1 * s4 - sy2 * s3) / det, b], false)
+    } else {
+        ([sy1 / s2, 0.0], true)
+    }
 }
 
 /// Analyses a ramp of the inlet velocity that ends at `ramp_end` (s) and is held after it.
@@ -151,8 +171,13 @@ pub fn analyse_ramp(
         .iter()
         .position(|s| s.pressure_drop >= level)
         .unwrap_or(samples.len());
-    let packed: Vec<usize> = (0..first_reach)
-        .filter(|&i| samples[i].velocity > 0.0 && samples[i].pressure_drop < 0.8 * level)
+    let flowing: Vec<usize> = (0..first_reach)
+        .filter(|&i| samples[i].velocity > 0.0)
+        .collect();
+    let settled = u_mf_ergun_at(*flowing.first()?);
+    let packed: Vec<usize> = flowing
+        .into_iter()
+        .filter(|&i| (u_mf_ergun_at(i) / settled - 1.0).abs() <= PACKED_VOIDAGE_TOLERANCE)
         .collect();
     if packed.len() < 3 {
         return None;
@@ -161,8 +186,12 @@ pub fn analyse_ramp(
         .iter()
         .map(|&i| (samples[i].velocity, samples[i].pressure_drop))
         .collect();
-    let [a, b] = fit_through_origin(&pts);
-    let u_mf = (-a + (a * a + 4.0 * b * level).sqrt()) / (2.0 * b);
+    let ([a, b], constrained) = fit_through_origin(&pts);
+    let u_mf = if b > 0.0 {
+        (-a + (a * a + 4.0 * b * level).sqrt()) / (2.0 * b)
+    } else {
+        level / a
+    };
     let max_dev = samples[..first_reach]
         .iter()
         .filter(|s| s.velocity >= 0.25 * u_mf && s.velocity <= 0.9 * u_mf)
@@ -179,7 +208,9 @@ pub fn analyse_ramp(
         plateau_error: level / weight_per_area - 1.0,
         plateau_window_s: [start, plateau.last().map_or(start, |s| s.time)],
         packed_fit: [a, b],
+        packed_fit_constrained: constrained,
         packed_samples: packed.len(),
+        packed_velocity_max: pts.iter().map(|p| p.0).fold(0.0, f64::max),
         u_mf_break: u_mf,
         u_mf_wen_yu,
         u_mf_ergun: u_mf_ergun_at(last),
@@ -228,5 +259,73 @@ mod tests {
         );
         assert!(r.max_ergun_deviation < 1e-12);
         assert!(r.plateau_error.abs() < 1e-12);
+        assert!(!r.packed_fit_constrained);
+        assert!(r.packed_fit[1] > 0.0);
+    }
+
+    /// A bed that breaks loose before it fluidises: Ergun at ε = 0.41 up to U = 1 m/s, then
+    /// the voidage jumps to 0.43 and rises to 0.48 as ΔP approaches the plateau. The fit takes
+    /// only the packed samples and gives Ergun's coefficients at 0.41 back.
+    #[test]
+    fn the_fit_takes_only_the_packed_bed() {
+        let (d, rho, mu, h) = (9e-3, 1.2, 1.8e-5, 0.018);
+        let w = 600.0;
+        let eps = |u: f64| {
+            if u <= 1.0 {
+                0.41
+            } else {
+                0.43 + 0.05 * (u - 1.0).min(1.0)
+            }
+        };
+        let rows = |u: f64| [eps(u); 5];
+        let samples: Vec<BedSample> = (0..=400)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let u = t.min(3.0);
+                let e = column_pressure_drop(&rows(u), h, u, 0.0, d, rho, mu);
+                BedSample {
+                    time: t,
+                    velocity: u,
+                    pressure_drop: e.min(w),
+                    ergun: e,
+                }
+            })
+            .collect();
+        let umf = |i: usize| ergun_umf(&rows(samples[i].velocity), h, d, rho, mu, w);
+        let r = analyse_ramp(&samples, 3.0, w, 1.7, umf).expect("an analysis");
+        let e3 = 0.41f64.powi(3);
+        let a0 = 150.0 * 0.59f64.powi(2) * mu / (e3 * d * d) * 5.0 * h;
+        let b0 = 1.75 * 0.59 * rho / (e3 * d) * 5.0 * h;
+        assert!(
+            (r.packed_fit[0] / a0 - 1.0).abs() < 1e-9,
+            "{:?} {a0}",
+            r.packed_fit
+        );
+        assert!(
+            (r.packed_fit[1] / b0 - 1.0).abs() < 1e-9,
+            "{:?} {b0}",
+            r.packed_fit
+        );
+        assert!(!r.packed_fit_constrained);
+        assert!((r.packed_velocity_max - 1.0).abs() < 1e-9);
+        assert_eq!(r.packed_samples, 100);
+    }
+
+    /// Points that bend down (y = x − 0.1 x²) would give b < 0: the fit holds b at 0 and
+    /// fits the line through the origin.
+    #[test]
+    fn the_fit_keeps_b_non_negative() {
+        let pts: Vec<(f64, f64)> = (1..=20)
+            .map(|k| {
+                let x = 0.1 * f64::from(k);
+                (x, x - 0.1 * x * x)
+            })
+            .collect();
+        let ([a, b], constrained) = fit_through_origin(&pts);
+        assert!(constrained);
+        assert_eq!(b, 0.0);
+        let sxy: f64 = pts.iter().map(|p| p.0 * p.1).sum();
+        let sxx: f64 = pts.iter().map(|p| p.0 * p.0).sum();
+        assert!((a - sxy / sxx).abs() < 1e-15);
     }
 }
