@@ -332,9 +332,23 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
     // 3. U_mf from the break, as demx reports it: the packed branch (ΔP = aU + bU²) meets the
     // plateau there. Check the reported fit against the record, then the break against Wen–Yu.
     let [a, b] = reported.packed_fit;
+    println!(
+        "packed fit a = {a:.2} Pa·s/m, b = {b:.2} Pa·s²/m² over {} samples up to {:.3} m/s",
+        reported.packed_samples, reported.packed_velocity_max
+    );
+    assert!(
+        b >= 0.0 && !reported.packed_fit_constrained,
+        "packed fit {:?}",
+        reported.packed_fit
+    );
+    assert!(
+        reported.packed_samples >= 50,
+        "{} packed samples",
+        reported.packed_samples
+    );
     let fit_err = series
         .iter()
-        .filter(|r| r[u] > 0.5 && r[dp] < 0.8 * level && r[t] < ramp.end)
+        .filter(|r| r[u] > 0.5 && r[u] <= reported.packed_velocity_max && r[t] < ramp.end)
         .map(|r| ((a * r[u] + b * r[u] * r[u]) / r[dp] - 1.0).abs())
         .fold(0.0, f64::max);
     assert!(
@@ -444,6 +458,65 @@ fn glass_bed_levels_off_at_its_weight() {
     );
 }
 
+/// docs/verification.md §6: the settled bed of the fluidised-bed case stands at its packed height.
+/// N spheres of diameter d at a random packing's solid fraction φ fill a height
+/// H = N π d³ / (6 A φ) of a column of cross-section A; φ from 0.55 (random loose packing) to
+/// 0.64 (random close packing) gives 10.23–11.90 mm for 1800 spheres of 1 mm in 12 mm × 12 mm.
+/// The bed's top, the 95th percentile of the particle tops z + r (what settling watches), lies
+/// in the top layer, up to half a diameter above the mean surface H: between 10.23 and
+/// 12.40 mm; no sphere resting on the top layer reaches 1.5 d above H (13.40 mm), and none
+/// still moves faster than the case's 1 mm/s. Settling must end on its own criteria, not on
+/// max_time, and the run log must say so. Measured: top 11.12 mm, highest 12.04 mm, fastest
+/// 0.69 mm/s, settled after 0.366 s. Ended on the mean kinetic energy alone (1e-9 J per
+/// particle, an r.m.s. speed of 3.9 cm/s), settling stopped at 0.094 s with the top at
+/// 11.96 mm but spheres still falling onto it, the highest at 15.89 mm and the fastest at
+/// 0.235 m/s (issue 16).
+#[test]
+fn glass_bed_settles_to_its_packed_height() {
+    let b = &GLASS;
+    let BedRun { case, run, .. } = bed_run(b);
+    let packing = demx::io::packing::read_packing(&run.join("packing.csv")).unwrap();
+    assert_eq!(packing.len(), case.spheres.len());
+    let n = packing.len() as f64;
+    let a = b.width * b.width;
+    let height = |phi: f64| n * std::f64::consts::PI * b.d.powi(3) / (6.0 * a * phi);
+    let (lo, hi) = (height(0.64), height(0.55) + 0.5 * b.d);
+    let mut tops: Vec<f64> = packing.iter().map(|s| s.position[2] + s.radius).collect();
+    tops.sort_by(f64::total_cmp);
+    let top = tops[(tops.len() - 1) * 95 / 100];
+    let highest = tops[tops.len() - 1];
+    let fastest = packing
+        .iter()
+        .map(|s| s.velocity.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    let log = std::fs::read_to_string(run.join("run.log")).unwrap();
+    let line = log
+        .lines()
+        .find(|l| l.starts_with("settling done") || l.starts_with("settling stopped"))
+        .expect("the run log says how settling ended");
+    println!(
+        "glass: settled top {:.3} mm, packed {:.3}–{:.3} mm; highest {:.3} mm; fastest {:.3e} \
+         m/s; {line}",
+        1e3 * top,
+        1e3 * lo,
+        1e3 * hi,
+        1e3 * highest,
+        fastest
+    );
+    assert!(line.starts_with("settling done"), "{line}");
+    assert!(line.contains("the fastest particle at") && line.contains("the bed top at"));
+    assert!(
+        top > lo && top < hi,
+        "settled top {top} m, packed {lo}–{hi} m"
+    );
+    let ceiling = height(0.55) + 1.5 * b.d;
+    assert!(
+        highest < ceiling,
+        "a sphere's top at {highest} m, above {ceiling} m"
+    );
+    assert!(fastest < 1e-3, "a sphere still moves at {fastest} m/s");
+}
+
 /// docs/verification.md §6: above U_mf ΔP levels off at the bed's weight per area within 2 %.
 /// Known to fail: −3.96 % at 2.4 m/s ≈ 1.3 U_mf (issue 7). The default test's balances say
 /// where the rest goes: the distributor carries 2.9 % of W/A and the gas's lost momentum flux
@@ -470,4 +543,41 @@ fn fluidised_pressure_drop_is_the_bed_weight() {
         (level / w_a - 1.0).abs() < 0.02,
         "plateau {level} Pa, W/A {w_a} Pa"
     );
+}
+
+/// The opt-in settling keys are checked: a positive `max_speed`, `height_change` and
+/// `height_window` both or neither, positive, the window shorter than `max_time`; the case
+/// without them loads as before.
+#[test]
+fn settle_keys_are_checked() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/gas_fluidised_bed.toml"),
+    )
+    .unwrap();
+    let given = ", max_speed = 1.0e-3, height_change = 1.0e-5, height_window = 0.02";
+    let dir = tempfile::tempdir().unwrap();
+    let load = |keys: &str| {
+        common::load_in(dir.path(), &common::edit(&text, given, keys)).map(|c| c.settle)
+    };
+    let plain = load("").unwrap().unwrap();
+    assert_eq!(
+        (plain.max_speed, plain.height_change, plain.height_window),
+        (None, None, None)
+    );
+    for (keys, names) in [
+        (", max_speed = -1.0", "settle.max_speed"),
+        (", height_change = 1.0e-5", "settle.height_window"),
+        (", height_window = 0.02", "settle.height_change"),
+        (
+            ", height_change = 0.0, height_window = 0.02",
+            "settle.height_change",
+        ),
+        (
+            ", height_change = 1.0e-5, height_window = 0.5",
+            "settle.height_window",
+        ),
+    ] {
+        let err = load(keys).expect_err(keys).to_string();
+        assert!(err.contains(names), "{keys}: {err}");
+    }
 }
