@@ -12,13 +12,17 @@
 //!   the annulus is not fluidised).
 //!
 //! U_ms is Mathur & Gishler's (1955): (d/D_c)(D_i/D_c)^(1/3) √(2 g H (ρ_p − ρ_g)/ρ_g), with the
-//! column's and the slot's widths as D_c and D_i and the measured bed depth as H; the runs sit at
-//! 0.6 and 1.8 times it (H the settled and the spouting bed's depth). Measured (2026-12-14):
-//! at 0.59 U_ms no spout (open 0 %), fountain 0.0086 m, annulus still, ΔP = 0.251 W/A; at
-//! 1.79 U_ms the spout is open 89 % of 2–4 s, spout 0.186 m in a 0.193 m bed, fountain 0.049 m,
-//! particles +0.512 m/s up the spout and −0.097 m/s down the annulus, ΔP = 0.632 W/A. Each run
-//! costs about 25 s of CPU, so they are `#[ignore]`d:
-//! `cargo test --release --test all gas_spouted_bed:: -- --ignored --nocapture`.
+//! column's and the slot's widths as D_c and D_i and the measured bed depth as H; the two
+//! default runs sit at 0.6 and 1.8 times it (H the still and the spouting bed's depth), so they
+//! bracket the minimum spouting velocity where the correlation puts it. The spouting run's ΔP
+//! must lie in Mathur & Epstein's band for spouting beds, 0.6–0.8 W/A (docs/verification.md §6).
+//! Measured (2026-12-19, the bed settled on its fastest sphere and a still top): at 0.59 U_ms
+//! (H = 0.136 m) no spout (open 0 %), fountain 0.0086 m, annulus still, ΔP = 0.251 W/A; at
+//! 1.81 U_ms the spout is open 99 % of 2–4 s, spout 0.189 m in a 0.189 m bed, fountain
+//! 0.047 m, particles +0.521 m/s up the spout and −0.097 m/s down the annulus, ΔP = 483 Pa =
+//! 0.628 W/A. The two default runs take 57 s of CPU, 89 s of wall time on the shared 2-core
+//! machine: `cargo test --release --test all gas_spouted_bed:: -- --nocapture`. The sweep of
+//! the onset and the k–ε run are `#[ignore]`d (minutes): add `--ignored`.
 
 use crate::common;
 
@@ -47,11 +51,13 @@ fn mathur_gishler(h: f64) -> f64 {
 /// Runs the case with the jet at `jet` m/s, copies its pictures to target/verification/gas, and
 /// returns the spout metrics, the bed's weight per area and the superficial velocity.
 fn spouted(jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
-    spouted_in(CASE, jet, tag)
+    let (m, w_a, u, _) = spouted_in(CASE, jet, tag);
+    (m, w_a, u)
 }
 
-/// [`spouted`] for the case text `case`.
-fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
+/// [`spouted`] for the case text `case`, with the settled bed's depth (the 95th percentile of
+/// the particle tops of the settled packing, m) last.
+fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64, f64) {
     std::env::set_var("DEMX_QUIET", "1");
     let toml = common::edit(case, "velocity = 16.0", &format!("velocity = {jet:?}"));
     let dir = tempfile::tempdir().unwrap();
@@ -60,6 +66,10 @@ fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
     let folder = RunFolder::create(&run, true).unwrap();
     let (_, stats) = native::run(&case, &folder, 1).unwrap_or_else(|e| panic!("run failed: {e}"));
     drop(folder);
+    let packing = demx::io::packing::read_packing(&run.join("packing.csv")).unwrap();
+    let mut tops: Vec<f64> = packing.iter().map(|s| s.position[2] + s.radius).collect();
+    tops.sort_by(f64::total_cmp);
+    let settled = tops[(tops.len() - 1) * 95 / 100];
     let gas = stats.gas.expect("gas metrics");
     let out = common::artefact_dir("gas");
     for entry in std::fs::read_dir(run.join("plots")).unwrap().flatten() {
@@ -71,6 +81,7 @@ fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64) {
         gas.spout.expect("spout metrics"),
         gas.bed.weight_per_area,
         u,
+        settled,
     )
 }
 
@@ -106,7 +117,6 @@ fn the_case_is_the_committed_one() {
 
 /// Jet at 3 m/s: U = 1.0 m/s ≈ 0.6 U_ms. No spout, no fountain, a still annulus.
 #[test]
-#[ignore = "minutes: run with --ignored"]
 fn no_spout_below_minimum_spouting() {
     let (m, _, u) = spouted(3.0, "below");
     let u_ms = mathur_gishler(m.bed_height);
@@ -132,15 +142,20 @@ fn no_spout_below_minimum_spouting() {
 
 /// Jet at 16 m/s: U = 3.6 m/s ≈ 2.1 U_ms of the settled bed (1.8 of the spouting one). A spout
 /// open through the bed (three quarters of the time at least), a fountain, particles
-/// up the spout and down the annulus, and ΔP below the bed's weight per area.
+/// up the spout and down the annulus, and ΔP below the bed's weight per area, in Mathur &
+/// Epstein's band for spouting beds, 0.6–0.8 W/A (docs/verification.md §6).
 #[test]
-#[ignore = "minutes: run with --ignored"]
 fn stable_spout_with_fountain_and_annulus_circulation() {
     let (m, w_a, u) = spouted(16.0, "above");
     let u_ms = mathur_gishler(m.bed_height);
     report("above U_ms", &m, u, u_ms);
     assert!(u > 1.5 * u_ms, "U = {u} is not above U_ms = {u_ms}");
     assert_spouts(&m, w_a);
+    assert!(
+        (0.6..=0.8).contains(&m.pressure_drop_over_weight),
+        "ΔP = {} W/A, outside the spouting band 0.6–0.8",
+        m.pressure_drop_over_weight
+    );
 }
 
 /// A stable spout: open over 75 % of the time, a fountain above three diameters, particles up
@@ -175,8 +190,9 @@ fn assert_spouts(m: &SpoutMetrics, w_a: f64) {
 
 /// The spouting run with the gas's k–ε model on (`turbulence = { model = "k_epsilon", … }`: 5 %
 /// intensity and ℓ = 2 mm, 0.07 of the slot's width, at the inlet; free-slip walls, so no wall
-/// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-14, the
-/// laminar run of the same build in brackets): spout open 91 % (89 %) of 2–4 s, bed 0.190 m
+/// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-14,
+/// before settling ended on the fastest sphere, not rerun since; the laminar run of the same
+/// build in brackets): spout open 91 % (89 %) of 2–4 s, bed 0.190 m
 /// (0.193 m), spout 0.186 m (0.186 m), fountain 0.048 m (0.049 m), particles +0.517 m/s
 /// (+0.512 m/s) up the spout and −0.094 m/s (−0.097 m/s) down the annulus, ΔP = 484 Pa = 0.629 W/A
 /// (487 Pa = 0.632 W/A): the particles' sink −2βk holds k down in the bed, and the turbulence
@@ -192,8 +208,58 @@ fn stable_spout_with_k_epsilon_turbulence() {
         "coupling_interval = 5",
         "coupling_interval = 5\nturbulence = { model = \"k_epsilon\", intensity = 0.05, length_scale = 0.002 }",
     );
-    let (m, w_a, u) = spouted_in(&case, 16.0, "k_epsilon");
+    let (m, w_a, u, _) = spouted_in(&case, 16.0, "k_epsilon");
     let u_ms = mathur_gishler(m.bed_height);
     report("above U_ms, k–ε", &m, u, u_ms);
     assert_spouts(&m, w_a);
+}
+
+/// The spout's onset against Mathur & Gishler's U_ms for the settled depth: the jet swept over
+/// 6–16 m/s (U = 1.6–3.6 m/s), each run from the settled bed. Started from a packed bed, a spout
+/// must break through it, so it opens at or above U_ms, which is measured on falling flow
+/// (Mathur & Epstein 1974, ch. 2: the peak pressure drop and its hysteresis); no run below
+/// U_ms may break through (open over 5 % of 2–4 s). Measured (2026-12-19, settled H = 0.1364 m,
+/// U_ms = 1.690 m/s): open 0 % up to U = 2.0 m/s (1.18 U_ms; ΔP rising to 0.917 W/A, the peak
+/// before break-through), 12 % at 2.4 m/s (1.42), 49 % at 2.8 (1.66), 69 % at 3.2 (1.89) and
+/// 99 % at 3.6 (2.13, the committed case; ΔP 0.628 W/A). The correlation, made for round
+/// conical-based beds, sets U_ms for this thin slot-fed bed lower than where its spout breaks
+/// through from rest; this brackets, it does not measure, U_ms.
+#[test]
+#[ignore = "minutes: run with --ignored"]
+fn spout_onset_against_mathur_gishler() {
+    let jets = [6.0, 8.0, 10.0, 12.0, 14.0, 16.0];
+    let runs: Vec<(f64, SpoutMetrics, f64, f64)> = jets
+        .iter()
+        .map(|&jet| {
+            let (m, _, u, h) = spouted_in(CASE, jet, &format!("sweep_{jet}"));
+            (jet, m, u, h)
+        })
+        .collect();
+    for (jet, m, u, h) in &runs {
+        let u_ms = mathur_gishler(*h);
+        println!(
+            "jet {jet} m/s: U = {u:.3} m/s = {:.3} U_ms (settled H = {h:.4} m, U_ms = {u_ms:.3}); \
+             open {:.0} %, ΔP = {:.3} W/A",
+            u / u_ms,
+            100.0 * m.open_fraction,
+            m.pressure_drop_over_weight
+        );
+    }
+    let (_, _, u_on, h) = *runs
+        .iter()
+        .find(|r| r.1.open_fraction > 0.05)
+        .expect("no run breaks through");
+    let u_ms = mathur_gishler(h);
+    println!(
+        "breaks through from U = {u_on:.3} m/s = {:.3} U_ms",
+        u_on / u_ms
+    );
+    assert!(
+        u_on >= u_ms,
+        "the spout breaks through at {u_on} m/s, below U_ms = {u_ms} m/s"
+    );
+    assert!(
+        runs.last().unwrap().1.open_fraction > 0.75,
+        "the fastest jet does not spout"
+    );
 }
