@@ -376,11 +376,11 @@ fn packed_bed_follows_ergun_then_carries_its_weight() {
 /// up to 0.9 U_mf; above U_mf it levels off at W/A within 2 %; U_mf from the break lies within
 /// 15 % of Ergun's at the simulated voidage; the gas's and the bed's momentum balances hold
 /// (1 %). Wen & Yu's U_mf (0.538 m/s) is printed, not checked: its viscous coefficient stands
-/// for beds of ε_mf ≈ 0.38 (the case file says why). Measured: Ergun within 3.53 %, plateau
-/// 160.20 Pa against W/A = 160.44 Pa (−0.15 %), U_mf from the break 0.667 m/s against Ergun's
-/// 0.656 (+1.6 %) and Wen–Yu's 0.538 (+23.9 %); the distributor and the walls together carry
-/// −0.3 % (the walls' friction on the rising spheres outweighs the distributor). About 40 s on
-/// one thread.
+/// for beds of ε_mf ≈ 0.38 (the case file says why). Measured (2026-12-19, settled on the
+/// fastest sphere and a still top): Ergun within 3.63 %, plateau 159.95 Pa against W/A =
+/// 160.44 Pa (−0.30 %), U_mf from the break 0.665 m/s against Ergun's 0.655 (+1.6 %) and
+/// Wen–Yu's 0.538 (+23.7 %); the distributor and the walls together carry −0.3 % (the walls'
+/// friction on the rising spheres outweighs the distributor). About 40 s on one thread.
 #[test]
 fn glass_bed_levels_off_at_its_weight() {
     let b = &GLASS;
@@ -518,7 +518,8 @@ fn glass_bed_settles_to_its_packed_height() {
 }
 
 /// docs/verification.md §6: above U_mf ΔP levels off at the bed's weight per area within 2 %.
-/// Known to fail: −3.96 % at 2.4 m/s ≈ 1.3 U_mf (issue 7). The default test's balances say
+/// Known to fail: −3.87 % at 2.4 m/s ≈ 1.3 U_mf (issue 7; −3.96 % before settling ended on the
+/// fastest sphere). The default test's balances say
 /// where the rest goes: the distributor carries 2.9 % of W/A and the gas's lost momentum flux
 /// ρU²(1/ε − 1) holds 1.0 %. The bed slugs (12 d column, 9 mm Geldart D spheres): ΔP swings
 /// 520–670 Pa with a period of about 0.4 s and the bed falls back onto the plate each time.
