@@ -70,9 +70,11 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     folder.log(&format!(
         "LIGGGHTS finished in {:.2} s ({})",
         finished.wall_time_s,
-        finished.loop_time_s.map_or("its log gives no loop time".to_string(), |t| format!(
-            "loop time {t:.3} s"
-        ))
+        finished
+            .loop_time_s
+            .map_or("its log gives no loop time".to_string(), |t| format!(
+                "loop time {t:.3} s"
+            ))
     ));
     let traj = reader::read(&case, &deck.layout, &dir)?;
     Ok((traj, finished))

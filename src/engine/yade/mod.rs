@@ -104,9 +104,11 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     folder.log(&format!(
         "YADE finished in {:.2} s ({})",
         finished.wall_time_s,
-        finished.realtime_s.map_or("no O.realtime reported".to_string(), |t| format!(
-            "O.realtime {t:.3} s"
-        ))
+        finished
+            .realtime_s
+            .map_or("no O.realtime reported".to_string(), |t| format!(
+                "O.realtime {t:.3} s"
+            ))
     ));
     let (traj, doubled_contacts) = reader::read_all(&case, &s.layout, &dir)?;
     let mut not_comparable = s.not_comparable;
