@@ -190,6 +190,9 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// A map averaged over seeds, and the seeds it averages.
+type SeedAveragedMap = (Vec<f64>, Vec<usize>);
+
 /// The seed-averaged map of (entry, point) in an engine's runs, over the given seeds (all when
 /// `None`); `Ok(None)` when the metric is not a map. Not-comparable, skipped and failed runs give
 /// their verdict, as for numbers.
@@ -200,7 +203,7 @@ fn mean_map(
     engine: Engine,
     metric: &str,
     seeds: Option<&[usize]>,
-) -> Result<Option<(Vec<f64>, Vec<usize>)>, NoValues> {
+) -> Result<Option<SeedAveragedMap>, NoValues> {
     let mut sum: Option<Vec<f64>> = None;
     let mut used = Vec::new();
     let mut not_a_map = false;

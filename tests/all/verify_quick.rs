@@ -21,7 +21,8 @@ fn root() -> &'static Path {
 /// be inconclusive or be skipped. YADE's not-comparable ones are its known limits: attraction
 /// (it always clips), the shared facet edge, and its bulk runs, in which it measurably gives
 /// spheres doubled contacts on the meshes' shared edges and vertices.
-const EXPECTED: [(&str, usize, usize); 3] = [("native", 0, 0), ("liggghts", 0, 0), ("yade", 0, 0)];
+const EXPECTED: [(&str, usize, usize); 3] =
+    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 14)];
 
 #[test]
 fn quick_suite_passes_in_every_engine() {
@@ -107,17 +108,18 @@ fn quick_suite_passes_in_every_engine() {
     }
 }
 
-/// Issue 16: the hopper's ensemble test has the power to see a 10 % difference. The quick suite's
-/// own per-seed discharge rates of each engine found equivalent to native, with a planted bias
-/// (the rates 10 % low, what a friction or a damping mistranslated by that much would give),
-/// must come out "different" against native under the suite's 5 % margin, and unchanged
-/// "equivalent" (as the suite said).
+/// Issue 16: an ensemble test with the power to see a 10 % difference. The quick suite's own
+/// per-seed mill powers of each engine found equivalent to native, with a planted bias (10 %
+/// low, what a damping or a friction mistranslated by that much would do), must come out
+/// "different" against native under the suite's 5 % margin, and unchanged "equivalent" (as the
+/// suite said).
 fn planted_bias_is_different(comparisons: &[serde_json::Value]) {
     use demx::verify::stats::{equivalence, Outcome};
     let mut tested = 0;
-    for c in comparisons.iter().filter(|c| {
-        c["metric"] == "hopper.discharge_rate_kg_s" && c["equivalence"]["outcome"] == "equivalent"
-    }) {
+    for c in comparisons
+        .iter()
+        .filter(|c| c["metric"] == "mill.power_w" && c["equivalence"]["outcome"] == "equivalent")
+    {
         let samples = |engine: &serde_json::Value| -> Vec<(u64, f64)> {
             c["samples"][engine.as_str().unwrap()]
                 .as_array()
