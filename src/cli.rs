@@ -226,15 +226,24 @@ pub fn main() -> i32 {
     }
 }
 
+/// The most threads `--threads` may ask for, as a multiple of the machine's cores: a few more
+/// threads than cores can help a test exercise the parallel paths, thousands only thrash.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
 fn threads_or_default(t: Option<usize>) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     match t {
-        Some(0) => Err(Error::input(
-            Path::new("--threads"),
+        Some(0) => Err(Error::usage("--threads", "must be ≥ 1")),
+        Some(n) if n > MAX_THREADS_PER_CORE * cores => Err(Error::usage(
             "--threads",
-            "must be ≥ 1",
+            format!(
+                "{n} is more than {MAX_THREADS_PER_CORE} × the {cores} cores of this machine \
+                 ({})",
+                MAX_THREADS_PER_CORE * cores
+            ),
         )),
         Some(n) => Ok(n),
-        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        None => Ok(cores),
     }
 }
 
@@ -254,15 +263,23 @@ pub fn execute(cmd: Command) -> Result<()> {
         } => {
             let threads = threads_or_default(threads)?;
             if max_overlap.is_nan() || max_overlap <= 0.0 {
-                return Err(Error::input(
-                    Path::new("--max-overlap"),
+                return Err(Error::usage(
                     "--max-overlap",
                     format!("must be > 0, got {max_overlap}"),
                 ));
             }
+            if np > 1 && engine != EngineKind::Liggghts {
+                return Err(Error::usage(
+                    "--np",
+                    "MPI ranks are for --engine liggghts; the native engine takes --threads, \
+                     YADE runs on one thread",
+                ));
+            }
+            if quiet {
+                crate::progress::silence();
+            }
             if resume.is_some() && engine != EngineKind::Native {
-                return Err(Error::input(
-                    Path::new("--resume"),
+                return Err(Error::usage(
                     "--resume",
                     "only native runs write checkpoints",
                 ));
@@ -271,9 +288,8 @@ pub fn execute(cmd: Command) -> Result<()> {
                 (Some(c), _) => c,
                 (None, Some(dir)) => native::checkpointed_case(dir)?,
                 (None, None) => {
-                    return Err(Error::input(
-                        Path::new("demx run"),
-                        "CASE",
+                    return Err(Error::usage(
+                        "demx run CASE",
                         "give a case file, or --resume DIR",
                     ))
                 }
@@ -376,11 +392,7 @@ pub fn execute(cmd: Command) -> Result<()> {
                 cases
             };
             if steps == 0 || particles == Some(0) {
-                return Err(Error::input(
-                    Path::new("demx bench"),
-                    "--steps/--particles",
-                    "must be ≥ 1",
-                ));
+                return Err(Error::usage("--steps/--particles", "must be ≥ 1"));
             }
             crate::bench::run(&crate::bench::Options {
                 cases,
@@ -405,9 +417,8 @@ pub fn execute(cmd: Command) -> Result<()> {
             (Some(spec), None) => {
                 calibrate_command(&spec, out, jobs, budget, confirm, time_limit, quiet)
             }
-            (None, None) => Err(Error::input(
-                Path::new("demx calibrate"),
-                "SPEC",
+            (None, None) => Err(Error::usage(
+                "demx calibrate SPEC",
                 "missing: give a calibration spec, or --from-targets FILE (a targets file)",
             )),
         },
@@ -421,6 +432,7 @@ pub fn execute(cmd: Command) -> Result<()> {
                 case.steps,
                 case.timestep.describe()
             );
+            println!("cost: {}", case.cost.describe());
             Ok(())
         }
     }
@@ -545,7 +557,7 @@ fn calibrate_command(
     quiet: bool,
 ) -> Result<()> {
     if jobs == Some(0) {
-        return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
+        return Err(Error::usage("--jobs", "must be ≥ 1"));
     }
     let stem = spec
         .file_stem()
@@ -605,15 +617,47 @@ pub fn run_native(case: &Case, dir: &Path, opts: &native::RunOptions, quiet: boo
     } else {
         RunFolder::create(dir, quiet)?
     };
-    let (traj, stats) = native::run_with(case, &folder, opts).inspect_err(|e| {
-        // The log keeps why the run ended (the command line prints it too).
-        folder.note(&format!("demx: {e}"));
-    })?;
-    let gas = stats.gas.clone();
-    let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
-    write_metrics(case, &folder, &traj, "native", stats, gas)?;
-    folder.log(&format!("run folder: {}", dir.display()));
-    Ok(())
+    conclude(case, &folder, opts.resume, || {
+        let (traj, stats) = native::run_with(case, &folder, opts)?;
+        let gas = stats.gas.clone();
+        let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
+        write_metrics(case, &folder, &traj, "native", stats, gas)
+    })
+}
+
+/// Runs `run` in `folder` between a `status` of `running` and one of `ok` or `failed: REASON`
+/// (src/run_folder.rs); the log keeps why a run ended (the command line prints it too). A resume
+/// says `running` only once its checkpoint is accepted (src/engine/native/mod.rs), so a resume
+/// refused for bad input leaves the folder as it was.
+fn conclude(
+    case: &Case,
+    folder: &RunFolder,
+    resume: bool,
+    run: impl FnOnce() -> Result<()>,
+) -> Result<()> {
+    if !resume {
+        folder.set_status("running")?;
+    }
+    folder.log(&format!("cost: {}", case.cost.describe()));
+    match run() {
+        Ok(()) => {
+            folder.set_status("ok")?;
+            folder.log(&format!("run folder: {}", folder.dir.display()));
+            Ok(())
+        }
+        Err(e) => {
+            folder.note(&format!("demx: {e}"));
+            let refused = resume && e.exit_code() == 2;
+            if !refused {
+                if let Err(s) =
+                    folder.set_status(&format!("failed: {}", crate::engine::process::reason(&e)))
+                {
+                    folder.note(&format!("demx: writing the status: {s}"));
+                }
+            }
+            Err(e)
+        }
+    }
 }
 
 /// The dense-bed benchmark case `demx bench` times by default.
@@ -650,6 +694,13 @@ fn gen(
             all.join("\n  ")
         )));
     }
+    if let Some(out) = out.as_ref().filter(|o| o.exists() && !o.is_dir()) {
+        return Err(Error::input(
+            out,
+            "--out",
+            "exists and is not a folder: name a folder for the deck",
+        ));
+    }
     if let (Some(GenEngine::Yade), Some(case), Some(out)) = (engine, &case, &out) {
         let case = Case::load(case)?;
         let s = yade::generate(&case, out)?;
@@ -657,9 +708,8 @@ fn gen(
         return Ok(());
     }
     let (Some(GenEngine::Liggghts), Some(case), Some(out)) = (engine, case, out) else {
-        return Err(Error::input(
-            Path::new("demx gen"),
-            "arguments",
+        return Err(Error::usage(
+            "demx gen",
             "usage: demx gen liggghts|yade CASE.toml --out DIR, or demx gen --check",
         ));
     };
@@ -672,18 +722,11 @@ fn gen(
 /// Runs a case in LIGGGHTS into `dir` and writes `metrics.json` as [`run_native`] does.
 pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: bool) -> Result<()> {
     let folder = RunFolder::create(dir, quiet)?;
-    let (traj, stats) =
-        liggghts::run(case, &folder, runner).inspect_err(|e| folder.note(&format!("demx: {e}")))?;
-    write_metrics(
-        case,
-        &folder,
-        &traj,
-        "liggghts",
-        serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?,
-        None,
-    )?;
-    folder.log(&format!("run folder: {}", dir.display()));
-    Ok(())
+    conclude(case, &folder, false, || {
+        let (traj, stats) = liggghts::run(case, &folder, runner)?;
+        let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
+        write_metrics(case, &folder, &traj, "liggghts", stats, None)
+    })
 }
 
 /// The committed YADE scripts, one folder per verification case.
@@ -693,21 +736,16 @@ pub const YADE_SCRIPTS: &str = "yade_scripts";
 /// entry lists the script's caveats).
 pub fn run_yade(case: &Case, dir: &Path, runner: &yade::Runner, quiet: bool) -> Result<()> {
     let folder = RunFolder::create(dir, quiet)?;
-    let (traj, report) =
-        yade::run(case, &folder, runner).inspect_err(|e| folder.note(&format!("demx: {e}")))?;
-    write_metrics(
-        case,
-        &folder,
-        &traj,
-        "yade",
-        serde_json::to_value(report).map_err(|e| Error::Run(e.to_string()))?,
-        None,
-    )?;
-    folder.log(&format!("run folder: {}", dir.display()));
-    Ok(())
+    conclude(case, &folder, false, || {
+        let (traj, report) = yade::run(case, &folder, runner)?;
+        let report = serde_json::to_value(report).map_err(|e| Error::Run(e.to_string()))?;
+        write_metrics(case, &folder, &traj, "yade", report, None)
+    })
 }
 
-/// `metrics.json` of any engine's trajectory (with the native gas phase's metrics as `gas`).
+/// `metrics.json` of any engine's trajectory (with the native gas phase's metrics as `gas`),
+/// its `status` `ok`, or `failed: REASON` when the case's impact never happened (then the run
+/// fails too: the impact is what such a case is run for).
 fn write_metrics(
     case: &Case,
     folder: &RunFolder,
@@ -747,6 +785,17 @@ fn write_metrics(
     for p in verify::measure::write_artefacts(case, traj, &folder.dir) {
         folder.log(&format!("not drawn: {p}"));
     }
+    let failed = metrics
+        .get("impact_error")
+        .map(|e| format!("no impact to measure: {}", e.as_str().unwrap_or_default()));
+    metrics["status"] = match &failed {
+        Some(why) => format!("failed: {why}"),
+        None => "ok".to_string(),
+    }
+    .into();
     folder.write_json("metrics.json", &metrics)?;
-    Ok(())
+    match failed {
+        Some(why) => Err(Error::Run(why)),
+        None => Ok(()),
+    }
 }

@@ -24,6 +24,15 @@ pub enum Error {
         /// The parser's message, with the line.
         message: String,
     },
+    /// A command-line option (or argument) is wrong: its name and what was expected. Kept apart
+    /// from [`Error::Input`] so the message names the option once (`--jobs: must be ≥ 1`).
+    #[error("{option}: {message}")]
+    Usage {
+        /// The option, as typed (`--threads`), or the verb and argument (`demx run CASE`).
+        option: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
     /// A run started but could not finish.
     #[error("run failed: {0}")]
     Run(String),
@@ -41,7 +50,7 @@ impl Error {
     /// The exit code the command line reports: 2 for bad input, 1 for a run that failed.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Input { .. } | Error::Parse { .. } => 2,
+            Error::Input { .. } | Error::Parse { .. } | Error::Usage { .. } => 2,
             Error::Run(_) | Error::Io { .. } => 1,
         }
     }
@@ -51,6 +60,14 @@ impl Error {
         Error::Input {
             file: file.to_path_buf(),
             key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A bad command-line `option`.
+    pub fn usage(option: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Usage {
+            option: option.into(),
             message: message.into(),
         }
     }

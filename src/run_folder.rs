@@ -3,7 +3,15 @@
 //! Layout (see the README): `case.toml` (the case as given), `run.log`, `metrics.json`,
 //! `series/` (CSV time series), `snapshots/` (HDF5), `vtk/` (ParaView), `walls/` (STL of the
 //! walls), `packing.csv` when the case settles its particles first, `checkpoints/` (HDF5) when
-//! the case asks for them.
+//! the case asks for them, `liggghts/` or `yade/` for an external engine's files,
+//! `discharge.*`/`occupancy.*` for a hopper's or a mill's pictures, and `status`: `running` while
+//! the run goes, then `ok` or `failed: REASON` (a run killed outright leaves `running`).
+//!
+//! A folder holds exactly one run's outputs. A new run into an existing folder first removes
+//! every output an earlier run left there, so no file of the old run can pass for the new one's;
+//! it refuses a non-empty folder that no demx run wrote (one without `run.log`, or with a file
+//! the layout above does not name), rather than delete what demx did not write. A resume keeps
+//! the folder as it is.
 //!
 //! Two processes must never write into one folder. A `.demx.lock` file holds the owner's pid
 //! and an exclusive `flock` for as long as the owner lives: the kernel releases it when the
@@ -73,9 +81,94 @@ fn lock(dir: &Path) -> Result<(PathBuf, File)> {
     )))
 }
 
+/// What a run writes at the top of its folder (the layout above); a folder holding anything
+/// else is not a demx run folder.
+const OUTPUTS: &[&str] = &[
+    "case.toml",
+    "run.log",
+    "status",
+    "metrics.json",
+    "series",
+    "snapshots",
+    "vtk",
+    "walls",
+    "plots",
+    "packing.csv",
+    "checkpoints",
+    "liggghts",
+    "yade",
+    "discharge.csv",
+    "discharge.png",
+    "occupancy.csv",
+    "occupancy.png",
+];
+
+/// The temporaries [`crate::io::atomic`] leaves when a writer is killed: `.NAME.tmp-…` and
+/// `.NAME.partial-…`.
+fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && (name.contains(".tmp-") || name.contains(".partial-"))
+}
+
+/// Removes every output an earlier run left in `dir` (locked by the caller), or refuses a
+/// folder that holds files no demx run writes.
+fn clear(dir: &Path) -> Result<()> {
+    let mut names = Vec::new();
+    for entry in fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name != ".demx.lock" {
+            names.push(name);
+        }
+    }
+    if names.is_empty() {
+        return Ok(());
+    }
+    names.sort();
+    let foreign: Vec<&String> = names
+        .iter()
+        .filter(|n| !OUTPUTS.contains(&n.as_str()) && !is_temporary(n))
+        .collect();
+    if !names.iter().any(|n| n == "run.log") || !foreign.is_empty() {
+        let shown: Vec<&String> = if foreign.is_empty() {
+            names.iter().collect()
+        } else {
+            foreign
+        };
+        return Err(Error::input(
+            dir,
+            "--out",
+            format!(
+                "is not empty and is not a demx run folder (it holds {}): choose a new or empty \
+                 folder, or an earlier run's folder, whose outputs are then replaced",
+                shown
+                    .iter()
+                    .take(5)
+                    .map(|n| format!("{n:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    for name in &names {
+        let p = dir.join(name);
+        let removed = match fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => fs::remove_dir_all(&p),
+            Ok(_) => fs::remove_file(&p),
+            Err(e) => Err(e),
+        };
+        match removed {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(Error::io(&p, e)),
+        }
+    }
+    Ok(())
+}
+
 impl RunFolder {
-    /// Creates (or reuses) `dir` and locks it, starting a new `run.log`. Fails if another demx
-    /// holds it.
+    /// Creates `dir` (or takes an earlier run's folder, removing its outputs) and locks it,
+    /// starting a new `run.log`. Fails if another demx holds it, if `dir` is not a folder, or if
+    /// it holds files no demx run writes.
     pub fn create(dir: &Path, quiet: bool) -> Result<RunFolder> {
         RunFolder::open(dir, quiet, false)
     }
@@ -92,8 +185,22 @@ impl RunFolder {
     }
 
     fn open(dir: &Path, quiet: bool, append: bool) -> Result<RunFolder> {
+        if fs::metadata(dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(Error::input(
+                dir,
+                "--out",
+                "exists and is not a folder: name a folder for the run's outputs",
+            ));
+        }
         fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let (lock, lock_file) = lock(dir)?;
+        if !append {
+            // No RunFolder owns the lock yet, so its Drop will not remove the lock file.
+            if let Err(e) = clear(dir) {
+                let _ = fs::remove_file(&lock);
+                return Err(e);
+            }
+        }
         let log_path = dir.join("run.log");
         let log = OpenOptions::new()
             .create(true)
@@ -141,6 +248,12 @@ impl RunFolder {
         let p = self.path(rel)?;
         write_atomic(&p, |w| w.write_all(bytes)).map_err(|e| Error::io(&p, e))?;
         Ok(p)
+    }
+
+    /// Writes `status`: `running`, `ok` or `failed: REASON` (see the layout above).
+    pub fn set_status(&self, status: &str) -> Result<()> {
+        self.write("status", format!("{status}\n").as_bytes())
+            .map(|_| ())
     }
 
     /// Writes a value as pretty JSON, atomically.

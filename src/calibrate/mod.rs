@@ -67,8 +67,7 @@ pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
     let budget = opts.budget.unwrap_or(spec.file.fit.budget);
     let n = spec.file.parameters.len();
     if budget < n + 2 {
-        return Err(Error::input(
-            Path::new("--budget"),
+        return Err(Error::usage(
             "--budget",
             format!(
                 "{budget} evaluations cannot build the first simplex of {n} parameters (needs {})",

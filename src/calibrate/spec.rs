@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::verify::suite::{number, read_case_doc, set_key, Sweep};
+use crate::verify::suite::{load_case_doc, number, read_case_doc, set_key, Sweep};
 
 /// A calibration spec file.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -213,6 +213,53 @@ pub struct Spec {
     pub file: SpecFile,
 }
 
+/// The value at a dotted path of a case document, walked as [`set_key`] walks it.
+fn value_at<'a>(doc: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+    path.split('.').try_fold(doc, |at, part| match at {
+        toml::Value::Table(t) => t.get(part),
+        toml::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get(i)),
+        _ => None,
+    })
+}
+
+/// The top-level entries of `case`'s metrics.json (src/verify/measure.rs writes them): the
+/// common ones, and `impact`, `hopper`, `mill` or `gas` when the case measures them.
+fn metric_heads(case: &crate::case::Case) -> Vec<&'static str> {
+    use crate::geometry::shapes::Shape;
+    use crate::geometry::walls::{MeshSource, WallGeometry};
+    let mut heads = vec![
+        "engine",
+        "case",
+        "dt",
+        "collision_time",
+        "timestep_controlled_by",
+        "attraction",
+        "run",
+    ];
+    if case.file.analysis.is_some() {
+        heads.push("impact");
+    }
+    for w in &case.walls {
+        if let WallGeometry::Mesh {
+            source: MeshSource::Generated { shape, .. },
+            ..
+        } = &w.geometry
+        {
+            match shape {
+                Shape::Bin(_) | Shape::Funnel(_) if !heads.contains(&"hopper") => {
+                    heads.push("hopper")
+                }
+                Shape::Mill(_) if !heads.contains(&"mill") => heads.push("mill"),
+                _ => {}
+            }
+        }
+    }
+    if case.file.gas.is_some() {
+        heads.push("gas");
+    }
+    heads
+}
+
 fn is_name(s: &str, extra: &[char]) -> bool {
     !s.is_empty()
         && s.chars()
@@ -222,10 +269,13 @@ fn is_name(s: &str, extra: &[char]) -> bool {
 impl Spec {
     /// Reads and checks a spec file, trying every dotted path on its case.
     pub fn load(path: &Path) -> Result<Spec> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            file: path.to_path_buf(),
-            message: format!("cannot read the calibration spec: {e}"),
-        })?;
+        let text =
+            crate::io::limited::read_text(path, crate::io::limited::TEXT_LIMIT).map_err(|e| {
+                Error::Parse {
+                    file: path.to_path_buf(),
+                    message: format!("cannot read the calibration spec: {e}"),
+                }
+            })?;
         let file: SpecFile =
             toml::from_str(&text).map_err(|e| crate::case::toml_error(path, &text, e))?;
         let spec = Spec {
@@ -234,6 +284,62 @@ impl Spec {
         };
         spec.check()?;
         Ok(spec)
+    }
+
+    /// Every target's case at the start values (and at each sweep point) must be a valid case
+    /// whose metrics.json can hold the target's metric: found now, not after evaluations have
+    /// run.
+    fn check_cases(&self, docs: &BTreeMap<String, toml::Value>) -> Result<()> {
+        let f = &self.file;
+        for (k, t) in f.targets.iter().enumerate() {
+            let mut doc = docs[&t.case].clone();
+            for p in &f.parameters {
+                for path in p.keys.get(&t.case).into_iter().flatten() {
+                    // Checked above: the path exists.
+                    let _ = set_key(&mut doc, path, toml::Value::Float(p.start_value()));
+                }
+            }
+            if let Some(sw) = &t.seeds {
+                let _ = set_key(&mut doc, &sw.key, sw.values[0].clone());
+            }
+            let points: Vec<(String, toml::Value)> = match &t.sweep {
+                Some(sw) => sw
+                    .values
+                    .iter()
+                    .map(|v| {
+                        let mut d = doc.clone();
+                        let _ = set_key(&mut d, &sw.key, v.clone());
+                        (format!("target[{k}].sweep.values"), d)
+                    })
+                    .collect(),
+                None => vec![(format!("cases.{}", t.case), doc)],
+            };
+            let path = self.case_path(&t.case);
+            for (key, d) in points {
+                let case = load_case_doc(&path, &d).map_err(|e| {
+                    Error::input(
+                        &self.path,
+                        key.clone(),
+                        format!("the case at the start values is refused: {e}"),
+                    )
+                })?;
+                let head = t.metric.split('.').next().unwrap_or_default();
+                let offered = metric_heads(&case);
+                if !offered.contains(&head) {
+                    return Err(Error::input(
+                        &self.path,
+                        format!("target[{k}].metric"),
+                        format!(
+                            "{:?}: case {:?} reports no {head:?} (its metrics.json holds {})",
+                            t.metric,
+                            t.case,
+                            offered.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The file of a named case.
@@ -325,6 +431,18 @@ impl Spec {
                     let mut d = doc.clone();
                     set_key(&mut d, path, toml::Value::Float(s))
                         .map_err(|m| err(key(&format!("keys.{case}")), m))?;
+                    match value_at(doc, path) {
+                        Some(toml::Value::Float(_) | toml::Value::Integer(_)) => {}
+                        v => {
+                            return Err(err(
+                                key(&format!("keys.{case}")),
+                                format!(
+                                    "{path:?} holds {}, not a number: a parameter sets a number",
+                                    v.map_or("nothing".to_string(), toml::Value::to_string)
+                                ),
+                            ))
+                        }
+                    }
                 }
             }
         }
@@ -391,6 +509,7 @@ impl Spec {
                 }
             }
         }
+        self.check_cases(&docs)?;
         let o = &f.fit;
         if o.budget < f.parameters.len() + 2 {
             return Err(err(

@@ -10,6 +10,27 @@ use crate::geometry::shapes::{Bin, Funnel, Mill, Plate, Shape, ShapeError};
 use crate::geometry::walls::{MeshSource, WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
 
+/// A number for a message, as `{}` writes it unless that runs long: `{}` writes 1e300 with 301
+/// digits, so a long rendering is given in exponent form.
+pub fn num(v: f64) -> String {
+    let s = format!("{v}");
+    if s.len() > 24 {
+        format!("{v:e}")
+    } else {
+        s
+    }
+}
+
+/// `fraction` as a percentage with two decimals, in exponent form when huge.
+fn percent(fraction: f64) -> String {
+    let p = 100.0 * fraction;
+    if p.abs() < 1e6 {
+        format!("{p:.2}")
+    } else {
+        format!("{p:.3e}")
+    }
+}
+
 /// Where errors point: the case file.
 pub struct Ctx {
     /// The case file.
@@ -34,7 +55,7 @@ impl Ctx {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be a finite number, got {v}")))
+            Err(self.err(key, format!("must be a finite number, got {}", num(v))))
         }
     }
 
@@ -44,7 +65,7 @@ impl Ctx {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be > 0, got {v}")))
+            Err(self.err(key, format!("must be > 0, got {}", num(v))))
         }
     }
 
@@ -54,7 +75,7 @@ impl Ctx {
         if v >= 0.0 {
             Ok(v)
         } else {
-            Err(self.err(key, format!("must be ≥ 0, got {v}")))
+            Err(self.err(key, format!("must be ≥ 0, got {}", num(v))))
         }
     }
 
@@ -64,7 +85,7 @@ impl Ctx {
             if !c.is_finite() {
                 return Err(self.err(
                     key,
-                    format!("component {k} must be a finite number, got {c}"),
+                    format!("component {k} must be a finite number, got {}", num(*c)),
                 ));
             }
         }
@@ -133,7 +154,10 @@ pub fn check_file(ctx: &Ctx, f: &CaseFile) -> Result<()> {
         (None, Some(fr)) => {
             ctx.positive("simulation.dt_fraction", fr)?;
             if fr > 1.0 {
-                return Err(ctx.err("simulation.dt_fraction", format!("must be ≤ 1, got {fr}")));
+                return Err(ctx.err(
+                    "simulation.dt_fraction",
+                    format!("must be ≤ 1, got {}", num(fr)),
+                ));
             }
         }
         (Some(_), Some(_)) => {
@@ -295,7 +319,8 @@ pub fn walls(
                 let s = ctx.positive(&key("shape.scale"), *s)?;
                 let t = ctx.vector(&key("shape.translate"), *translate)?;
                 let path = ctx.relative(file);
-                if !path.is_file() {
+                // A folder or a device is named as such by the reader.
+                if !path.exists() {
                     return Err(ctx.err(
                         key("shape.file"),
                         format!("mesh file {} does not exist", path.display()),
@@ -496,12 +521,12 @@ pub fn initial_overlaps(
                                 "particles",
                                 format!(
                                     "particles {} and {} start overlapping by {overlap:.4e} m \
-                                     ({:.2} % of the smaller radius; at most {:.2} % allowed, \
+                                     ({} % of the smaller radius; at most {} % allowed, \
                                      see simulation.max_initial_overlap)",
                                     s.id,
                                     o.id,
-                                    100.0 * overlap / rmin,
-                                    100.0 * allowed
+                                    percent(overlap / rmin),
+                                    percent(allowed)
                                 ),
                             ));
                         }
@@ -520,13 +545,13 @@ pub fn initial_overlaps(
                     return Err(ctx.err(
                         "particles",
                         format!(
-                            "particle {} starts overlapping wall {:?} by {:.4e} m ({:.2} % of its \
-                             radius; at most {:.2} % allowed)",
+                            "particle {} starts overlapping wall {:?} by {:.4e} m ({} % of its \
+                             radius; at most {} % allowed)",
                             s.id,
                             w.name,
                             k.overlap,
-                            100.0 * k.overlap / s.radius,
-                            100.0 * allowed
+                            percent(k.overlap / s.radius),
+                            percent(allowed)
                         ),
                     ));
                 }

@@ -7,6 +7,7 @@
 //! ([`timestep`]).
 
 pub mod check;
+pub mod cost;
 pub mod insert;
 pub mod resolve;
 pub mod schema;
@@ -85,6 +86,8 @@ pub struct Case {
     pub skin: f64,
     /// How the time step compares with the collision time.
     pub timestep: TimestepReport,
+    /// The run's steps, particle-steps, output bytes and a time estimate.
+    pub cost: cost::Cost,
     /// What demx chose while loading, one line each, for the run log and the decks: each
     /// generated wall's tessellation (and a mill's speed), each insertion count computed from a
     /// fill fraction.
@@ -94,10 +97,13 @@ pub struct Case {
 impl Case {
     /// Reads, checks and resolves a case file.
     pub fn load(path: &Path) -> Result<Case> {
-        let source = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            file: path.to_path_buf(),
-            message: format!("cannot read the case file: {e}"),
-        })?;
+        let source =
+            crate::io::limited::read_text(path, crate::io::limited::TEXT_LIMIT).map_err(|e| {
+                Error::Parse {
+                    file: path.to_path_buf(),
+                    message: format!("cannot read the case file: {e}"),
+                }
+            })?;
         Case::from_str(path, &source)
     }
 
@@ -146,7 +152,8 @@ impl Case {
         };
         let timestep = timestep::choose(&ctx, &file, &materials, &spheres, &walls, &pairs)?;
         let dt = timestep.dt;
-        let steps = (file.simulation.duration / dt).round().max(1.0) as u64;
+        let cost = cost::estimate(&ctx, &file, dt, spheres.len(), walls.len())?;
+        let steps = cost.steps;
         check::initial_overlaps(&ctx, &file, &spheres, &walls)?;
         check::output(&ctx, &file, &spheres)?;
         Ok(Case {
@@ -165,6 +172,7 @@ impl Case {
             gravity: file.simulation.gravity,
             skin,
             timestep,
+            cost,
             notes,
             file,
         })

@@ -61,6 +61,9 @@ pub struct Simulation {
     /// Allow a step above t_c/10 (refused otherwise).
     #[serde(default)]
     pub allow_large_dt: bool,
+    /// Allow a run above the limits of src/case/cost.rs (particle-steps, output bytes).
+    #[serde(default)]
+    pub allow_long_run: bool,
     /// The integrator.
     #[serde(default)]
     pub integrator: Integrator,
@@ -139,6 +142,7 @@ pub struct Material {
 #[serde(deny_unknown_fields)]
 pub struct Interaction {
     /// The two materials.
+    #[serde(deserialize_with = "two_names")]
     pub materials: [String; 2],
     /// Coulomb friction coefficient μ.
     pub friction: f64,
@@ -472,6 +476,18 @@ pub struct Output {
     /// kept), s; 0 = none. `demx run --resume` continues from the newest.
     #[serde(default)]
     pub checkpoint_interval: f64,
+}
+
+/// Exactly two material names: serde fills a `[String; 2]` from the first two items of a longer
+/// array and ignores the rest, which would hide a pair the user meant.
+fn two_names<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[String; 2], D::Error> {
+    let names = Vec::<String>::deserialize(d)?;
+    let n = names.len();
+    <[String; 2]>::try_from(names).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "materials must name exactly two materials (a pair), got {n}"
+        ))
+    })
 }
 
 fn yes() -> bool {

@@ -127,10 +127,29 @@ pub fn on_path(name: &str) -> bool {
 /// The last `n` lines of a file (for error messages); lossy, so a log with stray bytes still
 /// shows.
 pub fn tail(path: &Path, n: usize) -> String {
-    let bytes = std::fs::read(path).unwrap_or_default();
+    use std::io::{Read, Seek, SeekFrom};
+    // Only the end is read: an engine's log can run to hundreds of megabytes.
+    const TAIL_BYTES: u64 = 64 << 10;
+    let mut bytes = Vec::new();
+    if let Ok(mut f) = std::fs::File::open(path) {
+        let len = f.metadata().map_or(0, |m| m.len());
+        if f.seek(SeekFrom::Start(len.saturating_sub(TAIL_BYTES)))
+            .is_ok()
+        {
+            let _ = f.take(TAIL_BYTES).read_to_end(&mut bytes);
+        }
+    }
     let text = String::from_utf8_lossy(&bytes);
     let lines: Vec<&str> = text.lines().collect();
     lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+/// An error's message without the "run failed: " of [`Error::Run`], for a message that wraps it.
+pub fn reason(e: &crate::error::Error) -> String {
+    match e {
+        crate::error::Error::Run(m) => m.clone(),
+        e => e.to_string(),
+    }
 }
 
 /// Removes an output file an earlier run may have left, before the external code is started (so

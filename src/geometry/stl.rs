@@ -34,7 +34,7 @@ const MAX_QUOTED_TOKEN: usize = 40;
 #[derive(Debug, thiserror::Error)]
 pub enum StlError {
     /// Reading the file failed.
-    #[error("I/O error: {0}")]
+    #[error("{0}")]
     Io(#[from] std::io::Error),
     /// The file has no bytes at all.
     #[error("the file is empty")]
@@ -98,10 +98,11 @@ pub enum StlError {
 /// [`read_stl_bytes`]), as a list of triangles (three corners each).
 ///
 /// # Errors
-/// [`StlError::Io`] if the file cannot be read, otherwise as
+/// [`StlError::Io`] if the file cannot be read, is not a regular file or is larger than
+/// [`crate::io::limited::DATA_LIMIT`], otherwise as
 /// [`read_stl_bytes`]. The path is not part of the message.
 pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, StlError> {
-    let bytes = std::fs::read(path)?;
+    let bytes = crate::io::limited::read(path, crate::io::limited::DATA_LIMIT)?;
     read_stl_bytes(&bytes)
 }
 

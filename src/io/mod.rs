@@ -4,6 +4,7 @@
 pub mod atomic;
 pub mod checkpoint;
 pub mod frame;
+pub mod limited;
 pub mod packing;
 pub mod series;
 pub mod snapshot;

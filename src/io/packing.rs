@@ -41,11 +41,12 @@ pub fn write_packing(path: &Path, spheres: &[InitialSphere]) -> std::io::Result<
 
 /// Reads a packing; the material index is left 0 for the caller to set. Errors name the line.
 pub fn read_packing(path: &Path) -> Result<Vec<InitialSphere>, String> {
+    let bytes = crate::io::limited::read(path, crate::io::limited::DATA_LIMIT)
+        .map_err(|e| format!("cannot read: {e}"))?;
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| format!("cannot read: {e}"))?;
+        .from_reader(bytes.as_slice());
     let header: Vec<String> = rd
         .headers()
         .map_err(|e| format!("bad header: {e}"))?

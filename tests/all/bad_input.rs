@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The corpus must not shrink below this.
-const MIN_CASES: usize = 85;
+const MIN_CASES: usize = 106;
 
 /// Cases the corpus must keep (each pins a check someone asked for).
 const REQUIRED: &[&str] = &[
@@ -52,6 +52,14 @@ const REQUIRED: &[&str] = &[
     "packing_header_only",
     "packing_nan_radius",
     "mesh_empty",
+    "interaction_three_materials",
+    "dt_tiny_steps_uncountable",
+    "kn_huge_steps_uncountable",
+    "duration_too_long",
+    "output_too_large",
+    "packing_device",
+    "mesh_device",
+    "mesh_directory",
 ];
 
 /// A binary STL with `declared` triangles in its header and `present` triangles after it
@@ -350,4 +358,37 @@ fn expectation_header_is_parsed() {
     assert_eq!(e.fragments, ["got 2", "reads"]);
     assert!(expectation("# key: version\nversion = 2\n").is_err());
     assert!(expectation("# expect: x\nversion = 2\n").is_err());
+}
+
+/// What no case file can be: a device that never ends, a folder, a pipe, a file above the size
+/// limit (src/io/limited.rs). Each is refused at once, exit 2, naming the file (issue 17, item 2).
+#[test]
+fn special_and_oversized_files_are_refused() {
+    let scratch = tempfile::tempdir().unwrap();
+    let big = scratch.path().join("big.toml");
+    let line = format!("# {}\n", "x".repeat(1000));
+    std::fs::write(&big, line.repeat(17 * 1024 + 1)).unwrap();
+    let fifo = scratch.path().join("pipe.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    for (file, reason) in [
+        (Path::new("/dev/zero"), "is not a regular file"),
+        (Path::new("/dev/urandom"), "is not a regular file"),
+        (fifo.as_path(), "is not a regular file"),
+        (scratch.path(), "is a folder, not a file"),
+        (big.as_path(), "more than the 16777216 bytes (16 MiB)"),
+    ] {
+        for verb in ["check", "calibrate"] {
+            let t = std::time::Instant::now();
+            let (code, stderr) = demx(&[verb.as_ref(), file.as_os_str()], scratch.path());
+            assert_eq!(code, Some(2), "{verb} {}: {stderr}", file.display());
+            assert!(
+                stderr.starts_with(&format!("demx: {}: ", file.display()))
+                    && stderr.contains(reason),
+                "{verb} {}: {stderr}",
+                file.display()
+            );
+            assert!(t.elapsed() < std::time::Duration::from_secs(10));
+        }
+    }
 }

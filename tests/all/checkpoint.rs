@@ -429,3 +429,25 @@ fn a_restored_simulation_steps_on_bitwise_with_euler_hertz_and_a_rotating_mesh()
         assert_eq!(state_bits(&sa), state_bits(&sb), "{name}: the runs part");
     }
 }
+
+/// The run folder's case.toml is the run's: a resume puts back a hand-edited one (issue 17).
+#[test]
+fn a_resume_restores_a_hand_edited_case_toml() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("drop.toml");
+    std::fs::write(&case, DROP).unwrap();
+    let dir = tmp.path().join("run");
+    let (c, d) = (case.to_str().unwrap(), dir.to_str().unwrap());
+    ok(&run(&["run", c, "--out", d, "--quiet"]));
+    std::fs::write(
+        dir.join("case.toml"),
+        DROP.replace("friction = 0.5", "friction = 0.3"),
+    )
+    .unwrap();
+    ok(&run(&["run", "--resume", d, "--quiet"]));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("case.toml")).unwrap(),
+        DROP
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("status")).unwrap(), "ok\n");
+}

@@ -655,3 +655,53 @@ fn verify_fails_only_the_faulty_engines() {
         assert!(sub.join("native/metrics.json").is_file());
     }
 }
+
+/// A code that exits 0 and writes nothing, run into the folder of an earlier native run: the
+/// error names the code and shows its log's tail, and nothing of the earlier run is left to pass
+/// for this one's (issue 17, items 1 and 8).
+#[test]
+fn a_code_that_exits_0_and_writes_nothing_is_named_with_its_log_and_leaves_no_old_result() {
+    let w = World::new();
+    let (out, _) = w.demx(&["run", "case.toml", "--out", "run", "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = w.path("run");
+    assert!(run.join("metrics.json").is_file());
+    w.stand_in(
+        "liggghts",
+        "echo 'liggghts stand-in: the last line of the log'\nexit 0",
+    );
+    let (out, _) = w.demx(&[
+        "run",
+        "case.toml",
+        "--engine",
+        "liggghts",
+        "--out",
+        "run",
+        "--quiet",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.contains("LIGGGHTS ended without an error, but its output cannot be read"),
+        "{err}"
+    );
+    assert!(
+        err.contains("liggghts stand-in: the last line of the log"),
+        "{err}"
+    );
+    assert!(
+        !run.join("metrics.json").exists(),
+        "the native run's metrics survived"
+    );
+    assert!(
+        !run.join("snapshots").exists(),
+        "the native run's snapshots survived"
+    );
+    let status = std::fs::read_to_string(run.join("status")).unwrap();
+    assert!(status.starts_with("failed: LIGGGHTS ended"), "{status}");
+}

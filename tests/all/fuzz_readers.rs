@@ -136,7 +136,7 @@ fn load_checked(
             count(match e {
                 demx::Error::Input { .. } => 1,
                 demx::Error::Parse { .. } | demx::Error::Io { .. } => 2,
-                demx::Error::Run(_) => 3,
+                demx::Error::Run(_) | demx::Error::Usage { .. } => 3,
             });
             let m = e.to_string();
             prop_assert!(

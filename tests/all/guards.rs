@@ -240,3 +240,203 @@ fn a_non_finite_force_is_named_with_its_particle() {
     let good = read_snapshot(&kept).unwrap();
     assert!(good.position.iter().flatten().all(|x| x.is_finite()));
 }
+
+// The run folder holds one run's outputs (issue 17, item 1), and the options that would run away
+// are refused (items 6 and 8).
+
+/// `demx ARGS`: exit code and stderr.
+fn demx_in(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_demx"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Every file under `dir`, relative, sorted.
+fn tree(dir: &Path) -> Vec<String> {
+    fn walk(root: &Path, at: &Path, out: &mut Vec<String>) {
+        for e in std::fs::read_dir(at).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                out.push(p.strip_prefix(root).unwrap().to_string_lossy().into_owned());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// A sphere bouncing on a plane for 200 steps, a snapshot every `every` s (0: first and last).
+fn bounce(every: f64) -> String {
+    head("bounce", "duration = 2.0e-3\ndt = 1.0e-5", 1.0e4, 0.5)
+        + &spheres(&[sphere(1, 0.0021, -0.5)])
+        + &plane("floor", [0.0; 3], [0.0, 0.0, 1.0])
+        + &format!("[output]\nsnapshot_interval = {every:e}\n")
+}
+
+#[test]
+fn a_rerun_into_a_run_folder_keeps_nothing_of_the_earlier_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let write = |name: &str, text: &str| std::fs::write(t.join(name), text).unwrap();
+    write("many.toml", &bounce(1.0e-4));
+    write("few.toml", &bounce(0.0));
+    let tripping = head(
+        "guard_large_dt",
+        "duration = 0.2\ndt = 2.0e-3\nallow_large_dt = true",
+        1.0e4,
+        0.5,
+    ) + &spheres(&[sphere(1, 0.0025, -0.5), sphere(2, -0.0025, 0.5)]);
+    write("trip.toml", &tripping);
+    write(
+        "bad.toml",
+        &bounce(0.0).replace("restitution = 0.5", "restitution = 1.5"),
+    );
+    let run = t.join("run");
+    let args =
+        |case: &str| ["run", case, "--out", "run", "--quiet", "--threads", "1"].map(String::from);
+    let go = |case: &str| {
+        let a = args(case);
+        demx_in(t, &a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+
+    let (code, err) = go("many.toml");
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(std::fs::read_to_string(run.join("status")).unwrap(), "ok\n");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["status"], "ok");
+    let many = tree(&run)
+        .iter()
+        .filter(|f| f.starts_with("snapshots/"))
+        .count();
+    assert!(many > 10, "{many} snapshots");
+
+    // Fewer snapshots: only the new run's two.
+    let (code, err) = go("few.toml");
+    assert_eq!(code, Some(0), "{err}");
+    let snaps: Vec<String> = tree(&run)
+        .into_iter()
+        .filter(|f| f.starts_with("snapshots/"))
+        .collect();
+    assert_eq!(
+        snaps,
+        ["snapshots/snap_000000000.h5", "snapshots/snap_000000200.h5"]
+    );
+
+    // A failed run: its own files, a status that says so, no metrics.
+    let (code, err) = go("trip.toml");
+    assert_eq!(code, Some(1), "{err}");
+    let files = tree(&run);
+    assert!(
+        !files
+            .iter()
+            .any(|f| f == "metrics.json" || f.starts_with("walls/")),
+        "{files:?}"
+    );
+    assert!(
+        !files.iter().any(|f| f.ends_with("000000200.h5")),
+        "{files:?}"
+    );
+    let status = std::fs::read_to_string(run.join("status")).unwrap();
+    assert!(status.starts_with("failed: particles"), "{status}");
+    assert_eq!(
+        std::fs::read_to_string(run.join("case.toml")).unwrap(),
+        tripping
+    );
+
+    // Bad input: the folder then holds only run.log, with the error.
+    let (code, err) = go("bad.toml");
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(tree(&run), ["run.log"]);
+
+    // A folder demx did not write is refused and left alone; so is a file.
+    std::fs::create_dir(t.join("mine")).unwrap();
+    write("mine/notes.txt", "mine");
+    let (code, err) = demx_in(t, &["run", "few.toml", "--out", "mine", "--quiet"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("mine: --out: is not empty and is not a demx run folder"),
+        "{err}"
+    );
+    assert_eq!(tree(&t.join("mine")), ["notes.txt"]);
+    for verb in [vec!["run", "few.toml"], vec!["gen", "liggghts", "few.toml"]] {
+        let mut a = verb.clone();
+        a.extend(["--out", "few.toml"]);
+        let (code, err) = demx_in(t, &a);
+        assert_eq!(code, Some(2), "{verb:?}: {err}");
+        assert!(
+            err.contains("few.toml: --out: exists and is not a folder"),
+            "{verb:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn an_impact_that_never_happens_fails_with_the_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let toml = bounce(0.0).replace(
+        "velocity = [0.0, 0.0, -5e-1]",
+        "velocity = [0.0, 0.0, 5e-1]",
+    ) + "[analysis]\nkind = \"impact\"\nparticle = 1\nwall = \"floor\"\n";
+    assert!(toml.contains("5e-1]"), "{toml}");
+    std::fs::write(tmp.path().join("away.toml"), toml).unwrap();
+    let (code, err) = demx_in(tmp.path(), &["run", "away.toml", "--out", "run", "--quiet"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("no impact to measure"), "{err}");
+    let run = tmp.path().join("run");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("metrics.json")).unwrap()).unwrap();
+    assert!(
+        m["status"]
+            .as_str()
+            .unwrap()
+            .starts_with("failed: no impact"),
+        "{m}"
+    );
+    let status = std::fs::read_to_string(run.join("status")).unwrap();
+    assert!(status.starts_with("failed: no impact"), "{status}");
+}
+
+#[test]
+fn quiet_prints_nothing_and_runaway_options_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 20,000 steps: enough for the progress lines a run prints off a terminal.
+    std::fs::write(
+        tmp.path().join("long.toml"),
+        bounce(0.0).replace("duration = 2.0e-3", "duration = 0.2"),
+    )
+    .unwrap();
+    let (code, err) = demx_in(tmp.path(), &["run", "long.toml", "--out", "run", "--quiet"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(err, "", "--quiet printed");
+    for (args, expect) in [
+        (
+            vec!["--threads", "100000"],
+            "demx: --threads: 100000 is more than 4 × the",
+        ),
+        (
+            vec!["--np", "2"],
+            "demx: --np: MPI ranks are for --engine liggghts",
+        ),
+        (
+            vec!["--max-overlap", "-1"],
+            "demx: --max-overlap: must be > 0",
+        ),
+    ] {
+        let mut a = vec!["run", "long.toml", "--out", "run2"];
+        a.extend(&args);
+        let (code, err) = demx_in(tmp.path(), &a);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.starts_with(expect), "{args:?}: {err}");
+    }
+}

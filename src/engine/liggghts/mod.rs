@@ -76,7 +76,16 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
                 "loop time {t:.3} s"
             ))
     ));
-    let traj = reader::read(&case, &deck.layout, &dir)?;
+    let traj = reader::read(&case, &deck.layout, &dir).map_err(|e| {
+        let log = dir.join(runner::LOG);
+        crate::error::Error::Run(format!(
+            "LIGGGHTS ended without an error, but its output cannot be read: {}; last lines of \
+             {}:\n{}",
+            crate::engine::process::reason(&e),
+            log.display(),
+            crate::engine::process::tail(&log, 20)
+        ))
+    })?;
     Ok((traj, finished))
 }
 

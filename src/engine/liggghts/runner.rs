@@ -115,15 +115,17 @@ impl Runner {
             }
         };
         let wall_time_s = start.elapsed().as_secs_f64();
-        let text =
-            String::from_utf8_lossy(&std::fs::read(&log_path).unwrap_or_default()).into_owned();
+        let LogFacts {
+            error_line,
+            loop_time_s,
+            dangerous_builds,
+        } = scan_log(&log_path);
         // LIGGGHTS can exit 0 after `ERROR:` on some paths; treat either as a failure.
-        let error_line = text.lines().find(|l| l.starts_with("ERROR"));
         if !status.success() || error_line.is_some() {
             let what = if status.success() {
                 format!(
                     "exited with status 0 after {:?}",
-                    error_line.unwrap_or_default()
+                    error_line.as_deref().unwrap_or_default()
                 )
             } else {
                 process::describe(status)
@@ -136,19 +138,73 @@ impl Runner {
                 tail(&log_path, 20)
             )));
         }
-        let loop_time_s = text
-            .lines()
-            .find_map(|l| l.strip_prefix("Loop time of "))
-            .and_then(|r| r.split_whitespace().next())
-            .and_then(|t| t.parse().ok());
-        let dangerous_builds = text
-            .lines()
-            .find_map(|l| l.strip_prefix("Dangerous builds = "))
-            .and_then(|t| t.trim().parse().ok());
         Ok(Finished {
             wall_time_s,
             loop_time_s,
             dangerous_builds,
         })
+    }
+}
+
+/// The lines of LIGGGHTS' log that matter: the first `ERROR`, `Loop time of T` and
+/// `Dangerous builds = N`.
+#[derive(Debug, Default, PartialEq)]
+struct LogFacts {
+    error_line: Option<String>,
+    loop_time_s: Option<f64>,
+    dangerous_builds: Option<u64>,
+}
+
+/// Scans the log a line at a time: the log of a long run can reach hundreds of megabytes, and
+/// only a few lines of it matter (the tail shown on failure is read by [`tail`]).
+fn scan_log(path: &Path) -> LogFacts {
+    use std::io::BufRead;
+    let mut facts = LogFacts::default();
+    let Ok(f) = std::fs::File::open(path) else {
+        return facts;
+    };
+    for line in std::io::BufReader::new(f).split(b'\n') {
+        let Ok(line) = line else { break };
+        let l = String::from_utf8_lossy(&line);
+        if facts.error_line.is_none() && l.starts_with("ERROR") {
+            facts.error_line = Some(l.trim_end().to_string());
+        }
+        if facts.loop_time_s.is_none() {
+            facts.loop_time_s = l
+                .strip_prefix("Loop time of ")
+                .and_then(|r| r.split_whitespace().next())
+                .and_then(|t| t.parse().ok());
+        }
+        if facts.dangerous_builds.is_none() {
+            facts.dangerous_builds = l
+                .strip_prefix("Dangerous builds = ")
+                .and_then(|t| t.trim().parse().ok());
+        }
+    }
+    facts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_is_scanned_for_the_error_the_loop_time_and_dangerous_builds() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("log");
+        std::fs::write(
+            &p,
+            b"LIGGGHTS\n\xff\xfe\nLoop time of 1.5 on 1 procs\nDangerous builds = 3\nERROR: x\nERROR: y\n",
+        )
+        .unwrap();
+        assert_eq!(
+            scan_log(&p),
+            LogFacts {
+                error_line: Some("ERROR: x".into()),
+                loop_time_s: Some(1.5),
+                dangerous_builds: Some(3),
+            }
+        );
+        assert_eq!(scan_log(&dir.path().join("none")), LogFacts::default());
     }
 }

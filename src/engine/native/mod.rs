@@ -410,6 +410,10 @@ fn load_checkpoint(case: &Case, folder: &RunFolder) -> Result<Checkpoint> {
             }
         }
     }
+    // The folder's case.toml is the run's own: a hand edit there must not pass for the case
+    // the run goes on with. The status says the run goes on (src/run_folder.rs).
+    folder.write("case.toml", c.case_text.as_bytes())?;
+    folder.set_status("running")?;
     folder.log(&format!(
         "resuming from {} (step {}, t = {:e} s)",
         path.display(),

@@ -110,7 +110,16 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
                 "O.realtime {t:.3} s"
             ))
     ));
-    let (traj, doubled_contacts) = reader::read_all(&case, &s.layout, &dir)?;
+    let (traj, doubled_contacts) = reader::read_all(&case, &s.layout, &dir).map_err(|e| {
+        let log = dir.join(runner::LOG);
+        Error::Run(format!(
+            "YADE ended without an error, but its output cannot be read: {}; last lines of \
+             {}:\n{}",
+            crate::engine::process::reason(&e),
+            log.display(),
+            crate::engine::process::tail(&log, 20)
+        ))
+    })?;
     let mut not_comparable = s.not_comparable;
     // Measured, not predicted: whatever the geometry, a run in which YADE touched one surface
     // twice is not scored.

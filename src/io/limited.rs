@@ -1,0 +1,81 @@
+//! Reading an input file whole, only from a regular file and within a size limit: a path such as
+//! /dev/zero or /dev/urandom would otherwise be read until memory runs out, and a pipe would
+//! block for ever. Every reader of a case, a calibration spec, a packing or a mesh goes through
+//! [`read`].
+
+use std::fs::{self, File};
+use std::io::{self, Read};
+use std::path::Path;
+
+/// The largest case file or calibration spec, bytes (16 MiB): a case is a page of TOML; its
+/// particles, when many, come from a packing file.
+pub const TEXT_LIMIT: u64 = 16 << 20;
+
+/// The largest packing or mesh file, bytes (2 GiB): 10 million particles in a packing, or 40
+/// million triangles in a binary STL.
+pub const DATA_LIMIT: u64 = 2 << 30;
+
+/// The bytes of the regular file `path`, refused when it is a folder, a device, a pipe or a
+/// socket, or larger than `limit` bytes. The errors are the operating system's (the file does
+/// not exist, it may not be read) or say which of these it is; they do not name the path.
+pub fn read(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    let meta = fs::metadata(path)?;
+    let refuse = |why: String| Err(io::Error::new(io::ErrorKind::InvalidInput, why));
+    if meta.is_dir() {
+        return refuse("is a folder, not a file".into());
+    }
+    if !meta.is_file() {
+        return refuse("is not a regular file (a device, a pipe or a socket): give a file".into());
+    }
+    let too_large = |len: u64| {
+        format!(
+            "is {len} bytes, more than the {limit} bytes ({} MiB) this kind of file may hold",
+            limit >> 20
+        )
+    };
+    if meta.len() > limit {
+        return refuse(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    // One byte over the limit tells a file that grew while it was read.
+    File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return refuse(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// [`read`] as UTF-8 text.
+pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
+    String::from_utf8(read(path, limit)?).map_err(|e| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn devices_folders_and_large_files_are_refused() {
+        let e = read(Path::new("/dev/zero"), 10).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let e = read(dir.path(), 10).unwrap_err().to_string();
+        assert!(e.contains("is a folder"), "{e}");
+        let f = dir.path().join("f");
+        fs::write(&f, b"12345678901").unwrap();
+        let e = read(&f, 10).unwrap_err().to_string();
+        assert!(e.contains("is 11 bytes, more than the 10 bytes"), "{e}");
+        assert_eq!(read(&f, 11).unwrap(), b"12345678901");
+        fs::write(&f, [b'a', 0xff]).unwrap();
+        assert!(read_text(&f, 11)
+            .unwrap_err()
+            .to_string()
+            .contains("not UTF-8"));
+        assert!(read(&dir.path().join("none"), 10).is_err());
+    }
+}
