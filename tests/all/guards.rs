@@ -428,10 +428,7 @@ fn quiet_prints_nothing_and_runaway_options_are_refused() {
             vec!["--np", "2"],
             "demx: --np: MPI ranks are for --engine liggghts",
         ),
-        (
-            vec!["--max-overlap", "-1"],
-            "demx: --max-overlap: must be > 0",
-        ),
+        (vec!["--max-overlap=-1"], "demx: --max-overlap: must be > 0"),
     ] {
         let mut a = vec!["run", "long.toml", "--out", "run2"];
         a.extend(&args);
