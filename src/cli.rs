@@ -444,8 +444,7 @@ fn engine_list(option: &str, names: &[String]) -> Result<Vec<verify::Engine>> {
         .iter()
         .map(|n| {
             verify::Engine::parse(n.trim()).ok_or_else(|| {
-                Error::input(
-                    Path::new(option),
+                Error::usage(
                     option,
                     format!("unknown engine {n:?} (native, liggghts, yade)"),
                 )
@@ -471,7 +470,13 @@ fn verify_command(
     };
     let allow_missing = engine_list("--allow-missing", &allow_missing.unwrap_or_default())?;
     if jobs == Some(0) {
-        return Err(Error::input(Path::new("--jobs"), "--jobs", "must be ≥ 1"));
+        return Err(Error::usage("--jobs", "must be ≥ 1"));
+    }
+    if let Some(o) = out.as_ref().filter(|o| o.exists() && !o.is_dir()) {
+        return Err(Error::usage(
+            "--out",
+            format!("{} exists and is not a folder", o.display()),
+        ));
     }
     let stem = suite
         .file_stem()
@@ -759,17 +764,28 @@ fn write_metrics(
         metrics["gas"] = serde_json::to_value(g).map_err(|e| Error::Run(e.to_string()))?;
     }
     if let Some(m) = metrics.get("impact") {
-        let g = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+        // An undefined metric (null in metrics.json, with its reason there) reads "undefined".
+        let g = |k: &str, unit: &str, sci: bool| {
+            m.get(k)
+                .and_then(|v| v.as_f64())
+                .map_or("undefined".to_string(), |x| {
+                    if sci {
+                        format!("{x:.6e}{unit}")
+                    } else {
+                        format!("{x:.6}{unit}")
+                    }
+                })
+        };
         folder.log(&format!(
-            "impact: e_n = {:.6}, e_t = {:.6}, rebound angle {:.4}°, spin after {:.6} rad/s, \
-             contact time {:.6e} s, max overlap {:.6e} m, max force {:.6e} N",
-            g("restitution_normal"),
-            g("restitution_tangential"),
-            g("rebound_angle_deg"),
-            g("spin_after"),
-            g("contact_time"),
-            g("max_overlap"),
-            g("max_force")
+            "impact: e_n = {}, e_t = {}, rebound angle {}, spin after {}, contact time {}, \
+             max overlap {}, max force {}",
+            g("restitution_normal", "", false),
+            g("restitution_tangential", "", false),
+            g("rebound_angle_deg", "°", false),
+            g("spin_after", " rad/s", false),
+            g("contact_time", " s", true),
+            g("max_overlap", " m", true),
+            g("max_force", " N", true)
         ));
     }
     for key in ["impact_error", "hopper_error", "mill_error"] {

@@ -131,11 +131,20 @@ fn liggghts_runs_on_after_removing_a_gate_and_a_plane() {
             l.case.steps - catcher_step
         ]
     );
-    // One frame per series step, none written twice at a stop.
-    let steps: Vec<u64> = l.traj.frames.iter().map(|f| f.step).collect();
+    // One series row per series step, none written twice at a stop; the frames kept are the
+    // native run's snapshot steps, so both engines' metrics average the same instants.
+    let rows: Vec<u64> = l
+        .traj
+        .series
+        .iter()
+        .map(|r| (r.time / l.case.dt).round() as u64)
+        .collect();
     let expected: Vec<u64> = (0..=l.case.steps / every).map(|k| k * every).collect();
-    assert_eq!(steps, expected);
-    assert_eq!(l.traj.series.len(), expected.len());
+    assert_eq!(rows, expected);
+    let steps = |t: &demx::trajectory::Trajectory| -> Vec<u64> {
+        t.frames.iter().map(|f| f.step).collect()
+    };
+    assert_eq!(steps(&l.traj), steps(&n.traj));
     for (label, traj) in [("native", &n.traj), ("LIGGGHTS", &l.traj)] {
         let (gate, catcher) = (&traj.walls[1].1, &traj.walls[2].1);
         // LIGGGHTS prints the loads of a stop's step at the end of the run before it, with the
