@@ -1,6 +1,6 @@
 //! The run folder every engine writes into, and the run's log.
 //!
-//! Layout (see the README): `case.toml` (the case as given), `run.log`, `metrics.json`,
+//! Layout (docs/run-folder.md): `case.toml` (the case as given), `run.log`, `metrics.json`,
 //! `series/` (CSV time series), `snapshots/` (HDF5), `vtk/` (ParaView), `walls/` (STL of the
 //! walls), `packing.csv` when the case settles its particles first, `checkpoints/` (HDF5) when
 //! the case asks for them, `liggghts/` or `yade/` for an external engine's files,

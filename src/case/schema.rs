@@ -1,7 +1,7 @@
 //! The case file as written by a user: versioned TOML, SI units, unknown keys rejected.
 //!
 //! These types mirror the file one to one; `case::validate` checks every value and `case::resolve`
-//! turns them into the engine's terms. The reference for every key is in the README.
+//! turns them into the engine's terms. The reference for every key is docs/case-reference.md.
 
 use serde::{Deserialize, Serialize};
 
@@ -522,7 +522,7 @@ pub enum Analysis {
     },
 }
 
-/// The gas phase (native engine only; `fluid`, the README's "Gas phase"): a volume-averaged
+/// The gas phase (native engine only; `fluid`, docs/gas.md): a volume-averaged
 /// incompressible gas on a uniform grid whose z axis points up (gravity must be along −z), with
 /// the inlet at the bottom, the outlet (p = 0) at the top and walls on the four sides.
 #[derive(Clone, Debug, Deserialize, Serialize)]
