@@ -298,3 +298,90 @@ fn liggghts_hopper_discharges_from_the_native_packing() {
         "hopper: discharged native {on}, LIGGGHTS {ol}"
     );
 }
+
+/// The largest difference in velocity (m/s), spin (rad/s) and position (m) between two frames of
+/// the same particles.
+fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64; 3] {
+    assert_eq!(a.id, b.id, "the same particles in both frames");
+    let far = |x: &[[f64; 3]], y: &[[f64; 3]]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max)
+    };
+    [
+        far(&a.velocity, &b.velocity),
+        far(&a.spin, &b.spin),
+        far(&a.position, &b.position),
+    ]
+}
+
+/// A settled bed with its contacts already loaded, falling out of the hopper: native and
+/// LIGGGHTS follow it particle by particle. Their contact laws, mesh contacts and integrators are
+/// the same arithmetic, so only the order of sums differs (≈1e-16 relative), and the bed's
+/// chaos has not yet amplified that in 1,250 steps. Before native left the springs alone in
+/// the evaluation before the first step (src/engine/native/sim.rs `prepare`), every contact of
+/// the packing had one increment more than in LIGGGHTS and the beds parted at once: a gap of
+/// 1e-4 m/s after the first step (docs/engines.md, "The first force evaluation").
+#[test]
+fn liggghts_follows_a_settled_bed_particle_by_particle() {
+    if !liggghts_common::liggghts_or_skip() {
+        return;
+    }
+    let particles = |src: &str| format!("[[particles]]\nmaterial = \"glass\"\n{src}");
+    let mesh_wall = |file: &str| {
+        format!("[[wall]]\nname = \"hopper\"\nmaterial = \"steel\"\nshape = {{ type = \"mesh\", file = \"{file}\" }}\n")
+    };
+    let fill = header("hopper_fill", 0.4)
+        + &particles(&format!(
+            "kind = \"insert\"\ncount = 250\nseed = 11\nradius = {{ distribution = \"constant\", value = 0.002 }}\n\
+             region = {{ shape = \"box\", min = [-0.027, -0.027, 0.003], max = [0.027, 0.027, 0.03] }}\n{SETTLE}"
+        ))
+        + &mesh_wall("sides.stl")
+        + "[[wall]]\nname = \"plug\"\nmaterial = \"steel\"\n\
+           shape = { type = \"plane\", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n";
+    let packing = settle(&fill, &[("sides.stl", hopper_mesh(false))]);
+    let run = common::edit(
+        &(header("hopper_follow", 5.0e-3)
+            + &particles("kind = \"file\"\npath = \"packing.csv\"\n")
+            + &mesh_wall("hopper.stl")),
+        "series_interval = 1.0e-3\n",
+        "series_interval = 1.0e-3\nsnapshot_interval = 1.0e-3\n",
+    );
+    let files = [("hopper.stl", hopper_mesh(true)), ("packing.csv", packing)];
+    let (n, l) = both("hopper_follow", &run, &files);
+    // Frames at the same steps (LIGGGHTS' last dump is the last whole snapshot period).
+    let pairs: Vec<_> = n
+        .traj
+        .frames
+        .iter()
+        .filter_map(|a| {
+            l.traj
+                .frames
+                .iter()
+                .find(|b| b.step == a.step)
+                .map(|b| (a, b))
+        })
+        .collect();
+    assert!(pairs.len() >= 6, "{} frames at common steps", pairs.len());
+    // The bed moves: the comparison is not of particles at rest.
+    let last = n.traj.frames.last().unwrap();
+    let fastest = last
+        .velocity
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
+    assert!(fastest > 0.02, "fastest particle {fastest} m/s");
+    for (a, b) in pairs {
+        let [dv, dw, dx] = frame_gap(a, b);
+        println!(
+            "step {}: largest gap |Δv| {dv:.2e} m/s, |Δω| {dw:.2e} rad/s, |Δx| {dx:.2e} m",
+            a.step
+        );
+        assert!(
+            dv < 1e-9 && dw < 1e-6 && dx < 1e-12,
+            "step {}: native and LIGGGHTS part: |Δv| {dv:e} m/s, |Δω| {dw:e} rad/s, |Δx| {dx:e} m",
+            a.step
+        );
+    }
+}

@@ -32,6 +32,9 @@ pub(super) struct PairPass<'a> {
     pub pp: &'a [LawParams],
     pub nm: usize,
     pub attraction: bool,
+    /// The time the tangential springs advance by in this evaluation: the step, or 0 in the
+    /// evaluation before the first step (see [`super::sim::Simulation::prepare`]), which never
+    /// measures dissipation (the rate divides by it).
     pub dt: f64,
     pub lever: f64,
     pub measuring: bool,

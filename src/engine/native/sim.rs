@@ -202,6 +202,9 @@ pub struct Simulation {
     wall_force: Vec<[f64; 3]>,
     wall_torque: Vec<[f64; 3]>,
     forces_ready: bool,
+    /// Whether the force evaluation under way leaves the tangential springs as they are (the
+    /// one before the first step, [`Simulation::prepare`]).
+    springs_held: bool,
     /// The fluid's force on the particles, added at the end of every force evaluation (the gas
     /// phase; [`crate::fluid::Dry`], which adds nothing, for a dry run).
     pub coupling: Box<dyn crate::fluid::Coupling>,
@@ -263,6 +266,7 @@ impl Simulation {
             wall_force: Vec::new(),
             wall_torque: Vec::new(),
             forces_ready: false,
+            springs_held: false,
             coupling: Box::new(crate::fluid::Dry),
         }
     }
@@ -490,6 +494,7 @@ impl Simulation {
         let n = self.particles.len();
         let block = self.list.block;
         let nblocks = n.div_ceil(block);
+        let spring_dt = self.spring_dt();
         let Particles {
             id,
             pos,
@@ -514,7 +519,7 @@ impl Simulation {
             pp: &self.pp,
             nm: self.n_materials,
             attraction: self.attraction,
-            dt: self.dt,
+            dt: spring_dt,
             lever: self.lever,
             measuring: self.measuring,
             limit: self.overlap_limit,
@@ -602,6 +607,7 @@ impl Simulation {
     /// list; their forces are then added to the particles in list order.
     fn wall_forces(&mut self) {
         let nwalls = self.walls.len();
+        let spring_dt = self.spring_dt();
         let Particles {
             pos,
             vel,
@@ -625,7 +631,7 @@ impl Simulation {
         let (hertz, attraction, dt, nm, t) = (
             self.hertz,
             self.attraction,
-            self.dt,
+            spring_dt,
             self.n_materials,
             self.time,
         );
@@ -884,9 +890,7 @@ impl Simulation {
         match self.integrator {
             Integrator::VelocityVerlet => {
                 // LIGGGHTS `fix nve/sphere`: half kick, drift, forces, half kick.
-                if !self.forces_ready {
-                    self.compute_forces();
-                }
+                self.prepare();
                 let t0 = Instant::now();
                 let moved2 = self.kick_drift(0.5 * self.dt, self.dt);
                 self.time = (self.step + 1) as f64 * self.dt;
@@ -983,10 +987,31 @@ impl Simulation {
             });
     }
 
+    /// The time the tangential springs advance by in the force evaluation under way.
+    fn spring_dt(&self) -> f64 {
+        if self.springs_held {
+            0.0
+        } else {
+            self.dt
+        }
+    }
+
     /// Forces are evaluated (for the first step, and for recording at t = 0).
+    ///
+    /// A contact present at t = 0 (a settled packing) has not moved yet, so this evaluation
+    /// leaves its spring at zero: each step then advances it by v_t Δt once, as LIGGGHTS does
+    /// (its setup evaluation does not update the shear history). Advancing it here as well gave
+    /// every such contact one increment too many, and a packing's first step a tangential force
+    /// LIGGGHTS does not have (docs/engines.md, "The first force evaluation").
     pub fn prepare(&mut self) {
         if !self.forces_ready {
+            debug_assert!(
+                !self.measuring,
+                "the dissipation rate divides by the spring step"
+            );
+            self.springs_held = true;
             self.compute_forces();
+            self.springs_held = false;
             if self.integrator == Integrator::Euler {
                 self.forces_ready = false;
             }
