@@ -269,13 +269,7 @@ fn is_name(s: &str, extra: &[char]) -> bool {
 impl Spec {
     /// Reads and checks a spec file, trying every dotted path on its case.
     pub fn load(path: &Path) -> Result<Spec> {
-        let text =
-            crate::io::limited::read_text(path, crate::io::limited::TEXT_LIMIT).map_err(|e| {
-                Error::Parse {
-                    file: path.to_path_buf(),
-                    message: format!("cannot read the calibration spec: {e}"),
-                }
-            })?;
+        let text = crate::io::limited::read_input(path, "calibration spec")?;
         let file: SpecFile =
             toml::from_str(&text).map_err(|e| crate::case::toml_error(path, &text, e))?;
         let spec = Spec {
@@ -474,6 +468,16 @@ impl Spec {
                 let Some(sw) = sw else { continue };
                 if sw.values.is_empty() {
                     return Err(err(key(&format!("{what}.values")), "is empty".into()));
+                }
+                // The suite's seeds share this type; a fit averages every seed at every
+                // evaluation, so a start-small-and-grow count would be silently ignored.
+                if sw.initial.is_some() {
+                    return Err(err(
+                        key(&format!("{what}.initial")),
+                        "is a verification suite's key (seeds added while an equivalence test is \
+                         inconclusive); a calibration averages all of its seeds: remove it"
+                            .into(),
+                    ));
                 }
                 if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
                     return Err(err(

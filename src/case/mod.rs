@@ -97,13 +97,7 @@ pub struct Case {
 impl Case {
     /// Reads, checks and resolves a case file.
     pub fn load(path: &Path) -> Result<Case> {
-        let source =
-            crate::io::limited::read_text(path, crate::io::limited::TEXT_LIMIT).map_err(|e| {
-                Error::Parse {
-                    file: path.to_path_buf(),
-                    message: format!("cannot read the case file: {e}"),
-                }
-            })?;
+        let source = crate::io::limited::read_input(path, "case file")?;
         Case::from_str(path, &source)
     }
 
@@ -154,6 +148,7 @@ impl Case {
         let dt = timestep.dt;
         let cost = cost::estimate(&ctx, &file, dt, spheres.len(), walls.len())?;
         let steps = cost.steps;
+        check::mesh_precision(&ctx, &spheres, &walls)?;
         check::initial_overlaps(&ctx, &file, &spheres, &walls)?;
         check::output(&ctx, &file, &spheres)?;
         Ok(Case {

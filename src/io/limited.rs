@@ -1,14 +1,14 @@
 //! Reading an input file whole, only from a regular file and within a size limit: a path such as
 //! /dev/zero or /dev/urandom would otherwise be read until memory runs out, and a pipe would
-//! block for ever. Every reader of a case, a calibration spec, a packing or a mesh goes through
-//! [`read`].
+//! block for ever. Every reader of a case, a suite, a calibration spec, a targets file, a packing
+//! or a mesh goes through [`read`].
 
 use std::fs::{self, File};
 use std::io::{self, Read};
 use std::path::Path;
 
-/// The largest case file or calibration spec, bytes (16 MiB): a case is a page of TOML; its
-/// particles, when many, come from a packing file.
+/// The largest case file, suite, calibration spec or targets file, bytes (16 MiB): each is a page
+/// of TOML; a case's particles, when many, come from a packing file.
 pub const TEXT_LIMIT: u64 = 16 << 20;
 
 /// The largest packing or mesh file, bytes (2 GiB): 10 million particles in a packing, or 40
@@ -52,6 +52,15 @@ pub fn read_text(path: &Path, limit: u64) -> io::Result<String> {
             io::ErrorKind::InvalidData,
             format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
         )
+    })
+}
+
+/// [`read_text`] of a TOML input (`what`: "case file", "suite", …) within [`TEXT_LIMIT`], its
+/// failure an input error naming the file (exit 2).
+pub fn read_input(path: &Path, what: &str) -> crate::error::Result<String> {
+    read_text(path, TEXT_LIMIT).map_err(|e| crate::error::Error::Parse {
+        file: path.to_path_buf(),
+        message: format!("cannot read the {what}: {e}"),
     })
 }
 

@@ -182,10 +182,7 @@ pub struct Suite {
 impl Suite {
     /// Reads and checks a suite file.
     pub fn load(path: &Path) -> Result<Suite> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            file: path.to_path_buf(),
-            message: format!("cannot read the suite: {e}"),
-        })?;
+        let text = crate::io::limited::read_input(path, "suite")?;
         let file: SuiteFile = toml::from_str(&text).map_err(|e| Error::Parse {
             file: path.to_path_buf(),
             message: e.message().trim().to_string(),
@@ -336,10 +333,7 @@ pub fn number(v: &toml::Value) -> Option<f64> {
 /// A case file as a TOML document, for setting keys (a sweep's, a seed's) before it is loaded
 /// with [`load_case_doc`].
 pub fn read_case_doc(path: &Path) -> Result<toml::Value> {
-    let source = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-        file: path.to_path_buf(),
-        message: format!("cannot read the case file: {e}"),
-    })?;
+    let source = crate::io::limited::read_input(path, "case file")?;
     toml::from_str(&source).map_err(|e| Error::Parse {
         file: path.to_path_buf(),
         message: e.message().trim().to_string(),

@@ -360,8 +360,9 @@ fn expectation_header_is_parsed() {
     assert!(expectation("# expect: x\nversion = 2\n").is_err());
 }
 
-/// What no case file can be: a device that never ends, a folder, a pipe, a file above the size
-/// limit (src/io/limited.rs). Each is refused at once, exit 2, naming the file (issue 17, item 2).
+/// What no case file, calibration spec, suite or targets file can be: a device that never ends,
+/// a folder, a pipe, a file above the size limit (src/io/limited.rs). Each is refused at once,
+/// exit 2, naming the file (issue 17, item 2).
 #[test]
 fn special_and_oversized_files_are_refused() {
     let scratch = tempfile::tempdir().unwrap();
@@ -371,6 +372,7 @@ fn special_and_oversized_files_are_refused() {
     let fifo = scratch.path().join("pipe.toml");
     let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
     assert!(made.success());
+    let out = scratch.path().join("out");
     for (file, reason) in [
         (Path::new("/dev/zero"), "is not a regular file"),
         (Path::new("/dev/urandom"), "is not a regular file"),
@@ -378,17 +380,30 @@ fn special_and_oversized_files_are_refused() {
         (scratch.path(), "is a folder, not a file"),
         (big.as_path(), "more than the 16777216 bytes (16 MiB)"),
     ] {
-        for verb in ["check", "calibrate"] {
+        for verb in [
+            &["check"][..],
+            &["calibrate"],
+            &["verify", "--out", out.to_str().unwrap()],
+            &["calibrate", "--from-targets"],
+        ] {
             let t = std::time::Instant::now();
-            let (code, stderr) = demx(&[verb.as_ref(), file.as_os_str()], scratch.path());
-            assert_eq!(code, Some(2), "{verb} {}: {stderr}", file.display());
+            let mut args: Vec<&std::ffi::OsStr> = verb.iter().map(|a| a.as_ref()).collect();
+            args.push(file.as_os_str());
+            let (code, stderr) = demx(&args, scratch.path());
+            assert_eq!(code, Some(2), "{verb:?} {}: {stderr}", file.display());
             assert!(
                 stderr.starts_with(&format!("demx: {}: ", file.display()))
                     && stderr.contains(reason),
-                "{verb} {}: {stderr}",
+                "{verb:?} {}: {stderr}",
                 file.display()
             );
             assert!(t.elapsed() < std::time::Duration::from_secs(10));
+            assert!(
+                !out.exists(),
+                "{verb:?} {}: wrote {}",
+                file.display(),
+                out.display()
+            );
         }
     }
 }

@@ -37,7 +37,7 @@ use serde::Deserialize;
 
 use crate::case::check::{check_name, Ctx};
 use crate::case::LawKind;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// The targets-file format this build reads.
 pub const TARGETS_VERSION: u32 = 1;
@@ -188,10 +188,7 @@ impl Targets {
 
     /// Reads and checks a targets file.
     pub fn load(path: &Path) -> Result<Targets> {
-        let source = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            file: path.to_path_buf(),
-            message: format!("cannot read the targets file: {e}"),
-        })?;
+        let source = crate::io::limited::read_input(path, "targets file")?;
         let file: TargetsFile =
             toml::from_str(&source).map_err(|e| crate::case::toml_error(path, &source, e))?;
         check(path, file)
