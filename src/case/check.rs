@@ -472,6 +472,52 @@ pub fn walls(
     Ok(out)
 }
 
+/// The most a mesh face's computed distance to a sphere may be off, as a share of the smallest
+/// particle radius: a contact's overlap is ~1e-2 of the radius, so its start and end, and the
+/// restitution, stay right to ~1e-4.
+const MESH_ROUNDING_OF_RADIUS: f64 = 1e-6;
+
+/// A mesh whose faces' distances cannot be computed to [`MESH_ROUNDING_OF_RADIUS`] of the
+/// smallest particle radius is refused, naming its file and how far its corners reach: a face in
+/// no axis plane with corners ~1e12 m out rounds a distance by ~2 mm (issue 17, item 4;
+/// `TriMesh::face_distance_rounding`). Faces in axis planes are exact at any extent.
+pub fn mesh_precision(ctx: &Ctx, spheres: &[InitialSphere], walls: &[WallBody]) -> Result<()> {
+    let rmin = spheres
+        .iter()
+        .map(|s| s.radius)
+        .fold(f64::INFINITY, f64::min);
+    if !rmin.is_finite() {
+        return Ok(());
+    }
+    for (k, w) in walls.iter().enumerate() {
+        let WallGeometry::Mesh { mesh, source, .. } = &w.geometry else {
+            continue;
+        };
+        let rounding = mesh.face_distance_rounding();
+        if rounding <= MESH_ROUNDING_OF_RADIUS * rmin {
+            continue;
+        }
+        let (lo, hi) = mesh.bounding_box();
+        let (key, what) = match source {
+            MeshSource::File(p) => (format!("wall[{k}].shape.file"), p.display().to_string()),
+            MeshSource::Generated { .. } => (format!("wall[{k}].shape"), "the mesh".to_string()),
+        };
+        return Err(ctx.err(
+            key,
+            format!(
+                "{what}: its corners reach {:.3e} m from the origin, where a sphere's distance to \
+                 a face in no axis plane is rounded by up to {rounding:.2e} m, more than {} of \
+                 the smallest particle radius ({} m): split the huge triangles or bring the \
+                 mesh nearer the origin",
+                lo.amax().max(hi.amax()),
+                MESH_ROUNDING_OF_RADIUS,
+                num(rmin)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// No two particles, and no particle and wall, may start overlapping by more than the allowed
 /// fraction of the smaller radius (default 1 %): such a start releases a spurious burst of energy.
 pub fn initial_overlaps(

@@ -36,6 +36,12 @@ const FEATURE_REL_TOL: f64 = 1e-9;
 /// edge are rejected as degenerate (zero-area or collinear to rounding).
 const DEGENERATE_REL_TOL: f64 = 1e-12;
 
+/// Bound on the rounding of a face's plane distance `(centre − a)·n` for a triangle in no axis
+/// plane, in units of `f64::EPSILON` × the largest coordinate magnitude M: each coordinate of
+/// `centre − a` is rounded by up to ε·M, and the normal's direction by a few ε, which moves the
+/// plane by that angle times |centre − a| ≤ √3·M.
+const PLANE_ROUNDING_ULPS: f64 = 8.0;
+
 /// Most grid cells along one axis of a [`TriangleGrid`].
 const GRID_MAX_CELLS_PER_AXIS: usize = 256;
 
@@ -292,6 +298,26 @@ impl TriMesh {
         Some(tri.map(|i| self.vertices[i as usize]))
     }
 
+    /// The largest error, m, with which [`sphere_mesh_contacts`] may compute a sphere's distance
+    /// to a face's plane (a sphere near the coordinates' origin). A face in an axis plane (its
+    /// corners share one coordinate exactly) has an exact unit normal, so only the one
+    /// subtraction of that coordinate rounds, however far its corners reach; any other face
+    /// carries about [`PLANE_ROUNDING_ULPS`]·ε of its corners' magnitude: 2 mm at 1e12 m.
+    pub fn face_distance_rounding(&self) -> f64 {
+        self.triangles
+            .iter()
+            .map(|tri| {
+                let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
+                match (0..3).find(|&k| a[k] == b[k] && b[k] == c[k]) {
+                    Some(k) => f64::EPSILON * a[k].abs(),
+                    None => {
+                        PLANE_ROUNDING_ULPS * f64::EPSILON * a.amax().max(b.amax()).max(c.amax())
+                    }
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Smallest altitude over all triangles.
     ///
     /// A triangle narrower than a particle can let the particle see mostly its
@@ -489,7 +515,13 @@ pub fn sphere_mesh_contacts(
         let Some((q, f)) = mesh.closest_feature(t, centre) else {
             continue;
         };
-        let distance = (centre - q).norm();
+        // A face's distance is its plane's: `centre − q` also carries the rounding of q's
+        // in-plane coordinates, ~1e-16 of the corners' (0.1 mm for corners at 1e12 m), which
+        // would start and end a contact on a huge triangle early or late, or never.
+        let distance = match f {
+            Feature::Face(ft) => face_plane_distance(mesh, ft, centre).abs(),
+            _ => (centre - q).norm(),
+        };
         if distance.is_nan() || distance >= radius {
             continue;
         }
@@ -508,8 +540,7 @@ pub fn sphere_mesh_contacts(
                 // exactly ±n even when the centre is (almost) on the plane,
                 // where `centre − q` would be rounding noise of any direction.
                 let n = mesh.normals[ft as usize];
-                let a = mesh.vertices[mesh.triangles[ft as usize][0] as usize];
-                let s = (centre - a).dot(&n);
+                let s = face_plane_distance(mesh, ft, centre);
                 let normal = if s < 0.0 { -n } else { n };
                 (centre - n * s, normal, s.abs())
             }
@@ -525,11 +556,6 @@ pub fn sphere_mesh_contacts(
                 (q, normal, distance)
             }
         };
-        // The face distance was recomputed from the plane; recheck it so a
-        // rounding difference cannot admit a contact at exactly `radius`.
-        if distance.is_nan() || distance >= radius {
-            continue;
-        }
         out.push(MeshContact {
             point,
             normal,
@@ -541,6 +567,12 @@ pub fn sphere_mesh_contacts(
     // identical (canonical) point; keep one.
     out.sort_by_key(|c| c.feature);
     out.dedup_by(|x, y| x.feature == y.feature);
+}
+
+/// The signed distance of `centre` from the plane of face `t` (positive on its normal's side).
+fn face_plane_distance(mesh: &TriMesh, t: u32, centre: &Vec3) -> f64 {
+    let a = mesh.vertices[mesh.triangles[t as usize][0] as usize];
+    (centre - a).dot(&mesh.normals[t as usize])
 }
 
 /// A uniform grid over a mesh's bounding box listing, per cell, the triangles
@@ -727,11 +759,15 @@ impl TriangleGrid {
         });
         out.sort_unstable();
         out.dedup();
-        let reach2 = reach * reach;
         out.retain(|&t| match mesh.triangle(t) {
             Some([a, b, c]) => {
                 let (q, _) = closest_point_on_triangle(centre, &a, &b, &c);
-                (centre - q).norm_squared() < reach2
+                // Widened by the rounding of q (a few ulps of the coordinates: 0.1 m on a
+                // triangle reaching 1e15 m), so that no triangle within reach is dropped; the
+                // contact routine decides on the exact distance.
+                let scale = centre.amax().max(a.amax()).max(b.amax()).max(c.amax());
+                let r = reach + PLANE_ROUNDING_ULPS * f64::EPSILON * scale;
+                (centre - q).norm_squared() < r * r
             }
             None => false,
         });
