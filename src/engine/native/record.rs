@@ -12,7 +12,7 @@ use super::sim::Simulation;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
-use crate::geometry::walls::{case_spread, particle_spread};
+use crate::geometry::walls::{case_spread, particle_spread, WallBody, WallGeometry, WallMotion};
 use crate::io::atomic::write_atomic;
 use crate::io::checkpoint::{Checkpoint, SeriesProgress};
 use crate::io::series::SeriesWriter;
@@ -41,7 +41,19 @@ pub struct Recorder<'a> {
     traj: Trajectory,
     pvd: Vec<(f64, String)>,
     walls_pvd: Vec<(f64, String)>,
+    /// Whether the walls look the same at every snapshot ([`drawn_once`]).
+    walls_fixed: bool,
     last_snapshot: Option<u64>,
+}
+
+/// Whether every wall is a mesh that does not move, so that the walls' drawing is the same at
+/// every snapshot and is written once, at the first, for `vtk/walls.pvd` to list at every
+/// time: a mesh of a million triangles is 225 MB of VTK (docs/performance.md "Mesh walls").
+/// Planes and cylinders are drawn around the particles, which move.
+fn drawn_once(walls: &[WallBody]) -> bool {
+    walls
+        .iter()
+        .all(|w| matches!(w.geometry, WallGeometry::Mesh { .. }) && w.motion == WallMotion::Fixed)
 }
 
 fn io(path: PathBuf) -> impl Fn(std::io::Error) -> Error {
@@ -256,7 +268,9 @@ impl<'a> Recorder<'a> {
         let vtk = case.file.output.vtk;
         let mut frames = Vec::new();
         let (mut pvd, mut walls_pvd) = (Vec::new(), Vec::new());
-        for &(step, time) in resume.map_or(&[][..], |c| &c.snapshots[..]) {
+        let walls_fixed = drawn_once(&case.walls);
+        let snapshots = resume.map_or(&[][..], |c| &c.snapshots[..]);
+        for &(step, time) in snapshots {
             let p = folder.dir.join(format!("snapshots/snap_{step:09}.h5"));
             frames.push(read_snapshot(&p).map_err(|e| {
                 Error::Run(format!("cannot read back the snapshot of step {step}: {e}"))
@@ -264,7 +278,8 @@ impl<'a> Recorder<'a> {
             if vtk {
                 pvd.push((time, format!("particles_{step:09}.vtu")));
                 if !case.walls.is_empty() {
-                    walls_pvd.push((time, format!("walls_{step:09}.vtu")));
+                    let drawn = if walls_fixed { snapshots[0].0 } else { step };
+                    walls_pvd.push((time, format!("walls_{drawn:09}.vtu")));
                 }
             }
         }
@@ -291,6 +306,7 @@ impl<'a> Recorder<'a> {
             },
             pvd,
             walls_pvd,
+            walls_fixed,
             last_snapshot: resume.and_then(|c| c.snapshots.last()).map(|s| s.0),
         })
     }
@@ -438,7 +454,13 @@ impl<'a> Recorder<'a> {
             let p = self.folder.path(&format!("vtk/{rel}"))?;
             write_particles_vtu(&p, &frame).map_err(io(p))?;
             self.pvd.push((sim.time, rel));
-            if !sim.walls.is_empty() {
+            let drawn = match self.walls_pvd.first() {
+                Some((_, rel)) if self.walls_fixed => Some(rel.clone()),
+                _ => None,
+            };
+            if let Some(rel) = drawn {
+                self.walls_pvd.push((sim.time, rel));
+            } else if !sim.walls.is_empty() {
                 let (centre, extent) = particle_spread(
                     frame
                         .position
