@@ -35,6 +35,8 @@ mod liggghts_oblique;
 mod liggghts_restitution;
 mod liggghts_shapes;
 mod liggghts_wall_loads;
+mod mesh_precision;
+mod mesh_scale;
 mod mill;
 mod restitution_linear;
 mod shapes;
