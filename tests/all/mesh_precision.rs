@@ -69,7 +69,10 @@ fn a_huge_triangle_in_no_axis_plane_is_refused_naming_the_file_and_the_extent() 
     let file = dir.path().join("triangle.stl");
     for fragment in [
         "wall[0].shape.file: ".to_string(),
-        format!("{}: its corners reach 1.000e12 m from the origin", file.display()),
+        format!(
+            "{}: its corners reach 1.000e12 m from the origin",
+            file.display()
+        ),
         "rounded by up to 1.78e-3 m".to_string(),
         "more than 0.000001 of the smallest particle radius (0.005 m)".to_string(),
     ] {
