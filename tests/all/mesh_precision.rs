@@ -1,11 +1,11 @@
 //! A mesh contact keeps its precision on a triangle of any size, or the mesh is refused (issue 17,
-//! item 4). The face impact of `verification/cases/impact_mesh_face.toml` (a 5 mm sphere at 1 m/s
-//! on a 0.1 m square, the sphere 0.028 m from the origin) is repeated on one triangle whose corners
-//! reach 1e12, 1e13 and 1e15 m in the same plane z = 0: the restitution must be the square's to
-//! 1e-9. Before the fix it was 0.55196 at 1e12 m instead of 0.55032, the sphere never left the
-//! triangle at 1e13 m and fell through it at 1e15 m, all with exit 0. A triangle in no axis plane
-//! with corners at 1e12 m cannot give the distance to better than ~2 mm in f64: it is refused,
-//! naming the file and the extent.
+//! item 4). The face impact of `verification/cases/impact_mesh_face.toml` (a 5 mm sphere at 1 m/s,
+//! 0.028 m from the origin) is repeated on one triangle whose corners reach 1e12, 1e13 and 1e15 m
+//! in the plane z = 0: the restitution must be a 0.05 m triangle's to 1e-9. Before the fix
+//! (commit 4976e40) this triangle gave e = 0.55411 at 1e12 m and 0.58324 at 1e13 m instead of
+//! 0.55023, both with exit 0, and at 1e15 m the sphere fell through it with no contact (the impact
+//! analysis then failed the run). A triangle in no axis plane with corners at 1e12 m cannot give
+//! the distance to better than ~2 mm in f64: it is refused, naming the file and the extent.
 
 use std::path::Path;
 
