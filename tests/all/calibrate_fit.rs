@@ -526,7 +526,7 @@ tolerance = 1.0e-3
 }
 
 /// A bulk target: μ (particle–particle and particle–wall together) fitted to the discharge rate
-/// of `hopper_quick` (1200 spheres, orifice 5 d; docs/verification.md §4), averaged over three
+/// of `hopper_quick` with its orifice at 5 d (1200 spheres; docs/verification.md §4), averaged over three
 /// packings (seeds 1–3), from a "measurement" made by native runs at a hidden μ = 0.4.
 ///
 /// Resolution: a discharge is chaotic, so any change of μ moves the rate by about its
@@ -551,8 +551,13 @@ tolerance = 1.0e-3
 #[ignore]
 fn recovers_hidden_mu_from_a_discharge_rate() {
     let hidden: f64 = 0.4;
-    let case = repo("verification/cases/hopper_quick.toml");
-    let text = std::fs::read_to_string(&case).unwrap();
+    // hopper_quick with its orifice at 5 d, where the rates below were measured.
+    let text = std::fs::read_to_string(repo("verification/cases/hopper_quick.toml"))
+        .unwrap()
+        .replace("width = 0.028", "width = 0.02");
+    let case_dir = tempfile::tempdir().unwrap();
+    let case = case_dir.path().join("hopper_5d.toml");
+    std::fs::write(&case, &text).unwrap();
     let mut rates = Vec::new();
     for seed in 1..=3 {
         let t = text.replace("friction = 0.5", &format!("friction = {hidden}"));

@@ -31,10 +31,10 @@ fn discharge(toml: &str) -> Discharge {
     hopper::measure(&run.traj, &spec).unwrap_or_else(|e| panic!("no discharge metrics: {e}"))
 }
 
-/// hopper_quick as committed (1200 spheres, d = 4 mm, bin W = 12 d, orifice D₀ = 5 d), with
+/// hopper_quick as committed (1200 spheres, d = 4 mm, bin W = 12 d, orifice D₀ = 7 d), with
 /// snapshots every 5 ms instead of 10 ms so the steady window holds over 30 points: the
 /// discharged mass is linear in time over the window, R² > 0.99 (docs/verification.md §4).
-/// Measured: W = 0.0540 kg/s, R² = 0.9978 over 0.075–0.250 s (36 points), ρ_b = 1488 kg/m³;
+/// Measured: W = 0.162 kg/s, R² = 0.9996 over 0.075–0.245 s (35 points), ρ_b = 1471 kg/m³;
 /// the curve is drawn in target/verification/hopper/quick_discharge.png.
 #[test]
 fn discharged_mass_is_linear_in_time() {
@@ -66,10 +66,17 @@ fn discharged_mass_is_linear_in_time() {
     assert!(m.discharge_r2 > 0.99, "R² = {}", m.discharge_r2);
 }
 
-/// hopper_quick's bin and orifice (W = 48 mm = 12 d, D₀ = 5 d) filled with `count` spheres:
-/// the bin raised to 0.4 m and the insertion cylinder to 0.36 m, settled for up to 1 s.
+/// hopper_quick's bin (W = 48 mm = 12 d) with its orifice at D₀ = 5 d (20 mm, where these rates
+/// were measured), filled with `count` spheres: the bin raised to 0.4 m and the insertion
+/// cylinder to 0.36 m, settled for up to 1 s.
 fn deep_bin(count: usize) -> String {
     let mut t = common::edit(QUICK, "count = 1200", &format!("count = {count}"));
+    t = common::edit(&t, "orifice_width = 0.028", "orifice_width = 0.02");
+    t = common::edit(
+        &t,
+        "outline = \"circle\", width = 0.028",
+        "outline = \"circle\", width = 0.02",
+    );
     t = common::edit(
         &t,
         "radius = 0.024, height = 0.09",
@@ -84,7 +91,7 @@ fn deep_bin(count: usize) -> String {
 }
 
 /// The rate does not depend on the fill height above 1.2 bin widths (docs/verification.md §4;
-/// Mankoc et al. 2007): hopper_quick's bin (W = 48 mm, narrow enough that a deep bed is
+/// Mankoc et al. 2007): hopper_quick's bin with a 5 d orifice (W = 48 mm, narrow enough that a deep bed is
 /// affordable) with 3000 and 4500 spheres, beds about 1.6 W and 2.3 W deep (1200 spheres make
 /// 30 mm), each still above 1.4 W after the 0.3 s run; the two steady rates agree within 5 %.
 ///
@@ -135,12 +142,12 @@ fn beverloo_case(d0: f64) -> String {
     t = common::edit(&t, "max_time = 0.5", "max_time = 1.2");
     t = common::edit(
         &t,
-        "width = 0.048, height = 0.07, orifice = \"circle\", orifice_width = 0.02",
+        "width = 0.048, height = 0.07, orifice = \"circle\", orifice_width = 0.028",
         &format!("width = 0.18, height = 0.62, orifice = \"circle\", orifice_width = {d0}"),
     );
     t = common::edit(
         &t,
-        "outline = \"circle\", width = 0.02",
+        "outline = \"circle\", width = 0.028",
         &format!("outline = \"circle\", width = {d0}"),
     );
     common::edit(&t, "point = [0.0, 0.0, -0.1]", "point = [0.0, 0.0, -0.3]")

@@ -108,17 +108,23 @@ fn quick_suite_passes_in_every_engine() {
     }
 }
 
-/// Issue 16: an ensemble test with the power to see a 10 % difference. The quick suite's own
-/// per-seed mill powers of each engine found equivalent to native, with a planted bias (10 %
-/// low, what a damping or a friction mistranslated by that much would do), must come out
-/// "different" against native under the suite's 5 % margin, and unchanged "equivalent" (as the
-/// suite said).
+/// Issue 16: ensemble tests with the power to see a 10 % difference. The quick suite's own
+/// per-seed hopper rates and mill powers of each engine found equivalent to native, with a
+/// planted bias (10 % low, what a damping or a friction mistranslated by that much would do),
+/// must come out "different" against native under the suite's 5 % margin, and unchanged
+/// "equivalent" (as the suite said). Each metric is tested for at least one engine.
 fn planted_bias_is_different(comparisons: &[serde_json::Value]) {
+    for metric in ["hopper.discharge_rate_kg_s", "mill.power_w"] {
+        planted_bias_in(comparisons, metric);
+    }
+}
+
+fn planted_bias_in(comparisons: &[serde_json::Value], metric: &str) {
     use demx::verify::stats::{equivalence, Outcome};
     let mut tested = 0;
     for c in comparisons
         .iter()
-        .filter(|c| c["metric"] == "mill.power_w" && c["equivalence"]["outcome"] == "equivalent")
+        .filter(|c| c["metric"] == metric && c["equivalence"]["outcome"] == "equivalent")
     {
         let samples = |engine: &serde_json::Value| -> Vec<(u64, f64)> {
             c["samples"][engine.as_str().unwrap()]
@@ -144,14 +150,14 @@ fn planted_bias_is_different(comparisons: &[serde_json::Value]) {
         assert_eq!(
             e.outcome,
             Outcome::Different,
-            "{}: 10 % low gives {e:?}",
+            "{metric}, {}: 10 % low gives {e:?}",
             c["engine"]
         );
         tested += 1;
     }
     assert!(
         tested >= 1,
-        "no engine's discharge rate was found equivalent to native's"
+        "no engine's {metric} was found equivalent to native's"
     );
 }
 
