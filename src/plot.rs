@@ -127,7 +127,8 @@ pub fn write_png(path: &Path, draw: impl FnOnce(&Path) -> io::Result<()>) -> io:
     result
 }
 
-/// One bar per label, the value written above it (the mill's power per engine).
+/// One bar per label, the value written above it (the mill's power per engine), each bar in its
+/// engine's colour ([`engine_colour`]: black for a label that is no engine).
 pub fn bar_chart(
     path: &Path,
     title: &str,
@@ -156,11 +157,11 @@ pub fn bar_chart(
             .draw()
             .map_err(to_io)?;
         chart
-            .draw_series(bars.iter().enumerate().map(|(i, (_, v))| {
+            .draw_series(bars.iter().enumerate().map(|(i, (label, v))| {
                 let x = i as f64;
                 Rectangle::new(
                     [(x + 0.2, 0.0), (x + 0.8, *v)],
-                    COLOURS[i % COLOURS.len()].filled(),
+                    engine_colour(label).filled(),
                 )
             }))
             .map_err(to_io)?;
@@ -193,6 +194,24 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         return (lo - half, hi + half);
     }
     (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// A tick label with the digits the axis' span needs: plotters' default prints every tick of a
+/// span of 1e-5 (a difference plot) as "0.0". Fixed decimals for spans of a thousandth and more,
+/// scientific notation below that or for large numbers.
+fn tick(v: f64, span: f64) -> String {
+    // Plotters puts up to about a dozen labels on an axis: resolve a twentieth of the span.
+    let step = span / 20.0;
+    if v == 0.0 || !(step.is_finite() && step > 0.0) {
+        return format!("{v}");
+    }
+    let magnitude = v.abs().max(step);
+    if step < 1e-4 || magnitude >= 1e5 {
+        let digits = ((magnitude / step).log10().ceil().max(1.0) as usize).min(8);
+        return format!("{v:.digits$e}");
+    }
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{v:.decimals$}")
 }
 
 /// The corner of the plot whose box (40 % of the width, 30 % of the height) holds the fewest
@@ -264,8 +283,11 @@ fn draw(
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(to_io)?;
+    let (x_tick, y_tick) = (|v: &f64| tick(*v, x1 - x0), |v: &f64| tick(*v, y1 - y0));
     chart
         .configure_mesh()
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .x_desc(x_label)
         .y_desc(y_label)
         .axis_desc_style(("sans-serif", 20))
@@ -369,6 +391,15 @@ mod tests {
             emptiest_corner(&pts, (0.0, 1.0), (0.0, 1.0)),
             SeriesLabelPosition::UpperLeft
         ));
+    }
+
+    #[test]
+    fn ticks_resolve_the_span() {
+        assert_eq!(tick(1.0e-5, 2.5e-5), "1.0e-5");
+        assert_eq!(tick(0.0, 2.5e-5), "0");
+        assert_eq!(tick(1.27e-3, 1.3e-4), "1.270e-3");
+        assert_eq!(tick(0.25, 0.65), "0.25");
+        assert_eq!(tick(150.0, 100.0), "150");
     }
 
     #[test]
