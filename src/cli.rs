@@ -59,10 +59,13 @@ pub enum Command {
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         np: u64,
     },
-    /// Write another engine's input deck for a case (`demx gen liggghts CASE --out DIR`), or, with
-    /// `--check`, compare the committed decks in liggghts_inputs/ with what the generator writes.
+    /// Write another engine's input for a case: a LIGGGHTS deck (`demx gen liggghts CASE --out
+    /// DIR`) or a YADE script with its case.json (`demx gen yade CASE --out DIR`). With
+    /// `--check`, compare the committed inputs of every case in verification/cases with what the
+    /// generators write now: the LIGGGHTS decks in liggghts_inputs/ and the YADE scripts in
+    /// yade_scripts/ (exit 1 naming each file that differs).
     Gen {
-        /// The engine (liggghts).
+        /// The engine: liggghts or yade.
         #[arg(value_enum)]
         engine: Option<GenEngine>,
         /// The case file (TOML).
@@ -70,10 +73,11 @@ pub enum Command {
         /// The folder to write the deck into.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Compare liggghts_inputs/ with the generator's output for every case in verification/cases.
+        /// Compare liggghts_inputs/ and yade_scripts/ with the generators' output for every case
+        /// in verification/cases.
         #[arg(long)]
         check: bool,
-        /// Rewrite liggghts_inputs/ from verification/cases.
+        /// Rewrite liggghts_inputs/ and yade_scripts/ from verification/cases.
         #[arg(long, conflicts_with = "check")]
         update: bool,
     },
@@ -91,7 +95,7 @@ pub enum Command {
     },
     /// Run a verification suite (default: the quick suite) in every engine it names, compare
     /// the results with each other and with analytic and published references, and write
-    /// report.md, summary.json and junit.xml. Exit 0 if nothing failed, 1 if a comparison
+    /// report.md, report.html, summary.json and junit.xml. Exit 0 if nothing failed, 1 if a comparison
     /// failed or stayed inconclusive, or an engine the suite needs is not installed (unless
     /// excluded by name with --engines or --allow-missing), 2 for bad input.
     Verify {

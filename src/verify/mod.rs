@@ -1,11 +1,12 @@
 //! The harness: `demx verify [SUITE]` runs a suite's cases in native, LIGGGHTS and YADE,
 //! computes every metric with the same code, compares each with its references, and writes
-//! `report.md`, `summary.json`, `junit.xml` and plots.
+//! `report.md`, `report.html`, `summary.json`, `junit.xml` and plots.
 //!
 //! Pipeline: [`suite`] (what to run and compare) → [`execute`] (settle once, run every engine,
 //! in parallel) → [`measure`] (metrics.json of each run) → [`compare`] (values against
 //! [`references`] or other engines, with tolerances; ensembles by [`stats`], with more packings
-//! added while a test is inconclusive) → [`report`].
+//! added while a test is inconclusive) → [`report_plots`] → [`report`] and [`report_html`]
+//! (with [`told`]: what each engine was told, and [`units`]: each metric's unit).
 //!
 //! Verdicts fail closed: an engine that the suite runs and that is not installed stops the run
 //! (exit 1) unless the user excluded it by name (`--engines`, `--allow-missing`); the excluded
@@ -17,8 +18,12 @@ pub mod execute;
 pub mod measure;
 pub mod references;
 pub mod report;
+pub mod report_html;
+pub mod report_plots;
 pub mod stats;
 pub mod suite;
+pub mod told;
+pub mod units;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -136,8 +141,14 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
     let comparisons = compare::compare(&suite, &runs);
     let wall = t0.elapsed().as_secs_f64();
     let curve = |k: usize, n: usize| reference_curve(&suite, k, n);
-    let plots = report::write_plots(&opts.out, &suite, &comparisons, &curve)?;
-    let bulk = report::bulk_sections(&opts.out, &suite, &runs)?;
+    let mut figures = report_plots::ensemble_figures(&opts.out, &suite, &comparisons)?;
+    figures.extend(report_plots::write_plots(
+        &opts.out,
+        &suite,
+        &comparisons,
+        &curve,
+    )?);
+    figures.extend(report_plots::bulk_figures(&opts.out, &suite, &runs)?);
     report::write_summary(
         &opts.out.join("summary.json"),
         &suite,
@@ -152,8 +163,16 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
         &availability,
         &runs,
         &comparisons,
-        &plots,
-        &bulk,
+        &figures,
+        wall,
+    )?;
+    report_html::write_html(
+        &opts.out.join("report.html"),
+        &suite,
+        &availability,
+        &runs,
+        &comparisons,
+        &figures,
         wall,
     )?;
     Ok(Verdict {
@@ -274,14 +293,10 @@ pub fn print_table(v: &Verdict) {
             c.status.word()
         );
     }
-    let t = report::totals(&v.comparisons);
     println!(
-        "{} pass, {} fail, {} inconclusive, {} skipped, {} not comparable — {}",
-        t["pass"],
-        t["fail"],
-        t["inconclusive"],
-        t["skipped"],
-        t["not_comparable"],
-        v.out.join("report.md").display()
+        "{} — {} and {}",
+        report::totals_line(&v.comparisons),
+        v.out.join("report.md").display(),
+        v.out.join("report.html").display()
     );
 }

@@ -39,6 +39,7 @@ mod mill;
 mod restitution_linear;
 mod shapes;
 mod verify_quick;
+mod verify_report;
 mod wall_kinds;
 mod yade_drum;
 mod yade_gen_check;

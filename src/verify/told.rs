@@ -1,0 +1,179 @@
+//! What each engine was told for one case: the pair parameters in demx's terms, the lines of
+//! the LIGGGHTS deck that set them, and YADE's per-material values — the translation users most
+//! often get wrong between codes. Gathered once as data, so `report.md` and `report.html` show
+//! the same block; options are spelled as the case file spells them (`coulomb_limit =
+//! "spring"`), so a reader can copy them into a case.
+
+use std::fmt::Write as _;
+
+use crate::case::Case;
+
+/// The columns of the pair table.
+pub const PAIR_COLUMNS: [&str; 11] = [
+    "pair",
+    "contact",
+    "k_n (N/m)",
+    "k_t (N/m)",
+    "η_n (N·s/m)",
+    "η_t (N·s/m)",
+    "E* (Pa)",
+    "G* (Pa)",
+    "β",
+    "μ",
+    "target e",
+];
+
+/// The parameter block of one case.
+pub struct Told {
+    /// The step, its origin and the skin, with units.
+    pub step: String,
+    /// The case's `[contact]` section as TOML, in the case file's spelling.
+    pub contact: String,
+    /// One row per particle pair and particle–wall pair, [`PAIR_COLUMNS`] wide.
+    pub pairs: Vec<Vec<String>>,
+    /// The LIGGGHTS deck's lines that set the contact, or why LIGGGHTS cannot run the case.
+    pub liggghts: Result<String, String>,
+    /// YADE's materials (JSON from case.json), or why YADE cannot run the case.
+    pub yade: Result<String, String>,
+    /// YADE's caveats and not-comparable notes for the case.
+    pub yade_notes: Vec<String>,
+}
+
+/// How YADE's materials read (shown above them).
+pub const YADE_NOTE: &str = "materials of case.json: for the linear law ViscElMat combines two materials in series, so each holds twice a same-material pair's value; for Hertz, E and ν per material and the damping per pair";
+
+fn number(v: Option<f64>) -> String {
+    v.map_or("—".into(), super::compare::number)
+}
+
+/// Gathers the block for `case`.
+pub fn told(case: &Case) -> Told {
+    let step = format!("{}; skin = {:e} m", case.timestep.describe(), case.skin);
+    let contact = toml::to_string(&case.file.contact)
+        .map(|t| {
+            let attraction = if case.attraction {
+                "the normal force may turn attractive"
+            } else {
+                "the normal force is clipped at zero"
+            };
+            format!(
+                "[contact]\n{t}# attraction = {}: {attraction}\n",
+                case.attraction
+            )
+        })
+        .unwrap_or_else(|e| format!("(the contact section cannot be written: {e})"));
+    let mut pairs = Vec::new();
+    let n = case.materials.len();
+    for (kind, table) in [
+        ("particle", &case.pairs.particle),
+        ("wall", &case.pairs.wall),
+    ] {
+        for a in 0..n {
+            for b in 0..n {
+                if kind == "particle" && b < a {
+                    continue;
+                }
+                let Some(p) = &table[a * n + b] else { continue };
+                let (kn, kt, en, et) = p.linear.map_or((None, None, None, None), |l| {
+                    (Some(l.k_n), Some(l.k_t), Some(l.eta_n), Some(l.eta_t))
+                });
+                let (es, gs, beta) = p.hertz.map_or((None, None, None), |h| {
+                    (Some(h.e_star), Some(h.g_star), Some(h.beta))
+                });
+                pairs.push(vec![
+                    format!("{} – {}", case.materials[a].name, case.materials[b].name),
+                    kind.to_string(),
+                    number(kn),
+                    number(kt),
+                    number(en),
+                    number(et),
+                    number(es),
+                    number(gs),
+                    number(beta),
+                    number(Some(p.mu)),
+                    number(p.restitution),
+                ]);
+            }
+        }
+    }
+    let liggghts = crate::engine::liggghts::deck::generate(case)
+        .map(|d| {
+            let text = String::from_utf8_lossy(&d.files[0].1).to_string();
+            let lines: Vec<&str> = text
+                .lines()
+                .filter(|l| {
+                    let l = l.trim_start();
+                    l.starts_with("pair_style")
+                        || l.starts_with("timestep")
+                        || l.starts_with("neighbor")
+                        || (l.starts_with("fix") && l.contains("property/global"))
+                        || (l.starts_with("fix") && l.contains("wall/gran"))
+                })
+                .collect();
+            lines.join("\n")
+        })
+        .map_err(|e| e.to_string());
+    let (yade, yade_notes) = match crate::engine::yade::script::generate(case) {
+        Ok(sc) => {
+            let materials = sc
+                .files
+                .iter()
+                .find(|(n, _)| n == crate::engine::yade::script::DATA)
+                .and_then(|(_, b)| serde_json::from_slice::<serde_json::Value>(b).ok())
+                .as_ref()
+                .and_then(|d| d.get("materials"))
+                .map(|m| serde_json::to_string_pretty(m).unwrap_or_default())
+                .unwrap_or_else(|| "(no materials in case.json)".into());
+            let notes = sc.caveats.iter().chain(&sc.not_comparable).cloned();
+            (Ok(materials), notes.collect())
+        }
+        Err(e) => (Err(e.to_string()), Vec::new()),
+    };
+    Told {
+        step,
+        contact,
+        pairs,
+        liggghts,
+        yade,
+        yade_notes,
+    }
+}
+
+/// Markdown table cell: no pipes or line breaks from messages.
+pub fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The block as Markdown.
+pub fn markdown(t: &Told) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}. The case's contact options:\n\n```toml\n{}```\n",
+        t.step, t.contact
+    );
+    s.push_str(&super::report::markdown_table(&PAIR_COLUMNS, &t.pairs));
+    match &t.liggghts {
+        Ok(lines) => {
+            let _ = writeln!(s, "\nLIGGGHTS was told:\n\n```\n{lines}\n```");
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nLIGGGHTS: not comparable — {}", cell(e));
+        }
+    }
+    match &t.yade {
+        Ok(materials) => {
+            let _ = writeln!(
+                s,
+                "\nYADE was told ({YADE_NOTE}):\n\n```json\n{materials}\n```"
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nYADE: not comparable — {}", cell(e));
+        }
+    }
+    for n in &t.yade_notes {
+        let _ = writeln!(s, "\n- YADE: {}", cell(n));
+    }
+    s
+}
