@@ -4,5 +4,6 @@
 
 pub mod liggghts;
 pub mod native;
+pub mod outputs;
 pub mod process;
 pub mod yade;

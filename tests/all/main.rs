@@ -16,6 +16,7 @@ mod chung_ooi;
 mod concurrency;
 mod determinism;
 mod energy;
+mod engine_run_folders;
 mod external_faults;
 mod fuzz_readers;
 mod gas_k_epsilon;

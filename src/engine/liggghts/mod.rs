@@ -86,6 +86,8 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
             crate::engine::process::tail(&log, 20)
         ))
     })?;
+    // The same series, snapshots and VTK files as a native run folder, from what was read.
+    crate::engine::outputs::write_trajectory(&case, folder, &traj)?;
     Ok((traj, finished))
 }
 

@@ -10,14 +10,14 @@ use std::path::{Path, PathBuf};
 
 use super::sim::Simulation;
 use crate::case::Case;
+use crate::engine::outputs::{
+    energy_row, probe_row, wall_columns, write_wall_surfaces, Snapshots, ENERGY_COLUMNS,
+    PROBE_COLUMNS,
+};
 use crate::error::{Error, Result};
-use crate::geometry::stl::write_stl_ascii;
-use crate::geometry::walls::{case_spread, particle_spread};
-use crate::io::atomic::write_atomic;
 use crate::io::checkpoint::{Checkpoint, SeriesProgress};
 use crate::io::series::SeriesWriter;
-use crate::io::snapshot::{read_snapshot, write_snapshot};
-use crate::io::vtk::{write_particles_vtu, write_pvd, write_triangles_vtu};
+use crate::io::snapshot::read_snapshot;
 use crate::physics::conversions::sphere_mass;
 use crate::run_folder::RunFolder;
 use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
@@ -30,8 +30,7 @@ pub struct Recorder<'a> {
     folder: &'a RunFolder,
     series_every: u64,
     snapshot_every: Option<u64>,
-    vtk: bool,
-    hdf5: bool,
+    snapshots: Snapshots,
     energy: SeriesWriter,
     walls: Option<SeriesWriter>,
     probes: Option<SeriesWriter>,
@@ -39,27 +38,12 @@ pub struct Recorder<'a> {
     probe_index: Vec<usize>,
     index_builds: u64,
     traj: Trajectory,
-    pvd: Vec<(f64, String)>,
-    walls_pvd: Vec<(f64, String)>,
     last_snapshot: Option<u64>,
 }
 
 fn io(path: PathBuf) -> impl Fn(std::io::Error) -> Error {
     move |e| Error::io(&path, e)
 }
-
-const ENERGY_COLUMNS: [&str; 7] = [
-    "time",
-    "kinetic_translational",
-    "kinetic_rotational",
-    "potential_gravity",
-    "particle_contacts",
-    "wall_contacts",
-    "dissipation",
-];
-const PROBE_COLUMNS: [&str; 14] = [
-    "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz",
-];
 
 /// Where a series file comes from: a new file, or the partial file of a checkpointed run.
 fn open_series(
@@ -142,13 +126,7 @@ impl<'a> Recorder<'a> {
         // over the settled packing, which only the stopped run had).
         if resume.is_none() {
             folder.write("case.toml", case.source.as_bytes())?;
-            // Walls in their starting position, as STL (the body frame every engine receives).
-            for w in &case.walls {
-                let (centre, extent) = case_spread(case);
-                let tris = w.surface_triangles(0.0, &centre, extent);
-                let p = folder.path(&format!("walls/{}.stl", w.name))?;
-                write_atomic(&p, |f| write_stl_ascii(f, &w.name, &tris)).map_err(io(p))?;
-            }
+            write_wall_surfaces(case, folder)?;
         }
         let every = |interval: f64| ((interval / case.dt).round() as u64).max(1);
         let series_every = every(case.file.output.series_interval);
@@ -164,12 +142,7 @@ impl<'a> Recorder<'a> {
         let (walls, wall_rows) = if case.walls.is_empty() {
             (None, Vec::new())
         } else {
-            let mut cols = vec!["time".to_string()];
-            for w in &case.walls {
-                for c in ["fx", "fy", "fz", "tx", "ty", "tz"] {
-                    cols.push(format!("{}_{c}", w.name));
-                }
-            }
+            let cols = wall_columns(case.walls.iter().map(|w| w.name.as_str()));
             let cols: Vec<&str> = cols.iter().map(String::as_str).collect();
             let (w, rows) = open_series(folder, "series/walls.csv", "walls", &cols, resume)?;
             (Some(w), rows)
@@ -253,27 +226,20 @@ impl<'a> Recorder<'a> {
                 force: triple(&r[11..]),
             });
         }
-        let vtk = case.file.output.vtk;
         let mut frames = Vec::new();
-        let (mut pvd, mut walls_pvd) = (Vec::new(), Vec::new());
+        let mut snapshots = Snapshots::new(case);
         for &(step, time) in resume.map_or(&[][..], |c| &c.snapshots[..]) {
             let p = folder.dir.join(format!("snapshots/snap_{step:09}.h5"));
             frames.push(read_snapshot(&p).map_err(|e| {
                 Error::Run(format!("cannot read back the snapshot of step {step}: {e}"))
             })?);
-            if vtk {
-                pvd.push((time, format!("particles_{step:09}.vtu")));
-                if !case.walls.is_empty() {
-                    walls_pvd.push((time, format!("walls_{step:09}.vtu")));
-                }
-            }
+            snapshots.written_before(step, time, !case.walls.is_empty());
         }
         Ok(Recorder {
             folder,
             series_every,
             snapshot_every,
-            vtk,
-            hdf5: case.file.output.hdf5,
+            snapshots,
             energy,
             walls,
             probes,
@@ -289,8 +255,6 @@ impl<'a> Recorder<'a> {
                 last: frames.last().cloned(),
                 frames,
             },
-            pvd,
-            walls_pvd,
             last_snapshot: resume.and_then(|c| c.snapshots.last()).map(|s| s.0),
         })
     }
@@ -368,15 +332,7 @@ impl<'a> Recorder<'a> {
             dissipation: sim.dissipation,
         };
         self.energy
-            .row(&[
-                row.time,
-                row.kinetic,
-                row.rotational,
-                row.potential,
-                row.particle_contacts as f64,
-                row.wall_contacts as f64,
-                row.dissipation.unwrap_or(f64::NAN),
-            ])
+            .row(&energy_row(&row))
             .map_err(|e| Error::Run(format!("writing series/energy.csv: {e}")))?;
         self.traj.series.push(row);
         if let Some(w) = &mut self.walls {
@@ -414,11 +370,7 @@ impl<'a> Recorder<'a> {
                     spin: p.omega[i],
                     force: p.force[i],
                 };
-                let mut vals = vec![sim.time, p.id[i] as f64];
-                for v in [s.position, s.velocity, s.spin, s.force] {
-                    vals.extend_from_slice(&v);
-                }
-                pw.row(&vals)
+                pw.row(&probe_row(p.id[i], &s))
                     .map_err(|e| Error::Run(format!("writing series/probes.csv: {e}")))?;
                 self.traj.probes[k].samples.push(s);
             }
@@ -428,39 +380,7 @@ impl<'a> Recorder<'a> {
 
     fn snapshot(&mut self, sim: &Simulation) -> Result<()> {
         let frame = sim.particles.frame(sim.step, sim.time);
-        let name = format!("{:09}", sim.step);
-        if self.hdf5 {
-            let p = self.folder.path(&format!("snapshots/snap_{name}.h5"))?;
-            write_snapshot(&p, &frame).map_err(|e| Error::Run(e.to_string()))?;
-        }
-        if self.vtk {
-            let rel = format!("particles_{name}.vtu");
-            let p = self.folder.path(&format!("vtk/{rel}"))?;
-            write_particles_vtu(&p, &frame).map_err(io(p))?;
-            self.pvd.push((sim.time, rel));
-            if !sim.walls.is_empty() {
-                let (centre, extent) = particle_spread(
-                    frame
-                        .position
-                        .iter()
-                        .copied()
-                        .zip(frame.radius.iter().copied()),
-                );
-                let mut vertices = Vec::new();
-                let mut triangles = Vec::new();
-                for w in &sim.walls {
-                    for t in w.surface_triangles(sim.time, &centre, extent) {
-                        let base = vertices.len() as u32;
-                        vertices.extend(t.iter().map(|v| [v.x, v.y, v.z]));
-                        triangles.push([base, base + 1, base + 2]);
-                    }
-                }
-                let rel = format!("walls_{name}.vtu");
-                let p = self.folder.path(&format!("vtk/{rel}"))?;
-                write_triangles_vtu(&p, &vertices, &triangles).map_err(io(p))?;
-                self.walls_pvd.push((sim.time, rel));
-            }
-        }
+        self.snapshots.write(self.folder, &frame, &sim.walls)?;
         self.traj.frames.push(frame.clone());
         self.traj.last = Some(frame);
         Ok(())
@@ -479,14 +399,7 @@ impl<'a> Recorder<'a> {
             p.finish()
                 .map_err(|e| Error::Run(format!("series/probes.csv: {e}")))?;
         }
-        if self.vtk {
-            let p = self.folder.path("vtk/particles.pvd")?;
-            write_pvd(&p, &self.pvd).map_err(io(p))?;
-            if !self.walls_pvd.is_empty() {
-                let p = self.folder.path("vtk/walls.pvd")?;
-                write_pvd(&p, &self.walls_pvd).map_err(io(p))?;
-            }
-        }
+        self.snapshots.finish(self.folder)?;
         let mut traj = self.traj;
         if traj.last.is_none() {
             traj.last = Some(sim.particles.frame(sim.step, sim.time));

@@ -120,6 +120,8 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
             crate::engine::process::tail(&log, 20)
         ))
     })?;
+    // The same series, snapshots and VTK files as a native run folder, from what was read.
+    crate::engine::outputs::write_trajectory(&case, folder, &traj)?;
     let mut not_comparable = s.not_comparable;
     // Measured, not predicted: whatever the geometry, a run in which YADE touched one surface
     // twice is not scored.
