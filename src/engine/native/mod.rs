@@ -173,7 +173,7 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
     } else {
         0.0
     };
-    let mut progress = Progress::new("settle", steps);
+    let mut progress = Progress::new("settle", steps, folder);
     let mut settled = false;
     let mut tops = Vec::new();
     let name = "last_good_settle";
@@ -531,7 +531,7 @@ fn run_in_pool(
             checkpoint_dir(&folder.dir).display()
         ))
     ));
-    let mut progress = Progress::new("run", case.steps);
+    let mut progress = Progress::new("run", case.steps, folder);
     progress.set(first);
     for k in first..case.steps {
         sim.step();
