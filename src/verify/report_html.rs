@@ -355,7 +355,9 @@ pub fn write_html(
                         .iter()
                         .map(|(eng, secs)| format!("{eng} {secs:.1} s"))
                         .collect();
-                    (None, vec![label, t.join(", ")])
+                    // Classed so that a comparison of two reports can leave wall-clock
+                    // times out.
+                    (Some("wall-clock"), vec![label, t.join(", ")])
                 })
                 .collect();
             s.push_str("<p>Run times (wall clock):</p>\n");

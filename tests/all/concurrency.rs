@@ -20,8 +20,8 @@ fn ok(out: &Output) {
 }
 
 /// Every file under `dir` (relative path, bytes), without the ones that hold wall-clock
-/// times: each metrics.json is read as JSON without its `run` entry, run.log and the report's
-/// run-time line are left out.
+/// times: each metrics.json is read as JSON without its `run` entry, run.log and the reports'
+/// run-time lines are left out.
 fn contents(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     fn walk(root: &Path, at: &Path, out: &mut Vec<(PathBuf, Vec<u8>)>) {
         for e in std::fs::read_dir(at).unwrap() {
@@ -35,16 +35,17 @@ fn contents(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
                     serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
                 m.as_object_mut().unwrap().remove("run");
                 out.push((rel, m.to_string().into_bytes()));
-            } else if name == "report.md" {
+            } else if name == "report.md" || name == "report.html" {
+                // The wall times (the totals line's "…; T s in all.", the "Run times" line of
+                // report.md and the rows classed wall-clock in report.html) differ between
+                // any two runs; everything else must not.
                 let text = std::fs::read_to_string(&p).unwrap();
-                // The wall times (the totals line's "(N comparisons, T s)" and "Run times:")
-                // differ between any two runs; everything else must not.
                 let kept: Vec<&str> = text
                     .lines()
-                    .filter(|l| !l.starts_with("Run times:"))
-                    .map(|l| match l.find(" comparisons, ") {
-                        Some(k) if l.starts_with("**") => &l[..k],
-                        _ => l,
+                    .filter(|l| {
+                        !l.starts_with("Run times")
+                            && !l.contains(" s in all.")
+                            && !l.contains("class=\"wall-clock\"")
                     })
                     .collect();
                 out.push((rel, kept.join("\n").into_bytes()));
