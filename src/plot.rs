@@ -202,8 +202,12 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 fn tick(v: f64, span: f64) -> String {
     // Plotters puts up to about a dozen labels on an axis: resolve a twentieth of the span.
     let step = span / 20.0;
-    if v == 0.0 || !(step.is_finite() && step > 0.0) {
+    if !(step.is_finite() && step > 0.0) {
         return format!("{v}");
+    }
+    // Plotters' tick at zero may carry rounding (-2e-22 on a span of 3e-6).
+    if v.abs() < 1e-9 * step {
+        return "0".to_string();
     }
     let magnitude = v.abs().max(step);
     if step < 1e-4 || magnitude >= 1e5 {
@@ -397,6 +401,7 @@ mod tests {
     fn ticks_resolve_the_span() {
         assert_eq!(tick(1.0e-5, 2.5e-5), "1.0e-5");
         assert_eq!(tick(0.0, 2.5e-5), "0");
+        assert_eq!(tick(-2.1e-22, 3.0e-6), "0");
         assert_eq!(tick(1.27e-3, 1.3e-4), "1.270e-3");
         assert_eq!(tick(0.25, 0.65), "0.25");
         assert_eq!(tick(150.0, 100.0), "150");
