@@ -22,7 +22,7 @@ fn root() -> &'static Path {
 /// (it always clips), the shared facet edge, and its bulk runs, in which it measurably gives
 /// spheres doubled contacts on the meshes' shared edges and vertices.
 const EXPECTED: [(&str, usize, usize); 3] =
-    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 14)];
+    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 12)];
 
 #[test]
 fn quick_suite_passes_in_every_engine() {
