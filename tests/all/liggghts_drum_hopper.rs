@@ -211,7 +211,6 @@ fn liggghts_rotating_drum_runs_from_the_native_packing() {
             "[[wall]]\nname = \"drum\"\nmaterial = \"steel\"\nshape = {{ type = \"mesh\", file = \"drum.stl\" }}\n{motion}"
         )
     };
-    let particles = |src: &str| format!("[[particles]]\nmaterial = \"glass\"\n{src}");
     let fill = header("drum_fill", 0.4)
         + &particles(&format!(
             "kind = \"insert\"\ncount = 250\nseed = 7\nradius = {{ distribution = \"constant\", value = 0.002 }}\n\
@@ -260,15 +259,19 @@ fn liggghts_rotating_drum_runs_from_the_native_packing() {
     );
 }
 
-#[test]
-fn liggghts_hopper_discharges_from_the_native_packing() {
-    if !liggghts_common::liggghts_or_skip() {
-        return;
-    }
-    let particles = |src: &str| format!("[[particles]]\nmaterial = \"glass\"\n{src}");
-    let mesh_wall = |file: &str| {
-        format!("[[wall]]\nname = \"hopper\"\nmaterial = \"steel\"\nshape = {{ type = \"mesh\", file = \"{file}\" }}\n")
-    };
+/// The hopper's particles as a case section.
+fn particles(src: &str) -> String {
+    format!("[[particles]]\nmaterial = \"glass\"\n{src}")
+}
+
+/// The hopper's mesh wall from `file`.
+fn mesh_wall(file: &str) -> String {
+    format!("[[wall]]\nname = \"hopper\"\nmaterial = \"steel\"\nshape = {{ type = \"mesh\", file = \"{file}\" }}\n")
+}
+
+/// 250 spheres settled natively in the hopper's sides on a closed floor (a plane in the filling
+/// case): packing.csv's bytes.
+fn hopper_packing() -> Vec<u8> {
     let fill = header("hopper_fill", 0.4)
         + &particles(&format!(
             "kind = \"insert\"\ncount = 250\nseed = 11\nradius = {{ distribution = \"constant\", value = 0.002 }}\n\
@@ -277,7 +280,15 @@ fn liggghts_hopper_discharges_from_the_native_packing() {
         + &mesh_wall("sides.stl")
         + "[[wall]]\nname = \"plug\"\nmaterial = \"steel\"\n\
            shape = { type = \"plane\", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n";
-    let packing = settle(&fill, &[("sides.stl", hopper_mesh(false))]);
+    settle(&fill, &[("sides.stl", hopper_mesh(false))])
+}
+
+#[test]
+fn liggghts_hopper_discharges_from_the_native_packing() {
+    if !liggghts_common::liggghts_or_skip() {
+        return;
+    }
+    let packing = hopper_packing();
     let run = header("hopper", 0.12)
         + &particles("kind = \"file\"\npath = \"packing.csv\"\n")
         + &mesh_wall("hopper.stl");
@@ -328,19 +339,7 @@ fn liggghts_follows_a_settled_bed_particle_by_particle() {
     if !liggghts_common::liggghts_or_skip() {
         return;
     }
-    let particles = |src: &str| format!("[[particles]]\nmaterial = \"glass\"\n{src}");
-    let mesh_wall = |file: &str| {
-        format!("[[wall]]\nname = \"hopper\"\nmaterial = \"steel\"\nshape = {{ type = \"mesh\", file = \"{file}\" }}\n")
-    };
-    let fill = header("hopper_fill", 0.4)
-        + &particles(&format!(
-            "kind = \"insert\"\ncount = 250\nseed = 11\nradius = {{ distribution = \"constant\", value = 0.002 }}\n\
-             region = {{ shape = \"box\", min = [-0.027, -0.027, 0.003], max = [0.027, 0.027, 0.03] }}\n{SETTLE}"
-        ))
-        + &mesh_wall("sides.stl")
-        + "[[wall]]\nname = \"plug\"\nmaterial = \"steel\"\n\
-           shape = { type = \"plane\", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n";
-    let packing = settle(&fill, &[("sides.stl", hopper_mesh(false))]);
+    let packing = hopper_packing();
     let run = common::edit(
         &(header("hopper_follow", 5.0e-3)
             + &particles("kind = \"file\"\npath = \"packing.csv\"\n")
