@@ -91,21 +91,6 @@ pub fn snapshot_every(snapshot_interval: f64, dt: f64) -> Option<u64> {
     (snapshot_interval > 0.0).then(|| ((snapshot_interval / dt).round() as u64).max(1))
 }
 
-/// Keeps the frames an external engine dumped (at its series rate) only at the native
-/// snapshot steps — every `every` steps, or the first alone without — and the last: every
-/// engine's metrics then average the same instants (a mill profile over 1,436 dumped frames
-/// against native's 143 snapshots would weigh a different sample of the same flow).
-pub fn keep_snapshot_frames(frames: &mut Vec<Frame>, every: Option<u64>) {
-    let last = frames.last().map(|f| f.step);
-    frames.retain(|f| {
-        Some(f.step) == last
-            || match every {
-                Some(k) => f.step.is_multiple_of(k),
-                None => f.step == 0,
-            }
-    });
-}
-
 impl Trajectory {
     /// The probe of a particle id.
     pub fn probe(&self, id: u64) -> Option<&Probe> {

@@ -203,8 +203,8 @@ fn write_series(folder: &RunFolder, rel: &str, columns: &[&str], rows: &[Vec<f64
 }
 
 /// The run folder's common files from an external engine's trajectory: the walls' STL, the
-/// series at the rows the engine reported, and a snapshot of every frame kept (the native
-/// snapshot steps: [`crate::trajectory::keep_snapshot_frames`]).
+/// series at the rows the engine reported, and a snapshot of every frame (the engines dump the
+/// particles at the native snapshot steps).
 pub fn write_trajectory(case: &Case, folder: &RunFolder, traj: &Trajectory) -> Result<()> {
     write_wall_surfaces(case, folder)?;
     let energy: Vec<Vec<f64>> = traj.series.iter().map(|r| energy_row(r).to_vec()).collect();

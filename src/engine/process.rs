@@ -9,11 +9,16 @@
 //!
 //! The price of a group of its own: a Ctrl-C typed at demx's terminal reaches demx, not the
 //! external code, so demx stops and the external code runs on to its end or its limit.
+//!
+//! While the code runs, a [`Heartbeat`] reads the last step it logged and says how far it got,
+//! so a run of minutes is never silent.
 
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus};
 use std::time::{Duration, Instant};
+
+use crate::run_folder::RunFolder;
 
 /// How long a process group has between SIGTERM and SIGKILL.
 const GRACE: Duration = Duration::from_secs(2);
@@ -35,19 +40,85 @@ pub fn spawn(cmd: &mut Command) -> std::io::Result<Child> {
     cmd.process_group(0).spawn()
 }
 
+/// How often a [`Heartbeat`] speaks while an external code runs.
+pub const BEAT: Duration = Duration::from_secs(20);
+
+/// The progress of an external run: every `every` ([`BEAT`] in the runners), the last step the code wrote to its log,
+/// the case's step count and the time elapsed, as a line of the run folder's `run.log` and (unless
+/// `DEMX_QUIET` is set) of standard error. The line names the run folder, so that the runs
+/// `demx verify` has going side by side can be told apart.
+pub struct Heartbeat<'a> {
+    /// The code's name, as the line starts (`LIGGGHTS`, `YADE`).
+    pub engine: &'static str,
+    /// The code's log, read from its end.
+    pub log: PathBuf,
+    /// The step a line of the log reports, if it is a progress line.
+    pub step_of: fn(&str) -> Option<u64>,
+    /// The case's step count.
+    pub steps: u64,
+    /// The run folder (its `run.log` gets the lines).
+    pub folder: &'a RunFolder,
+    /// How often it speaks.
+    pub every: Duration,
+}
+
+impl Heartbeat<'_> {
+    /// The progress line after `elapsed`.
+    fn line(&self, elapsed: Duration) -> String {
+        let tail = tail(&self.log, 50);
+        let step = tail.lines().rev().find_map(self.step_of);
+        let at = match step {
+            Some(s) => format!(
+                "step {s} of {} ({:.0} %)",
+                self.steps,
+                100.0 * s as f64 / self.steps.max(1) as f64
+            ),
+            None => format!("starting ({} steps to run)", self.steps),
+        };
+        format!(
+            "{} in {}: {at}, {:.0} s elapsed",
+            self.engine,
+            self.folder.dir.display(),
+            elapsed.as_secs_f64()
+        )
+    }
+
+    fn beat(&self, elapsed: Duration) {
+        let line = self.line(elapsed);
+        self.folder.note(&line);
+        if std::env::var_os("DEMX_QUIET").is_none() {
+            eprintln!("{line}");
+        }
+    }
+}
+
 /// Waits for `child` (started by [`spawn`]) for at most `limit` from `start`; past it, stops the
 /// child's whole process group and reaps the child. Whatever else of the group is left when the
 /// child exits (a rank or a background job it did not wait for) is killed: nothing the external
-/// code started outlives its run.
-pub fn wait(child: &mut Child, start: Instant, limit: Duration) -> std::io::Result<Ended> {
+/// code started outlives its run. `heartbeat`, if any, speaks meanwhile.
+pub fn wait(
+    child: &mut Child,
+    start: Instant,
+    limit: Duration,
+    heartbeat: Option<&Heartbeat>,
+) -> std::io::Result<Ended> {
+    let every = heartbeat.map_or(Duration::MAX, |h| h.every);
+    let mut next_beat = every;
     loop {
         if let Some(s) = child.try_wait()? {
             signal_group(child.id() as libc::pid_t, libc::SIGKILL);
             return Ok(Ended::Exited(s));
         }
-        if start.elapsed() > limit {
+        let elapsed = start.elapsed();
+        if elapsed > limit {
             stop_group(child)?;
             return Ok(Ended::TimedOut);
+        }
+        if elapsed >= next_beat {
+            if let Some(h) = heartbeat {
+                h.beat(elapsed);
+            }
+            next_beat = elapsed.saturating_add(every);
         }
         std::thread::sleep(POLL);
     }
@@ -158,5 +229,54 @@ pub fn remove_stale(path: &Path) -> crate::error::Result<()> {
     match std::fs::remove_file(path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(crate::error::Error::io(path, e)),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stand-in code that logs two thermo lines a while apart: the heartbeat reports the
+    /// last step logged before each beat, in run.log.
+    #[test]
+    fn the_heartbeat_reports_the_last_step_logged() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::create(&dir.path().join("run"), true).unwrap();
+        let log = dir.path().join("code.log");
+        let out = std::fs::File::create(&log).unwrap();
+        let mut cmd = Command::new("sh");
+        cmd.arg("-c")
+            .arg("echo '   100   5   0.5'; sleep 0.6; echo '   700   5   0.25'; sleep 0.6")
+            .stdout(out);
+        let mut child = spawn(&mut cmd).unwrap();
+        let heartbeat = Heartbeat {
+            engine: "LIGGGHTS",
+            log,
+            step_of: crate::engine::liggghts::runner::step_of,
+            steps: 1000,
+            folder: &folder,
+            every: Duration::from_millis(400),
+        };
+        let ended = wait(&mut child, Instant::now(), GRACE * 5, Some(&heartbeat)).unwrap();
+        assert!(matches!(ended, Ended::Exited(s) if s.success()));
+        drop(folder);
+        let run_log = std::fs::read_to_string(dir.path().join("run/run.log")).unwrap();
+        let beats: Vec<&str> = run_log
+            .lines()
+            .filter(|l| l.starts_with("LIGGGHTS in "))
+            .collect();
+        assert!(beats.len() >= 2, "{run_log}");
+        assert!(
+            beats[0].contains(": step 100 of 1000 (10 %), "),
+            "{}",
+            beats[0]
+        );
+        assert!(
+            beats
+                .last()
+                .unwrap()
+                .contains(": step 700 of 1000 (70 %), "),
+            "{run_log}"
+        );
     }
 }

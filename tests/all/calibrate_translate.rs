@@ -475,7 +475,11 @@ fn acceptance(law: LawKind) {
     for c in &checks {
         match &c.status {
             confirm::Status::Pass => ran += 1,
-            confirm::Status::Skipped(why) => eprintln!("SKIPPED: {} {}: {why}", c.engine, c.pair),
+            confirm::Status::Skipped(why) => {
+                // A missing engine: a failure where CI requires every engine.
+                crate::common::engine_missing(&c.engine);
+                eprintln!("SKIPPED: {} {}: {why}", c.engine, c.pair);
+            }
             other => panic!("{} {} {}: {other:?}", c.law, c.pair, c.engine),
         }
     }

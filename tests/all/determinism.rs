@@ -6,7 +6,12 @@
 //! The pair pass has two kernels with the same arithmetic (src/engine/native/pair_pass.rs): a
 //! step that records the dissipation computes each contact alone, the others four side by
 //! side. Recording every step or only every 250th must then give the same snapshots, bit for
-//! bit, for the linear law and for Hertz.
+//! bit, for the linear law and for Hertz, over 1,000 steps from the settled bed.
+//!
+//! The bed is settled twice (on 1 and on 2 threads); the kernel runs start from the 2-thread
+//! run's packing rather than settling again.
+
+use std::sync::OnceLock;
 
 use crate::common;
 
@@ -91,12 +96,37 @@ fn bits(v: &[[f64; 3]]) -> Vec<u64> {
     v.iter().flat_map(|x| x.map(f64::to_bits)).collect()
 }
 
+/// The bed settled and run on 2 threads, shared by the tests.
+fn on_two_threads() -> &'static common::Run {
+    static RUN: OnceLock<common::Run> = OnceLock::new();
+    RUN.get_or_init(|| common::run_toml(&bed(1000), 2))
+}
+
+/// The settling block of [`bed`].
+const INSERTED: &str = r#"kind = "insert"
+material = "glass"
+count = 2000
+seed = 2024
+radius = { distribution = "uniform", min = 0.0018, max = 0.0022 }
+region = { shape = "box", min = [0.0, 0.0, 0.0], max = [0.04, 0.04, 0.2] }
+velocity = [0.0, 0.0, -1.0]
+settle = { kinetic_energy_per_particle = 1.0e-9, max_time = 0.25 }"#;
+
+/// A case that starts from the shared run's settled packing (`packing.csv`) instead.
+fn from_packing(toml: &str) -> String {
+    common::edit(
+        toml,
+        INSERTED,
+        "kind = \"file\"\nmaterial = \"glass\"\npath = \"packing.csv\"",
+    )
+}
+
 #[test]
 fn one_and_two_threads_give_bitwise_identical_snapshots() {
     let toml = bed(1000);
     let a = common::run_toml(&toml, 1);
-    let b = common::run_toml(&toml, 2);
-    let (fa, fb) = (last(&a), last(&b));
+    let b = on_two_threads();
+    let (fa, fb) = (last(&a), last(b));
     assert_eq!(fa.len(), 2000);
     assert_eq!(fa.id, fb.id);
     assert_eq!(
@@ -139,15 +169,18 @@ fn hertz_bed(steps: u64) -> String {
 
 #[test]
 fn single_and_batched_contacts_give_bitwise_identical_snapshots() {
+    let packing = std::fs::read(on_two_threads().dir.path().join("run/packing.csv")).unwrap();
+    let files = [("packing.csv", packing)];
     for (law, toml) in [("linear", bed(1000)), ("hertz", hertz_bed(1000))] {
+        let toml = from_packing(&toml);
         // Every step records (and so measures the dissipation) against every 250th.
         let every = common::edit(
             &toml,
             "series_interval = 1.0e-3",
             "series_interval = 4.0e-6",
         );
-        let a = common::run_toml(&toml, 2);
-        let b = common::run_toml(&every, 2);
+        let a = common::run_toml_with(&toml, 2, &files);
+        let b = common::run_toml_with(&every, 2, &files);
         let (fa, fb) = (last(&a), last(&b));
         assert_eq!(fa.len(), 2000);
         assert_eq!(fa.id, fb.id, "{law}");

@@ -120,19 +120,25 @@ impl World {
         wrote
     }
 
-    /// LIGGGHTS dumps for `fault`: the probe dump and the particle dump, one frame of the one
-    /// sphere per recorded step.
+    /// LIGGGHTS outputs for `fault`: the probe dump (every series step), the loads (every
+    /// series step but 0) and the particle dump (every snapshot step), the one sphere at rest.
     fn liggghts_outputs(&self, fault: Fault) -> Vec<(String, String)> {
         let layout = liggghts::deck::generate(&self.case).unwrap().layout;
-        let every = layout.series_every;
-        let last = liggghts::reader::last_dump_step(self.case.steps, every);
-        let steps: Vec<u64> = (0..=last).step_by(every as usize).collect();
+        assert!(!layout.last_dump, "the fixture writes no last-step dump");
+        let at = |every: u64| -> Vec<u64> {
+            let last = liggghts::reader::last_dump_step(self.case.steps, every);
+            (0..=last).step_by(every as usize).collect()
+        };
+        let steps = at(layout.series_every);
+        let snapshots = at(layout.particle_every);
         let frame = |step: u64, cols: &str, row: &str| {
             format!(
                 "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n\
                  -1 1\n-1 1\n-1 1\nITEM: ATOMS {cols}\n{row}\n"
             )
         };
+        let zeros = " 0".repeat(9 * self.case.walls.len() + 4);
+        let loads: String = steps[1..].iter().map(|s| format!("{s}{zeros}\n")).collect();
         let probe_cols = "id x y z vx vy vz omegax omegay omegaz fx fy fz";
         let probes: String = steps
             .iter()
@@ -140,10 +146,10 @@ impl World {
             .collect();
         let cols = "id type radius x y z vx vy vz omegax omegay omegaz";
         let good = "1 1 0.005 0 0 0.0051 0 0 -1 0 0 0";
-        let mut particles: String = steps.iter().map(|&s| frame(s, cols, good)).collect();
+        let mut particles: String = snapshots.iter().map(|&s| frame(s, cols, good)).collect();
         match fault {
             Fault::Truncated => {
-                particles = steps[..2].iter().map(|&s| frame(s, cols, good)).collect();
+                particles = frame(0, cols, good);
             }
             Fault::CutMidway => {
                 // The last frame's header without its atom row.
@@ -163,7 +169,10 @@ impl World {
             }
             _ => unreachable!("{fault:?} writes no output"),
         }
-        let mut out = vec![(liggghts::deck::PARTICLE_DUMP.to_string(), particles)];
+        let mut out = vec![
+            (liggghts::deck::PARTICLE_DUMP.to_string(), particles),
+            (liggghts::deck::LOADS.to_string(), loads),
+        ];
         if !layout.probe_ids.is_empty() {
             out.push((liggghts::deck::PROBE_DUMP.to_string(), probes));
         }
@@ -173,41 +182,45 @@ impl World {
     /// YADE's CSV files for `fault` (and the completion file, but for `NoDone`).
     fn yade_outputs(&self, fault: Fault) -> Vec<(String, String)> {
         let layout = yade::script::generate(&self.case).unwrap().layout;
-        let every = layout.series_every;
-        let mut steps: Vec<u64> = (0..=self.case.steps).step_by(every as usize).collect();
-        if steps.last() != Some(&self.case.steps) {
-            steps.push(self.case.steps);
-        }
-        let table = |header: &str, row: &dyn Fn(u64) -> String, upto: usize| {
+        let at = |every: u64| -> Vec<u64> {
+            let mut steps: Vec<u64> = (0..=self.case.steps).step_by(every as usize).collect();
+            if steps.last() != Some(&self.case.steps) {
+                steps.push(self.case.steps);
+            }
+            steps
+        };
+        let (steps, snapshots) = (at(layout.series_every), at(layout.snapshot_every));
+        let table = |header: &str, row: &dyn Fn(u64) -> String, steps: &[u64]| {
             let mut s = format!("{header}\n");
-            for &k in &steps[..upto] {
+            for &k in steps {
                 s += &row(k);
                 s += "\n";
             }
             s
         };
-        let n = steps.len();
         let good = "1,0,0.005,0.0,0.0,0.0051,0.0,0.0,-1.0,0.0,0.0,0.0";
         let probes = table(
             "step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz",
             &|k| format!("{k},1,0.0,0.0,0.0051,0.0,0.0,-1.0,0.0,0.0,0.0,0.0,0.0,0.0"),
-            n,
+            &steps,
         );
         let header = "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz";
-        let mut particles = table(header, &|k| format!("{k},{good}"), n);
+        let mut particles = table(header, &|k| format!("{k},{good}"), &snapshots);
         let contacts = table(
-            "step,particle_contacts,wall_contacts",
-            &|k| format!("{k},0,0"),
-            n,
+            "step,particle_contacts,wall_contacts,kinetic,rotational,potential",
+            &|k| format!("{k},0,0,0.0,0.0,0.0"),
+            &steps,
         );
         let walls = table(
             "step,wall,fx,fy,fz,tx,ty,tz,doubled",
             &|k| format!("{k},0,0.0,0.0,0.0,0.0,0.0,0.0,0"),
-            n,
+            &steps,
         );
         let last_row = |p: &str| p.trim_end().rfind('\n').unwrap() + 1;
         match fault {
-            Fault::Truncated => particles = table(header, &|k| format!("{k},{good}"), 2),
+            Fault::Truncated => {
+                particles = table(header, &|k| format!("{k},{good}"), &snapshots[..1]);
+            }
             Fault::CutMidway => {
                 let at = last_row(&particles);
                 particles.truncate(at + 12);
@@ -431,13 +444,13 @@ fn truncated_output_is_caught() {
         (
             "liggghts",
             Fault::Truncated,
-            "ends at step 1, before the run's last dump at step",
+            "ends at step 0, before the run's last dump at step",
         ),
         ("liggghts", Fault::CutMidway, "ends before an atom row"),
         (
             "yade",
             Fault::Truncated,
-            "ends at step 1, before the run's last step",
+            "ends at step 0, before the run's last step",
         ),
         ("yade", Fault::CutMidway, "values for 13 columns"),
         (
@@ -626,7 +639,7 @@ fn verify_fails_only_the_faulty_engines() {
         (
             Fault::Truncated,
             Fault::Garbage,
-            "ends at step 1",
+            "ends at step 0",
             "expected header",
         ),
     ] {

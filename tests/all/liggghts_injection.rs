@@ -110,7 +110,7 @@ fn a_mesh_path_with_liggghts_syntax_never_reaches_the_deck() {
     let run = tempfile::tempdir().unwrap();
     liggghts::generate(&case, run.path()).unwrap();
     liggghts::Runner::default()
-        .run(run.path(), deck::DECK)
+        .run(run.path(), deck::DECK, None)
         .unwrap();
     assert!(
         !run.path().join("INJECTED").exists(),
@@ -133,7 +133,7 @@ fn liggghts_reads_demx_comments_as_comments() {
     let text = format!("# {}\nprint DECK_END\n", deck::comment(EVIL));
     std::fs::write(run.path().join("in.test"), text).unwrap();
     liggghts::Runner::default()
-        .run(run.path(), "in.test")
+        .run(run.path(), "in.test", None)
         .unwrap();
     assert!(
         !run.path().join("INJECTED").exists(),
@@ -155,7 +155,7 @@ fn liggghts_reads_demx_comments_as_comments() {
         format!("# {EVIL}\nprint DECK_END\n"),
     )
     .unwrap();
-    let _ = liggghts::Runner::default().run(raw.path(), "in.test");
+    let _ = liggghts::Runner::default().run(raw.path(), "in.test", None);
     assert!(
         raw.path().join("INJECTED").exists(),
         "control: the raw text should have injected"
@@ -169,6 +169,6 @@ fn a_missing_binary_names_the_debian_package() {
         binary: "/nonexistent/liggghts".into(),
         ..Default::default()
     };
-    let e = r.run(run.path(), deck::DECK).unwrap_err().to_string();
+    let e = r.run(run.path(), deck::DECK, None).unwrap_err().to_string();
     assert!(e.contains("apt-get install liggghts"), "{e}");
 }

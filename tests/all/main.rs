@@ -39,6 +39,7 @@ mod liggghts_wall_loads;
 mod mesh_precision;
 mod mesh_scale;
 mod mill;
+mod readme_commands;
 mod restitution_linear;
 mod shapes;
 mod verify_quick;

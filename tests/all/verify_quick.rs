@@ -189,6 +189,7 @@ fn a_yade_translation_without_the_series_correction_fails_the_comparison() {
             dir.path(),
             demx::engine::yade::script::SCRIPT,
             demx::engine::yade::script::DONE,
+            None,
         )
         .expect("yade runs the broken script");
     let traj = demx::engine::yade::reader::read(&case, &script.layout, dir.path()).unwrap();

@@ -158,7 +158,7 @@ fn a_mesh_path_with_python_syntax_never_reaches_the_script() {
     let run = tempfile::tempdir().unwrap();
     yade::generate(&case, run.path()).unwrap();
     yade::Runner::default()
-        .run(run.path(), script::SCRIPT, script::DONE)
+        .run(run.path(), script::SCRIPT, script::DONE, None)
         .unwrap();
     assert!(!Path::new(PWNED).exists(), "an injected command ran");
     assert!(run.path().join(script::PROBES).exists());
@@ -172,7 +172,7 @@ fn a_missing_binary_names_the_debian_package() {
         ..Default::default()
     };
     let e = r
-        .run(run.path(), script::SCRIPT, script::DONE)
+        .run(run.path(), script::SCRIPT, script::DONE, None)
         .unwrap_err()
         .to_string();
     assert!(e.contains("apt-get install yade"), "{e}");
@@ -190,7 +190,7 @@ fn a_failing_script_reports_the_log_tail() {
     )
     .unwrap();
     let e = yade::Runner::default()
-        .run(run.path(), "bad.py", script::DONE)
+        .run(run.path(), "bad.py", script::DONE, None)
         .unwrap_err()
         .to_string();
     assert!(e.contains("demx-test-failure"), "{e}");

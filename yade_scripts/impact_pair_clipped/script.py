@@ -29,7 +29,8 @@
 # Leapfrog: YADE takes the initial velocity as v(−Δt/2); case.json holds v0 − g Δt/2 = v0 + (-0e0, -0e0, -0e0) m/s
 # so that v(+Δt/2) is velocity Verlet's (no contact force at t = 0).
 # Recording at step 0, every 1 steps (series_interval / dt = 0e0 / 2.0576225263240044e-7) and at the last step, by a PyRunner after the
-# InteractionLoop and before NewtonIntegrator: there O.iter = i, positions are x(i Δt) and the
+# InteractionLoop and before NewtonIntegrator; every particle at step 0, every 9720 steps and at the last step by a second one.
+# There O.iter = i, positions are x(i Δt) and the
 # forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes
 # v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.
 # (A PyRunner first in O.engines would see the previous step's forces.)
@@ -122,7 +123,7 @@ f_probes.write('step,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz\n')
 f_parts = open(out['particles'], 'w')
 f_parts.write('step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz\n')
 f_contacts = open(out['contacts'], 'w')
-f_contacts.write('step,particle_contacts,wall_contacts\n')
+f_contacts.write('step,particle_contacts,wall_contacts,kinetic,rotational,potential\n')
 f_walls = open(out['walls'], 'w')
 f_walls.write('step,wall,fx,fy,fz,tx,ty,tz,doubled\n')
 probe_bodies = [(pid, body[pid]) for pid in D['probes'] if pid in body]
@@ -141,14 +142,31 @@ def state_now(i):
 def row(vals):
     return ','.join(repr(float(x)) for x in vals)
 
-def demx_record():
+NOTE_EVERY = max(1, D['steps'] // 10)
+next_note = [0]
+
+def demx_snapshot():
     step = O.iter
-    for pid, i in probe_bodies:
-        p, v, w, f = state_now(i)
-        f_probes.write('%d,%d,%s\n' % (step, pid, row(list(p) + list(v) + list(w) + list(f))))
     for pid, mat, rad, i in sphere_rows:
         p, v, w, f = state_now(i)
         f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + list(p) + list(v) + list(w))))
+
+def demx_record():
+    step = O.iter
+    if step >= next_note[0]:
+        # Read by demx while the run goes on (its progress lines): flushed at once.
+        print('demx: step %d of %d' % (step, D['steps']), flush=True)
+        next_note[0] = step + NOTE_EVERY
+    for pid, i in probe_bodies:
+        p, v, w, f = state_now(i)
+        f_probes.write('%d,%d,%s\n' % (step, pid, row(list(p) + list(v) + list(w) + list(f))))
+    kinetic = rotational = potential = 0.0
+    for pid, mat, rad, i in sphere_rows:
+        p, v, w, f = state_now(i)
+        st = O.bodies[i].state
+        kinetic += 0.5 * st.mass * v.dot(v)
+        rotational += 0.5 * st.inertia[0] * w.dot(w)
+        potential -= st.mass * GRAVITY.dot(p)
     npp = nw = 0
     touching = {}  # (sphere, wall) -> unit normals from the contact points to the centre
     for I in O.interactions:
@@ -167,7 +185,7 @@ def demx_record():
     for (s, k), ns in touching.items():
         if any(ns[a].dot(ns[b]) > ONE_SURFACE for a in range(len(ns)) for b in range(a)):
             doubled[k] += 1
-    f_contacts.write('%d,%d,%d\n' % (step, npp, nw))
+    f_contacts.write('%d,%d,%d,%s\n' % (step, npp, nw, row([kinetic, rotational, potential])))
     for k, ids in enumerate(wall_ids):
         F = Vector3(0, 0, 0)
         T = Vector3(0, 0, 0)
@@ -184,6 +202,8 @@ O.engines = [
 ] + motion + [
     PyRunner(command='demx_record()', iterPeriod=D['series_every'], initRun=True,
              label='demx_recorder'),
+    PyRunner(command='demx_snapshot()', iterPeriod=D['snapshot_every'], initRun=True,
+             label='demx_snapshots'),
     NewtonIntegrator(damping=0.0, gravity=GRAVITY),
 ]
 
@@ -207,6 +227,7 @@ for step in sorted(removals):
     remove_walls(removals[step])
 run_to(D['steps'])
 demx_recorder.iterPeriod = 1
+demx_snapshots.iterPeriod = 1
 run_to(D['steps'] + 1)
 for f in (f_probes, f_parts, f_contacts, f_walls):
     f.close()

@@ -30,11 +30,16 @@ pub const DECK: &str = "in.liggghts";
 pub const DATA: &str = "data.liggghts";
 /// The probe dump (every `series_every` steps).
 pub const PROBE_DUMP: &str = "probes.dump";
-/// The dump of all particles (series and the last frame).
+/// The dump of all particles, at native's snapshot steps (every `particle_every` steps).
 pub const PARTICLE_DUMP: &str = "particles.dump";
-/// The wall loads and contact counts (`fix print`, every `series_every` steps): the step, nine
-/// numbers per wall (force on the wall, torque about the reference point, the reference point),
-/// then the number of particle–particle contacts.
+/// The dump of all particles at step 0 and the last step, written only where the last step is
+/// not one of [`PARTICLE_DUMP`]'s (native's last snapshot is the last step, whatever its
+/// remainder).
+pub const LAST_DUMP: &str = "particles_last.dump";
+/// The wall loads, contact counts and energies (`fix print`, every `series_every` steps): the
+/// step, nine numbers per wall (force on the wall, torque about the reference point, the
+/// reference point), the number of particle–particle contacts, then the translational,
+/// rotational and gravitational potential energies.
 pub const LOADS: &str = "loads.txt";
 
 /// LIGGGHTS' sanity range for Young's modulus in SI units (`global_properties.cpp`): outside it
@@ -51,8 +56,13 @@ pub struct Layout {
     pub type_is_wall: Vec<bool>,
     /// The probe particles' ids, in the order native records them.
     pub probe_ids: Vec<u64>,
-    /// Steps between probe and particle dumps (native's series rate).
+    /// Steps between probe dumps and load rows (native's series rate).
     pub series_every: u64,
+    /// Steps between particle dumps (native's snapshot rate; the whole run where the case
+    /// takes no snapshots but the first and the last).
+    pub particle_every: u64,
+    /// Whether the last step needs [`LAST_DUMP`].
+    pub last_dump: bool,
     /// Per case wall, the point its torque is reported about (the rotation origin of a rotating
     /// wall, else the world origin). [`LOADS`] gives LIGGGHTS' torque about its reference point
     /// (which moves with a translating mesh); the reader moves it to this point.
@@ -92,12 +102,18 @@ impl Layout {
             }
         }
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
+        let particle_every =
+            crate::trajectory::snapshot_every(case.file.output.snapshot_interval, case.dt)
+                .unwrap_or(case.steps)
+                .clamp(1, case.steps.max(1));
         let torque_points = case.walls.iter().map(torque_point).collect();
         Layout {
             type_material,
             type_is_wall,
             probe_ids,
             series_every,
+            particle_every,
+            last_dump: !case.steps.is_multiple_of(particle_every),
             torque_points,
             ranks: 1,
         }
@@ -551,9 +567,22 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     l!("compute n_ps all reduce sum c_n_pa");
     l!("variable n_pp equal c_n_ps/2");
     l!("variable l_step equal step");
+    l!("# the energies of the series (the particles are dumped only at the snapshot steps)");
+    l!("compute e_kin all ke");
+    l!("compute e_rot all erotate/sphere");
+    l!(
+        "variable e_pot_atom atom -mass*({}*x+{}*y+{}*z)",
+        par(case.gravity[0]),
+        par(case.gravity[1]),
+        par(case.gravity[2])
+    );
+    l!("compute e_pot all reduce sum v_e_pot_atom");
+    l!("variable e_kin equal c_e_kin");
+    l!("variable e_rot equal c_e_rot");
+    l!("variable e_pot equal c_e_pot");
     let fields: Vec<String> = load_fields.iter().flatten().cloned().collect();
     l!(
-        "fix loads all print {} \"${{l_step}}{}{} ${{n_pp}}\" file {LOADS} screen no title \"# step, per wall fx fy fz tx ty tz rx ry rz, particle contacts\"",
+        "fix loads all print {} \"${{l_step}}{}{} ${{n_pp}} ${{e_kin}} ${{e_rot}} ${{e_pot}}\" file {LOADS} screen no title \"# step, per wall fx fy fz tx ty tz rx ry rz, particle contacts, kinetic, rotational, potential energy\"",
         layout.series_every,
         if fields.is_empty() { "" } else { " " },
         fields.join(" ")
@@ -571,13 +600,24 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
         l!("dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
         l!("dump_modify d_probes sort id format {}", fmt(12));
     }
-    l!("dump d_all all custom {every} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz");
+    let particle_format = format!("\"%d %d{}\"", " %.17g".repeat(10));
     l!(
-        "dump_modify d_all sort id format \"%d %d{}\"",
-        " %.17g".repeat(10)
+        "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+        layout.particle_every
     );
+    l!("dump_modify d_all sort id format {particle_format}");
+    if layout.last_dump {
+        l!("# the last step is not a multiple of the snapshot period: its frame (and step 0's)");
+        l!(
+            "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+            case.steps
+        );
+        l!("dump_modify d_last sort id format {particle_format}");
+    }
     l!("thermo_style custom step atoms ke");
     l!("thermo {}", (case.steps / 10).max(1));
+    // Flushed, so that demx can report the step reached while the run goes on.
+    l!("thermo_modify flush yes");
     // Walls removed during the run: run up to the step, take the wall out, run on (those
     // removed at step 0 were never written).
     let mut stops: Vec<u64> = removal

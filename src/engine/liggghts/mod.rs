@@ -61,7 +61,15 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     for f in [deck::PARTICLE_DUMP, deck::PROBE_DUMP, deck::LOADS] {
         crate::engine::process::remove_stale(&dir.join(f))?;
     }
-    let finished = runner.run(&dir, deck::DECK)?;
+    let heartbeat = crate::engine::process::Heartbeat {
+        engine: "LIGGGHTS",
+        log: dir.join(runner::LOG),
+        step_of: runner::step_of,
+        steps: case.steps,
+        folder,
+        every: crate::engine::process::BEAT,
+    };
+    let finished = runner.run(&dir, deck::DECK, Some(&heartbeat))?;
     if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
         folder.log(&format!(
             "warning: LIGGGHTS reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use std::io::BufRead;
 use std::path::Path;
 
-use super::deck::{Layout, LOADS, PARTICLE_DUMP, PROBE_DUMP};
+use super::deck::{Layout, LAST_DUMP, LOADS, PARTICLE_DUMP, PROBE_DUMP};
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::io::frame::Frame;
@@ -154,17 +154,17 @@ fn v3(row: &[f64], at: usize) -> [f64; 3] {
     [row[at], row[at + 1], row[at + 2]]
 }
 
-/// Wall samples per wall, and particle–particle contact counts by step.
-type WallLoadsAndContacts = (Vec<Vec<WallSample>>, HashMap<u64, u64>);
+/// Wall samples per wall, and the series rows (contacts and energies) by step.
+type WallLoadsAndSeries = (Vec<Vec<WallSample>>, Vec<SeriesRow>);
 
-/// The wall loads of [`LOADS`]: per wall its samples (force on the wall; torque moved from
-/// LIGGGHTS' reference point r to the layout's point d: τ_d = τ_r + (r − d) × F), and the
-/// particle–particle contact count by step.
-pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndContacts> {
+/// The rows of [`LOADS`]: per wall its samples (force on the wall; torque moved from
+/// LIGGGHTS' reference point r to the layout's point d: τ_d = τ_r + (r − d) × F), and the series
+/// rows (particle–particle contacts, translational, rotational and potential energy).
+pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndSeries> {
     let nw = layout.torque_points.len();
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut walls = vec![Vec::new(); nw];
-    let mut contacts = HashMap::new();
+    let mut series = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -177,11 +177,11 @@ pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndC
         if let Some(j) = vals.iter().position(|x| !x.is_finite()) {
             return Err(bad(format!("value {} = {} is not finite", j + 1, vals[j])));
         }
-        if vals.len() != 2 + 9 * nw {
+        if vals.len() != 5 + 9 * nw {
             return Err(bad(format!(
                 "{} values, expected {} for {nw} walls",
                 vals.len(),
-                2 + 9 * nw
+                5 + 9 * nw
             )));
         }
         let step = vals[0] as u64;
@@ -197,9 +197,71 @@ pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndC
                 torque: [t.x, t.y, t.z],
             });
         }
-        contacts.insert(step, vals[1 + 9 * nw].round() as u64);
+        let e = &vals[1 + 9 * nw..];
+        series.push(SeriesRow {
+            time: step as f64 * dt,
+            particle_contacts: e[0].round() as u64,
+            kinetic: e[1],
+            rotational: e[2],
+            potential: e[3],
+            ..SeriesRow::default()
+        });
     }
-    Ok((walls, contacts))
+    Ok((walls, series))
+}
+
+/// The energies of a frame (the series row of step 0, which `fix print` does not write).
+fn frame_row(case: &Case, f: &Frame) -> SeriesRow {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut row = SeriesRow {
+        time: f.time,
+        ..SeriesRow::default()
+    };
+    for i in 0..f.id.len() {
+        let (r, v, w, p) = (f.radius[i], f.velocity[i], f.spin[i], f.position[i]);
+        let m = sphere_mass(case.materials[f.material[i] as usize].density, r);
+        row.kinetic += 0.5 * m * dot(v, v);
+        row.rotational += 0.5 * sphere_inertia(m, r) * dot(w, w);
+        row.potential -= m * dot(case.gravity, p);
+    }
+    row
+}
+
+/// The frames of a particle dump.
+fn read_frames(case: &Case, layout: &Layout, path: &Path) -> Result<Vec<Frame>> {
+    let mut frames = Vec::new();
+    for_each_frame(path, |f| {
+        let (id, ty, rad, x, v, w) = (
+            f.col("id")?,
+            f.col("type")?,
+            f.col("radius")?,
+            f.col3("x")?,
+            f.col3("vx")?,
+            f.col3("omegax")?,
+        );
+        let mut frame = Frame {
+            step: f.step,
+            time: f.step as f64 * case.dt,
+            ..Frame::default()
+        };
+        for r in &f.rows {
+            let pid = r[id] as u64;
+            let t = r[ty] as usize;
+            let material = *layout
+                .type_material
+                .get(t.wrapping_sub(1))
+                .ok_or_else(|| format!("particle {pid} has unknown type {t}"))?;
+            frame.id.push(pid);
+            frame.material.push(material);
+            frame.radius.push(r[rad]);
+            frame.position.push(v3(r, x));
+            frame.velocity.push(v3(r, v));
+            frame.spin.push(v3(r, w));
+        }
+        frames.push(frame);
+        Ok(())
+    })?;
+    Ok(frames)
 }
 
 /// Reads the dumps in `dir` of a run of `case`.
@@ -255,67 +317,40 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         })?;
         check_reaches(&path, last, last_dump_step(case.steps, layout.series_every))?;
     }
-    // Decks written before the loads existed have no LOADS file: their walls stay empty.
-    let loads_path = dir.join(LOADS);
-    let (wall_samples, contacts) = if loads_path.exists() {
-        read_loads(layout, dt, &loads_path)?
-    } else {
-        (vec![Vec::new(); case.walls.len()], HashMap::new())
-    };
-    let mut series = Vec::new();
-    let mut frames = Vec::new();
-    let g = case.gravity;
+    let (wall_samples, mut series) = read_loads(layout, dt, &dir.join(LOADS))?;
+    // `fix print` writes at the end of steps every, 2·every, …: none in a run shorter than that.
+    let last_load = last_dump_step(case.steps, layout.series_every);
+    if last_load > 0 {
+        check_reaches(
+            &dir.join(LOADS),
+            series.last().map(|r| (r.time / dt).round() as u64),
+            last_load,
+        )?;
+    }
     let path = dir.join(PARTICLE_DUMP);
-    for_each_frame(&path, |f| {
-        let (id, ty, rad, x, v, w) = (
-            f.col("id")?,
-            f.col("type")?,
-            f.col("radius")?,
-            f.col3("x")?,
-            f.col3("vx")?,
-            f.col3("omegax")?,
-        );
-        // `fix print` runs at the end of steps every, 2·every, …: step 0 has no count.
-        let mut row = SeriesRow {
-            time: f.step as f64 * dt,
-            particle_contacts: contacts.get(&f.step).copied().unwrap_or(0),
-            ..SeriesRow::default()
-        };
-        let mut frame = Frame {
-            step: f.step,
-            time: row.time,
-            ..Frame::default()
-        };
-        for r in &f.rows {
-            let pid = r[id] as u64;
-            let t = r[ty] as usize;
-            let material = *layout
-                .type_material
-                .get(t.wrapping_sub(1))
-                .ok_or_else(|| format!("particle {pid} has unknown type {t}"))?;
-            let radius = r[rad];
-            let m = sphere_mass(case.materials[material as usize].density, radius);
-            let (p, vel, om) = (v3(r, x), v3(r, v), v3(r, w));
-            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-            row.kinetic += 0.5 * m * dot(vel, vel);
-            row.rotational += 0.5 * sphere_inertia(m, radius) * dot(om, om);
-            row.potential -= m * dot(g, p);
-            frame.id.push(pid);
-            frame.material.push(material);
-            frame.radius.push(radius);
-            frame.position.push(p);
-            frame.velocity.push(vel);
-            frame.spin.push(om);
-        }
-        series.push(row);
-        frames.push(frame);
-        Ok(())
-    })?;
+    let mut frames = read_frames(case, layout, &path)?;
     check_reaches(
         &path,
         frames.last().map(|f| f.step),
-        last_dump_step(case.steps, layout.series_every),
+        last_dump_step(case.steps, layout.particle_every),
     )?;
+    if layout.last_dump {
+        let path = dir.join(LAST_DUMP);
+        let last = read_frames(case, layout, &path)?
+            .into_iter()
+            .find(|f| f.step == case.steps);
+        frames.push(last.ok_or_else(|| {
+            Error::Run(format!(
+                "{}: no frame of the last step {}: the file is truncated or LIGGGHTS stopped early",
+                path.display(),
+                case.steps
+            ))
+        })?);
+    }
+    let first = frames
+        .first()
+        .ok_or_else(|| Error::Run(format!("{}: no frame", dir.join(PARTICLE_DUMP).display())))?;
+    series.insert(0, frame_row(case, first));
     Ok(Trajectory {
         engine: "liggghts".into(),
         dt,
@@ -328,12 +363,6 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             .zip(wall_samples)
             .collect(),
         last: frames.last().cloned(),
-        frames: {
-            crate::trajectory::keep_snapshot_frames(
-                &mut frames,
-                crate::trajectory::snapshot_every(case.file.output.snapshot_interval, dt),
-            );
-            frames
-        },
+        frames,
     })
 }

@@ -57,8 +57,14 @@ pub struct Finished {
 }
 
 impl Runner {
-    /// Runs `deck` (a file name in `dir`) in `dir`.
-    pub fn run(&self, dir: &Path, deck: &str) -> Result<Finished> {
+    /// Runs `deck` (a file name in `dir`) in `dir`; `heartbeat`, if any, reports its progress
+    /// (its log being [`LOG`] and its steps read by [`step_of`]).
+    pub fn run(
+        &self,
+        dir: &Path,
+        deck: &str,
+        heartbeat: Option<&process::Heartbeat>,
+    ) -> Result<Finished> {
         let log_path = dir.join(LOG);
         let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
         let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
@@ -98,7 +104,7 @@ impl Runner {
                 Error::Run(format!("cannot start {}: {e}", program.display()))
             }
         })?;
-        let ended = process::wait(&mut child, start, self.timeout)
+        let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", program.display())))?;
         let status = match ended {
             Ended::Exited(s) => s,
@@ -146,6 +152,16 @@ impl Runner {
     }
 }
 
+/// The step of a thermo line of the deck's `thermo_style custom step atoms ke` (flushed to the
+/// log as it is written, `thermo_modify flush yes`): three numbers, the first two integers.
+pub fn step_of(line: &str) -> Option<u64> {
+    let mut t = line.split_whitespace();
+    let step = t.next()?.parse().ok()?;
+    t.next()?.parse::<u64>().ok()?;
+    t.next()?.parse::<f64>().ok()?;
+    t.next().is_none().then_some(step)
+}
+
 /// The lines of LIGGGHTS' log that matter: the first `ERROR`, `Loop time of T` and
 /// `Dangerous builds = N`.
 #[derive(Debug, Default, PartialEq)]
@@ -187,6 +203,16 @@ fn scan_log(path: &Path) -> LogFacts {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_step_is_read_from_thermo_lines_only() {
+        assert_eq!(step_of("    4000     1200    0.01234567 "), Some(4000));
+        assert_eq!(step_of("Step Atoms KinEng "), None);
+        assert_eq!(step_of("Loop time of 1.5 on 1 procs for 100 steps"), None);
+        assert_eq!(step_of("1 2"), None);
+        assert_eq!(step_of("1 2 3 4"), None);
+        assert_eq!(step_of("1.5 2 3"), None);
+    }
 
     #[test]
     fn the_log_is_scanned_for_the_error_the_loop_time_and_dangerous_builds() {

@@ -100,7 +100,15 @@ pub fn run(case: &Case, folder: &RunFolder, runner: &Runner) -> Result<(Trajecto
     ] {
         crate::engine::process::remove_stale(&dir.join(f))?;
     }
-    let finished = runner.run(&dir, script::SCRIPT, script::DONE)?;
+    let heartbeat = crate::engine::process::Heartbeat {
+        engine: "YADE",
+        log: dir.join(runner::LOG),
+        step_of: runner::step_of,
+        steps: case.steps,
+        folder,
+        every: crate::engine::process::BEAT,
+    };
+    let finished = runner.run(&dir, script::SCRIPT, script::DONE, Some(&heartbeat))?;
     folder.log(&format!(
         "YADE finished in {:.2} s ({})",
         finished.wall_time_s,

@@ -11,7 +11,7 @@ use super::script::{Layout, CONTACTS, PARTICLES, PROBES, WALLS};
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::io::frame::Frame;
-use crate::physics::conversions::{sphere_inertia, sphere_mass};
+use crate::physics::conversions::sphere_mass;
 use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
 
 /// The rows of one CSV file (header checked, each row parsed as numbers).
@@ -145,10 +145,7 @@ pub fn read_all(
             });
         }
     }
-    // Series and frames from the particle rows, grouped by step (written in order).
-    let g = case.gravity;
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let mut series: Vec<SeriesRow> = Vec::new();
+    // Frames from the particle rows (written at the snapshot steps), grouped by step in order.
     let mut frames: Vec<Frame> = Vec::new();
     let path = dir.join(PARTICLES);
     let particle_rows = rows(&path, "step,id,material,radius,x,y,z,vx,vy,vz,wx,wy,wz")?;
@@ -156,50 +153,45 @@ pub fn read_all(
     for r in particle_rows {
         let step = r[0] as u64;
         if frames.last().is_none_or(|f| f.step != step) {
-            series.push(SeriesRow {
-                time: step as f64 * dt,
-                ..SeriesRow::default()
-            });
             frames.push(Frame {
                 step,
                 time: step as f64 * dt,
                 ..Frame::default()
             });
         }
-        let (row, frame) = (series.last_mut().unwrap(), frames.last_mut().unwrap());
+        let frame = frames.last_mut().unwrap();
         let material = r[2] as u32;
-        let density = case
-            .materials
-            .get(material as usize)
-            .ok_or_else(|| Error::Run(format!("{PARTICLES}: unknown material {material}")))?
-            .density;
-        let radius = r[3];
-        let m = sphere_mass(density, radius);
-        let (p, v, w) = (v3(&r, 4), v3(&r, 7), v3(&r, 10));
-        row.kinetic += 0.5 * m * dot(v, v);
-        row.rotational += 0.5 * sphere_inertia(m, radius) * dot(w, w);
-        row.potential -= m * dot(g, p);
+        if case.materials.get(material as usize).is_none() {
+            return Err(Error::Run(format!(
+                "{PARTICLES}: unknown material {material}"
+            )));
+        }
         frame.id.push(r[1] as u64);
         frame.material.push(material);
-        frame.radius.push(radius);
-        frame.position.push(p);
-        frame.velocity.push(v);
-        frame.spin.push(w);
+        frame.radius.push(r[3]);
+        frame.position.push(v3(&r, 4));
+        frame.velocity.push(v3(&r, 7));
+        frame.spin.push(v3(&r, 10));
     }
+    // The series: contacts and energies, every series step.
     let path = dir.join(CONTACTS);
-    let contact_rows = rows(&path, "step,particle_contacts,wall_contacts")?;
+    let contact_rows = rows(
+        &path,
+        "step,particle_contacts,wall_contacts,kinetic,rotational,potential",
+    )?;
     check_reaches(&path, contact_rows.last().map(|r| r[0]), case.steps)?;
-    let counts: HashMap<u64, (u64, u64)> = contact_rows
+    let series: Vec<SeriesRow> = contact_rows
         .into_iter()
-        .map(|r| (r[0] as u64, (r[1] as u64, r[2] as u64)))
+        .map(|r| SeriesRow {
+            time: r[0] * dt,
+            particle_contacts: r[1] as u64,
+            wall_contacts: r[2] as u64,
+            kinetic: r[3],
+            rotational: r[4],
+            potential: r[5],
+            dissipation: None,
+        })
         .collect();
-    for row in &mut series {
-        let step = (row.time / dt).round() as u64;
-        if let Some(&(p, w)) = counts.get(&step) {
-            row.particle_contacts = p;
-            row.wall_contacts = w;
-        }
-    }
     let mut walls: Vec<(String, Vec<WallSample>)> = case
         .walls
         .iter()
@@ -243,13 +235,7 @@ pub fn read_all(
         series,
         walls,
         last: frames.last().cloned(),
-        frames: {
-            crate::trajectory::keep_snapshot_frames(
-                &mut frames,
-                crate::trajectory::snapshot_every(case.file.output.snapshot_interval, dt),
-            );
-            frames
-        },
+        frames,
     };
     Ok((traj, doubled))
 }

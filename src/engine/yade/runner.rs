@@ -60,7 +60,16 @@ impl Runner {
     /// Runs `script` (a file name in `dir`) in `dir`. The script must write `done` (the
     /// completion file named by the caller) when it reaches its end: YADE can exit 0 after an
     /// exception in a `-x` script, so the exit status alone proves nothing.
-    pub fn run(&self, dir: &Path, script: &str, done: &str) -> Result<Finished> {
+    ///
+    /// `heartbeat`, if any, reports its progress (its log being [`LOG`] and its steps read by
+    /// [`step_of`]).
+    pub fn run(
+        &self,
+        dir: &Path,
+        script: &str,
+        done: &str,
+        heartbeat: Option<&process::Heartbeat>,
+    ) -> Result<Finished> {
         let log_path = dir.join(LOG);
         let _ = std::fs::remove_file(dir.join(done));
         let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
@@ -91,7 +100,7 @@ impl Runner {
                 Error::Run(format!("cannot start {}: {e}", self.binary.display()))
             }
         })?;
-        let ended = process::wait(&mut child, start, self.timeout)
+        let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", self.binary.display())))?;
         let status = match ended {
             Ended::Exited(s) => s,
@@ -134,5 +143,27 @@ impl Runner {
             realtime_s,
             threads,
         })
+    }
+}
+
+/// The step of the script's progress line, `demx: step N of M` (printed and flushed every tenth
+/// of the run by its recorder).
+pub fn step_of(line: &str) -> Option<u64> {
+    line.strip_prefix("demx: step ")?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_step_is_read_from_the_scripts_progress_lines_only() {
+        assert_eq!(step_of("demx: step 1200 of 12000"), Some(1200));
+        assert_eq!(step_of("demx: YADE finished 12000 steps in 3.2 s"), None);
+        assert_eq!(step_of("step 5"), None);
     }
 }
