@@ -91,6 +91,15 @@ pub fn snapshot_every(snapshot_interval: f64, dt: f64) -> Option<u64> {
     (snapshot_interval > 0.0).then(|| ((snapshot_interval / dt).round() as u64).max(1))
 }
 
+/// The period, in steps, at which an external engine dumps every particle so that its frames
+/// fall on the native snapshot steps: the snapshot period, or the whole run where the case takes
+/// no snapshots but the first and the last (the last step is added where it is not a multiple).
+pub fn particle_dump_every(case: &crate::case::Case) -> u64 {
+    snapshot_every(case.file.output.snapshot_interval, case.dt)
+        .unwrap_or(case.steps)
+        .clamp(1, case.steps.max(1))
+}
+
 impl Trajectory {
     /// The probe of a particle id.
     pub fn probe(&self, id: u64) -> Option<&Probe> {

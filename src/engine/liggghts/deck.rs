@@ -102,10 +102,7 @@ impl Layout {
             }
         }
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
-        let particle_every =
-            crate::trajectory::snapshot_every(case.file.output.snapshot_interval, case.dt)
-                .unwrap_or(case.steps)
-                .clamp(1, case.steps.max(1));
+        let particle_every = crate::trajectory::particle_dump_every(case);
         let torque_points = case.walls.iter().map(torque_point).collect();
         Layout {
             type_material,

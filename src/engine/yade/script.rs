@@ -95,10 +95,7 @@ impl Layout {
             }
         }
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
-        let snapshot_every =
-            crate::trajectory::snapshot_every(case.file.output.snapshot_interval, case.dt)
-                .unwrap_or(case.steps)
-                .clamp(1, case.steps.max(1));
+        let snapshot_every = crate::trajectory::particle_dump_every(case);
         Layout {
             slot_material,
             slot_is_wall,
