@@ -164,6 +164,40 @@ pub fn add_to<T: Real>(a: &mut [T; 3], b: &[T; 3]) {
     }
 }
 
+/// A law's parameters of one material pair, and the same parameters of [`LANES`] pairs side by
+/// side, for the batched pair pass.
+pub trait PerLane: Copy {
+    /// The parameters, one lane per pair.
+    type Lanes: Copy;
+    /// These parameters in every lane (the lanes' pairs are all of one material pair).
+    fn splat(&self) -> Self::Lanes;
+    /// Lane l holding `each[l]`.
+    fn gather(each: [&Self; LANES]) -> Self::Lanes;
+}
+
+/// [`PerLane`] for a parameter struct `Name<T = f64>` whose fields are all `T`: each field
+/// splat or gathered into [`Lanes`].
+macro_rules! per_lane {
+    ($name:ident { $($field:ident),+ $(,)? }) => {
+        impl $crate::physics::real::PerLane for $name<f64> {
+            type Lanes = $name<$crate::physics::real::Lanes>;
+            #[inline(always)]
+            fn splat(&self) -> Self::Lanes {
+                $name {
+                    $($field: <$crate::physics::real::Lanes as $crate::physics::real::Real>::splat(
+                        self.$field,
+                    )),+
+                }
+            }
+            #[inline(always)]
+            fn gather(each: [&Self; $crate::physics::real::LANES]) -> Self::Lanes {
+                $name { $($field: $crate::physics::real::Lanes(each.map(|p| p.$field))),+ }
+            }
+        }
+    };
+}
+pub(crate) use per_lane;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,133 +1,106 @@
-//! The contact law of one material pair as the force passes use it: the parameters flattened
-//! once per pair, and the forces of one contact from its normal, overlap and relative velocity,
-//! written once for one contact (`f64`) and for several side by side ([`Lanes`]).
-//!
-//! [`Lanes`]: crate::physics::real::Lanes
+//! The contact law of a native run: the case's law ([`crate::physics::contact::laws`]) for every
+//! material pair, particle–particle and particle–wall, and the one dispatch from the case's
+//! choice of law and Coulomb rule to the kernels generic over it ([`with_law!`]).
 
-use crate::case::PairParams;
-use crate::physics::contact::{
-    compliance, hertz_coefficients, linear_coefficients, normal_force, tangential_force,
-    Coefficients, CoulombLimit, HertzParams, LinearParams,
-};
-use crate::physics::real::{cross, dot, Real};
+use crate::case::{Case, LawKind, PairParams};
+use crate::physics::contact::coulomb::{CoulombRule, SpringLimit, TotalLimit};
+use crate::physics::contact::laws::{self, HertzLaw, LinearLaw};
+use crate::physics::contact::{BadParameter, Coefficients, ContactLaw, CoulombLimit};
+use crate::physics::real::{dot, Lanes, PerLane};
 
-/// The parameters of one material pair, flattened for the force loops (per lane, for the
-/// batched pair pass).
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct LawParams<T = f64> {
-    pub k_n: T,
-    pub k_t: T,
-    /// [`compliance`]`(k_t)`, computed once per pair rather than once per contact.
-    pub inv_k_t: T,
-    pub eta_n: T,
-    pub eta_t: T,
-    pub e_star: T,
-    pub g_star: T,
-    pub beta: T,
-    pub mu: T,
+/// A law as the pair and wall passes use it: for one contact, and for [`Lanes`] side by side.
+pub(super) trait PairLaw:
+    ContactLaw<f64> + PerLane<Lanes: ContactLaw<Lanes>> + Default + Send + Sync + 'static
+{
 }
 
-impl LawParams {
-    /// The flattened law of a resolved pair; all zero for a pair the case never brings into
-    /// contact.
-    pub fn of(p: Option<&PairParams>) -> LawParams {
-        let Some(p) = p else {
-            return LawParams::default();
+impl<L> PairLaw for L where
+    L: ContactLaw<f64> + PerLane<Lanes: ContactLaw<Lanes>> + Default + Send + Sync + 'static
+{
+}
+
+/// The law of every material pair: `particle[a·n + b]` for two particles, `wall[a·n + w]` for a
+/// particle of material a on a wall of material w. A pair the case never brings into contact
+/// (src/case/resolve.rs, `pair_table`) holds the law's default, which no pass reads.
+#[derive(Clone, Debug)]
+pub(super) struct Tables<L> {
+    pub particle: Vec<L>,
+    pub wall: Vec<L>,
+}
+
+impl<L: PairLaw> Tables<L> {
+    /// The tables of `case`, each pair's law built by `law` from its resolved parameters.
+    fn of(
+        case: &Case,
+        law: impl Fn(&PairParams) -> Result<L, BadParameter>,
+    ) -> Result<Tables<L>, String> {
+        let table = |pairs: &[Option<PairParams>]| -> Result<Vec<L>, String> {
+            pairs
+                .iter()
+                .map(|p| p.as_ref().map_or(Ok(L::default()), &law))
+                .collect::<Result<_, _>>()
+                .map_err(|e| e.to_string())
         };
-        let mut out = LawParams {
-            mu: p.mu,
-            ..LawParams::default()
-        };
-        if let Some(l) = p.linear {
-            out.k_n = l.k_n;
-            out.k_t = l.k_t;
-            out.inv_k_t = compliance(l.k_t);
-            out.eta_n = l.eta_n;
-            out.eta_t = l.eta_t;
-        }
-        if let Some(h) = p.hertz {
-            out.e_star = h.e_star;
-            out.g_star = h.g_star;
-            out.beta = h.beta;
-        }
-        out
+        Ok(Tables {
+            particle: table(&case.pairs.particle)?,
+            wall: table(&case.pairs.wall)?,
+        })
     }
 }
 
-impl<T: Real> LawParams<T> {
-    /// The coefficients at one overlap, for the Hertz law (with R* and m*) or the linear one.
-    #[inline(always)]
-    pub fn coefficients(&self, hertz: bool, overlap: T, r_eff: T, m_eff: T) -> Coefficients<T> {
-        if hertz {
-            let p = HertzParams {
-                e_star: self.e_star,
-                g_star: self.g_star,
-                beta: self.beta,
-            };
-            hertz_coefficients(&p, overlap, r_eff, m_eff)
-        } else {
-            let p = LinearParams {
-                k_n: self.k_n,
-                k_t: self.k_t,
-                eta_n: self.eta_n,
-                eta_t: self.eta_t,
-            };
-            linear_coefficients(&p, self.inv_k_t, overlap)
+/// The case's law and Coulomb rule, with the tables of its pairs: one arm per composition.
+#[derive(Clone, Debug)]
+pub(super) enum Laws {
+    LinearTotal(Tables<LinearLaw<TotalLimit>>),
+    LinearSpring(Tables<LinearLaw<SpringLimit>>),
+    HertzTotal(Tables<HertzLaw<TotalLimit>>),
+    HertzSpring(Tables<HertzLaw<SpringLimit>>),
+}
+
+/// Runs `$body` with `$t` bound to the [`Tables`] of the case's law: the one place the
+/// compositions are listed, each arm compiling `$body` for its law.
+macro_rules! with_law {
+    ($laws:expr, $t:ident => $body:expr) => {
+        match $laws {
+            $crate::engine::native::law::Laws::LinearTotal($t) => $body,
+            $crate::engine::native::law::Laws::LinearSpring($t) => $body,
+            $crate::engine::native::law::Laws::HertzTotal($t) => $body,
+            $crate::engine::native::law::Laws::HertzSpring($t) => $body,
         }
+    };
+}
+pub(super) use with_law;
+
+impl Laws {
+    /// The case's law for every pair; an error names the parameter a part refuses (the case's
+    /// checks refuse it first, src/case/resolve.rs).
+    pub fn of(case: &Case) -> Result<Laws, String> {
+        fn linear<R: CoulombRule>(p: &PairParams) -> Result<LinearLaw<R>, BadParameter> {
+            let l = p.linear.as_ref().ok_or_else(|| missing("linear"))?;
+            laws::linear(l, p.mu)
+        }
+        fn hertz<R: CoulombRule>(p: &PairParams) -> Result<HertzLaw<R>, BadParameter> {
+            let h = p.hertz.as_ref().ok_or_else(|| missing("hertz"))?;
+            laws::hertz(h, p.mu)
+        }
+        let coulomb = case.file.contact.coulomb_limit;
+        Ok(match (case.law, coulomb) {
+            (LawKind::Linear, CoulombLimit::Total) => Laws::LinearTotal(Tables::of(case, linear)?),
+            (LawKind::Linear, CoulombLimit::Spring) => {
+                Laws::LinearSpring(Tables::of(case, linear)?)
+            }
+            (LawKind::Hertz, CoulombLimit::Total) => Laws::HertzTotal(Tables::of(case, hertz)?),
+            (LawKind::Hertz, CoulombLimit::Spring) => Laws::HertzSpring(Tables::of(case, hertz)?),
+        })
     }
 }
 
-/// The forces of one contact, given its coefficients: the relative velocity split along the
-/// normal and in the tangent plane, the normal force, the tangential spring advanced.
-/// Returns (force on i, n × F_t, F_n).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn contact_forces<T: Real>(
-    c: &Coefficients<T>,
-    mu: T,
-    attraction: bool,
-    n: &[T; 3],
-    v_rel: &[T; 3],
-    shear: &mut [T; 3],
-    dt: T,
-    coulomb: CoulombLimit,
-) -> ([T; 3], [T; 3], T) {
-    let v_n = dot(v_rel, n);
-    let v_t = [
-        v_rel[0] - v_n * n[0],
-        v_rel[1] - v_n * n[1],
-        v_rel[2] - v_n * n[2],
-    ];
-    let f_n = normal_force(c, v_n, attraction);
-    let f_t = tangential_force(c, shear, n, &v_t, f_n, mu, dt, coulomb);
-    let f = [
-        -f_n * n[0] + f_t[0],
-        -f_n * n[1] + f_t[1],
-        -f_n * n[2] + f_t[2],
-    ];
-    (f, cross(n, &f_t), f_n)
-}
-
-/// The coefficients and forces of one contact under `law`.
-/// Returns (force on i, n × F_t, F_n, the law's coefficients at this overlap).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn contact(
-    law: &LawParams,
-    hertz: bool,
-    attraction: bool,
-    n: &[f64; 3],
-    overlap: f64,
-    v_rel: &[f64; 3],
-    r_eff: f64,
-    m_eff: f64,
-    shear: &mut [f64; 3],
-    dt: f64,
-    coulomb: CoulombLimit,
-) -> ([f64; 3], [f64; 3], f64, Coefficients) {
-    let c = law.coefficients(hertz, overlap, r_eff, m_eff);
-    let (f, nft, f_n) = contact_forces(&c, law.mu, attraction, n, v_rel, shear, dt, coulomb);
-    (f, nft, f_n, c)
+/// The refusal of a pair resolved for another law than the case's.
+fn missing(law: &str) -> BadParameter {
+    BadParameter {
+        name: "law",
+        problem: format!("the pair has no {law} parameters"),
+    }
 }
 
 /// The rate at which one contact dissipates energy, W: the power the contact force takes out of

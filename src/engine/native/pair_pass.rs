@@ -2,6 +2,9 @@
 //! pairs, each contact's force and torque, and their sums onto the block's particles (partners in
 //! another block get a share, gathered afterwards in pair order; see [`super::sim`]).
 //!
+//! Both kernels are generic over the contact law ([`PairLaw`]): the law's parts run in their
+//! order in [`ContactLaw::forces`], the same kernel the wall pass uses.
+//!
 //! Two kernels do the same arithmetic. [`batched`], the one a step uses, gathers the contacts it
 //! finds, [`BATCH`] at a time, computes them [`LANES`] side by side with the law's own code (on
 //! [`Lanes`]), and then adds them up one by one in the order it found them. [`scalar`] computes
@@ -9,18 +12,18 @@
 //! lane does the IEEE operations the scalar code does, and the sums run in the same order, so the
 //! two kernels, and a step that measures and one that does not, give bitwise the same forces.
 
-use super::law::{contact_forces, dissipation_rate, LawParams};
+use super::law::{dissipation_rate, PairLaw};
 use super::neighbor::PairList;
 use super::sim::{worse, Touching, Worst};
-use crate::physics::contact::{Coefficients, CoulombLimit};
-use crate::physics::real::{add_to, cross, dot, sub, Lanes, Real, LANES};
+use crate::physics::contact::{ContactLaw, Forces, Touch};
+use crate::physics::real::{add_to, cross, dot, sub, Lanes, PerLane, Real, LANES};
 
 /// The force and torque a pair gives its partner j, N and N·m.
 pub(super) type Share = [[f64; 3]; 2];
 
 /// What every block of the pair pass reads: the particles (each array of the same length) and
-/// the law.
-pub(super) struct PairPass<'a> {
+/// the law of every material pair.
+pub(super) struct PairPass<'a, L> {
     pub id: &'a [u64],
     pub pos: &'a [[f64; 3]],
     pub vel: &'a [[f64; 3]],
@@ -29,7 +32,7 @@ pub(super) struct PairPass<'a> {
     pub mass: &'a [f64],
     pub material: &'a [u32],
     pub list: &'a PairList,
-    pub pp: &'a [LawParams],
+    pub pp: &'a [L],
     pub nm: usize,
     pub attraction: bool,
     /// The time the tangential springs advance by in this evaluation: the step, or 0 in the
@@ -55,25 +58,20 @@ pub(super) struct PairJob<'a> {
 
 /// The kernel of one block of the pair pass. Returns the block's contact count, dissipation
 /// rate (when measuring) and worst overlap.
-pub(super) type PairKernel = fn(&PairPass, PairJob) -> (u64, f64, Worst);
+pub(super) type PairKernel<L> = fn(&PairPass<L>, PairJob) -> (u64, f64, Worst);
 
-/// One kernel per law and Coulomb rule, so that neither is decided again per contact: the
-/// [`scalar`] one on steps that measure the dissipation, the [`batched`] one otherwise; on an
-/// x86-64 CPU with AVX2, the same kernels compiled for it ([`avx2`]).
-pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit, measuring: bool) -> PairKernel {
+/// The kernel of the law `L` (compiled for it, so that nothing of the law is decided per
+/// contact): the [`scalar`] one on steps that measure the dissipation, the [`batched`] one
+/// otherwise; on an x86-64 CPU with AVX2, the same kernels compiled for it ([`avx2`]).
+pub(super) fn pair_kernel<L: PairLaw>(measuring: bool) -> PairKernel<L> {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
-        return avx2::pair_kernel(hertz, coulomb, measuring);
+        return avx2::pair_kernel::<L>(measuring);
     }
-    match (measuring, hertz, coulomb) {
-        (true, false, CoulombLimit::Spring) => scalar::<false, true>,
-        (true, false, CoulombLimit::Total) => scalar::<false, false>,
-        (true, true, CoulombLimit::Spring) => scalar::<true, true>,
-        (true, true, CoulombLimit::Total) => scalar::<true, false>,
-        (false, false, CoulombLimit::Spring) => batched::<false, true>,
-        (false, false, CoulombLimit::Total) => batched::<false, false>,
-        (false, true, CoulombLimit::Spring) => batched::<true, true>,
-        (false, true, CoulombLimit::Total) => batched::<true, false>,
+    if measuring {
+        scalar::<L>
+    } else {
+        batched::<L>
     }
 }
 
@@ -84,57 +82,36 @@ pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit, measuring: bool) -
 /// x86-64 CPU, with AVX2 or without.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{batched, scalar, CoulombLimit, PairJob, PairKernel, PairPass, Worst};
+    use super::{batched, scalar, PairJob, PairKernel, PairLaw, PairPass, Worst};
 
     #[target_feature(enable = "avx2")]
-    fn scalar_avx2<const HERTZ: bool, const SPRING: bool>(
-        ctx: &PairPass,
-        job: PairJob,
-    ) -> (u64, f64, Worst) {
-        scalar::<HERTZ, SPRING>(ctx, job)
+    fn scalar_avx2<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
+        scalar::<L>(ctx, job)
     }
 
     #[target_feature(enable = "avx2")]
-    fn batched_avx2<const HERTZ: bool, const SPRING: bool>(
-        ctx: &PairPass,
-        job: PairJob,
-    ) -> (u64, f64, Worst) {
-        batched::<HERTZ, SPRING>(ctx, job)
+    fn batched_avx2<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
+        batched::<L>(ctx, job)
     }
 
     /// The AVX2 kernels; only for a CPU that has AVX2.
-    pub(super) fn pair_kernel(hertz: bool, coulomb: CoulombLimit, measuring: bool) -> PairKernel {
+    pub(super) fn pair_kernel<L: PairLaw>(measuring: bool) -> PairKernel<L> {
         assert!(std::arch::is_x86_feature_detected!("avx2"));
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
-        // CPU running it supports AVX2, which the assertion above has just checked (and the
-        // caller before it); the kernels are otherwise ordinary safe code.
-        match (measuring, hertz, coulomb) {
-            (true, false, CoulombLimit::Spring) => {
-                |c, j| unsafe { scalar_avx2::<false, true>(c, j) }
-            }
-            (true, false, CoulombLimit::Total) => {
-                |c, j| unsafe { scalar_avx2::<false, false>(c, j) }
-            }
-            (true, true, CoulombLimit::Spring) => |c, j| unsafe { scalar_avx2::<true, true>(c, j) },
-            (true, true, CoulombLimit::Total) => |c, j| unsafe { scalar_avx2::<true, false>(c, j) },
-            (false, false, CoulombLimit::Spring) => {
-                |c, j| unsafe { batched_avx2::<false, true>(c, j) }
-            }
-            (false, false, CoulombLimit::Total) => {
-                |c, j| unsafe { batched_avx2::<false, false>(c, j) }
-            }
-            (false, true, CoulombLimit::Spring) => {
-                |c, j| unsafe { batched_avx2::<true, true>(c, j) }
-            }
-            (false, true, CoulombLimit::Total) => {
-                |c, j| unsafe { batched_avx2::<true, false>(c, j) }
-            }
+        if measuring {
+            // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
+            // CPU running it supports AVX2, which the assertion above has just checked; the
+            // kernel is otherwise ordinary safe code.
+            |c, j| unsafe { scalar_avx2::<L>(c, j) }
+        } else {
+            // SAFETY: as above, AVX2 is present.
+            |c, j| unsafe { batched_avx2::<L>(c, j) }
         }
     }
 }
 
 /// How two particles i and j in contact meet (one contact, or several side by side): the
-/// separation d = x_j − x_i and its square, the radii, the masses (Hertz only), the relative
+/// separation d = x_j − x_i and its square, the radii, the masses (read only by a law that
+/// needs m*, [`ContactLaw::SIZED`]), the relative
 /// velocity of the centres v_i − v_j, and the spins.
 struct Approach<T> {
     d: [T; 3],
@@ -148,16 +125,11 @@ struct Approach<T> {
     wj: [T; 3],
 }
 
-/// What one contact gives: the force on i, n × F_t, the normal force and the law's
-/// coefficients, the normal, the slip velocity, the overlap and the two lever arms.
+/// What one contact gives: the law's forces, how the contact stands (normal, overlap, slip
+/// velocity) and the two lever arms.
 struct Outcome<T> {
-    f: [T; 3],
-    nft: [T; 3],
-    f_n: T,
-    c: Coefficients<T>,
-    n: [T; 3],
-    v_rel: [T; 3],
-    overlap: T,
+    forces: Forces<T>,
+    touch: Touch<T>,
     ci: T,
     cj: T,
 }
@@ -166,15 +138,13 @@ struct Outcome<T> {
 /// δ = r_i + r_j − |d|, the lever arms c = r − lever·δ, the slip velocity
 /// v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, and the law's forces, advancing the spring.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_contact<T: Real, const HERTZ: bool>(
+fn pair_contact<T: Real, L: ContactLaw<T>>(
     a: &Approach<T>,
-    law: &LawParams<T>,
+    law: &L,
     shear: &mut [T; 3],
     lever: T,
     dt: T,
     attraction: bool,
-    coulomb: CoulombLimit,
 ) -> Outcome<T> {
     let dist = a.d2.sqrt();
     let inv = T::splat(1.0) / dist;
@@ -190,47 +160,35 @@ fn pair_contact<T: Real, const HERTZ: bool>(
     ];
     let wxn = cross(&w, &n);
     let v_rel = [a.dv[0] + wxn[0], a.dv[1] + wxn[1], a.dv[2] + wxn[2]];
-    // Only Hertz needs R* and m* (two divisions per contact).
-    let (r_eff, m_eff) = if HERTZ {
+    // Only a law that reads them needs R* and m* (two divisions per contact).
+    let (r_eff, m_eff) = if L::SIZED {
         (a.ri * a.rj / rs, a.mi * a.mj / (a.mi + a.mj))
     } else {
         (T::splat(0.0), T::splat(0.0))
     };
-    let c = law.coefficients(HERTZ, overlap, r_eff, m_eff);
-    let (f, nft, f_n) = contact_forces(&c, law.mu, attraction, &n, &v_rel, shear, dt, coulomb);
-    Outcome {
-        f,
-        nft,
-        f_n,
-        c,
+    let touch = Touch {
         n,
-        v_rel,
         overlap,
+        v_rel,
+        r_eff,
+        m_eff,
+    };
+    let forces = law.forces(&touch, shear, dt, attraction);
+    Outcome {
+        forces,
+        touch,
         ci,
         cj,
     }
 }
 
-/// The coulomb rule a kernel's `SPRING` names.
-fn coulomb_rule<const SPRING: bool>() -> CoulombLimit {
-    if SPRING {
-        CoulombLimit::Spring
-    } else {
-        CoulombLimit::Total
-    }
-}
-
-/// The contacts of one block of rows, computed one at a time as they are found, for the Hertz
-/// law or the linear one (`HERTZ`) and the Coulomb rule [`CoulombLimit::Spring`] or
-/// [`CoulombLimit::Total`] (`SPRING`); measures the dissipation when the step asks for it.
+/// The contacts of one block of rows, computed one at a time as they are found, under the law
+/// `L`; measures the dissipation when the step asks for it.
 ///
 /// Partners inside the block get their share here, in row order; the others through the
 /// block's share slots and the gather.
 #[inline(always)]
-fn scalar<const HERTZ: bool, const SPRING: bool>(
-    ctx: &PairPass,
-    job: PairJob,
-) -> (u64, f64, Worst) {
+fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
     let PairPass {
         id,
         pos,
@@ -262,7 +220,6 @@ fn scalar<const HERTZ: bool, const SPRING: bool>(
     let n = pos.len();
     let (id, vel, omega) = (&id[..n], &vel[..n], &omega[..n]);
     let (radius, mass, material) = (&radius[..n], &mass[..n], &material[..n]);
-    let coulomb = coulomb_rule::<SPRING>();
     let base = list.row_start[lo] as usize;
     let starts = &list.row_start[lo..=hi];
     let mut contacts = 0u64;
@@ -299,10 +256,11 @@ fn scalar<const HERTZ: bool, const SPRING: bool>(
                 // A contact that just ended: forget its spring and its share for j (the gather
                 // adds every pair's share without testing).
                 if *touch != 0 {
-                    if measuring && !HERTZ {
+                    if measuring {
                         // The spring's energy is lost when the contact ends.
-                        let k_t = row_law[material[j] as usize].k_t;
-                        power += 0.5 * k_t * dot(shear, shear) / dt;
+                        if let Some(e) = row_law[material[j] as usize].released(shear) {
+                            power += e / dt;
+                        }
                     }
                     *touch = 0;
                     *shear = [0.0; 3];
@@ -327,27 +285,30 @@ fn scalar<const HERTZ: bool, const SPRING: bool>(
             };
             let law = &row_law[material[j] as usize];
             let before = *shear;
-            let out =
-                pair_contact::<f64, HERTZ>(&approach, law, shear, lever, dt, attraction, coulomb);
+            let out = pair_contact(&approach, law, shear, lever, dt, attraction);
+            let overlap = out.touch.overlap;
             // One comparison per contact: the guard against a time step too large or a
             // stiffness too low costs next to nothing.
             let rmin = ri.min(rj);
-            if out.overlap > limit * rmin {
-                let here = Some((out.overlap / rmin, i as u32, Touching::Particle(id[j])));
+            if overlap > limit * rmin {
+                let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
                 worst = worse(worst, here);
             }
+            let (fo, t) = (&out.forces, &out.touch);
             if measuring {
-                power += dissipation_rate(
-                    &out.f, out.f_n, &out.c, &out.n, &out.v_rel, &before, shear, dt,
-                );
+                power += dissipation_rate(&fo.f, fo.f_n, &fo.c, &t.n, &t.v_rel, &before, shear, dt);
             }
-            let (f, nft, ci, cj) = (out.f, out.nft, out.ci, out.cj);
+            let (f, nft, ci, cj) = (fo.f, fo.nft, out.ci, out.cj);
             add_to(&mut fi, &f);
             ti[0] += ci * nft[0];
             ti[1] += ci * nft[1];
             ti[2] += ci * nft[2];
             let fjk = [-f[0], -f[1], -f[2]];
-            let tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+            let mut tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+            if let Some(r) = fo.rolling {
+                add_to(&mut ti, &r);
+                tjk = sub(&tjk, &r);
+            }
             // j − lo is inside this block's arrays exactly when j < hi.
             match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
                 (Some(fo), Some(to)) => {
@@ -445,10 +406,7 @@ impl RowSum {
 /// and rule of [`scalar`], whose forces, springs, shares and guard it gives bit for bit. Never
 /// measures the dissipation (the [`scalar`] kernel does, on the steps that record it).
 #[inline(always)]
-fn batched<const HERTZ: bool, const SPRING: bool>(
-    ctx: &PairPass,
-    job: PairJob,
-) -> (u64, f64, Worst) {
+fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
     debug_assert!(!ctx.measuring, "the batched kernel does not measure");
     let PairJob {
         lo,
@@ -492,7 +450,7 @@ fn batched<const HERTZ: bool, const SPRING: bool>(
             let last = found[m - 1];
             found[m..groups * LANES].fill(last);
         }
-        compute::<HERTZ, SPRING>(
+        compute(
             ctx,
             shear,
             &found[..groups * LANES],
@@ -540,8 +498,8 @@ fn batched<const HERTZ: bool, const SPRING: bool>(
 /// contacts found and whether pairs remain.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn find(
-    ctx: &PairPass,
+fn find<L>(
+    ctx: &PairPass<L>,
     lo: usize,
     hi: usize,
     cursor: &mut Cursor,
@@ -630,32 +588,18 @@ fn gather1(a: &[f64], at: [usize; LANES]) -> Lanes {
 
 /// The law of each lane: one load when all lanes share a material pair (the common case).
 #[inline(always)]
-fn gather_law(pp: &[LawParams], q: [usize; LANES]) -> LawParams<Lanes> {
-    let same = q.iter().all(|&x| x == q[0]);
-    let lanes = |get: fn(&LawParams) -> f64| -> Lanes {
-        if same {
-            Lanes::splat(get(&pp[q[0]]))
-        } else {
-            Lanes(q.map(|x| get(&pp[x])))
-        }
-    };
-    LawParams {
-        k_n: lanes(|p| p.k_n),
-        k_t: lanes(|p| p.k_t),
-        inv_k_t: lanes(|p| p.inv_k_t),
-        eta_n: lanes(|p| p.eta_n),
-        eta_t: lanes(|p| p.eta_t),
-        e_star: lanes(|p| p.e_star),
-        g_star: lanes(|p| p.g_star),
-        beta: lanes(|p| p.beta),
-        mu: lanes(|p| p.mu),
+fn gather_law<L: PerLane>(pp: &[L], q: [usize; LANES]) -> L::Lanes {
+    if q.iter().all(|&x| x == q[0]) {
+        pp[q[0]].splat()
+    } else {
+        L::gather(q.map(|x| &pp[x]))
     }
 }
 
 /// The found contacts' forces, [`LANES`] at a time, each lane with [`scalar`]'s operations.
 #[inline(always)]
-fn compute<const HERTZ: bool, const SPRING: bool>(
-    ctx: &PairPass,
+fn compute<L: PairLaw>(
+    ctx: &PairPass<L>,
     shear: &[[f64; 3]],
     found: &[Found],
     near: &[Near],
@@ -687,7 +631,7 @@ fn compute<const HERTZ: bool, const SPRING: bool>(
         assert!(i.iter().chain(&j).all(|&k| k < n));
         let (ri, rj) = (Lanes(near.ri), Lanes(near.rj));
         let (vi, vj) = (gather3(vel, i), gather3(vel, j));
-        let (mi, mj) = if HERTZ {
+        let (mi, mj) = if L::SIZED {
             (gather1(mass, i), gather1(mass, j))
         } else {
             (Lanes::splat(0.0), Lanes::splat(0.0))
@@ -706,24 +650,25 @@ fn compute<const HERTZ: bool, const SPRING: bool>(
         let q = std::array::from_fn(|l| material[i[l]] as usize * nm + material[j[l]] as usize);
         let law = gather_law(pp, q);
         let mut spring = gather3(shear, at.map(|c| c.pair as usize));
-        let o = pair_contact::<Lanes, HERTZ>(
-            &approach,
-            &law,
-            &mut spring,
-            lever,
-            dt,
-            ctx.attraction,
-            coulomb_rule::<SPRING>(),
-        );
+        let o = pair_contact(&approach, &law, &mut spring, lever, dt, ctx.attraction);
         let rmin = Lanes(std::array::from_fn(|l| ri.0[l].min(rj.0[l])));
+        let (mut ti, mut tj) = (
+            o.forces.nft.map(|x| o.ci * x),
+            o.forces.nft.map(|x| o.cj * x),
+        );
+        if let Some(r) = o.forces.rolling {
+            add_to(&mut ti, &r);
+            tj = sub(&tj, &r);
+        }
+        let overlap = o.touch.overlap;
         *out = Given {
             shear: spring.map(|x| x.0),
-            f: o.f.map(|x| x.0),
-            ti: o.nft.map(|x| (o.ci * x).0),
-            tj: o.nft.map(|x| (o.cj * x).0),
-            overlap: o.overlap.0,
+            f: o.forces.f.map(|x| x.0),
+            ti: ti.map(|x| x.0),
+            tj: tj.map(|x| x.0),
+            overlap: overlap.0,
             rmin: rmin.0,
-            over: o.overlap.gt(limit * rmin),
+            over: overlap.gt(limit * rmin),
         };
     }
 }

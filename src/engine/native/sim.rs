@@ -10,24 +10,25 @@
 //! case gives bitwise the same result on any number of threads.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
 use super::integrate;
-use super::law::{contact, dissipation_rate, LawParams};
+use super::law::{dissipation_rate, with_law, Laws, PairLaw, Tables};
 use super::neighbor::{build, cell_order, CellGrid, PairList, BLOCK};
 use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
 
 /// Particles near walls handled together in the wall pass (fixed, for determinism).
 const WALL_BLOCK: usize = 128;
 use super::store::Particles;
-use crate::case::{Case, Integrator, LawKind};
+use crate::case::{Case, Integrator};
 use crate::geometry::mesh::MeshContact;
 use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::io::checkpoint::{PairSpring, ParticleState, SimState, WallSpring};
-use crate::physics::contact::{Coefficients, CoulombLimit, LeverArm};
+use crate::physics::contact::{Coefficients, LeverArm, Touch};
 use crate::physics::real::{add_to, cross, dot, sub};
 
 /// The tangential spring of one particle–wall contact.
@@ -174,14 +175,13 @@ pub struct Simulation {
     integrator: Integrator,
     gravity: [f64; 3],
     skin: f64,
-    hertz: bool,
     attraction: bool,
-    coulomb: CoulombLimit,
     /// 0.5 when the contact point is at the overlap's middle (c = r − δ/2), 0 for c = r.
     lever: f64,
     n_materials: usize,
-    pp: Vec<LawParams>,
-    pw: Vec<LawParams>,
+    /// The case's contact law for every material pair (shared, so that a pass can hold it
+    /// while it borrows the rest of the simulation).
+    laws: Arc<Laws>,
     list: PairList,
     shear: Vec<[f64; 3]>,
     touch: Vec<u8>,
@@ -215,12 +215,8 @@ impl Simulation {
     pub fn new(case: &Case) -> Simulation {
         let particles = Particles::new(&case.spheres, &case.materials);
         let n = case.materials.len();
-        let pp = (0..n * n)
-            .map(|k| LawParams::of(case.pairs.particle[k].as_ref()))
-            .collect();
-        let pw = (0..n * n)
-            .map(|k| LawParams::of(case.pairs.wall[k].as_ref()))
-            .collect();
+        // The case's checks (src/case/resolve.rs) refuse whatever a law's parts would.
+        let laws = Laws::of(case).unwrap_or_else(|e| panic!("a checked case has a bad law: {e}"));
         Simulation {
             particles,
             walls: case.walls.clone(),
@@ -241,16 +237,13 @@ impl Simulation {
             integrator: case.integrator,
             gravity: case.gravity,
             skin: case.skin,
-            hertz: case.law == LawKind::Hertz,
             attraction: case.attraction,
-            coulomb: case.file.contact.coulomb_limit,
             lever: match case.file.contact.lever_arm {
                 LeverArm::Radius => 0.0,
                 LeverArm::OverlapMidpoint => 0.5,
             },
             n_materials: n,
-            pp,
-            pw,
+            laws: Arc::new(laws),
             list: PairList::default(),
             shear: Vec::new(),
             touch: Vec::new(),
@@ -491,6 +484,12 @@ impl Simulation {
 
     /// Particle–particle contacts, one block of rows at a time.
     fn pair_forces(&mut self) {
+        let laws = Arc::clone(&self.laws);
+        with_law!(&*laws, t => self.pair_forces_with(t));
+    }
+
+    /// [`Simulation::pair_forces`] under the law `L`.
+    fn pair_forces_with<L: PairLaw>(&mut self, laws: &Tables<L>) {
         let n = self.particles.len();
         let block = self.list.block;
         let nblocks = n.div_ceil(block);
@@ -516,7 +515,7 @@ impl Simulation {
             mass,
             material,
             list: &self.list,
-            pp: &self.pp,
+            pp: &laws.particle,
             nm: self.n_materials,
             attraction: self.attraction,
             dt: spring_dt,
@@ -559,7 +558,7 @@ impl Simulation {
                 });
             }
         }
-        let kernel = pair_kernel(self.hertz, self.coulomb, self.measuring);
+        let kernel = pair_kernel::<L>(self.measuring);
         let (contacts, power, worst) = jobs
             .into_par_iter()
             .map(|job| kernel(&ctx, job))
@@ -606,6 +605,12 @@ impl Simulation {
     /// Particle–wall contacts of the particles within reach of a wall, in fixed blocks of that
     /// list; their forces are then added to the particles in list order.
     fn wall_forces(&mut self) {
+        let laws = Arc::clone(&self.laws);
+        with_law!(&*laws, t => self.wall_forces_with(t));
+    }
+
+    /// [`Simulation::wall_forces`] under the law `L`.
+    fn wall_forces_with<L: PairLaw>(&mut self, laws: &Tables<L>) {
         let nwalls = self.walls.len();
         let spring_dt = self.spring_dt();
         let Particles {
@@ -628,16 +633,10 @@ impl Simulation {
             &self.cand_tris,
         );
         let walls = &self.walls;
-        let (hertz, attraction, dt, nm, t) = (
-            self.hertz,
-            self.attraction,
-            spring_dt,
-            self.n_materials,
-            self.time,
-        );
-        let (coulomb, lever, measuring) = (self.coulomb, self.lever, self.measuring);
+        let (attraction, dt, nm, t) = (self.attraction, spring_dt, self.n_materials, self.time);
+        let (lever, measuring) = (self.lever, self.measuring);
         let limit = self.overlap_limit;
-        let pw = &self.pw;
+        let pw = &laws.wall;
         type Elastic = Vec<(u32, [f64; 3])>;
         let per_block: Vec<(Vec<WallLoad>, u64, f64, Worst, Elastic)> = self
             .wall_force
@@ -709,10 +708,15 @@ impl Simulation {
                                 vel[i][2] - vw.z + wxn[2],
                             ];
                             let before = shear;
-                            let (fc, nft, f_n, co) = contact(
-                                law, hertz, attraction, &nv, c.overlap, &v_rel, ri, mass[i],
-                                &mut shear, dt, coulomb,
-                            );
+                            let touch = Touch {
+                                n: nv,
+                                overlap: c.overlap,
+                                v_rel,
+                                r_eff: ri,
+                                m_eff: mass[i],
+                            };
+                            let out = law.forces(&touch, &mut shear, dt, attraction);
+                            let (fc, nft, f_n, co) = (out.f, out.nft, out.f_n, out.c);
                             if measuring {
                                 power += dissipation_rate(
                                     &fc, f_n, &co, &nv, &v_rel, &before, &shear, dt,
@@ -724,6 +728,9 @@ impl Simulation {
                             tq[0] += ci * nft[0];
                             tq[1] += ci * nft[1];
                             tq[2] += ci * nft[2];
+                            if let Some(r) = out.rolling {
+                                add_to(tq, &r);
+                            }
                             next.push(WallHistory {
                                 wall: cand.wall,
                                 key: c.key,
@@ -745,12 +752,14 @@ impl Simulation {
                             add_to(&mut load.torque, &cross(&sub(&at, &origin), &on_wall));
                         }
                     }
-                    if measuring && !hertz {
+                    if measuring {
                         // Springs of contacts that ended lose their energy.
                         for h in hist.iter() {
                             if !next.iter().any(|n| n.wall == h.wall && n.key == h.key) {
-                                let k_t = law_row[walls[h.wall as usize].material as usize].k_t;
-                                power += 0.5 * k_t * dot(&h.shear, &h.shear) / dt;
+                                let law = &law_row[walls[h.wall as usize].material as usize];
+                                if let Some(e) = law.released(&h.shear) {
+                                    power += e / dt;
+                                }
                             }
                         }
                     }
@@ -769,7 +778,7 @@ impl Simulation {
         let mut power = 0.0;
         let mut worst = None;
         if self.measuring {
-            self.pair_elastic();
+            self.pair_elastic(laws);
         }
         for (block, c, p, w, e) in per_block {
             contacts += c;
@@ -809,7 +818,7 @@ impl Simulation {
 
     /// The elastic part of the particle–particle contact forces on each particle, into
     /// `elastic` (zeroed first). Only on measuring steps: one more pass over the pair list.
-    fn pair_elastic(&mut self) {
+    fn pair_elastic<L: PairLaw>(&mut self, laws: &Tables<L>) {
         let p = &self.particles;
         let n = p.len();
         self.elastic.clear();
@@ -829,8 +838,8 @@ impl Simulation {
                     continue;
                 }
                 let dist = d2.sqrt();
-                let law = &self.pp[p.material[i] as usize * nm + p.material[j] as usize];
-                let (r_eff, m_eff) = if self.hertz {
+                let law = &laws.particle[p.material[i] as usize * nm + p.material[j] as usize];
+                let (r_eff, m_eff) = if L::SIZED {
                     (
                         p.radius[i] * p.radius[j] / rs,
                         p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
@@ -838,10 +847,7 @@ impl Simulation {
                 } else {
                     (0.0, 0.0)
                 };
-                let e = law
-                    .coefficients(self.hertz, rs - dist, r_eff, m_eff)
-                    .elastic
-                    / dist;
+                let e = law.coefficients(rs - dist, r_eff, m_eff).elastic / dist;
                 // On i the elastic force pushes away from j: −F_el n, n from i to j.
                 let f = [e * d[0], e * d[1], e * d[2]];
                 add_to(&mut self.elastic[j], &f);
@@ -1051,9 +1057,14 @@ impl Simulation {
     /// the lists, in a fixed order; the guards take it once, at the start, as energy the run may
     /// release.
     pub fn elastic_energy(&self) -> f64 {
+        with_law!(&*self.laws, t => self.elastic_energy_with(t))
+    }
+
+    /// [`Simulation::elastic_energy`] under the law `L`.
+    fn elastic_energy_with<L: PairLaw>(&self, laws: &Tables<L>) -> f64 {
         let p = &self.particles;
         let nm = self.n_materials;
-        let share = if self.hertz { 0.4 } else { 0.5 };
+        let share = L::ENERGY_SHARE;
         let spring = |c: &Coefficients, overlap: f64, shear: &[f64; 3]| {
             share * c.elastic * overlap + 0.5 * c.k_t * dot(shear, shear)
         };
@@ -1067,10 +1078,10 @@ impl Simulation {
                 if overlap <= 0.0 {
                     continue;
                 }
-                let law = &self.pp[p.material[i] as usize * nm + p.material[j] as usize];
+                let law = &laws.particle[p.material[i] as usize * nm + p.material[j] as usize];
                 let r_eff = p.radius[i] * p.radius[j] / rs;
                 let m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-                let c = law.coefficients(self.hertz, overlap, r_eff, m_eff);
+                let c = law.coefficients(overlap, r_eff, m_eff);
                 e += spring(&c, overlap, &self.shear[q]);
             }
         }
@@ -1094,9 +1105,9 @@ impl Simulation {
                     &mut scratch,
                     &mut found,
                 );
-                let law = &self.pw[p.material[i] as usize * nm + wall.material as usize];
+                let law = &laws.wall[p.material[i] as usize * nm + wall.material as usize];
                 for c in &found {
-                    let k = law.coefficients(self.hertz, c.overlap, p.radius[i], p.mass[i]);
+                    let k = law.coefficients(c.overlap, p.radius[i], p.mass[i]);
                     let shear = self.wall_history[slot]
                         .iter()
                         .find(|h| h.wall == cand.wall && h.key == c.key)

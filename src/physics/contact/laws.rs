@@ -1,0 +1,127 @@
+//! The laws a case chooses with `[contact] law` (docs/case-reference.md), each a composition of
+//! one model per role ([`super`]), and their construction from the parameters the case
+//! resolves for a material pair (src/case/resolve.rs), each part checking its own.
+//!
+//! | `law`    | normal          | damping           | tangential        | cohesion, rolling |
+//! |----------|-----------------|-------------------|-------------------|-------------------|
+//! | `linear` | [`LinearNormal`] | [`ConstantDamping`] | [`LinearSpring`]  | none              |
+//! | `hertz`  | [`HertzNormal`] | [`HertzDamping`]  | [`MindlinSpring`] | none              |
+//!
+//! The Coulomb rule (`coulomb_limit`) is the type `R` of each.
+
+use super::cohesion::NoCohesion;
+use super::coulomb::{Coulomb, CoulombRule};
+use super::damping_constant::ConstantDamping;
+use super::damping_hertz::HertzDamping;
+use super::law::Law;
+use super::normal_hertz::HertzNormal;
+use super::normal_linear::LinearNormal;
+use super::rolling::NoRolling;
+use super::tangential_linear::LinearSpring;
+use super::tangential_mindlin::MindlinSpring;
+use super::{BadParameter, HertzParams, LinearParams};
+
+/// The linear spring–dashpot law with a tangential spring and Coulomb limit (seed eqs. 1–6).
+pub type LinearLaw<R, T = f64> =
+    Law<LinearNormal<T>, ConstantDamping<T>, LinearSpring<T>, Coulomb<R, T>, NoCohesion, NoRolling>;
+
+/// Hertz–Mindlin with LIGGGHTS' `model hertz tangential history` definitions.
+pub type HertzLaw<R, T = f64> =
+    Law<HertzNormal<T>, HertzDamping<T>, MindlinSpring<T>, Coulomb<R, T>, NoCohesion, NoRolling>;
+
+/// The linear law of a pair with parameters `p` and friction `mu`.
+pub fn linear<R: CoulombRule>(p: &LinearParams, mu: f64) -> Result<LinearLaw<R>, BadParameter> {
+    Ok(Law {
+        normal: LinearNormal::new(p.k_n)?,
+        damping: ConstantDamping::new(p.eta_n, p.eta_t)?,
+        tangential: LinearSpring::new(p.k_t)?,
+        coulomb: Coulomb::new(mu)?,
+        cohesion: NoCohesion,
+        rolling: NoRolling,
+    })
+}
+
+/// The Hertz law of a pair with parameters `p` and friction `mu`.
+pub fn hertz<R: CoulombRule>(p: &HertzParams, mu: f64) -> Result<HertzLaw<R>, BadParameter> {
+    Ok(Law {
+        normal: HertzNormal::new(p.e_star)?,
+        damping: HertzDamping::new(p.beta)?,
+        tangential: MindlinSpring::new(p.g_star)?,
+        coulomb: Coulomb::new(mu)?,
+        cohesion: NoCohesion,
+        rolling: NoRolling,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::coulomb::{SpringLimit, TotalLimit};
+    use super::super::law::{ContactLaw, Touch};
+    use super::*;
+    use crate::physics::conversions as cv;
+
+    fn linear_params() -> LinearParams {
+        LinearParams {
+            k_n: 1e4,
+            k_t: 2e3,
+            eta_n: 0.3,
+            eta_t: 0.1,
+        }
+    }
+
+    #[test]
+    fn zeroed_hertz_parameters_are_refused() {
+        let zero = HertzParams {
+            e_star: 0.0,
+            g_star: 0.0,
+            beta: 0.0,
+        };
+        assert_eq!(hertz::<TotalLimit>(&zero, 0.5).unwrap_err().name, "E*");
+    }
+
+    #[test]
+    fn a_normal_impact_follows_seed_equation_one() {
+        // Head on, no spin: F_n = k_n δ + η_n v_n, along −n; no tangential force.
+        let law = linear::<SpringLimit>(&linear_params(), 0.5).unwrap();
+        let touch = Touch {
+            n: [0.0, 0.0, -1.0],
+            overlap: 1e-5,
+            v_rel: [0.0, 0.0, -2.0],
+            r_eff: 0.0,
+            m_eff: 0.0,
+        };
+        let mut shear = [0.0; 3];
+        let out = law.forces(&touch, &mut shear, 1e-6, true);
+        let f_n = 1e4 * 1e-5 + 0.3 * 2.0;
+        assert!((out.f_n - f_n).abs() < 1e-15);
+        assert_eq!(out.f, [0.0, 0.0, f_n]);
+        assert_eq!(shear, [0.0; 3]);
+        assert!(out.rolling.is_none());
+    }
+
+    #[test]
+    fn the_hertz_coefficients_are_liggghts_definitions() {
+        let p = HertzParams {
+            e_star: cv::effective_modulus(1e8, 0.3, 1e8, 0.3),
+            g_star: cv::effective_shear_modulus(1e8, 0.3, 1e8, 0.3),
+            beta: cv::hertz_beta(0.5),
+        };
+        let law = hertz::<TotalLimit>(&p, 0.5).unwrap();
+        let (delta, r, m) = (1e-6, 1e-3, 1e-4);
+        let c = law.coefficients(delta, r, m);
+        let a = (r * delta).sqrt();
+        let (s_n, s_t) = (2.0 * p.e_star * a, 8.0 * p.g_star * a);
+        let g = -2.0 * cv::SQRT_FIVE_OVER_SIX * p.beta;
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
+        assert!(close(c.elastic, 4.0 / 3.0 * p.e_star * a * delta));
+        assert!(close(c.k_t, s_t) && close(c.inv_k_t, 1.0 / s_t));
+        assert!(close(c.gamma_n, g * (s_n * m).sqrt()));
+        assert!(close(c.gamma_t, g * (s_t * m).sqrt()));
+    }
+
+    #[test]
+    fn every_composition_keeps_three_reals_of_history() {
+        assert_eq!(<LinearLaw<TotalLimit> as ContactLaw<f64>>::HISTORY, 3);
+        assert_eq!(<HertzLaw<SpringLimit> as ContactLaw<f64>>::HISTORY, 3);
+    }
+}
