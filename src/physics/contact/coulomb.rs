@@ -27,7 +27,7 @@ pub trait CoulombRule: Copy + Default + Send + Sync + 'static {
 pub struct TotalLimit;
 
 /// Only the spring force compared with μ|F_n|; the dashpot added, uncapped, while sticking
-/// (LIGGGHTS 3.8 `tangential_model_history.h`, YADE ViscElPhys).
+/// (LIGGGHTS 3.8 and YADE ViscElPhys; docs/engines.md, "Linear law").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SpringLimit;
 

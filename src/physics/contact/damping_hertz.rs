@@ -1,5 +1,5 @@
 //! The Hertz law's dashpots with LIGGGHTS' definitions (docs/design.md, "Hertz–Mindlin";
-//! LIGGGHTS-PUBLIC `src/normal_model_hertz.h`): γ_n = −2√(5/6) β √(S_n m*) and
+//! docs/engines.md, "Hertz law"): γ_n = −2√(5/6) β √(S_n m*) and
 //! γ_t = −2√(5/6) β √(S_t m*), S_n and S_t the normal and tangential stiffnesses at this
 //! overlap, β = ln e/√(ln²e + π²) from the pair's restitution e (src/physics/conversions.rs,
 //! `hertz_beta`).

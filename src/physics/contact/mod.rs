@@ -6,9 +6,10 @@
 //! vector from i's centre towards the contact, δ > 0 the overlap, and `v_rel` the velocity of i's
 //! surface relative to j's at the contact point (seed eq. 3):
 //! v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, with lever arms c = r (the seed; the default) or
-//! c = r − δ/2 (the contact point in the middle of the overlap, as LIGGGHTS
-//! `surface_model_default.h`; [`LeverArm`]). A wall has c_j = 0 and contributes its surface
-//! velocity instead. The torque on i is c_i n × F_t (docs/design.md, "The particle model").
+//! c = r − δ/2 (the contact point in the middle of the overlap, as LIGGGHTS and YADE's
+//! facets; docs/engines.md, "How demx drives them"; [`LeverArm`]). A wall has c_j = 0 and
+//! contributes its surface velocity instead. The torque on i is c_i n × F_t (docs/design.md,
+//! "The particle model").
 //!
 //! The order, one kernel for particle–particle and particle–wall contacts ([`ContactLaw::forces`]):
 //!
@@ -69,7 +70,7 @@ pub enum CoulombLimit {
     #[default]
     Total,
     /// Only the spring force k_t|ξ| is compared with μ|F_n|; the dashpot is added, uncapped, while
-    /// the contact sticks (LIGGGHTS 3.8 `tangential_model_history.h`, YADE ViscElPhys).
+    /// the contact sticks (LIGGGHTS 3.8 and YADE ViscElPhys; docs/engines.md, "Linear law").
     Spring,
 }
 

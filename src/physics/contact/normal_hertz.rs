@@ -1,5 +1,5 @@
 //! The Hertz normal model with LIGGGHTS' `hertz` definitions (docs/design.md, "Hertz–Mindlin";
-//! LIGGGHTS-PUBLIC `src/normal_model_hertz.h`): with the contact radius a = √(R*δ),
+//! docs/engines.md, "Hertz law"): with the contact radius a = √(R*δ),
 //! F_el = 4/3 E* a δ and the stiffness S_n = dF_el/dδ = 2E* a. E* mixes the two materials'
 //! E and ν (src/physics/conversions.rs, `effective_modulus`).
 

@@ -1,5 +1,5 @@
 //! The Hertz law's tangential model with LIGGGHTS' `tangential history` under `model hertz`
-//! (docs/design.md, "Hertz–Mindlin"; LIGGGHTS-PUBLIC `src/normal_model_hertz.h`): the total
+//! (docs/design.md, "Hertz–Mindlin"; docs/engines.md, "Hertz law"): the total
 //! spring with history of [`super::tangential_history`] at Mindlin's no-slip stiffness
 //! S_t = 8G* a, a = √(R*δ) the normal model's contact radius. No loading history: where that
 //! matters (micro-slip, docs/verification.md §1, Chung & Ooi tests 4–6) a Mindlin–Deresiewicz
