@@ -5,7 +5,7 @@
 use crate::case::{Case, LawKind, PairParams};
 use crate::physics::contact::coulomb::{CoulombRule, SpringLimit, TotalLimit};
 use crate::physics::contact::laws::{self, HertzLaw, LinearLaw};
-use crate::physics::contact::{BadParameter, Coefficients, ContactLaw, CoulombLimit};
+use crate::physics::contact::{BadParameter, Coefficients, ContactLaw, CoulombLimit, LeverArm};
 use crate::physics::real::{dot, Lanes, PerLane};
 
 /// A law as the pair and wall passes use it: for one contact, and for [`Lanes`] side by side.
@@ -92,6 +92,35 @@ impl Laws {
             (LawKind::Hertz, CoulombLimit::Total) => Laws::HertzTotal(Tables::of(case, hertz)?),
             (LawKind::Hertz, CoulombLimit::Spring) => Laws::HertzSpring(Tables::of(case, hertz)?),
         })
+    }
+}
+
+/// The case's contact law and the settings every contact shares.
+pub(super) struct LawState {
+    /// The law of every material pair.
+    pub laws: Laws,
+    /// Whether the normal force may pull ([`crate::physics::contact::normal_force`]).
+    pub attraction: bool,
+    /// 0.5 when the contact point is at the overlap's middle (c = r − δ/2), 0 for c = r.
+    pub lever: f64,
+    /// Materials of the case (the tables are n × n).
+    pub n_materials: usize,
+}
+
+impl LawState {
+    /// The law and settings of `case`.
+    pub fn of(case: &Case) -> LawState {
+        // The case's checks (src/case/resolve.rs) refuse whatever a law's parts would.
+        let laws = Laws::of(case).unwrap_or_else(|e| panic!("a checked case has a bad law: {e}"));
+        LawState {
+            laws,
+            attraction: case.attraction,
+            lever: match case.file.contact.lever_arm {
+                LeverArm::Radius => 0.0,
+                LeverArm::OverlapMidpoint => 0.5,
+            },
+            n_materials: case.materials.len(),
+        }
     }
 }
 

@@ -6,14 +6,18 @@
 //! with `output.checkpoint_interval` the run writes checkpoints ([`crate::io::checkpoint`]) that
 //! `demx run --resume` continues from, bitwise as if the run had never stopped.
 
+mod edge_carry;
 pub mod guard;
 mod integrate;
 mod law;
+mod measure;
 pub mod neighbor;
+mod pair_contacts;
 mod pair_pass;
 pub mod record;
 pub mod sim;
 pub mod store;
+mod wall_contacts;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -189,23 +189,6 @@ fn pair_contact<T: Real, L: ContactLaw<T>>(
 /// block's share slots and the gather.
 #[inline(always)]
 fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
-    let PairPass {
-        id,
-        pos,
-        vel,
-        omega,
-        radius,
-        mass,
-        material,
-        list,
-        pp,
-        nm,
-        attraction,
-        dt,
-        lever,
-        measuring,
-        limit,
-    } = *ctx;
     let PairJob {
         lo,
         hi,
@@ -215,120 +198,180 @@ fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
         force,
         torque,
     } = job;
-    // Every per-particle array cut to the same length: one bounds check on a partner j then
-    // covers them all.
-    let n = pos.len();
-    let (id, vel, omega) = (&id[..n], &vel[..n], &omega[..n]);
-    let (radius, mass, material) = (&radius[..n], &mass[..n], &material[..n]);
+    let list = ctx.list;
     let base = list.row_start[lo] as usize;
     let starts = &list.row_start[lo..=hi];
-    let mut contacts = 0u64;
-    let mut power = 0.0;
-    let mut worst: Worst = None;
-    let mut slots_used = 0;
     force.fill([0.0; 3]);
     torque.fill([0.0; 3]);
+    let mut out = ScalarBlock {
+        lo,
+        hi,
+        share,
+        force,
+        torque,
+        slots_used: 0,
+        contacts: 0,
+        power: 0.0,
+        worst: None,
+    };
     for (i, row) in (lo..hi).zip(starts.windows(2)) {
-        let pi = pos[i];
-        let ri = radius[i];
-        let row_law = &pp[material[i] as usize * nm..(material[i] as usize + 1) * nm];
-        let mut fi = [0.0; 3];
-        let mut ti = [0.0; 3];
         let (q0, q1) = (row[0] as usize, row[1] as usize);
         let (p0, p1) = (q0 - base, q1 - base);
         // The row's slices, all of the row's length, indexed together (cheaper than zipping).
         let js = &list.j[q0..q1];
         let len = js.len();
         let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
-        for k in 0..len {
-            let j = js[k] as usize;
-            let (shear, touch) = (&mut shear[k], &mut touch[k]);
-            // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
-            // next one of the block's.
-            let crossing = j >= hi;
-            let slot = slots_used;
-            slots_used += usize::from(crossing);
-            let d = sub(&pos[j], &pi);
-            let d2 = dot(&d, &d);
-            let rj = radius[j];
-            let rs = ri + rj;
-            if d2 >= rs * rs {
-                // A contact that just ended: forget its spring and its share for j (the gather
-                // adds every pair's share without testing).
-                if *touch != 0 {
-                    if measuring {
-                        // The spring's energy is lost when the contact ends.
-                        if let Some(e) = row_law[material[j] as usize].released(shear) {
-                            power += e / dt;
-                        }
-                    }
-                    *touch = 0;
-                    *shear = [0.0; 3];
-                    if crossing {
-                        share[slot] = [[0.0; 3]; 2];
-                    }
-                }
-                continue;
-            }
-            contacts += 1;
-            *touch = 1;
-            let approach = Approach {
-                d,
-                d2,
-                ri,
-                rj,
-                mi: mass[i],
-                mj: mass[j],
-                dv: sub(&vel[i], &vel[j]),
-                wi: omega[i],
-                wj: omega[j],
-            };
-            let law = &row_law[material[j] as usize];
-            let before = *shear;
-            let out = pair_contact(&approach, law, shear, lever, dt, attraction);
-            let overlap = out.touch.overlap;
-            // One comparison per contact: the guard against a time step too large or a
-            // stiffness too low costs next to nothing.
-            let rmin = ri.min(rj);
-            if overlap > limit * rmin {
-                let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
-                worst = worse(worst, here);
-            }
-            let (fo, t) = (&out.forces, &out.touch);
-            if measuring {
-                power += dissipation_rate(&fo.f, fo.f_n, &fo.c, &t.n, &t.v_rel, &before, shear, dt);
-            }
-            let (f, nft, ci, cj) = (fo.f, fo.nft, out.ci, out.cj);
-            add_to(&mut fi, &f);
-            ti[0] += ci * nft[0];
-            ti[1] += ci * nft[1];
-            ti[2] += ci * nft[2];
-            let fjk = [-f[0], -f[1], -f[2]];
-            let mut tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
-            if let Some(r) = fo.rolling {
-                add_to(&mut ti, &r);
-                tjk = sub(&tjk, &r);
-            }
-            // j − lo is inside this block's arrays exactly when j < hi.
-            match (force.get_mut(j - lo), torque.get_mut(j - lo)) {
-                (Some(fo), Some(to)) => {
-                    add_to(fo, &fjk);
-                    add_to(to, &tjk);
-                }
-                _ => {
-                    share[slot] = [fjk, tjk];
-                }
-            }
-        }
-        add_to(&mut force[i - lo], &fi);
-        add_to(&mut torque[i - lo], &ti);
+        scalar_row(ctx, i, js, shear, touch, &mut out);
     }
-    (contacts, power, worst)
+    (out.contacts, out.power, out.worst)
+}
+
+/// Where the [`scalar`] kernel adds up one block: the particles' forces and torques and the
+/// crossing pairs' shares (the share slots used so far), the contacts, the dissipation rate
+/// and the worst overlap.
+struct ScalarBlock<'a> {
+    lo: usize,
+    hi: usize,
+    share: &'a mut [Share],
+    force: &'a mut [[f64; 3]],
+    torque: &'a mut [[f64; 3]],
+    slots_used: usize,
+    contacts: u64,
+    power: f64,
+    worst: Worst,
+}
+
+/// The contacts of row i (partners `js`, with their springs and touch flags) for [`scalar`].
+#[inline(always)]
+fn scalar_row<L: PairLaw>(
+    ctx: &PairPass<L>,
+    i: usize,
+    js: &[u32],
+    shear: &mut [[f64; 3]],
+    touch: &mut [u8],
+    out: &mut ScalarBlock,
+) {
+    // Every per-particle array cut to the same length: one bounds check on a partner j then
+    // covers them all.
+    let (pos, n) = (ctx.pos, ctx.pos.len());
+    let (id, vel, omega) = (&ctx.id[..n], &ctx.vel[..n], &ctx.omega[..n]);
+    let (radius, mass, material) = (&ctx.radius[..n], &ctx.mass[..n], &ctx.material[..n]);
+    let (pi, ri, dt) = (pos[i], radius[i], ctx.dt);
+    let row_law = &ctx.pp[material[i] as usize * ctx.nm..(material[i] as usize + 1) * ctx.nm];
+    let mut fi = [0.0; 3];
+    let mut ti = [0.0; 3];
+    for k in 0..js.len() {
+        let j = js[k] as usize;
+        let (shear, touch) = (&mut shear[k], &mut touch[k]);
+        // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
+        // next one of the block's.
+        let crossing = j >= out.hi;
+        let slot = out.slots_used;
+        out.slots_used += usize::from(crossing);
+        let d = sub(&pos[j], &pi);
+        let d2 = dot(&d, &d);
+        let rj = radius[j];
+        let rs = ri + rj;
+        let law = &row_law[material[j] as usize];
+        if d2 >= rs * rs {
+            if *touch != 0 {
+                if let Some(e) = ended(law, shear, touch, ctx.measuring) {
+                    out.power += e / dt;
+                }
+                if crossing {
+                    out.share[slot] = [[0.0; 3]; 2];
+                }
+            }
+            continue;
+        }
+        out.contacts += 1;
+        *touch = 1;
+        let approach = Approach {
+            d,
+            d2,
+            ri,
+            rj,
+            mi: mass[i],
+            mj: mass[j],
+            dv: sub(&vel[i], &vel[j]),
+            wi: omega[i],
+            wj: omega[j],
+        };
+        let before = *shear;
+        let o = pair_contact(&approach, law, shear, ctx.lever, dt, ctx.attraction);
+        let overlap = o.touch.overlap;
+        // One comparison per contact: the guard against a time step too large or a
+        // stiffness too low costs next to nothing.
+        let rmin = ri.min(rj);
+        if overlap > ctx.limit * rmin {
+            let here = Some((overlap / rmin, i as u32, Touching::Particle(id[j])));
+            out.worst = worse(out.worst, here);
+        }
+        let (fo, t) = (&o.forces, &o.touch);
+        if ctx.measuring {
+            out.power += dissipation_rate(&fo.f, fo.f_n, &fo.c, &t.n, &t.v_rel, &before, shear, dt);
+        }
+        add_pair(fo, o.ci, o.cj, j, slot, [&mut fi, &mut ti], out);
+    }
+    add_to(&mut out.force[i - out.lo], &fi);
+    add_to(&mut out.torque[i - out.lo], &ti);
+}
+
+/// Adds one contact's force and torque (`fo`, lever arms `ci`, `cj`) to row i's sums `row`
+/// and to partner j: onto j directly inside the block, else into j's share `slot`.
+#[inline(always)]
+fn add_pair(
+    fo: &Forces<f64>,
+    ci: f64,
+    cj: f64,
+    j: usize,
+    slot: usize,
+    row: [&mut [f64; 3]; 2],
+    out: &mut ScalarBlock,
+) {
+    let [fi, ti] = row;
+    let (f, nft) = (fo.f, fo.nft);
+    add_to(fi, &f);
+    ti[0] += ci * nft[0];
+    ti[1] += ci * nft[1];
+    ti[2] += ci * nft[2];
+    let fjk = [-f[0], -f[1], -f[2]];
+    let mut tjk = [cj * nft[0], cj * nft[1], cj * nft[2]];
+    if let Some(r) = fo.rolling {
+        add_to(ti, &r);
+        tjk = sub(&tjk, &r);
+    }
+    // j − lo is inside this block's arrays exactly when j < hi.
+    match (
+        out.force.get_mut(j - out.lo),
+        out.torque.get_mut(j - out.lo),
+    ) {
+        (Some(fo), Some(to)) => {
+            add_to(fo, &fjk);
+            add_to(to, &tjk);
+        }
+        _ => out.share[slot] = [fjk, tjk],
+    }
+}
+
+/// A contact that just ended: its spring and touch flag forgotten (its share for j too, by the
+/// caller: the gather adds every pair's share without testing). Returns, on a measuring step,
+/// the energy the spring held, J, lost now ([`ContactLaw::released`]).
+#[inline(always)]
+fn ended<L: PairLaw>(
+    law: &L,
+    shear: &mut [f64; 3],
+    touch: &mut u8,
+    measuring: bool,
+) -> Option<f64> {
+    let lost = if measuring { law.released(shear) } else { None };
+    *touch = 0;
+    *shear = [0.0; 3];
+    lost
 }
 
 /// Contacts a [`batched`] kernel gathers before it computes them: a multiple of [`LANES`]. What
-/// it keeps of them (about 45 KB) stays in the L2 cache; on the settled 20,000-sphere bed 256
-/// ran about 6 % faster than 64 and 2 % faster than 512.
+/// it keeps of them (about 45 KB) stays in the L2 cache.
 const BATCH: usize = 256;
 
 /// A contact the distance test found: its row i, partner j, pair (within the block) and share

@@ -1,5 +1,8 @@
-//! The time loop of the native engine: neighbour list upkeep, contact forces between particles and
-//! with walls, and the integrators.
+//! The time loop of the native engine: a step is a short sequence of named stages over separate
+//! state — the neighbour list's upkeep, the pair stage ([`PairContacts`]), the gather of the
+//! shares, the wall stage ([`WallContacts`]), the gas coupling, and the integrator's kicks and
+//! drift — each timed ([`Timers`]). Whether a force evaluation measures the dissipation, and
+//! the time its springs advance by, are arguments of [`Simulation::forces_after`], not modes.
 //!
 //! Determinism: all work is split into fixed blocks of [`BLOCK`] particles, independent of the
 //! thread count. A pair's force is computed once (half list); the row's particle i adds it
@@ -10,42 +13,21 @@
 //! case gives bitwise the same result on any number of threads.
 
 use std::collections::HashMap;
-use std::sync::Arc;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
 use super::integrate;
-use super::law::{dissipation_rate, with_law, Laws, PairLaw, Tables};
-use super::neighbor::{build, cell_order, CellGrid, PairList, BLOCK};
-use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
-
-/// Particles near walls handled together in the wall pass (fixed, for determinism).
-const WALL_BLOCK: usize = 128;
+use super::law::{with_law, LawState};
+use super::measure::{full_step_correction, Measurement};
+use super::neighbor::{build, cell_order, CellGrid, BLOCK};
+use super::pair_contacts::PairContacts;
 use super::store::Particles;
+use super::wall_contacts::{Reach, WallContacts, WallStep};
 use crate::case::{Case, Integrator};
-use crate::geometry::mesh::MeshContact;
-use crate::geometry::walls::{WallBody, WallContact, WallMotion};
-use crate::geometry::Vec3;
-use crate::io::checkpoint::{PairSpring, ParticleState, SimState, WallSpring};
-use crate::physics::contact::{Coefficients, LeverArm, Touch};
-use crate::physics::real::{add_to, cross, dot, sub};
-
-/// The tangential spring of one particle–wall contact.
-#[derive(Clone, Copy, Debug)]
-struct WallHistory {
-    wall: u32,
-    key: u64,
-    shear: [f64; 3],
-}
-
-/// One wall a particle may touch, with its candidate triangles `tris[start..end]`.
-#[derive(Clone, Copy, Debug)]
-struct WallCandidate {
-    wall: u32,
-    start: u32,
-    end: u32,
-}
+use crate::geometry::walls::WallBody;
+use crate::io::checkpoint::{ParticleState, SimState};
+use crate::physics::real::{dot, sub};
 
 /// Force and torque of the particles on one wall (torque about the wall's rotation origin, or
 /// the world origin for a wall that does not rotate), N and N·m.
@@ -136,6 +118,22 @@ pub(super) fn worse(a: Worst, b: Worst) -> Worst {
 }
 
 /// A running native simulation.
+/// How the particles move: the integrator and gravity.
+#[derive(Clone, Copy, Debug)]
+struct Motion {
+    integrator: Integrator,
+    gravity: [f64; 3],
+}
+
+/// The neighbour list's upkeep: the skin, and the positions and time of the last build.
+#[derive(Clone, Debug, Default)]
+struct Build {
+    skin: f64,
+    pos: Vec<[f64; 3]>,
+    time: f64,
+}
+
+/// A running native simulation.
 pub struct Simulation {
     /// The particles (in the engine's internal order).
     pub particles: Particles,
@@ -166,59 +164,28 @@ pub struct Simulation {
     /// neighbour list rebuild (a particle leaving it must move far, so it triggers one). `None`:
     /// only finiteness is checked.
     pub domain: Option<[[f64; 3]; 2]>,
-    alarm: Option<Alarm>,
-    measuring: bool,
-    pair_dissipation: f64,
-    /// The elastic part of the contact force on each particle, filled when measuring (see
-    /// [`Simulation::rate_at_full_step_velocities`]).
-    elastic: Vec<[f64; 3]>,
-    integrator: Integrator,
-    gravity: [f64; 3],
-    skin: f64,
-    attraction: bool,
-    /// 0.5 when the contact point is at the overlap's middle (c = r − δ/2), 0 for c = r.
-    lever: f64,
-    n_materials: usize,
-    /// The case's contact law for every material pair (shared, so that a pass can hold it
-    /// while it borrows the rest of the simulation).
-    laws: Arc<Laws>,
-    list: PairList,
-    shear: Vec<[f64; 3]>,
-    touch: Vec<u8>,
-    /// For each pair whose partner j lies in another pair block than the row, numbered in pair
-    /// order ([`PairList::cross_start`]), the force and torque on j (gathered by
-    /// [`Simulation::gather`]); side by side, so the gather reads one place per pair.
-    share: Vec<Share>,
-    pos_at_build: Vec<[f64; 3]>,
-    time_at_build: f64,
-    wall_speed: Vec<f64>,
-    /// Particles within reach of some wall at the last build, and for each (same order) its
-    /// candidate walls `cands[cand_start[c]..cand_start[c + 1]]` and wall springs.
-    wall_particles: Vec<u32>,
-    cand_start: Vec<u32>,
-    cands: Vec<WallCandidate>,
-    cand_tris: Vec<u32>,
-    wall_history: Vec<Vec<WallHistory>>,
-    wall_force: Vec<[f64; 3]>,
-    wall_torque: Vec<[f64; 3]>,
-    forces_ready: bool,
-    /// Whether the force evaluation under way leaves the tangential springs as they are (the
-    /// one before the first step, [`Simulation::prepare`]).
-    springs_held: bool,
     /// The fluid's force on the particles, added at the end of every force evaluation (the gas
     /// phase; [`crate::fluid::Dry`], which adds nothing, for a dry run).
     pub coupling: Box<dyn crate::fluid::Coupling>,
+    /// The contact law of every material pair and its settings.
+    law: LawState,
+    motion: Motion,
+    build: Build,
+    /// The particle–particle contacts.
+    pairs: PairContacts,
+    /// The particle–wall contacts.
+    wall_contacts: WallContacts,
+    /// What a measuring force evaluation leaves for the full-step correction.
+    measurement: Measurement,
+    alarm: Option<Alarm>,
+    forces_ready: bool,
 }
 
 impl Simulation {
     /// A simulation at t = 0 of the case's initial state.
     pub fn new(case: &Case) -> Simulation {
-        let particles = Particles::new(&case.spheres, &case.materials);
-        let n = case.materials.len();
-        // The case's checks (src/case/resolve.rs) refuse whatever a law's parts would.
-        let laws = Laws::of(case).unwrap_or_else(|e| panic!("a checked case has a bad law: {e}"));
         Simulation {
-            particles,
+            particles: Particles::new(&case.spheres, &case.materials),
             walls: case.walls.clone(),
             time: 0.0,
             step: 0,
@@ -230,37 +197,21 @@ impl Simulation {
             measure_dissipation_every: 0,
             overlap_limit: f64::INFINITY,
             domain: None,
-            alarm: None,
-            measuring: false,
-            pair_dissipation: 0.0,
-            elastic: Vec::new(),
-            integrator: case.integrator,
-            gravity: case.gravity,
-            skin: case.skin,
-            attraction: case.attraction,
-            lever: match case.file.contact.lever_arm {
-                LeverArm::Radius => 0.0,
-                LeverArm::OverlapMidpoint => 0.5,
-            },
-            n_materials: n,
-            laws: Arc::new(laws),
-            list: PairList::default(),
-            shear: Vec::new(),
-            touch: Vec::new(),
-            share: Vec::new(),
-            pos_at_build: Vec::new(),
-            time_at_build: 0.0,
-            wall_speed: vec![0.0; case.walls.len()],
-            wall_particles: Vec::new(),
-            cand_start: vec![0],
-            cands: Vec::new(),
-            cand_tris: Vec::new(),
-            wall_history: Vec::new(),
-            wall_force: Vec::new(),
-            wall_torque: Vec::new(),
-            forces_ready: false,
-            springs_held: false,
             coupling: Box::new(crate::fluid::Dry),
+            law: LawState::of(case),
+            motion: Motion {
+                integrator: case.integrator,
+                gravity: case.gravity,
+            },
+            build: Build {
+                skin: case.skin,
+                ..Build::default()
+            },
+            pairs: PairContacts::default(),
+            wall_contacts: WallContacts::new(case.walls.len()),
+            measurement: Measurement::default(),
+            alarm: None,
+            forces_ready: false,
         }
     }
 
@@ -268,14 +219,14 @@ impl Simulation {
     /// `moved2`: the largest squared displacement since the last build, when the caller has
     /// just measured it (the fused pass of [`Simulation::kick_drift`]); `None` measures it here.
     fn needs_rebuild(&self, moved2: Option<f64>) -> bool {
-        if self.pos_at_build.len() != self.particles.len() || self.counts.builds == 0 {
+        if self.build.pos.len() != self.particles.len() || self.counts.builds == 0 {
             return true;
         }
         let max2 = moved2.unwrap_or_else(|| {
             self.particles
                 .pos
                 .par_iter()
-                .zip(self.pos_at_build.par_iter())
+                .zip(self.build.pos.par_iter())
                 .with_min_len(BLOCK)
                 .map(|(p, q)| {
                     let d = sub(p, q);
@@ -284,13 +235,9 @@ impl Simulation {
                 .reduce(|| 0.0, f64::max)
         });
         let moved = max2.sqrt();
-        let since = self.time - self.time_at_build;
-        let wall = self
-            .wall_speed
-            .iter()
-            .map(|v| v * since)
-            .fold(0.0, f64::max);
-        moved > 0.5 * self.skin || moved + wall > self.skin
+        let wall = self.wall_contacts.moved(self.time - self.build.time);
+        let skin = self.build.skin;
+        moved > 0.5 * skin || moved + wall > skin
     }
 
     /// Sorts particles by cell, rebuilds the pair list and wall candidates, and carries every
@@ -304,80 +251,32 @@ impl Simulation {
             return;
         }
         let n = self.particles.len();
+        let skin = self.build.skin;
         let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
-        let grid = CellGrid::new(&self.particles.pos, 2.0 * rmax + self.skin);
+        let grid = CellGrid::new(&self.particles.pos, 2.0 * rmax + skin);
         let order = cell_order(&grid, &self.particles.pos);
         let mut new_of_old = vec![0u32; n];
         for (k, &o) in order.iter().enumerate() {
             new_of_old[o as usize] = k as u32;
         }
-        // Springs of touching pairs, in the new numbering (i < j; swapping flips the sign).
-        let mut carried = Vec::new();
-        for i in 0..self.list.row_start.len().saturating_sub(1) {
-            for p in self.list.row_start[i] as usize..self.list.row_start[i + 1] as usize {
-                if self.touch[p] == 0 {
-                    continue;
-                }
-                let (a, b) = (new_of_old[i], new_of_old[self.list.j[p] as usize]);
-                let s = self.shear[p];
-                if a < b {
-                    carried.push((a, b, s));
-                } else {
-                    carried.push((b, a, [-s[0], -s[1], -s[2]]));
-                }
-            }
-        }
-        // Wall springs by old particle index, to be picked up in the new numbering.
-        let mut old_slot = vec![u32::MAX; n];
-        for (c, &i) in self.wall_particles.iter().enumerate() {
-            old_slot[i as usize] = c as u32;
-        }
-        let mut old_hist = std::mem::take(&mut self.wall_history);
+        let carried = self.pairs.carried(&new_of_old);
+        let old = self.wall_contacts.take_springs(n);
         self.particles.permute(&order);
-        self.list = build(
-            &grid,
-            &self.particles.pos,
-            &self.particles.radius,
-            self.skin,
-        );
-        let m = self.list.len();
-        self.shear = vec![[0.0; 3]; m];
-        self.touch = vec![0; m];
-        self.share = vec![[[0.0; 3]; 2]; self.list.rev_pair.len()];
-        for (a, b, s) in carried {
-            if let Some(q) = self.list.find(a as usize, b) {
-                self.shear[q] = s;
-                self.touch[q] = 1;
-            }
-        }
-        self.pos_at_build = self.particles.pos.clone();
-        self.time_at_build = self.time;
-        self.set_wall_candidates(self.time);
-        // A particle out of reach of every wall at a build cannot touch one before the next.
-        self.wall_history = self
-            .wall_particles
-            .iter()
-            .map(|&k| match old_slot[order[k as usize] as usize] {
-                u32::MAX => Vec::new(),
-                c => std::mem::take(&mut old_hist[c as usize]),
-            })
-            .collect();
-        self.wall_force = vec![[0.0; 3]; self.wall_particles.len()];
-        self.wall_torque = vec![[0.0; 3]; self.wall_particles.len()];
-        self.set_wall_speed();
+        let list = build(&grid, &self.particles.pos, &self.particles.radius, skin);
+        let m = list.len();
+        self.pairs.reset(list, carried);
+        self.build.pos = self.particles.pos.clone();
+        self.build.time = self.time;
+        let at = Reach {
+            walls: &self.walls,
+            radius: &self.particles.radius,
+            pos: &self.build.pos,
+            skin,
+            t: self.time,
+        };
+        self.wall_contacts.rebuilt(&at, &order, old);
         self.counts.builds += 1;
         self.counts.pairs = m as u64;
-    }
-
-    /// A bound of each wall's surface speed near the particles at the last build.
-    fn set_wall_speed(&mut self) {
-        let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
-        let reach = rmax + self.skin;
-        self.wall_speed = self
-            .walls
-            .iter()
-            .map(|w| w.surface_speed_bound(self.pos_at_build.iter(), reach))
-            .collect();
     }
 
     /// The first particle (in internal order) whose centre is not finite or lies outside the
@@ -399,404 +298,56 @@ impl Simulation {
         })
     }
 
-    /// Finds the walls within reach of each particle as they stand at the last build (the
-    /// particles at `pos_at_build`, the walls at time `t`).
-    fn set_wall_candidates(&mut self, t: f64) {
-        let n = self.particles.len();
-        let walls = &self.walls;
-        let radius = &self.particles.radius;
-        let pos = &self.pos_at_build;
-        let skin = self.skin;
-        type Found = (Vec<u32>, Vec<u32>, Vec<WallCandidate>, Vec<u32>);
-        let blocks: Vec<Found> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let (mut who, mut counts, mut cands, mut tris) =
-                    (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-                let mut found = Vec::new();
-                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let before = cands.len();
-                    let c = Vec3::new(pos[i][0], pos[i][1], pos[i][2]);
-                    for (w, wall) in walls.iter().enumerate() {
-                        if wall.candidates(t, &c, radius[i] + skin, &mut found) {
-                            let start = tris.len() as u32;
-                            tris.extend_from_slice(&found);
-                            cands.push(WallCandidate {
-                                wall: w as u32,
-                                start,
-                                end: tris.len() as u32,
-                            });
-                        }
-                    }
-                    if cands.len() > before {
-                        who.push(i as u32);
-                        counts.push((cands.len() - before) as u32);
-                    }
-                }
-                (who, counts, cands, tris)
-            })
-            .collect();
-        self.wall_particles.clear();
-        self.cand_start = vec![0];
-        self.cands.clear();
-        self.cand_tris.clear();
-        for (who, counts, cands, tris) in blocks {
-            let offset = self.cand_tris.len() as u32;
-            self.wall_particles.extend_from_slice(&who);
-            for c in counts {
-                let last = *self.cand_start.last().unwrap_or(&0);
-                self.cand_start.push(last + c);
-            }
-            self.cands.extend(cands.into_iter().map(|c| WallCandidate {
-                wall: c.wall,
-                start: c.start + offset,
-                end: c.end + offset,
-            }));
-            self.cand_tris.extend_from_slice(&tris);
-        }
-    }
-
-    /// Computes all contact forces and torques at the current positions and velocities.
+    /// Computes all contact forces and torques at the current positions and velocities,
+    /// advancing the springs by a step, without measuring.
     pub fn compute_forces(&mut self) {
-        self.forces_after(None);
+        self.forces_after(None, self.dt, false);
     }
 
-    /// [`Simulation::compute_forces`], given the largest squared displacement since the last
-    /// build when the caller has just measured it (see [`Simulation::needs_rebuild`]).
-    fn forces_after(&mut self, moved2: Option<f64>) {
+    /// One force evaluation, stage by stage: the neighbour list's upkeep, the pair stage, the
+    /// gather of the shares, the wall stage, the gas coupling. `moved2`: the largest squared
+    /// displacement since the last build when the caller has just measured it (see
+    /// [`Simulation::needs_rebuild`]); `spring_dt`: the time the tangential springs advance by
+    /// (0 in the evaluation before the first step, [`Simulation::prepare`]); `measure`: whether
+    /// this evaluation measures the dissipation rate (it divides by `spring_dt`).
+    fn forces_after(&mut self, moved2: Option<f64>, spring_dt: f64, measure: bool) {
+        debug_assert!(
+            !measure || spring_dt > 0.0,
+            "the dissipation rate divides by dt"
+        );
         let t0 = Instant::now();
         if self.needs_rebuild(moved2) {
             self.rebuild();
         }
         let t1 = Instant::now();
         self.timers.neighbour += (t1 - t0).as_secs_f64();
-        self.pair_forces();
+        let mut measurement = measure.then_some(&mut self.measurement);
+        let limit = self.overlap_limit;
+        let p = &mut self.particles;
+        let pairs = self
+            .pairs
+            .forces(&self.law, p, spring_dt, limit, measurement.as_deref_mut());
         let t2 = Instant::now();
         self.timers.contacts += (t2 - t1).as_secs_f64();
-        self.gather();
+        self.pairs.gather(p);
         let t3 = Instant::now();
         self.timers.contacts += (t3 - t2).as_secs_f64();
-        self.wall_forces();
+        let step = WallStep {
+            t: self.time,
+            dt: spring_dt,
+            limit,
+        };
+        let walls = (self.wall_contacts).forces(&self.law, &self.walls, p, step, measurement);
         self.timers.walls += t3.elapsed().as_secs_f64();
         self.coupling.add_forces(self.time, &mut self.particles);
         self.forces_ready = true;
-    }
-
-    /// Particle–particle contacts, one block of rows at a time.
-    fn pair_forces(&mut self) {
-        let laws = Arc::clone(&self.laws);
-        with_law!(&*laws, t => self.pair_forces_with(t));
-    }
-
-    /// [`Simulation::pair_forces`] under the law `L`.
-    fn pair_forces_with<L: PairLaw>(&mut self, laws: &Tables<L>) {
-        let n = self.particles.len();
-        let block = self.list.block;
-        let nblocks = n.div_ceil(block);
-        let spring_dt = self.spring_dt();
-        let Particles {
-            id,
-            pos,
-            vel,
-            omega,
-            radius,
-            mass,
-            material,
-            force,
-            torque,
-            ..
-        } = &mut self.particles;
-        let ctx = PairPass {
-            id,
-            pos,
-            vel,
-            omega,
-            radius,
-            mass,
-            material,
-            list: &self.list,
-            pp: &laws.particle,
-            nm: self.n_materials,
-            attraction: self.attraction,
-            dt: spring_dt,
-            lever: self.lever,
-            measuring: self.measuring,
-            limit: self.overlap_limit,
-        };
-        let list = &self.list;
-        // Split the per-pair and per-particle outputs into the blocks' disjoint ranges.
-        let mut jobs = Vec::with_capacity(nblocks);
-        {
-            let mut shear = self.shear.as_mut_slice();
-            let mut touch = self.touch.as_mut_slice();
-            let mut share = self.share.as_mut_slice();
-            let mut force = force.as_mut_slice();
-            let mut torque = torque.as_mut_slice();
-            for b in 0..nblocks {
-                let lo = b * block;
-                let hi = ((b + 1) * block).min(n);
-                let pairs = (list.row_start[hi] - list.row_start[lo]) as usize;
-                let (s, rest) = std::mem::take(&mut shear).split_at_mut(pairs);
-                shear = rest;
-                let (to, rest) = std::mem::take(&mut touch).split_at_mut(pairs);
-                touch = rest;
-                let crossing = (list.cross_start[b + 1] - list.cross_start[b]) as usize;
-                let (sh, rest) = std::mem::take(&mut share).split_at_mut(crossing);
-                share = rest;
-                let (fo, rest) = std::mem::take(&mut force).split_at_mut(hi - lo);
-                force = rest;
-                let (tor, rest) = std::mem::take(&mut torque).split_at_mut(hi - lo);
-                torque = rest;
-                jobs.push(PairJob {
-                    lo,
-                    hi,
-                    shear: s,
-                    touch: to,
-                    share: sh,
-                    force: fo,
-                    torque: tor,
-                });
-            }
-        }
-        let kernel = pair_kernel::<L>(self.measuring);
-        let (contacts, power, worst) = jobs
-            .into_par_iter()
-            .map(|job| kernel(&ctx, job))
-            .collect::<Vec<_>>()
-            .into_iter()
-            // Summed in block order, so the figure does not depend on the thread count.
-            .fold((0u64, 0.0, None), |(c, p, w), (cb, pb, wb)| {
-                (c + cb, p + pb, worse(w, wb))
-            });
-        self.counts.particle_contacts = contacts;
-        self.pair_dissipation = power;
-        self.raise_overlap(worst);
-    }
-
-    /// Adds the shares of pairs whose row lies in another pair block.
-    fn gather(&mut self) {
-        let list = &self.list;
-        let share = &self.share;
-        let p = &mut self.particles;
-        p.force
-            .par_chunks_mut(BLOCK)
-            .zip(p.torque.par_chunks_mut(BLOCK))
-            .enumerate()
-            .for_each(|(b, (force, torque))| {
-                for (k, (f, tq)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                    let i = b * BLOCK + k;
-                    let pairs =
-                        &list.rev_pair[list.rev_start[i] as usize..list.rev_start[i + 1] as usize];
-                    if pairs.is_empty() {
-                        continue;
-                    }
-                    let (mut fs, mut ts) = (*f, *tq);
-                    for &q in pairs {
-                        let [f, t] = &share[q as usize];
-                        add_to(&mut fs, f);
-                        add_to(&mut ts, t);
-                    }
-                    *f = fs;
-                    *tq = ts;
-                }
-            });
-    }
-
-    /// Particle–wall contacts of the particles within reach of a wall, in fixed blocks of that
-    /// list; their forces are then added to the particles in list order.
-    fn wall_forces(&mut self) {
-        let laws = Arc::clone(&self.laws);
-        with_law!(&*laws, t => self.wall_forces_with(t));
-    }
-
-    /// [`Simulation::wall_forces`] under the law `L`.
-    fn wall_forces_with<L: PairLaw>(&mut self, laws: &Tables<L>) {
-        let nwalls = self.walls.len();
-        let spring_dt = self.spring_dt();
-        let Particles {
-            pos,
-            vel,
-            omega,
-            radius,
-            mass,
-            material,
-            force,
-            torque,
-            ..
-        } = &mut self.particles;
-        let (pos, vel, omega, radius, mass, material) =
-            (&*pos, &*vel, &*omega, &*radius, &*mass, &*material);
-        let (who, cand_start, cands, cand_tris) = (
-            &self.wall_particles,
-            &self.cand_start,
-            &self.cands,
-            &self.cand_tris,
-        );
-        let walls = &self.walls;
-        let (attraction, dt, nm, t) = (self.attraction, spring_dt, self.n_materials, self.time);
-        let (lever, measuring) = (self.lever, self.measuring);
-        let limit = self.overlap_limit;
-        let pw = &laws.wall;
-        type Elastic = Vec<(u32, [f64; 3])>;
-        let per_block: Vec<(Vec<WallLoad>, u64, f64, Worst, Elastic)> = self
-            .wall_force
-            .par_chunks_mut(WALL_BLOCK)
-            .zip(self.wall_torque.par_chunks_mut(WALL_BLOCK))
-            .zip(self.wall_history.par_chunks_mut(WALL_BLOCK))
-            .enumerate()
-            .map(|(b, ((wforce, wtorque), history))| {
-                let mut loads = vec![WallLoad::default(); nwalls];
-                let mut contacts = 0u64;
-                let mut power = 0.0;
-                let mut worst: Worst = None;
-                let mut elastic: Elastic = Vec::new();
-                let mut scratch: Vec<MeshContact> = Vec::new();
-                let mut found: Vec<WallContact> = Vec::new();
-                let mut next: Vec<WallHistory> = Vec::new();
-                for (k, ((f, tq), hist)) in wforce
-                    .iter_mut()
-                    .zip(wtorque.iter_mut())
-                    .zip(history.iter_mut())
-                    .enumerate()
-                {
-                    let slot = b * WALL_BLOCK + k;
-                    let i = who[slot] as usize;
-                    *f = [0.0; 3];
-                    *tq = [0.0; 3];
-                    next.clear();
-                    let centre = Vec3::new(pos[i][0], pos[i][1], pos[i][2]);
-                    let ri = radius[i];
-                    let law_row = &pw[material[i] as usize * nm..(material[i] as usize + 1) * nm];
-                    for cand in &cands[cand_start[slot] as usize..cand_start[slot + 1] as usize] {
-                        let wall = &walls[cand.wall as usize];
-                        if wall.removed_by(t) {
-                            continue;
-                        }
-                        let tris = &cand_tris[cand.start as usize..cand.end as usize];
-                        wall.contacts(t, &centre, ri, tris, &mut scratch, &mut found);
-                        let law = &law_row[wall.material as usize];
-                        for c in &found {
-                            contacts += 1;
-                            if c.overlap > limit * ri {
-                                let here =
-                                    Some((c.overlap / ri, i as u32, Touching::Wall(cand.wall)));
-                                worst = worse(worst, here);
-                            }
-                            // The spring of this feature; a contact that moved to a neighbouring
-                            // feature (rolling across a mesh edge) keeps the spring it had.
-                            let mut shear = hist
-                                .iter()
-                                .find(|h| h.wall == cand.wall && h.key == c.key)
-                                .map(|h| h.shear);
-                            if shear.is_none() && found.len() == 1 {
-                                let mut olds = hist.iter().filter(|h| {
-                                    h.wall == cand.wall && !found.iter().any(|c| c.key == h.key)
-                                });
-                                if let (Some(h), None) = (olds.next(), olds.next()) {
-                                    shear = Some(h.shear);
-                                }
-                            }
-                            let mut shear = shear.unwrap_or([0.0; 3]);
-                            let nv = [c.normal.x, c.normal.y, c.normal.z];
-                            let ci = ri - lever * c.overlap;
-                            let vw = wall.surface_velocity(&c.point);
-                            let wxn =
-                                cross(&[ci * omega[i][0], ci * omega[i][1], ci * omega[i][2]], &nv);
-                            let v_rel = [
-                                vel[i][0] - vw.x + wxn[0],
-                                vel[i][1] - vw.y + wxn[1],
-                                vel[i][2] - vw.z + wxn[2],
-                            ];
-                            let before = shear;
-                            let touch = Touch {
-                                n: nv,
-                                overlap: c.overlap,
-                                v_rel,
-                                r_eff: ri,
-                                m_eff: mass[i],
-                            };
-                            let out = law.forces(&touch, &mut shear, dt, attraction);
-                            let (fc, nft, f_n, co) = (out.f, out.nft, out.f_n, out.c);
-                            if measuring {
-                                power += dissipation_rate(
-                                    &fc, f_n, &co, &nv, &v_rel, &before, &shear, dt,
-                                );
-                                let e = co.elastic;
-                                elastic.push((i as u32, [-e * nv[0], -e * nv[1], -e * nv[2]]));
-                            }
-                            add_to(f, &fc);
-                            tq[0] += ci * nft[0];
-                            tq[1] += ci * nft[1];
-                            tq[2] += ci * nft[2];
-                            if let Some(r) = out.rolling {
-                                add_to(tq, &r);
-                            }
-                            next.push(WallHistory {
-                                wall: cand.wall,
-                                key: c.key,
-                                shear,
-                            });
-                            // The load on the wall acts at the middle of the overlap.
-                            let at = [
-                                pos[i][0] + ci * nv[0],
-                                pos[i][1] + ci * nv[1],
-                                pos[i][2] + ci * nv[2],
-                            ];
-                            let origin = match &wall.motion {
-                                WallMotion::Rotate { origin, .. } => [origin.x, origin.y, origin.z],
-                                _ => [0.0; 3],
-                            };
-                            let on_wall = [-fc[0], -fc[1], -fc[2]];
-                            let load = &mut loads[cand.wall as usize];
-                            add_to(&mut load.force, &on_wall);
-                            add_to(&mut load.torque, &cross(&sub(&at, &origin), &on_wall));
-                        }
-                    }
-                    if measuring {
-                        // Springs of contacts that ended lose their energy.
-                        for h in hist.iter() {
-                            if !next.iter().any(|n| n.wall == h.wall && n.key == h.key) {
-                                let law = &law_row[walls[h.wall as usize].material as usize];
-                                if let Some(e) = law.released(&h.shear) {
-                                    power += e / dt;
-                                }
-                            }
-                        }
-                    }
-                    hist.clear();
-                    hist.extend_from_slice(&next);
-                }
-                (loads, contacts, power, worst, elastic)
-            })
-            .collect();
-        for (slot, &i) in who.iter().enumerate() {
-            add_to(&mut force[i as usize], &self.wall_force[slot]);
-            add_to(&mut torque[i as usize], &self.wall_torque[slot]);
-        }
-        let mut loads = vec![WallLoad::default(); nwalls];
-        let mut contacts = 0;
-        let mut power = 0.0;
-        let mut worst = None;
-        if self.measuring {
-            self.pair_elastic(laws);
-        }
-        for (block, c, p, w, e) in per_block {
-            contacts += c;
-            power += p;
-            worst = worse(worst, w);
-            for (i, f) in e {
-                add_to(&mut self.elastic[i as usize], &f);
-            }
-            for (l, b) in loads.iter_mut().zip(block) {
-                add_to(&mut l.force, &b.force);
-                add_to(&mut l.torque, &b.torque);
-            }
-        }
-        self.wall_loads = loads;
-        self.counts.wall_contacts = contacts;
-        self.raise_overlap(worst);
-        if self.measuring {
-            self.dissipation = Some(self.pair_dissipation + power);
+        self.counts.particle_contacts = pairs.contacts;
+        self.counts.wall_contacts = walls.contacts;
+        self.wall_loads = walls.loads;
+        self.raise_overlap(pairs.worst);
+        self.raise_overlap(walls.worst);
+        if measure {
+            self.dissipation = Some(pairs.power + walls.power);
         }
     }
 
@@ -816,72 +367,12 @@ impl Simulation {
         self.alarm
     }
 
-    /// The elastic part of the particle–particle contact forces on each particle, into
-    /// `elastic` (zeroed first). Only on measuring steps: one more pass over the pair list.
-    fn pair_elastic<L: PairLaw>(&mut self, laws: &Tables<L>) {
-        let p = &self.particles;
-        let n = p.len();
-        self.elastic.clear();
-        self.elastic.resize(n, [0.0; 3]);
-        let nm = self.n_materials;
-        for i in 0..n {
-            let (q0, q1) = (
-                self.list.row_start[i] as usize,
-                self.list.row_start[i + 1] as usize,
-            );
-            for &j in &self.list.j[q0..q1] {
-                let j = j as usize;
-                let d = sub(&p.pos[j], &p.pos[i]);
-                let d2 = dot(&d, &d);
-                let rs = p.radius[i] + p.radius[j];
-                if d2 >= rs * rs {
-                    continue;
-                }
-                let dist = d2.sqrt();
-                let law = &laws.particle[p.material[i] as usize * nm + p.material[j] as usize];
-                let (r_eff, m_eff) = if L::SIZED {
-                    (
-                        p.radius[i] * p.radius[j] / rs,
-                        p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                    )
-                } else {
-                    (0.0, 0.0)
-                };
-                let e = law.coefficients(rs - dist, r_eff, m_eff).elastic / dist;
-                // On i the elastic force pushes away from j: −F_el n, n from i to j.
-                let f = [e * d[0], e * d[1], e * d[2]];
-                add_to(&mut self.elastic[j], &f);
-                add_to(&mut self.elastic[i], &[-f[0], -f[1], -f[2]]);
-            }
-        }
-    }
-
     /// The dissipation rate was taken with the half-step velocities the forces were computed
-    /// with. In velocity Verlet the force F_k does its work with the full-step velocity v_k, the
-    /// mean of the half steps around it (ΔKE summed over steps is Σ dt F_k·v_k exactly), and the
-    /// elastic energy ½kδ² changes by Σ dt F_el,k v_n,k likewise. So the rate belongs with the
-    /// velocities after the closing half kick, Δv = h·F/m: it changes by −Σ_c (f_c − e_c)·Δv_rel,c
-    /// (e_c the elastic part), which sums by particle to −Σ_i (F_i − E_i)·Δv_i + T_i·Δω_i (a
-    /// wall's velocity does not change). Without it the rate is too high by O(dt) (2 % in a mill
-    /// at dt = t_c/40, where the power balance of docs/verification.md §5 must hold to 2 %).
+    /// with; it belongs with the velocities after the closing half kick of `h`
+    /// ([`full_step_correction`]).
     fn rate_at_full_step_velocities(&mut self, h: f64) {
-        let g = self.gravity;
-        let p = &self.particles;
-        let correction: f64 = p
-            .force
-            .iter()
-            .zip(&p.torque)
-            .zip(p.inv_mass.iter().zip(&p.inv_inertia))
-            .zip(&self.elastic)
-            .map(|(((f, t), (im, ii)), e)| {
-                let dv = [
-                    h * (f[0] * im + g[0]),
-                    h * (f[1] * im + g[1]),
-                    h * (f[2] * im + g[2]),
-                ];
-                dot(&sub(f, e), &dv) + h * ii * dot(t, t)
-            })
-            .sum();
+        let g = self.motion.gravity;
+        let correction = full_step_correction(&self.particles, &self.measurement.elastic, g, h);
         if let Some(d) = &mut self.dissipation {
             *d -= correction;
         }
@@ -893,7 +384,10 @@ impl Simulation {
 
     /// Advances one step.
     pub fn step(&mut self) {
-        match self.integrator {
+        // The forces of a step belong to the state it ends in (velocity Verlet) or starts from
+        // (Euler), the one recorded after it: a dissipation rate recorded then is theirs.
+        let measure = self.measure_due(self.step + 1);
+        match self.motion.integrator {
             Integrator::VelocityVerlet => {
                 // LIGGGHTS `fix nve/sphere`: half kick, drift, forces, half kick.
                 self.prepare();
@@ -901,24 +395,17 @@ impl Simulation {
                 let moved2 = self.kick_drift(0.5 * self.dt, self.dt);
                 self.time = (self.step + 1) as f64 * self.dt;
                 self.timers.integration += t0.elapsed().as_secs_f64();
-                // These forces belong to the state the step ends in, the one recorded next.
-                self.measuring = self.measure_due(self.step + 1);
-                self.forces_after(Some(moved2));
-                if self.measuring {
+                self.forces_after(Some(moved2), self.dt, measure);
+                if measure {
                     self.rate_at_full_step_velocities(0.5 * self.dt);
                 }
-                self.measuring = false;
                 let t1 = Instant::now();
                 self.kick(0.5 * self.dt);
                 self.timers.integration += t1.elapsed().as_secs_f64();
             }
             Integrator::Euler => {
                 // Seed eqs. 10–12: v = v₀ + a Δt, r = r₀ + v Δt (with the new v), ω = ω₀ + α Δt.
-                // The forces are those of the state the step starts from: a dissipation rate
-                // recorded after this step belongs to the step before.
-                self.measuring = self.measure_due(self.step + 1);
-                self.compute_forces();
-                self.measuring = false;
+                self.forces_after(None, self.dt, measure);
                 let t0 = Instant::now();
                 self.kick(self.dt);
                 self.drift(self.dt);
@@ -932,7 +419,7 @@ impl Simulation {
 
     /// v += h (F/m + g), ω += h T/I, in fixed blocks of particles.
     fn kick(&mut self, h: f64) {
-        let g = self.gravity;
+        let g = self.motion.gravity;
         let p = &mut self.particles;
         let (force, torque) = (&p.force, &p.torque);
         let (inv_mass, inv_inertia) = (&p.inv_mass, &p.inv_inertia);
@@ -949,14 +436,14 @@ impl Simulation {
 
     /// The opening half of a velocity-Verlet step in one pass over the particles:
     /// v += h (F/m + g), ω += h T/I, then x += dt v, each particle's arithmetic exactly that of
-    /// [`Simulation::kick`] followed by [`Simulation::drift`]. The same pass measures how far each particle has moved
-    /// since the last neighbour build, so the rebuild check reads no memory of its own; returns
-    /// the largest squared displacement (0 when there was no build yet; a maximum, so the same
-    /// for any split into threads).
+    /// [`Simulation::kick`] followed by [`Simulation::drift`]. The same pass measures how far
+    /// each particle has moved since the last neighbour build, so the rebuild check reads no
+    /// memory of its own; returns the largest squared displacement (0 when there was no build
+    /// yet; a maximum, so the same for any split into threads).
     fn kick_drift(&mut self, h: f64, dt: f64) -> f64 {
-        let g = self.gravity;
+        let g = self.motion.gravity;
         let p = &mut self.particles;
-        let at_build = &self.pos_at_build;
+        let at_build = &self.build.pos;
         if at_build.len() != p.pos.len() {
             // The list is rebuilt anyway (see `needs_rebuild`).
             self.kick(h);
@@ -993,32 +480,18 @@ impl Simulation {
             });
     }
 
-    /// The time the tangential springs advance by in the force evaluation under way.
-    fn spring_dt(&self) -> f64 {
-        if self.springs_held {
-            0.0
-        } else {
-            self.dt
-        }
-    }
-
     /// Forces are evaluated (for the first step, and for recording at t = 0).
     ///
     /// A contact present at t = 0 (a settled packing) has not moved yet, so this evaluation
-    /// leaves its spring at zero: each step then advances it by v_t Δt once, as LIGGGHTS does
-    /// (its setup evaluation does not update the shear history). Advancing it here as well gave
-    /// every such contact one increment too many, and a packing's first step a tangential force
-    /// LIGGGHTS does not have (docs/engines.md, "The first force evaluation").
+    /// leaves its spring at zero (it advances the springs by 0 s): each step then advances it by
+    /// v_t Δt once, as LIGGGHTS does (its setup evaluation does not update the shear history).
+    /// Advancing it here as well gave every such contact one increment too many, and a packing's
+    /// first step a tangential force LIGGGHTS does not have (docs/engines.md, "The first force
+    /// evaluation").
     pub fn prepare(&mut self) {
         if !self.forces_ready {
-            debug_assert!(
-                !self.measuring,
-                "the dissipation rate divides by the spring step"
-            );
-            self.springs_held = true;
-            self.compute_forces();
-            self.springs_held = false;
-            if self.integrator == Integrator::Euler {
+            self.forces_after(None, 0.0, false);
+            if self.motion.integrator == Integrator::Euler {
                 self.forces_ready = false;
             }
         }
@@ -1028,7 +501,7 @@ impl Simulation {
     /// summed block by block in a fixed order.
     pub fn energies(&self) -> [f64; 3] {
         let p = &self.particles;
-        let g = self.gravity;
+        let g = self.motion.gravity;
         let n = p.len();
         let parts: Vec<[f64; 3]> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
@@ -1052,101 +525,22 @@ impl Simulation {
         self.particles.id.iter().position(|&x| x == id)
     }
 
-    /// The elastic energy stored in the contacts, J: normal springs (½ k_n δ² for the linear law,
-    /// ∫F dδ = 2/5 F δ for Hertz, F ∝ δ^3/2) and tangential springs (½ k_t |ξ|²). One pass over
-    /// the lists, in a fixed order; the guards take it once, at the start, as energy the run may
-    /// release.
+    /// The elastic energy stored in the contacts, J: normal springs (their share of F_el δ:
+    /// ½ k_n δ² for the linear law, 2/5 F δ for Hertz, F ∝ δ^3/2) and tangential springs
+    /// (½ k_t |ξ|²). One pass over the lists, pairs then walls, in a fixed order; the guards take
+    /// it once, at the start, as energy the run may release.
     pub fn elastic_energy(&self) -> f64 {
-        with_law!(&*self.laws, t => self.elastic_energy_with(t))
-    }
-
-    /// [`Simulation::elastic_energy`] under the law `L`.
-    fn elastic_energy_with<L: PairLaw>(&self, laws: &Tables<L>) -> f64 {
-        let p = &self.particles;
-        let nm = self.n_materials;
-        let share = L::ENERGY_SHARE;
-        let spring = |c: &Coefficients, overlap: f64, shear: &[f64; 3]| {
-            share * c.elastic * overlap + 0.5 * c.k_t * dot(shear, shear)
-        };
-        let mut e = 0.0;
-        for i in 0..self.list.row_start.len().saturating_sub(1) {
-            for q in self.list.row_start[i] as usize..self.list.row_start[i + 1] as usize {
-                let j = self.list.j[q] as usize;
-                let d = sub(&p.pos[j], &p.pos[i]);
-                let rs = p.radius[i] + p.radius[j];
-                let overlap = rs - dot(&d, &d).sqrt();
-                if overlap <= 0.0 {
-                    continue;
-                }
-                let law = &laws.particle[p.material[i] as usize * nm + p.material[j] as usize];
-                let r_eff = p.radius[i] * p.radius[j] / rs;
-                let m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-                let c = law.coefficients(overlap, r_eff, m_eff);
-                e += spring(&c, overlap, &self.shear[q]);
-            }
-        }
-        let (mut scratch, mut found) = (Vec::new(), Vec::new());
-        for (slot, &i) in self.wall_particles.iter().enumerate() {
-            let i = i as usize;
-            let centre = Vec3::new(p.pos[i][0], p.pos[i][1], p.pos[i][2]);
-            let cands =
-                &self.cands[self.cand_start[slot] as usize..self.cand_start[slot + 1] as usize];
-            for cand in cands {
-                let wall = &self.walls[cand.wall as usize];
-                if wall.removed_by(self.time) {
-                    continue;
-                }
-                let tris = &self.cand_tris[cand.start as usize..cand.end as usize];
-                wall.contacts(
-                    self.time,
-                    &centre,
-                    p.radius[i],
-                    tris,
-                    &mut scratch,
-                    &mut found,
-                );
-                let law = &laws.wall[p.material[i] as usize * nm + wall.material as usize];
-                for c in &found {
-                    let k = law.coefficients(c.overlap, p.radius[i], p.mass[i]);
-                    let shear = self.wall_history[slot]
-                        .iter()
-                        .find(|h| h.wall == cand.wall && h.key == c.key)
-                        .map_or([0.0; 3], |h| h.shear);
-                    e += spring(&k, c.overlap, &shear);
-                }
-            }
-        }
-        e
+        let (nm, p) = (self.law.n_materials, &self.particles);
+        with_law!(&self.law.laws, t => {
+            let e = self.pairs.elastic_energy(t, nm, p);
+            self.wall_contacts.elastic_energy(t, nm, &self.walls, p, self.time, e)
+        })
     }
 
     /// The state a checkpoint keeps: particles in internal order, the positions the neighbour
     /// list was built from, and the springs of touching contacts by identity.
     pub fn state(&self) -> SimState {
         let p = &self.particles;
-        let mut pair_springs = Vec::new();
-        for i in 0..self.list.row_start.len().saturating_sub(1) {
-            for q in self.list.row_start[i] as usize..self.list.row_start[i + 1] as usize {
-                if self.touch[q] != 0 {
-                    pair_springs.push(PairSpring {
-                        ids: [p.id[i], p.id[self.list.j[q] as usize]],
-                        shear: self.shear[q],
-                    });
-                }
-            }
-        }
-        let wall_springs = self
-            .wall_particles
-            .iter()
-            .zip(&self.wall_history)
-            .flat_map(|(&i, hist)| {
-                hist.iter().map(move |h| WallSpring {
-                    id: p.id[i as usize],
-                    wall: h.wall,
-                    feature: h.key,
-                    shear: h.shear,
-                })
-            })
-            .collect();
         SimState {
             step: self.step,
             time: self.time,
@@ -1162,14 +556,14 @@ impl Simulation {
                 spin: p.omega.clone(),
                 force: p.force.clone(),
                 torque: p.torque.clone(),
-                position_at_build: self.pos_at_build.clone(),
+                position_at_build: self.build.pos.clone(),
             },
             forces_ready: self.forces_ready,
             dissipation: self.dissipation,
             neighbour_builds: self.counts.builds,
-            time_at_build: self.time_at_build,
-            pair_springs,
-            wall_springs,
+            time_at_build: self.build.time,
+            pair_springs: self.pairs.springs(&p.id),
+            wall_springs: self.wall_contacts.springs(&p.id),
         }
     }
 
@@ -1179,6 +573,52 @@ impl Simulation {
     /// inputs, same order), and each spring goes back onto its pair. Errors say what does not
     /// fit the case.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
+        self.restore_particles(s)?;
+        self.step = s.step;
+        self.time = s.time;
+        self.forces_ready = s.forces_ready;
+        self.dissipation = s.dissipation;
+        self.counts.builds = s.neighbour_builds;
+        self.build.time = s.time_at_build;
+        self.build.pos = s.particles.position_at_build.clone();
+        let skin = self.build.skin;
+        let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
+        let grid = CellGrid::new(&self.build.pos, 2.0 * rmax + skin);
+        let list = build(&grid, &self.build.pos, &self.particles.radius, skin);
+        self.counts.pairs = list.len() as u64;
+        self.pairs.reset(list, Vec::new());
+        let index: HashMap<u64, u32> = self
+            .particles
+            .id
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k as u32))
+            .collect();
+        for sp in &s.pair_springs {
+            let (a, b) = (index.get(&sp.ids[0]), index.get(&sp.ids[1]));
+            let put = match (a, b) {
+                (Some(&a), Some(&b)) => self.pairs.restore_spring(a as usize, b, sp.shear),
+                _ => false,
+            };
+            if !put {
+                return Err(format!(
+                    "the spring of particles {} and {} has no pair in the rebuilt neighbour list",
+                    sp.ids[0], sp.ids[1]
+                ));
+            }
+        }
+        let at = Reach {
+            walls: &self.walls,
+            radius: &self.particles.radius,
+            pos: &self.build.pos,
+            skin,
+            t: self.build.time,
+        };
+        self.wall_contacts.restore(&at, &index, &s.wall_springs)
+    }
+
+    /// The particles of a checkpoint, refused unless they are the case's.
+    fn restore_particles(&mut self, s: &SimState) -> Result<(), String> {
         let q = &s.particles;
         let n = q.id.len();
         if n != self.particles.len() {
@@ -1194,11 +634,9 @@ impl Simulation {
         if case_ids != ids {
             return Err("its particle ids are not the case's".into());
         }
-        if let Some(&m) = q.material.iter().find(|&&m| m as usize >= self.n_materials) {
-            return Err(format!(
-                "it names material {m}, the case has {}",
-                self.n_materials
-            ));
+        let nm = self.law.n_materials;
+        if let Some(&m) = q.material.iter().find(|&&m| m as usize >= nm) {
+            return Err(format!("it names material {m}, the case has {nm}"));
         }
         self.particles = Particles {
             id: q.id.clone(),
@@ -1213,66 +651,6 @@ impl Simulation {
             force: q.force.clone(),
             torque: q.torque.clone(),
         };
-        self.step = s.step;
-        self.time = s.time;
-        self.forces_ready = s.forces_ready;
-        self.dissipation = s.dissipation;
-        self.counts.builds = s.neighbour_builds;
-        self.time_at_build = s.time_at_build;
-        self.pos_at_build = q.position_at_build.clone();
-        let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
-        let grid = CellGrid::new(&self.pos_at_build, 2.0 * rmax + self.skin);
-        self.list = build(&grid, &self.pos_at_build, &self.particles.radius, self.skin);
-        let m = self.list.len();
-        self.shear = vec![[0.0; 3]; m];
-        self.touch = vec![0; m];
-        self.share = vec![[[0.0; 3]; 2]; self.list.rev_pair.len()];
-        self.counts.pairs = m as u64;
-        let index: HashMap<u64, u32> = self
-            .particles
-            .id
-            .iter()
-            .enumerate()
-            .map(|(k, &id)| (id, k as u32))
-            .collect();
-        for sp in &s.pair_springs {
-            let (a, b) = (index.get(&sp.ids[0]), index.get(&sp.ids[1]));
-            let slot = match (a, b) {
-                (Some(&a), Some(&b)) => self.list.find(a as usize, b),
-                _ => None,
-            };
-            let Some(slot) = slot else {
-                return Err(format!(
-                    "the spring of particles {} and {} has no pair in the rebuilt neighbour list",
-                    sp.ids[0], sp.ids[1]
-                ));
-            };
-            self.shear[slot] = sp.shear;
-            self.touch[slot] = 1;
-        }
-        self.set_wall_candidates(self.time_at_build);
-        let mut slot_of = vec![u32::MAX; n];
-        for (c, &i) in self.wall_particles.iter().enumerate() {
-            slot_of[i as usize] = c as u32;
-        }
-        self.wall_history = vec![Vec::new(); self.wall_particles.len()];
-        for w in &s.wall_springs {
-            let slot = index.get(&w.id).map_or(u32::MAX, |&i| slot_of[i as usize]);
-            if slot == u32::MAX || w.wall as usize >= self.walls.len() {
-                return Err(format!(
-                    "the spring of particle {} on wall {} is not within reach of that wall",
-                    w.id, w.wall
-                ));
-            }
-            self.wall_history[slot as usize].push(WallHistory {
-                wall: w.wall,
-                key: w.feature,
-                shear: w.shear,
-            });
-        }
-        self.wall_force = vec![[0.0; 3]; self.wall_particles.len()];
-        self.wall_torque = vec![[0.0; 3]; self.wall_particles.len()];
-        self.set_wall_speed();
         Ok(())
     }
 }
