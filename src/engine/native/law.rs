@@ -34,6 +34,14 @@ impl<L: PairLaw> Tables<L> {
         case: &Case,
         law: impl Fn(&PairParams) -> Result<L, BadParameter>,
     ) -> Result<Tables<L>, String> {
+        // The pair and wall stores keep one spring, three reals, per contact: a law whose parts
+        // declare more history needs them widened first.
+        const {
+            assert!(
+                <L as ContactLaw<f64>>::HISTORY == 3,
+                "the contact stores keep three reals of history per contact"
+            )
+        };
         let table = |pairs: &[Option<PairParams>]| -> Result<Vec<L>, String> {
             pairs
                 .iter()
