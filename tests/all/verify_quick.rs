@@ -19,10 +19,9 @@ fn root() -> &'static Path {
 
 /// The verdicts the quick suite must give, per engine: (pass, not comparable). Nothing may fail,
 /// be inconclusive or be skipped. YADE's not-comparable ones are its known limits: attraction
-/// (it always clips), the shared facet edge, and its bulk runs, in which it measurably gives
-/// spheres doubled contacts on the meshes' shared edges and vertices.
+/// (it always clips) and the shared facet edge. Its bulk runs are in the full suite only.
 const EXPECTED: [(&str, usize, usize); 3] =
-    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 12)];
+    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 10)];
 
 #[test]
 fn quick_suite_passes_in_every_engine() {

@@ -145,6 +145,22 @@ fn yade_hopper_discharges_from_the_native_packing() {
         (oy as f64 - on as f64).abs() <= 0.25 * on as f64 + 5.0,
         "hopper: discharged native {on}, YADE {oy}"
     );
+    // The flow slides spheres over the mesh's shared edges and vertices, where YADE gives one
+    // sphere a contact with each facet: measured in the run, and the run is not comparable
+    // (docs/engines.md "Shared edges"). This is the quick suite's hopper artefact at a tenth of
+    // its cost; the full suite runs that hopper in YADE.
+    let hopper = &y.report.doubled_contacts[0];
+    println!("hopper: doubled contacts {hopper:?}");
+    assert_eq!(hopper.wall, "hopper");
+    assert!(hopper.max > 0, "no doubled contact on the hopper mesh: {hopper:?}");
+    assert!(
+        y.report
+            .not_comparable
+            .iter()
+            .any(|r| r.contains("two or more contacts with one surface of wall hopper")),
+        "not comparable: {:?}",
+        y.report.not_comparable
+    );
 }
 
 const GATE_AT: f64 = 0.02;

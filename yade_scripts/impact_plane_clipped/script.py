@@ -149,6 +149,11 @@ def state_now(i):
 def row(vals):
     return ','.join(repr(float(x)) for x in vals)
 
+def xyz(*vs):
+    # The components of Vector3s by index: list(v) iterates until an IndexError, about ten
+    # times slower, and the recorder runs on every series step.
+    return [v[c] for v in vs for c in range(3)]
+
 NOTE_EVERY = max(1, D['steps'] // 10)
 next_note = [0]
 
@@ -156,7 +161,7 @@ def demx_snapshot():
     step = O.iter
     for pid, mat, rad, i in sphere_rows:
         p, v, w, f = state_now(i)
-        f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + list(p) + list(v) + list(w))))
+        f_parts.write('%d,%d,%d,%s\n' % (step, pid, mat, row([rad] + xyz(p, v, w))))
 
 def demx_record():
     step = O.iter
@@ -166,7 +171,7 @@ def demx_record():
         next_note[0] = step + NOTE_EVERY
     for pid, i in probe_bodies:
         p, v, w, f = state_now(i)
-        f_probes.write('%d,%d,%s\n' % (step, pid, row(list(p) + list(v) + list(w) + list(f))))
+        f_probes.write('%d,%d,%s\n' % (step, pid, row(xyz(p, v, w, f))))
     kinetic = rotational = potential = 0.0
     for pid, mat, rad, i in sphere_rows:
         p, v, w, f = state_now(i)
@@ -200,7 +205,7 @@ def demx_record():
             fi = O.forces.f(i, sync=True)
             F += fi
             T += O.forces.t(i, sync=True) + (O.bodies[i].state.pos - wall_origin[k]).cross(fi)
-        f_walls.write('%d,%d,%s,%d\n' % (step, k, row(list(F) + list(T)), doubled[k]))
+        f_walls.write('%d,%d,%s,%d\n' % (step, k, row(xyz(F, T)), doubled[k]))
 
 O.engines = [
     ForceResetter(),

@@ -23,6 +23,8 @@ pub fn yade_or_skip() -> bool {
 pub struct YRun {
     pub case: Case,
     pub traj: Trajectory,
+    /// What the runner said about the run (caveats, why it is not comparable).
+    pub report: yade::RunReport,
     pub dir: tempfile::TempDir,
 }
 
@@ -46,8 +48,13 @@ pub fn run_yade(toml: &str, files: &[(&str, Vec<u8>)]) -> YRun {
     std::fs::write(&path, toml).unwrap();
     let case = Case::load(&path).unwrap_or_else(|e| panic!("case does not load: {e}"));
     let folder = RunFolder::create(&dir.path().join("run"), true).unwrap();
-    let (traj, _) = yade::run(&case, &folder, &yade::Runner::default())
+    let (traj, report) = yade::run(&case, &folder, &yade::Runner::default())
         .unwrap_or_else(|e| panic!("YADE run failed: {e}"));
     drop(folder);
-    YRun { case, traj, dir }
+    YRun {
+        case,
+        traj,
+        report,
+        dir,
+    }
 }
