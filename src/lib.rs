@@ -17,6 +17,7 @@ pub mod fluid;
 pub mod geometry;
 pub mod io;
 pub mod metrics;
+pub mod particles;
 pub mod physics;
 pub mod plot;
 pub mod progress;

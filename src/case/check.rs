@@ -3,7 +3,9 @@
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use super::schema::{Analysis, CaseFile, CylinderSide, LawKind, Motion, WallShape, CASE_VERSION};
+use super::schema::{
+    Analysis, CaseFile, CylinderSide, LawKind, Motion, Wall, WallShape, CASE_VERSION,
+};
 use super::{InitialSphere, MaterialModel};
 use crate::error::{Error, Result};
 use crate::geometry::shapes::{Bin, Funnel, Mill, Plate, Shape, ShapeError};
@@ -263,86 +265,73 @@ pub fn walls(
     let mut names = HashSet::new();
     let mut out = Vec::new();
     for (k, w) in f.walls.iter().enumerate() {
-        let key = |s: &str| format!("wall[{k}].{s}");
+        let key = |s: &str| wall_key(k, s);
         check_name(ctx, &key("name"), &w.name)?;
         if !names.insert(w.name.clone()) {
             return Err(ctx.err(key("name"), format!("wall {:?} is defined twice", w.name)));
         }
         let material = material_index(ctx, &key("material"), materials, &w.material)?;
-        let shape_err = |e: ShapeError| ctx.err(key(&format!("shape.{}", e.key)), e.message);
-        let generated = |shape: Shape| -> Result<WallGeometry> {
-            if let Some(d) = d {
-                let n = shape.size() / d;
-                if n > crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS {
-                    return Err(ctx.err(
-                        key("shape"),
-                        format!(
-                            "the shape is {n:.4e} particle diameters across (size {:.4e} m, \
-                             d = {d:.4e} m): more than the {} a generated mesh of triangles \
-                             about d wide can hold; give an STL mesh instead",
-                            shape.size(),
-                            crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS
-                        ),
-                    ));
-                }
-            }
-            let t = shape.tessellate(d);
-            let source = MeshSource::Generated {
-                shape,
-                description: t.description,
-            };
-            WallGeometry::mesh(&t.triangles, source)
-                .map_err(|e| ctx.err(key("shape"), format!("the generated mesh is invalid: {e}")))
+        let (geometry, implied_motion) = wall_geometry(ctx, k, w, d, gravity)?;
+        let motion = match implied_motion {
+            Some(m) => m,
+            None => wall_motion(ctx, k, w.motion.as_ref())?,
         };
-        let mut implied_motion = None;
-        let geometry = match &w.shape {
-            WallShape::Plane { point, normal } => WallGeometry::Plane {
-                point: ctx.vector(&key("shape.point"), *point)?,
-                normal: ctx.direction(&key("shape.normal"), *normal)?,
-            },
-            WallShape::Cylinder {
-                point,
-                axis,
-                radius,
-                side,
-            } => WallGeometry::Cylinder {
-                point: ctx.vector(&key("shape.point"), *point)?,
-                axis: ctx.direction(&key("shape.axis"), *axis)?,
-                radius: ctx.positive(&key("shape.radius"), *radius)?,
-                inner: *side == CylinderSide::Inner,
-            },
-            WallShape::Mesh {
-                file,
-                scale: s,
-                translate,
-            } => {
-                let s = ctx.positive(&key("shape.scale"), *s)?;
-                let t = ctx.vector(&key("shape.translate"), *translate)?;
-                let path = ctx.relative(file);
-                // A folder or a device is named as such by the reader.
-                if !path.exists() {
-                    return Err(ctx.err(
-                        key("shape.file"),
-                        format!("mesh file {} does not exist", path.display()),
-                    ));
-                }
-                let tris = crate::geometry::stl::read_stl(&path)
-                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?;
-                let tris: Vec<[Vec3; 3]> = tris
-                    .iter()
-                    .map(|t3| [0, 1, 2].map(|v| t3[v] * s + t))
-                    .collect();
-                WallGeometry::mesh(&tris, MeshSource::File(path.clone()))
-                    .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?
-            }
-            WallShape::Bin {
-                floor,
-                section,
-                width,
-                height,
-                orifice,
-                orifice_width,
-            } => generated(Shape::Bin(
+        let mut body = WallBody::new(w.name.clone(), material, geometry, motion);
+        if let Some(t) = w.remove_at {
+            body.removed_at = Some(ctx.non_negative(&key("remove_at"), t)?);
+        }
+        out.push(body);
+    }
+    Ok(out)
+}
+
+/// The key of wall `k`'s field `s` in error messages.
+fn wall_key(k: usize, s: &str) -> String {
+    format!("wall[{k}].{s}")
+}
+
+/// Wall `k`'s geometry, and the motion its shape implies (a mill turns about its axis).
+fn wall_geometry(
+    ctx: &Ctx,
+    k: usize,
+    w: &Wall,
+    d: Option<f64>,
+    gravity: Vec3,
+) -> Result<(WallGeometry, Option<WallMotion>)> {
+    let key = |s: &str| wall_key(k, s);
+    let shape_err = |e: ShapeError| ctx.err(key(&format!("shape.{}", e.key)), e.message);
+    let geometry = match &w.shape {
+        WallShape::Plane { point, normal } => WallGeometry::Plane {
+            point: ctx.vector(&key("shape.point"), *point)?,
+            normal: ctx.direction(&key("shape.normal"), *normal)?,
+        },
+        WallShape::Cylinder {
+            point,
+            axis,
+            radius,
+            side,
+        } => WallGeometry::Cylinder {
+            point: ctx.vector(&key("shape.point"), *point)?,
+            axis: ctx.direction(&key("shape.axis"), *axis)?,
+            radius: ctx.positive(&key("shape.radius"), *radius)?,
+            inner: *side == CylinderSide::Inner,
+        },
+        WallShape::Mesh {
+            file,
+            scale,
+            translate,
+        } => mesh_file(ctx, k, file, *scale, *translate)?,
+        WallShape::Bin {
+            floor,
+            section,
+            width,
+            height,
+            orifice,
+            orifice_width,
+        } => generated(
+            ctx,
+            k,
+            Shape::Bin(
                 Bin::new(
                     ctx.vector(&key("shape.floor"), *floor)?,
                     *section,
@@ -352,124 +341,190 @@ pub fn walls(
                     ctx.positive(&key("shape.orifice_width"), *orifice_width)?,
                 )
                 .map_err(shape_err)?,
-            ))?,
-            WallShape::Funnel {
-                outlet,
-                outlet_diameter,
-                half_angle_deg,
-                height,
-                top_diameter,
-            } => {
-                let positive = |name: &str, v: Option<f64>| -> Result<Option<f64>> {
-                    v.map(|v| ctx.positive(&key(&format!("shape.{name}")), v))
-                        .transpose()
-                };
-                generated(Shape::Funnel(
-                    Funnel::new(
-                        ctx.vector(&key("shape.outlet"), *outlet)?,
-                        ctx.positive(&key("shape.outlet_diameter"), *outlet_diameter)?,
-                        ctx.finite(&key("shape.half_angle_deg"), *half_angle_deg)?,
-                        positive("height", *height)?,
-                        positive("top_diameter", *top_diameter)?,
-                    )
-                    .map_err(shape_err)?,
-                ))?
-            }
-            WallShape::Plate {
-                centre,
-                normal,
-                outline,
-                width,
-            } => generated(Shape::Plate(Plate {
+            ),
+            d,
+        )?,
+        WallShape::Funnel {
+            outlet,
+            outlet_diameter,
+            half_angle_deg,
+            height,
+            top_diameter,
+        } => {
+            let positive = |name: &str, v: Option<f64>| -> Result<Option<f64>> {
+                v.map(|v| ctx.positive(&key(&format!("shape.{name}")), v))
+                    .transpose()
+            };
+            let funnel = Funnel::new(
+                ctx.vector(&key("shape.outlet"), *outlet)?,
+                ctx.positive(&key("shape.outlet_diameter"), *outlet_diameter)?,
+                ctx.finite(&key("shape.half_angle_deg"), *half_angle_deg)?,
+                positive("height", *height)?,
+                positive("top_diameter", *top_diameter)?,
+            )
+            .map_err(shape_err)?;
+            generated(ctx, k, Shape::Funnel(funnel), d)?
+        }
+        WallShape::Plate {
+            centre,
+            normal,
+            outline,
+            width,
+        } => {
+            let plate = Plate {
                 centre: ctx.vector(&key("shape.centre"), *centre)?,
                 normal: ctx.direction(&key("shape.normal"), *normal)?,
                 outline: *outline,
                 width: ctx.positive(&key("shape.width"), *width)?,
-            }))?,
-            WallShape::Mill {
-                centre,
-                axis,
-                diameter,
-                length,
-                end_walls,
-                lifters,
-                lifter_radius,
-                critical_fraction,
-            } => {
-                let lifter_radius = match (lifters, lifter_radius) {
-                    (0, None) => 0.0,
-                    (0, Some(_)) => {
-                        return Err(ctx.err(
-                            key("shape.lifter_radius"),
-                            "given without lifters: set shape.lifters too, or remove it",
-                        ))
-                    }
-                    (_, Some(r)) => ctx.positive(&key("shape.lifter_radius"), *r)?,
-                    (_, None) => {
-                        return Err(ctx.err(
-                            key("shape.lifter_radius"),
-                            format!("missing: {lifters} lifters need their radius (m)"),
-                        ))
-                    }
-                };
-                let mill = Mill::new(
-                    ctx.vector(&key("shape.centre"), *centre)?,
-                    ctx.direction(&key("shape.axis"), *axis)?,
-                    ctx.positive(&key("shape.diameter"), *diameter)?,
-                    ctx.positive(&key("shape.length"), *length)?,
-                    *end_walls,
-                    *lifters,
-                    lifter_radius,
-                    ctx.positive(&key("shape.critical_fraction"), *critical_fraction)?,
-                    gravity,
-                    d.unwrap_or(0.0),
-                )
-                .map_err(shape_err)?;
-                if w.motion.is_some() {
-                    return Err(ctx.err(
-                        key("motion"),
-                        format!(
-                            "a mill turns about its own axis at shape.critical_fraction × ω_c \
-                             (here {} × {:.6e} = {:.6e} rad/s): remove `motion`, or change \
-                             critical_fraction",
-                            mill.critical_fraction, mill.critical_speed, mill.omega
-                        ),
-                    ));
-                }
-                implied_motion = Some(WallMotion::Rotate {
-                    origin: mill.centre,
-                    axis: mill.axis,
-                    omega: mill.omega,
-                });
-                generated(Shape::Mill(mill))?
-            }
-        };
-        let motion = match (implied_motion, &w.motion) {
-            (Some(m), _) => m,
-            (None, None | Some(Motion::Fixed)) => WallMotion::Fixed,
-            (None, Some(Motion::Translate { velocity })) => WallMotion::Translate {
-                velocity: ctx.vector(&key("motion.velocity"), *velocity)?,
-            },
-            (
-                None,
-                Some(Motion::Rotate {
-                    origin,
-                    axis,
-                    omega,
-                }),
-            ) => WallMotion::Rotate {
-                origin: ctx.vector(&key("motion.origin"), *origin)?,
-                axis: ctx.direction(&key("motion.axis"), *axis)?,
-                omega: ctx.finite(&key("motion.omega"), *omega)?,
-            },
-        };
-        let mut body = WallBody::new(w.name.clone(), material, geometry, motion);
-        if let Some(t) = w.remove_at {
-            body.removed_at = Some(ctx.non_negative(&key("remove_at"), t)?);
+            };
+            generated(ctx, k, Shape::Plate(plate), d)?
         }
-        out.push(body);
+        WallShape::Mill { .. } => {
+            let mill = mill(ctx, k, w, d, gravity)?;
+            let turning = WallMotion::Rotate {
+                origin: mill.centre,
+                axis: mill.axis,
+                omega: mill.omega,
+            };
+            return Ok((generated(ctx, k, Shape::Mill(mill), d)?, Some(turning)));
+        }
+    };
+    Ok((geometry, None))
+}
+
+/// A mesh read from an STL file, scaled and moved as the case says.
+fn mesh_file(
+    ctx: &Ctx,
+    k: usize,
+    file: &str,
+    scale: f64,
+    translate: [f64; 3],
+) -> Result<WallGeometry> {
+    let key = |s: &str| wall_key(k, s);
+    let s = ctx.positive(&key("shape.scale"), scale)?;
+    let t = ctx.vector(&key("shape.translate"), translate)?;
+    let path = ctx.relative(file);
+    // A folder or a device is named as such by the reader.
+    if !path.exists() {
+        return Err(ctx.err(
+            key("shape.file"),
+            format!("mesh file {} does not exist", path.display()),
+        ));
     }
-    Ok(out)
+    let tris = crate::geometry::stl::read_stl(&path)
+        .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))?;
+    let tris: Vec<[Vec3; 3]> = tris
+        .iter()
+        .map(|t3| [0, 1, 2].map(|v| t3[v] * s + t))
+        .collect();
+    WallGeometry::mesh(&tris, MeshSource::File(path.clone()))
+        .map_err(|e| ctx.err(key("shape.file"), format!("{}: {e}", path.display())))
+}
+
+/// The mesh of a parametric shape, tessellated for particles of diameter `d`.
+fn generated(ctx: &Ctx, k: usize, shape: Shape, d: Option<f64>) -> Result<WallGeometry> {
+    let key = |s: &str| wall_key(k, s);
+    if let Some(d) = d {
+        let n = shape.size() / d;
+        if n > crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS {
+            return Err(ctx.err(
+                key("shape"),
+                format!(
+                    "the shape is {n:.4e} particle diameters across (size {:.4e} m, \
+                     d = {d:.4e} m): more than the {} a generated mesh of triangles \
+                     about d wide can hold; give an STL mesh instead",
+                    shape.size(),
+                    crate::geometry::shapes::MAX_SIZE_IN_DIAMETERS
+                ),
+            ));
+        }
+    }
+    let t = shape.tessellate(d);
+    let source = MeshSource::Generated {
+        shape,
+        description: t.description,
+    };
+    WallGeometry::mesh(&t.triangles, source)
+        .map_err(|e| ctx.err(key("shape"), format!("the generated mesh is invalid: {e}")))
+}
+
+/// A mill wall's drum, lifters and speed; it turns by itself, so a `motion` is refused.
+fn mill(ctx: &Ctx, k: usize, w: &Wall, d: Option<f64>, gravity: Vec3) -> Result<Mill> {
+    let key = |s: &str| wall_key(k, s);
+    let WallShape::Mill {
+        centre,
+        axis,
+        diameter,
+        length,
+        end_walls,
+        lifters,
+        lifter_radius,
+        critical_fraction,
+    } = &w.shape
+    else {
+        unreachable!("mill() is called for mill walls only");
+    };
+    let lifter_radius = match (lifters, lifter_radius) {
+        (0, None) => 0.0,
+        (0, Some(_)) => {
+            return Err(ctx.err(
+                key("shape.lifter_radius"),
+                "given without lifters: set shape.lifters too, or remove it",
+            ))
+        }
+        (_, Some(r)) => ctx.positive(&key("shape.lifter_radius"), *r)?,
+        (_, None) => {
+            return Err(ctx.err(
+                key("shape.lifter_radius"),
+                format!("missing: {lifters} lifters need their radius (m)"),
+            ))
+        }
+    };
+    let mill = Mill::new(
+        ctx.vector(&key("shape.centre"), *centre)?,
+        ctx.direction(&key("shape.axis"), *axis)?,
+        ctx.positive(&key("shape.diameter"), *diameter)?,
+        ctx.positive(&key("shape.length"), *length)?,
+        *end_walls,
+        *lifters,
+        lifter_radius,
+        ctx.positive(&key("shape.critical_fraction"), *critical_fraction)?,
+        gravity,
+        d.unwrap_or(0.0),
+    )
+    .map_err(|e| ctx.err(key(&format!("shape.{}", e.key)), e.message))?;
+    if w.motion.is_some() {
+        return Err(ctx.err(
+            key("motion"),
+            format!(
+                "a mill turns about its own axis at shape.critical_fraction × ω_c \
+                 (here {} × {:.6e} = {:.6e} rad/s): remove `motion`, or change \
+                 critical_fraction",
+                mill.critical_fraction, mill.critical_speed, mill.omega
+            ),
+        ));
+    }
+    Ok(mill)
+}
+
+/// Wall `k`'s motion as the case gives it.
+fn wall_motion(ctx: &Ctx, k: usize, motion: Option<&Motion>) -> Result<WallMotion> {
+    let key = |s: &str| wall_key(k, s);
+    Ok(match motion {
+        None | Some(Motion::Fixed) => WallMotion::Fixed,
+        Some(Motion::Translate { velocity }) => WallMotion::Translate {
+            velocity: ctx.vector(&key("motion.velocity"), *velocity)?,
+        },
+        Some(Motion::Rotate {
+            origin,
+            axis,
+            omega,
+        }) => WallMotion::Rotate {
+            origin: ctx.vector(&key("motion.origin"), *origin)?,
+            axis: ctx.direction(&key("motion.axis"), *axis)?,
+            omega: ctx.finite(&key("motion.omega"), *omega)?,
+        },
+    })
 }
 
 /// The most a mesh face's computed distance to a sphere may be off, as a share of the smallest

@@ -16,27 +16,11 @@ pub mod timestep;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::geometry::walls::{MeshSource, WallBody, WallGeometry};
+use crate::geometry::walls::{particle_spread, MeshSource, WallBody, WallGeometry};
+pub use crate::particles::InitialSphere;
 pub use resolve::{PairParams, PairTable};
 pub use schema::{Analysis, CaseFile, Integrator, LawKind, Output, Settle};
 pub use timestep::TimestepReport;
-
-/// One sphere of the initial state.
-#[derive(Clone, Debug, PartialEq)]
-pub struct InitialSphere {
-    /// Identifier, unique and positive.
-    pub id: u64,
-    /// Index into [`Case::materials`].
-    pub material: u32,
-    /// Radius, m.
-    pub radius: f64,
-    /// Centre, m.
-    pub position: [f64; 3],
-    /// Velocity, m/s.
-    pub velocity: [f64; 3],
-    /// Angular velocity, rad/s.
-    pub spin: [f64; 3],
-}
 
 /// A material after checking.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,6 +79,12 @@ pub struct Case {
 }
 
 impl Case {
+    /// The [`particle_spread`] of the initial particles: the patch over which planes and
+    /// cylinders are tessellated, the same for every engine.
+    pub fn spread(&self) -> (crate::geometry::Vec3, f64) {
+        particle_spread(self.spheres.iter().map(|s| (s.position, s.radius)))
+    }
+
     /// Reads, checks and resolves a case file.
     pub fn load(path: &Path) -> Result<Case> {
         let source = crate::io::limited::read_input(path, "case file")?;

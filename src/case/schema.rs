@@ -540,15 +540,15 @@ pub struct Gas {
     pub cells: [usize; 3],
     /// The side walls' tangential condition: `free_slip` (default) or `no_slip`.
     #[serde(default)]
-    pub walls: crate::fluid::solver::WallKind,
+    pub walls: WallKind,
     /// The inlet at the bottom.
     pub inlet: GasInlet,
     /// The drag closure: `gidaspow` (default), `di_felice` or `beetstra`.
     #[serde(default)]
-    pub drag: crate::fluid::drag::Closure,
+    pub drag: Closure,
     /// The voidage: `volume` (default) or `count` (the seed's).
     #[serde(default)]
-    pub voidage: crate::fluid::voidage::Method,
+    pub voidage: Method,
     /// Particle steps per gas advance (default 1); the gas sub-steps within it as its CFL needs.
     pub coupling_interval: Option<u64>,
     /// Courant number of the gas's time step (default 0.5).
@@ -667,4 +667,43 @@ pub struct GasJet {
     pub width: [f64; 2],
     /// Superficial velocity upwards, m/s.
     pub velocity: f64,
+}
+
+// The gas phase's options, named here as the case spells them; `crate::fluid` implements them.
+
+/// The tangential condition on the side walls.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// No shear stress (the default: a thin bed's front and back walls then take no momentum).
+    #[default]
+    FreeSlip,
+    /// Zero velocity at the wall.
+    NoSlip,
+}
+
+/// A named drag closure.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Closure {
+    /// Gidaspow (1994, *Multiphase Flow and Fluidization*, §5.4): Ergun (1952) for ε ≤ 0.8, Wen &
+    /// Yu (1966) above, with the Schiller & Naumann (1933) single-sphere drag coefficient.
+    #[default]
+    Gidaspow,
+    /// Di Felice (1994, Int. J. Multiphase Flow 20, 153): Dallavalle's C_d times ε^(2−χ).
+    DiFelice,
+    /// Beetstra, van der Hoef & Kuipers (2007, AIChE J. 53, 489), from lattice-Boltzmann
+    /// simulations of random arrays, as unresolved CFD–DEM codes use it (F = 3πμdε F_B(ε, Re)).
+    Beetstra,
+}
+
+/// How the particles' volume is assigned to cells.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Each cell gets the part of each sphere's volume inside it (default).
+    #[default]
+    Volume,
+    /// Each sphere's volume goes to the cell of its centre (the seed's method).
+    Count,
 }

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
-use crate::geometry::walls::{case_spread, particle_spread, WallBody, WallGeometry, WallMotion};
+use crate::geometry::walls::{particle_spread, WallBody, WallGeometry, WallMotion};
 use crate::io::atomic::write_atomic;
 use crate::io::frame::Frame;
 use crate::io::series::SeriesWriter;
@@ -75,7 +75,7 @@ pub fn probe_row(id: u64, s: &ProbeSample) -> Vec<f64> {
 /// The walls in their starting position as STL (the body frame every engine receives).
 pub fn write_wall_surfaces(case: &Case, folder: &RunFolder) -> Result<()> {
     for w in &case.walls {
-        let (centre, extent) = case_spread(case);
+        let (centre, extent) = case.spread();
         let tris = w.surface_triangles(0.0, &centre, extent);
         let p = folder.path(&format!("walls/{}.stl", w.name))?;
         write_atomic(&p, |f| write_stl_ascii(f, &w.name, &tris)).map_err(io(p))?;

@@ -30,7 +30,7 @@ use super::solver::GasSolver;
 use super::turbulence::{Inflow, KEpsilon, DEFAULT_STEP_FRACTION};
 use super::voidage::{solid_volume, voidage_from_solid, Method, MIN_VOIDAGE};
 use crate::case::schema::{Gas, GasInlet, TurbulenceModel};
-use crate::engine::native::store::Particles;
+use crate::particles::Particles;
 
 /// What the particle loop calls once per force evaluation.
 pub trait Coupling: Send {

@@ -5,22 +5,7 @@
 //! All three reduce to an isolated sphere's drag at ε → 1; they differ in how a dense
 //! neighbourhood raises it.
 
-use serde::{Deserialize, Serialize};
-
-/// A named drag closure.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum Closure {
-    /// Gidaspow (1994, *Multiphase Flow and Fluidization*, §5.4): Ergun (1952) for ε ≤ 0.8, Wen &
-    /// Yu (1966) above, with the Schiller & Naumann (1933) single-sphere drag coefficient.
-    #[default]
-    Gidaspow,
-    /// Di Felice (1994, Int. J. Multiphase Flow 20, 153): Dallavalle's C_d times ε^(2−χ).
-    DiFelice,
-    /// Beetstra, van der Hoef & Kuipers (2007, AIChE J. 53, 489), from lattice-Boltzmann
-    /// simulations of random arrays, as unresolved CFD–DEM codes use it (F = 3πμdε F_B(ε, Re)).
-    Beetstra,
-}
+pub use crate::case::schema::Closure;
 
 /// The Schiller & Naumann (1933) drag coefficient of a sphere at Reynolds number `re`:
 /// C_d = 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above (docs/verification.md §6).

@@ -9,7 +9,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::solver::GasSolver;
-use crate::engine::native::store::Particles;
+use crate::particles::Particles;
 use crate::plot::{to_io, write_png};
 
 /// Pixels across the picture's width.

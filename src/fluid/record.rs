@@ -17,11 +17,11 @@ use super::coupling::GasPhase;
 use super::picture::bed_picture;
 use super::spout::{self, SpoutMetrics, SpoutRegions, SpoutSample};
 use crate::case::Case;
-use crate::engine::native::store::Particles;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::io::series::SeriesWriter;
 use crate::io::vtk::write_pvd;
+use crate::particles::Particles;
 use crate::plot::{line_chart, Series};
 use crate::run_folder::RunFolder;
 

@@ -30,22 +30,11 @@
 //! the wall functions' stress at no-slip walls, and each step ends with the step of k and ε_d in
 //! the new velocities; without it (the default) the laminar step is exactly what it was.
 
-use serde::{Deserialize, Serialize};
-
 use super::grid::Grid;
 use super::pcg::{Poisson, SolveStats};
 use super::turbulence::KEpsilon;
 
-/// The tangential condition on the side walls.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum WallKind {
-    /// No shear stress (the default: a thin bed's front and back walls then take no momentum).
-    #[default]
-    FreeSlip,
-    /// Zero velocity at the wall.
-    NoSlip,
-}
+pub use crate::case::schema::WallKind;
 
 /// What one [`GasSolver::advance`] took.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

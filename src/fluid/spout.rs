@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::grid::Grid;
 use super::solver::GasSolver;
-use crate::engine::native::store::Particles;
+use crate::particles::Particles;
 
 /// The voidage above which a row of cells over the jet counts as spout. The annulus is a loose
 /// packing, ε ≈ 0.4–0.45 in a wide bed (minimum fluidisation) and 0.46–0.50 in the seed's thin bed

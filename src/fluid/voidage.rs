@@ -9,20 +9,9 @@
 //! sphere's volume (the fractions along each axis sum to 1). It keeps ε continuous as a sphere
 //! crosses a cell plane, where counting jumps by V_p/V_cell.
 
-use serde::{Deserialize, Serialize};
-
 use super::grid::Grid;
 
-/// How the particles' volume is assigned to cells.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// Each cell gets the part of each sphere's volume inside it (default).
-    #[default]
-    Volume,
-    /// Each sphere's volume goes to the cell of its centre (the seed's method).
-    Count,
-}
+pub use crate::case::schema::Method;
 
 /// The smallest voidage a cell is given. Counting can put more solid than a cell holds into a
 /// small cell (several centres in it); the floor keeps the pressure equation's coefficients and

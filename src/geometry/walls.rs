@@ -12,7 +12,7 @@ use std::sync::Arc;
 use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, MeshError, TriMesh, TriangleGrid};
 use super::shapes::Shape;
 use super::Vec3;
-use crate::case::InitialSphere;
+use crate::particles::InitialSphere;
 
 /// A wall's shape in its body frame.
 #[derive(Clone, Debug)]
@@ -143,11 +143,6 @@ where
         .fold(0.0, f64::max)
         .max(1e-3);
     (c, e)
-}
-
-/// The [`particle_spread`] of a case's initial particles.
-pub fn case_spread(case: &crate::case::Case) -> (Vec3, f64) {
-    particle_spread(case.spheres.iter().map(|s| (s.position, s.radius)))
 }
 
 /// Rotates `v` about the unit `axis` by `angle` (Rodrigues' formula).

@@ -33,6 +33,8 @@ use std::path::{Path, PathBuf};
 
 use hdf5::types::VarLenUnicode;
 
+use crate::particles::Particles;
+
 use super::atomic::{commit, temporary_path};
 use super::snapshot::{
     check_format, format_err, h5err, read_attr, read_column, read_string_attr, triples, write_attr,
@@ -46,35 +48,6 @@ pub const VERSION: u32 = 1;
 /// Checkpoints kept in a run folder: the newest and the one before it, in case the newest
 /// cannot be read.
 pub const KEEP: usize = 2;
-
-/// The particle arrays, in the engine's internal order.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ParticleState {
-    /// Identifiers.
-    pub id: Vec<u64>,
-    /// Material indices.
-    pub material: Vec<u32>,
-    /// Radii, m.
-    pub radius: Vec<f64>,
-    /// Masses, kg.
-    pub mass: Vec<f64>,
-    /// 1/m.
-    pub inv_mass: Vec<f64>,
-    /// 1/I.
-    pub inv_inertia: Vec<f64>,
-    /// Centres, m.
-    pub position: Vec<[f64; 3]>,
-    /// Velocities, m/s.
-    pub velocity: Vec<[f64; 3]>,
-    /// Angular velocities, rad/s.
-    pub spin: Vec<[f64; 3]>,
-    /// Contact forces of the last evaluation, N (velocity Verlet's next half kick uses them).
-    pub force: Vec<[f64; 3]>,
-    /// Contact torques of the last evaluation, N·m.
-    pub torque: Vec<[f64; 3]>,
-    /// Centres when the neighbour list was last built, m.
-    pub position_at_build: Vec<[f64; 3]>,
-}
 
 /// The tangential spring of a particle–particle contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,8 +106,10 @@ pub struct SimState {
     pub step: u64,
     /// Time, s.
     pub time: f64,
-    /// The particles.
-    pub particles: ParticleState,
+    /// The particles, in the engine's internal order (the neighbour list's cell order).
+    pub particles: Particles,
+    /// Centres when the neighbour list was last built, m.
+    pub position_at_build: Vec<[f64; 3]>,
     /// Whether the forces belong to the current state (velocity Verlet).
     pub forces_ready: bool,
     /// The last measured dissipation rate, W.
@@ -271,12 +246,12 @@ fn check(c: &Checkpoint) -> Result<(), String> {
         ("mass", p.mass.len()),
         ("inv_mass", p.inv_mass.len()),
         ("inv_inertia", p.inv_inertia.len()),
-        ("position", p.position.len()),
-        ("velocity", p.velocity.len()),
-        ("spin", p.spin.len()),
+        ("position", p.pos.len()),
+        ("velocity", p.vel.len()),
+        ("spin", p.omega.len()),
         ("force", p.force.len()),
         ("torque", p.torque.len()),
-        ("position_at_build", p.position_at_build.len()),
+        ("position_at_build", c.sim.position_at_build.len()),
     ];
     for (name, len) in lengths {
         if len != n {
@@ -332,12 +307,12 @@ fn write_to(tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
         write_column(&g, name, &[n], v).map_err(&e)?;
     }
     for (name, v) in [
-        ("position", &p.position),
-        ("velocity", &p.velocity),
-        ("spin", &p.spin),
+        ("position", &p.pos),
+        ("velocity", &p.vel),
+        ("spin", &p.omega),
         ("force", &p.force),
         ("torque", &p.torque),
-        ("position_at_build", &p.position_at_build),
+        ("position_at_build", &sim.position_at_build),
     ] {
         write_column(&g, name, &[n, 3], v.as_flattened()).map_err(&e)?;
     }
@@ -402,20 +377,20 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
     let g = group("particles")?;
     let v3 = |name: &str| read_column::<f64>(path, &g, name, &[n, 3]).map(triples);
     let v1 = |name: &str| read_column::<f64>(path, &g, name, &[n]);
-    let particles = ParticleState {
+    let particles = Particles {
         id: read_column(path, &g, "id", &[n])?,
         material: read_column(path, &g, "material", &[n])?,
         radius: v1("radius")?,
         mass: v1("mass")?,
         inv_mass: v1("inv_mass")?,
         inv_inertia: v1("inv_inertia")?,
-        position: v3("position")?,
-        velocity: v3("velocity")?,
-        spin: v3("spin")?,
+        pos: v3("position")?,
+        vel: v3("velocity")?,
+        omega: v3("spin")?,
         force: v3("force")?,
         torque: v3("torque")?,
-        position_at_build: v3("position_at_build")?,
     };
+    let position_at_build = v3("position_at_build")?;
 
     let g = group("springs")?;
     let rows = |name: &str| -> Result<usize, SnapshotError> {
@@ -490,6 +465,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
         step: read_attr(path, &file, &names, "step")?,
         time: read_attr(path, &file, &names, "time")?,
         particles,
+        position_at_build,
         forces_ready: forces_ready != 0,
         dissipation: if names.iter().any(|a| a == "dissipation") {
             Some(read_attr(path, &file, &names, "dissipation")?)
@@ -524,20 +500,20 @@ mod tests {
             sim: SimState {
                 step: 1234,
                 time: 1234.0 * 1e-5,
-                particles: ParticleState {
+                particles: Particles {
                     id: vec![7, 3],
                     material: vec![0, 1],
                     radius: vec![1e-3, 2e-3],
                     mass: vec![1e-5, 8e-5],
                     inv_mass: vec![1e5, 1.25e4],
                     inv_inertia: vec![1.0 / 3.0, 5e-324],
-                    position: vec![[0.1, -0.0, 0.3], [f64::MIN_POSITIVE, 2.0, 3.0]],
-                    velocity: vec![[1.0, 2.0, 3.0], [-1e300, 0.0, 1e-300]],
-                    spin: vec![[0.0; 3], [4.0, 5.0, 6.0]],
+                    pos: vec![[0.1, -0.0, 0.3], [f64::MIN_POSITIVE, 2.0, 3.0]],
+                    vel: vec![[1.0, 2.0, 3.0], [-1e300, 0.0, 1e-300]],
+                    omega: vec![[0.0; 3], [4.0, 5.0, 6.0]],
                     force: vec![[1.5; 3], [-2.5; 3]],
                     torque: vec![[1e-9; 3], [0.0; 3]],
-                    position_at_build: vec![[0.1, 0.0, 0.29], [0.0, 2.0, 3.0]],
                 },
+                position_at_build: vec![[0.1, 0.0, 0.29], [0.0, 2.0, 3.0]],
                 forces_ready: true,
                 dissipation: Some(0.25),
                 neighbour_builds: 17,

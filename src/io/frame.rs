@@ -5,6 +5,8 @@
 //! only. Arrays are stored as a structure of arrays because that is what the
 //! HDF5 and VTK writers emit column by column.
 
+use crate::particles::Particles;
+
 /// One snapshot of every particle, sorted by id (the common form all engines'
 /// outputs are read into).
 ///
@@ -31,6 +33,21 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// A snapshot of the particle store, sorted by id (independent of its internal order).
+    pub fn of_particles(p: &Particles, step: u64, time: f64) -> Frame {
+        let idx = p.by_id();
+        Frame {
+            step,
+            time,
+            id: idx.iter().map(|&k| p.id[k]).collect(),
+            material: idx.iter().map(|&k| p.material[k]).collect(),
+            radius: idx.iter().map(|&k| p.radius[k]).collect(),
+            position: idx.iter().map(|&k| p.pos[k]).collect(),
+            velocity: idx.iter().map(|&k| p.vel[k]).collect(),
+            spin: idx.iter().map(|&k| p.omega[k]).collect(),
+        }
+    }
+
     /// Number of particles (the length of `id`).
     pub fn len(&self) -> usize {
         self.id.len()

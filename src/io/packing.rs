@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use super::atomic::write_atomic;
-use crate::case::InitialSphere;
+use crate::particles::InitialSphere;
 
 /// The packing file's columns.
 pub const COLUMNS: [&str; 11] = [

@@ -24,6 +24,8 @@ use demx::calibrate::translate::{self, confirm, output, Inputs};
 use demx::case::LawKind;
 use demx::physics::conversions as cv;
 
+use crate::common::rel;
+
 fn write_targets(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("targets.toml");
     std::fs::write(&p, text).unwrap();
@@ -66,10 +68,6 @@ friction = 0.3
 kn = 1.0e4
 "#
     )
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
 }
 
 #[test]

@@ -371,12 +371,12 @@ fn state_bits(s: &demx::io::checkpoint::SimState) -> Vec<u64> {
     let mut v = vec![s.step, s.time.to_bits(), s.neighbour_builds];
     v.extend(&p.id);
     for a in [
-        &p.position,
-        &p.velocity,
-        &p.spin,
+        &p.pos,
+        &p.vel,
+        &p.omega,
         &p.force,
         &p.torque,
-        &p.position_at_build,
+        &s.position_at_build,
     ] {
         v.extend(a.as_flattened().iter().map(|x| x.to_bits()));
     }

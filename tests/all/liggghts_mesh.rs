@@ -2,8 +2,8 @@
 //! two-triangle square mesh, on a face and on the shared diagonal edge, linear law, target
 //! e ∈ {0.1, 0.5, 0.9}, attraction allowed and clipped. LIGGGHTS (through `mesh/surface` with the
 //! STL demx writes) must give native's e within 1e-3 and the analytic value within 1e-3
-//! (relative): the shared edge is one contact in both codes. Δt = t_c/20000 (see
-//! liggghts_restitution.rs).
+//! (relative): the shared edge is one contact in both codes. Δt from `common::impact_dt_fraction`
+//! (see liggghts_restitution.rs).
 
 use crate::common;
 use crate::liggghts_common;
@@ -25,13 +25,14 @@ fn square() -> Vec<u8> {
 }
 
 fn case(e: f64, attraction: bool, x: f64, y: f64) -> String {
+    let dt_fraction = common::impact_dt_fraction(e);
     format!(
         r#"
 version = 1
 name = "liggghts_mesh"
 [simulation]
 duration = 1.6e-3
-dt_fraction = 5.0e-5
+dt_fraction = {dt_fraction:e}
 [contact]
 law = "linear"
 attraction = {attraction}

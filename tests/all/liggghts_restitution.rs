@@ -2,9 +2,9 @@
 //! impacts with the linear law, sphere–plane and sphere–sphere (unequal radii and densities),
 //! target e ∈ {0.1, 0.5, 0.9}, with the attractive tail allowed and clipped (`limitForce`).
 //! LIGGGHTS, run through demx's deck, must give the native engine's e within 1e-3 and the
-//! analytic value within 1e-3 (relative). Δt = t_c/20000: docs/verification.md §2 supports 1e-3 for
-//! Δt ≤ t_c/1000, but at e = 0.1 the dashpot's jump at the end of contact still costs 1.3e-3 at
-//! t_c/5000 (tests/all/restitution_linear.rs). Both codes use the LIGGGHTS contact rules
+//! analytic value within 1e-3 (relative). Δt from `common::impact_dt_fraction`: t_c/20000 at
+//! e = 0.1, where the dashpot's jump at the end of contact still costs more than 1e-3 at
+//! t_c/5000, and t_c/5000 from e = 0.5 up (tests/all/restitution_linear.rs). Both codes use the LIGGGHTS contact rules
 //! (`coulomb_limit = "spring"`, `lever_arm = "overlap_midpoint"`), irrelevant in a normal impact
 //! but required for the deck.
 
@@ -16,13 +16,14 @@ use demx::physics::conversions::{clipped_linear_restitution, damping_ratio_from_
 const KN: f64 = 1.0e4;
 
 fn header(name: &str, duration: f64, attraction: bool, e: f64) -> String {
+    let dt_fraction = common::impact_dt_fraction(e);
     format!(
         r#"
 version = 1
 name = "{name}"
 [simulation]
 duration = {duration:e}
-dt_fraction = 5.0e-5
+dt_fraction = {dt_fraction:e}
 [contact]
 law = "linear"
 attraction = {attraction}

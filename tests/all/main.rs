@@ -8,6 +8,10 @@ mod liggghts_common;
 mod meshes;
 mod yade_common;
 
+// The quick suite end to end, the longest test by far: libtest starts tests in the order of
+// their names, and this one's sorts first so that it runs beside all the others instead of
+// alone at the end.
+mod acceptance;
 mod bad_input;
 mod calibrate_fit;
 mod calibrate_translate;
@@ -42,7 +46,6 @@ mod mill;
 mod readme_commands;
 mod restitution_linear;
 mod shapes;
-mod verify_quick;
 mod verify_report;
 mod wall_kinds;
 mod yade_drum;

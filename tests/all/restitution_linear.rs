@@ -199,6 +199,54 @@ fn sphere_sphere_unequal_all_targets_both_speeds_both_tails() {
     }
 }
 
+/// What `common::impact_dt_fraction` rests on, for both geometries and both tails at 1 m/s:
+/// from e = 0.5 up, Δt = t_c/5000 gives e within 2e-4 of the closed forms (and t_c within
+/// 1e-3); at e = 0.1 the sphere–plane impact is not within 1e-3, which is why the heavily
+/// damped targets run at t_c/20000.
+#[test]
+fn time_step_of_the_cross_code_restitution_tests() {
+    let (m1, m2) = (mass(2500.0, 0.005), mass(7800.0, 0.003));
+    let plane = mass(2500.0, 0.005);
+    let pair = m1 * m2 / (m1 + m2);
+    let error = |e: f64, attraction: bool, geometry: &str, fraction: f64| {
+        let (case, m_eff) = match geometry {
+            "plane" => (plane_case(e, 1.0, attraction), plane),
+            _ => (pair_case(e, 1.0, attraction), pair),
+        };
+        let fraction = format!("dt_fraction = {fraction:e}");
+        let m =
+            common::run_toml(&common::edit(&case, "dt_fraction = 5.0e-5", &fraction), 1).impact();
+        let z = zeta(e);
+        let w0 = (KN / m_eff).sqrt();
+        let (e_ref, tc_ref) = if attraction {
+            (e, PI / (w0 * (1.0 - z * z).sqrt()))
+        } else {
+            clipped(z, w0)
+        };
+        (
+            common::rel(m.restitution_normal, e_ref),
+            common::rel(m.contact_time, tc_ref),
+        )
+    };
+    for geometry in ["plane", "pair"] {
+        for attraction in [true, false] {
+            for e in [0.5, 0.7, 0.9] {
+                assert_eq!(common::impact_dt_fraction(e), 2.0e-4);
+                let (de, dt) = error(e, attraction, geometry, 2.0e-4);
+                println!("{geometry} e={e} attraction={attraction} at t_c/5000: Δe {de:.1e}, Δt_c {dt:.1e}");
+                assert!(de < 2e-4, "{geometry} e={e}: Δe {de:.1e}");
+                assert!(dt < 1e-3, "{geometry} e={e}: Δt_c {dt:.1e}");
+            }
+        }
+    }
+    // The end-of-contact jump depends on where the last step falls: the sphere–plane impact
+    // shows it (the pair's happens to fall closer).
+    assert!(common::impact_dt_fraction(0.1) < 2.0e-4);
+    let (de, _) = error(0.1, true, "plane", 2.0e-4);
+    println!("plane e=0.1 attraction=true at t_c/5000: Δe {de:.1e}");
+    assert!(de > 1e-3, "plane e=0.1 at t_c/5000: Δe {de:.1e}");
+}
+
 /// The seed's explicit scheme (eqs. 10–12: v = v₀ + aΔt, then r = r₀ + vΔt with the new v) is
 /// symplectic Euler. It generates the same positions as velocity Verlet with forces evaluated at
 /// the half-step velocity (LIGGGHTS' `nve/sphere`), only its velocities are the half-step ones;

@@ -2,7 +2,8 @@
 //! always clips the normal force), sphere–plane and sphere–sphere (unequal radii and densities,
 //! so the series combination of two different YADE materials is exercised), target
 //! e ∈ {0.1, 0.5, 0.9}. YADE, run through demx's script, must give the native engine's e within
-//! 1e-3, and the analytic clipped value within 1e-3. Δt = t_c/20000 (at e = 0.1 the dashpot jump at the end of contact costs 1.6e-3 against the analytic value at t_c/2000, as in tests/all/liggghts_restitution.rs); both
+//! 1e-3, and the analytic clipped value within 1e-3. Δt from `common::impact_dt_fraction`
+//! (t_c/20000 at e = 0.1, t_c/5000 from e = 0.5 up: tests/all/restitution_linear.rs); both
 //! codes on LIGGGHTS' rules (`coulomb_limit = "spring"`, `lever_arm = "overlap_midpoint"`),
 //! which are the rules YADE's ViscEl law and facets follow.
 
@@ -14,13 +15,14 @@ use demx::physics::conversions::{clipped_linear_restitution, damping_ratio_from_
 const KN: f64 = 1.0e4;
 
 fn header(name: &str, duration: f64, e: f64) -> String {
+    let dt_fraction = common::impact_dt_fraction(e);
     format!(
         r#"
 version = 1
 name = "{name}"
 [simulation]
 duration = {duration:e}
-dt_fraction = 5.0e-5
+dt_fraction = {dt_fraction:e}
 [contact]
 law = "linear"
 attraction = false

@@ -337,7 +337,7 @@ enum WallCmd {
 fn wall_command(case: &Case, k: usize) -> WallCmd {
     let w = &case.walls[k];
     let fixed = w.motion == WallMotion::Fixed;
-    let (centre, extent) = crate::geometry::walls::case_spread(case);
+    let (centre, extent) = case.spread();
     let axes = ["x", "y", "z"];
     match &w.geometry {
         WallGeometry::Plane { point, normal } if fixed => match axis_index(normal) {

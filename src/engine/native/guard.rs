@@ -26,12 +26,12 @@
 //!   gas phase, whose drag is a source this bound does not count.
 
 use super::sim::{Alarm, Simulation, Touching};
-use super::store::Particles;
 use crate::case::Case;
-use crate::geometry::walls::{case_spread, WallMotion};
+use crate::geometry::walls::WallMotion;
 use crate::geometry::Vec3;
 use crate::io::checkpoint::GuardState;
 use crate::io::frame::Frame;
+use crate::particles::Particles;
 
 /// Steps between the checks that scan every particle.
 pub const CHECK_EVERY: u64 = 256;
@@ -92,7 +92,7 @@ pub fn domain(case: &Case, duration: f64) -> [[f64; 3]; 2] {
     for s in &case.spheres {
         grow(s.position, s.radius);
     }
-    let (centre, extent) = case_spread(case);
+    let (centre, extent) = case.spread();
     for w in &case.walls {
         let points = w
             .surface_triangles(0.0, &centre, extent)
@@ -278,7 +278,11 @@ impl Guard {
     fn stop(&self, message: String) -> Stop {
         Stop {
             message,
-            last_good: Box::new(self.good.frame(self.good_step, self.good_time)),
+            last_good: Box::new(Frame::of_particles(
+                &self.good,
+                self.good_step,
+                self.good_time,
+            )),
         }
     }
 

@@ -4,7 +4,7 @@
 //! ([`super::sim::Simulation::step`]): the pair and wall stages take an
 //! `Option<&mut Measurement>`.
 
-use super::store::Particles;
+use crate::particles::Particles;
 use crate::physics::real::{dot, sub};
 
 /// The elastic part of the contact forces on each particle, N (pairs, then walls).

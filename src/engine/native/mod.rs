@@ -16,7 +16,6 @@ mod pair_contacts;
 mod pair_pass;
 pub mod record;
 pub mod sim;
-pub mod store;
 mod wall_contacts;
 
 use std::path::{Path, PathBuf};
@@ -30,13 +29,13 @@ use crate::geometry::walls::WallMotion;
 use crate::io::checkpoint::{self, Checkpoint};
 use crate::io::packing::write_packing;
 use crate::io::snapshot::write_snapshot;
+use crate::particles::Particles;
 use crate::progress::Progress;
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
 use guard::{Guard, Limits, Stop, CHECK_EVERY};
 use record::Recorder;
 pub use sim::Simulation;
-use store::Particles;
 
 /// What a native run reports besides its trajectory.
 #[derive(Clone, Debug, serde::Serialize)]

@@ -14,8 +14,8 @@ use super::measure::Measurement;
 use super::neighbor::{PairList, BLOCK};
 use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
 use super::sim::{worse, Worst};
-use super::store::Particles;
 use crate::io::checkpoint::PairSpring;
+use crate::particles::Particles;
 use crate::physics::real::{add_to, dot, sub};
 
 /// The springs of touching pairs, by particle index (i < j), as a rebuild carries them.

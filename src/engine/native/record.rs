@@ -16,6 +16,7 @@ use crate::engine::outputs::{
 };
 use crate::error::{Error, Result};
 use crate::io::checkpoint::{Checkpoint, SeriesProgress};
+use crate::io::frame::Frame;
 use crate::io::series::SeriesWriter;
 use crate::io::snapshot::read_snapshot;
 use crate::physics::conversions::sphere_mass;
@@ -379,7 +380,7 @@ impl<'a> Recorder<'a> {
     }
 
     fn snapshot(&mut self, sim: &Simulation) -> Result<()> {
-        let frame = sim.particles.frame(sim.step, sim.time);
+        let frame = Frame::of_particles(&sim.particles, sim.step, sim.time);
         self.snapshots.write(self.folder, &frame, &sim.walls)?;
         self.traj.frames.push(frame.clone());
         self.traj.last = Some(frame);
@@ -402,7 +403,7 @@ impl<'a> Recorder<'a> {
         self.snapshots.finish(self.folder)?;
         let mut traj = self.traj;
         if traj.last.is_none() {
-            traj.last = Some(sim.particles.frame(sim.step, sim.time));
+            traj.last = Some(Frame::of_particles(&sim.particles, sim.step, sim.time));
         }
         Ok(traj)
     }

@@ -22,11 +22,11 @@ use super::law::{with_law, LawState};
 use super::measure::{full_step_correction, Measurement};
 use super::neighbor::{build, cell_order, CellGrid, BLOCK};
 use super::pair_contacts::PairContacts;
-use super::store::Particles;
 use super::wall_contacts::{Reach, WallContacts, WallStep};
 use crate::case::{Case, Integrator};
 use crate::geometry::walls::WallBody;
-use crate::io::checkpoint::{ParticleState, SimState};
+use crate::io::checkpoint::SimState;
+use crate::particles::Particles;
 use crate::physics::real::{dot, sub};
 
 /// Force and torque of the particles on one wall (torque about the wall's rotation origin, or
@@ -185,7 +185,10 @@ impl Simulation {
     /// A simulation at t = 0 of the case's initial state.
     pub fn new(case: &Case) -> Simulation {
         Simulation {
-            particles: Particles::new(&case.spheres, &case.materials),
+            particles: Particles::new(
+                &case.spheres,
+                &case.materials.iter().map(|m| m.density).collect::<Vec<_>>(),
+            ),
             walls: case.walls.clone(),
             time: 0.0,
             step: 0,
@@ -544,20 +547,8 @@ impl Simulation {
         SimState {
             step: self.step,
             time: self.time,
-            particles: ParticleState {
-                id: p.id.clone(),
-                material: p.material.clone(),
-                radius: p.radius.clone(),
-                mass: p.mass.clone(),
-                inv_mass: p.inv_mass.clone(),
-                inv_inertia: p.inv_inertia.clone(),
-                position: p.pos.clone(),
-                velocity: p.vel.clone(),
-                spin: p.omega.clone(),
-                force: p.force.clone(),
-                torque: p.torque.clone(),
-                position_at_build: self.build.pos.clone(),
-            },
+            particles: p.clone(),
+            position_at_build: self.build.pos.clone(),
             forces_ready: self.forces_ready,
             dissipation: self.dissipation,
             neighbour_builds: self.counts.builds,
@@ -580,7 +571,7 @@ impl Simulation {
         self.dissipation = s.dissipation;
         self.counts.builds = s.neighbour_builds;
         self.build.time = s.time_at_build;
-        self.build.pos = s.particles.position_at_build.clone();
+        self.build.pos = s.position_at_build.clone();
         let skin = self.build.skin;
         let rmax = self.particles.radius.iter().cloned().fold(0.0, f64::max);
         let grid = CellGrid::new(&self.build.pos, 2.0 * rmax + skin);
@@ -638,19 +629,7 @@ impl Simulation {
         if let Some(&m) = q.material.iter().find(|&&m| m as usize >= nm) {
             return Err(format!("it names material {m}, the case has {nm}"));
         }
-        self.particles = Particles {
-            id: q.id.clone(),
-            material: q.material.clone(),
-            radius: q.radius.clone(),
-            mass: q.mass.clone(),
-            inv_mass: q.inv_mass.clone(),
-            inv_inertia: q.inv_inertia.clone(),
-            pos: q.position.clone(),
-            vel: q.velocity.clone(),
-            omega: q.spin.clone(),
-            force: q.force.clone(),
-            torque: q.torque.clone(),
-        };
+        self.particles = q.clone();
         Ok(())
     }
 }

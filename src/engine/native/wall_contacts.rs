@@ -13,11 +13,11 @@ use super::measure::Measurement;
 use super::neighbor::BLOCK;
 use super::pair_contacts::stored_energy;
 use super::sim::{worse, Touching, WallLoad, Worst};
-use super::store::Particles;
 use crate::geometry::mesh::MeshContact;
 use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::io::checkpoint::WallSpring;
+use crate::particles::Particles;
 use crate::physics::contact::{ContactLaw, Forces, Touch};
 use crate::physics::real::{add_to, cross, sub};
 

@@ -347,7 +347,7 @@ pub fn generate(case: &Case) -> Result<Script> {
     let g = Vec3::from(case.gravity);
     let shift = -g * (0.5 * case.dt);
     let mut caveats = tr.caveats;
-    let (centre, extent) = crate::geometry::walls::case_spread(case);
+    let (centre, extent) = case.spread();
     let reach = 100.0 * extent;
     let mut walls_json = Vec::new();
     let mut files = Vec::new();
@@ -605,7 +605,7 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
     if case.spheres.len() > 200 {
         return out;
     }
-    let (centre, extent) = crate::geometry::walls::case_spread(case);
+    let (centre, extent) = case.spread();
     let duration = case.steps as f64 * case.dt;
     for w in case.walls.iter().filter(|w| !absent(w, case.dt)) {
         let tris = match &w.geometry {

@@ -89,3 +89,16 @@ pub fn engine_missing(engine: &str) {
     }
     eprintln!("SKIPPED: {why}");
 }
+
+/// The `dt_fraction` (Δt/t_c) of the restitution tests that run an external code. Below e = 0.5
+/// it is t_c/20000: there the dashpot's jump of η v at the end of a contact can still leave an
+/// error above 1e-3 at t_c/5000 (a sphere on a plane at e = 0.1). From e = 0.5 up the jump is smaller and t_c/5000 leaves less
+/// than 2e-4, a fifth of the tests' 1e-3, at four times fewer steps. Both are asserted by
+/// `restitution_linear::time_step_of_the_cross_code_restitution_tests`.
+pub fn impact_dt_fraction(e: f64) -> f64 {
+    if e < 0.5 {
+        5.0e-5
+    } else {
+        2.0e-4
+    }
+}

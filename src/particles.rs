@@ -1,12 +1,28 @@
 //! The particle store: one array per quantity (structure of arrays), in an order that the
-//! neighbour search changes to keep particles that are close in space close in memory.
+//! neighbour search changes to keep particles that are close in space close in memory. The
+//! native engine steps it, the gas coupling reads it, and a checkpoint keeps it as it is.
 
-use crate::case::{InitialSphere, MaterialModel};
-use crate::io::frame::Frame;
 use crate::physics::conversions::{sphere_inertia, sphere_mass};
 
-/// All particles.
-#[derive(Clone, Debug, Default)]
+/// One sphere of the initial state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialSphere {
+    /// Identifier, unique and positive.
+    pub id: u64,
+    /// Index into the case's materials.
+    pub material: u32,
+    /// Radius, m.
+    pub radius: f64,
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    pub spin: [f64; 3],
+}
+
+/// All particles, in the engine's internal order.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     /// Identifier.
     pub id: Vec<u64>,
@@ -33,11 +49,11 @@ pub struct Particles {
 }
 
 impl Particles {
-    /// The store for an initial state.
-    pub fn new(spheres: &[InitialSphere], materials: &[MaterialModel]) -> Particles {
+    /// The store for an initial state, with the density of each material (by index).
+    pub fn new(spheres: &[InitialSphere], density: &[f64]) -> Particles {
         let mut p = Particles::default();
         for s in spheres {
-            let m = sphere_mass(materials[s.material as usize].density, s.radius);
+            let m = sphere_mass(density[s.material as usize], s.radius);
             p.id.push(s.id);
             p.material.push(s.material);
             p.radius.push(s.radius);
@@ -82,34 +98,25 @@ impl Particles {
         apply(&mut self.torque, order);
     }
 
-    /// A snapshot sorted by id (independent of the internal order).
-    pub fn frame(&self, step: u64, time: f64) -> Frame {
-        let mut idx: Vec<usize> = (0..self.len()).collect();
-        idx.sort_unstable_by_key(|&k| self.id[k]);
-        Frame {
-            step,
-            time,
-            id: idx.iter().map(|&k| self.id[k]).collect(),
-            material: idx.iter().map(|&k| self.material[k]).collect(),
-            radius: idx.iter().map(|&k| self.radius[k]).collect(),
-            position: idx.iter().map(|&k| self.pos[k]).collect(),
-            velocity: idx.iter().map(|&k| self.vel[k]).collect(),
-            spin: idx.iter().map(|&k| self.omega[k]).collect(),
-        }
-    }
-
     /// The current state as initial spheres (for packings), sorted by id.
     pub fn spheres(&self) -> Vec<InitialSphere> {
-        let f = self.frame(0, 0.0);
-        (0..f.len())
+        self.by_id()
+            .into_iter()
             .map(|k| InitialSphere {
-                id: f.id[k],
-                material: f.material[k],
-                radius: f.radius[k],
-                position: f.position[k],
-                velocity: f.velocity[k],
-                spin: f.spin[k],
+                id: self.id[k],
+                material: self.material[k],
+                radius: self.radius[k],
+                position: self.pos[k],
+                velocity: self.vel[k],
+                spin: self.omega[k],
             })
             .collect()
+    }
+
+    /// The internal indices in the order of increasing id.
+    pub fn by_id(&self) -> Vec<usize> {
+        let mut idx: Vec<usize> = (0..self.len()).collect();
+        idx.sort_unstable_by_key(|&k| self.id[k]);
+        idx
     }
 }
