@@ -100,6 +100,24 @@ pub fn particle_dump_every(case: &crate::case::Case) -> u64 {
         .clamp(1, case.steps.max(1))
 }
 
+/// The particles every engine records as probes, in the order all of them write them: the
+/// case's `output.probes`, then the impact analysis' particle and partners not already listed.
+/// One list, so that the native recorder, the LIGGGHTS deck and the YADE script agree row for row.
+pub fn probe_ids(case: &crate::case::Case) -> Vec<u64> {
+    let mut ids = case.file.output.probes.clone();
+    if let Some(crate::case::Analysis::Impact {
+        particle, other, ..
+    }) = &case.file.analysis
+    {
+        for id in std::iter::once(particle).chain(other.iter()) {
+            if !ids.contains(id) {
+                ids.push(*id);
+            }
+        }
+    }
+    ids
+}
+
 impl Trajectory {
     /// The probe of a particle id.
     pub fn probe(&self, id: u64) -> Option<&Probe> {

@@ -89,18 +89,7 @@ impl Layout {
                 type_is_wall.push(true);
             }
         }
-        // The same probe list and order as the native recorder.
-        let mut probe_ids = case.file.output.probes.clone();
-        if let Some(crate::case::Analysis::Impact {
-            particle, other, ..
-        }) = &case.file.analysis
-        {
-            for id in std::iter::once(particle).chain(other.iter()) {
-                if !probe_ids.contains(id) {
-                    probe_ids.push(*id);
-                }
-            }
-        }
+        let probe_ids = crate::trajectory::probe_ids(case);
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
         let particle_every = crate::trajectory::particle_dump_every(case);
         let torque_points = case.walls.iter().map(torque_point).collect();

@@ -147,17 +147,7 @@ impl<'a> Recorder<'a> {
             let (w, rows) = open_series(folder, "series/walls.csv", "walls", &cols, resume)?;
             (Some(w), rows)
         };
-        let mut probe_ids = case.file.output.probes.clone();
-        if let Some(crate::case::Analysis::Impact {
-            particle, other, ..
-        }) = &case.file.analysis
-        {
-            for id in std::iter::once(particle).chain(other.iter()) {
-                if !probe_ids.contains(id) {
-                    probe_ids.push(*id);
-                }
-            }
-        }
+        let probe_ids = crate::trajectory::probe_ids(case);
         let (probes, probe_rows) = if probe_ids.is_empty() {
             (None, Vec::new())
         } else {

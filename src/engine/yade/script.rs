@@ -82,18 +82,7 @@ impl Layout {
                 slot_is_wall.push(true);
             }
         }
-        // The same probe list and order as the native recorder.
-        let mut probe_ids = case.file.output.probes.clone();
-        if let Some(crate::case::Analysis::Impact {
-            particle, other, ..
-        }) = &case.file.analysis
-        {
-            for id in std::iter::once(particle).chain(other.iter()) {
-                if !probe_ids.contains(id) {
-                    probe_ids.push(*id);
-                }
-            }
-        }
+        let probe_ids = crate::trajectory::probe_ids(case);
         let series_every = ((case.file.output.series_interval / case.dt).round() as u64).max(1);
         let snapshot_every = crate::trajectory::particle_dump_every(case);
         Layout {
