@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, Subcommand};
 
 use crate::case::Case;
+use crate::engine::external::Translator;
 use crate::engine::{liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::packing::write_packing;
@@ -677,7 +678,7 @@ pub const BENCH_HOPPER: &str = "verification/cases/hopper_small.toml";
 /// Where `demx gen --check` finds the cases and the committed decks.
 pub const VERIFICATION_CASES: &str = "verification/cases";
 /// The committed LIGGGHTS decks, one folder per case.
-pub const LIGGGHTS_INPUTS: &str = "liggghts_inputs";
+pub const LIGGGHTS_INPUTS: &str = <liggghts::Liggghts as Translator>::COMMITTED;
 
 fn gen(
     engine: Option<GenEngine>,
@@ -739,7 +740,7 @@ pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: b
 }
 
 /// The committed YADE scripts, one folder per verification case.
-pub const YADE_SCRIPTS: &str = "yade_scripts";
+pub const YADE_SCRIPTS: &str = <yade::Yade as Translator>::COMMITTED;
 
 /// Runs a case in YADE into `dir` and writes `metrics.json` as [`run_native`] does (its `run`
 /// entry lists the script's caveats).

@@ -2,6 +2,7 @@
 //! LIGGGHTS and YADE. Each turns a case into its own input, runs it, and reads the output back
 //! into the common trajectory.
 
+pub mod external;
 pub mod liggghts;
 pub mod native;
 pub mod outputs;

@@ -4,8 +4,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::case::Case;
-use crate::engine::{liggghts, native, yade};
-use crate::error::Error;
+use crate::engine::external::{self, Outcome, Translator};
+use crate::engine::liggghts::{self, Liggghts};
+use crate::engine::native;
+use crate::engine::yade::{self, Yade};
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
 
@@ -33,7 +35,7 @@ pub struct EngineRun {
 
 /// How an engine run ended, when it did not give a trajectory.
 pub enum Refusal {
-    /// The engine cannot express the case's physics (the writer said why).
+    /// The engine cannot express the case's physics (its translator's reasons).
     NotComparable(String),
     /// The run failed.
     Failed(String),
@@ -61,11 +63,11 @@ impl Engine {
     pub fn available(self) -> std::result::Result<(), String> {
         match self {
             Engine::Native => Ok(()),
-            Engine::Liggghts if liggghts::runner::available() => Ok(()),
+            Engine::Liggghts if Liggghts.available() => Ok(()),
             Engine::Liggghts => {
                 Err("`liggghts` is not on PATH: install it with `apt-get install liggghts`".into())
             }
-            Engine::Yade if yade::runner::available() => Ok(()),
+            Engine::Yade if Yade.available() => Ok(()),
             Engine::Yade => {
                 Err("`yade` is not on PATH: install it with `apt-get install yade`".into())
             }
@@ -84,18 +86,20 @@ impl Engine {
         let to_json = |v: std::result::Result<serde_json::Value, serde_json::Error>| {
             v.unwrap_or_else(|e| serde_json::Value::String(e.to_string()))
         };
-        let result = match self {
-            Engine::Native => native::run(case, folder, threads).map(|(traj, stats)| EngineRun {
-                traj,
-                stats: to_json(serde_json::to_value(stats)),
-                not_comparable: Vec::new(),
-            }),
+        match self {
+            Engine::Native => native::run(case, folder, threads)
+                .map(|(traj, stats)| EngineRun {
+                    traj,
+                    stats: to_json(serde_json::to_value(stats)),
+                    not_comparable: Vec::new(),
+                })
+                .map_err(|e| Refusal::Failed(e.to_string())),
             Engine::Liggghts => {
                 let runner = liggghts::Runner {
                     timeout: time_limit,
                     ..liggghts::Runner::default()
                 };
-                liggghts::run(case, folder, &runner).map(|(traj, stats)| EngineRun {
+                external_run(&Liggghts, case, folder, &runner, |traj, stats| EngineRun {
                     traj,
                     stats: to_json(serde_json::to_value(stats)),
                     not_comparable: Vec::new(),
@@ -106,20 +110,34 @@ impl Engine {
                     timeout: time_limit,
                     ..yade::Runner::default()
                 };
-                yade::run(case, folder, &runner).map(|(traj, report)| EngineRun {
+                external_run(&Yade, case, folder, &runner, |traj, report| EngineRun {
                     traj,
                     not_comparable: report.not_comparable.clone(),
                     stats: to_json(serde_json::to_value(report)),
                 })
             }
-        };
-        result.map_err(|e| match e {
-            // The case loaded, so an input error now is the writer refusing what the engine
-            // cannot express: a difference of physics, reported as such, never as a pass.
-            Error::Input { message, key, .. } => {
-                Refusal::NotComparable(format!("{key}: {message}"))
-            }
-            other => Refusal::Failed(other.to_string()),
-        })
+        }
+    }
+}
+
+/// A run of an external engine as the harness scores it: the translator's explicit list of what
+/// the engine cannot express is a difference of physics (not comparable, never a pass); any
+/// error is a failed run.
+fn external_run<T: Translator>(
+    t: &T,
+    case: &Case,
+    folder: &RunFolder,
+    runner: &T::Runner,
+    ran: impl FnOnce(Trajectory, T::Report) -> EngineRun,
+) -> std::result::Result<EngineRun, Refusal> {
+    match external::run(t, case, folder, runner) {
+        Ok(Outcome::Ran(traj, report)) => Ok(ran(traj, report)),
+        Ok(Outcome::Unsupported(u)) => Err(Refusal::NotComparable(
+            u.iter()
+                .map(|u| u.to_string())
+                .collect::<Vec<_>>()
+                .join("; "),
+        )),
+        Err(e) => Err(Refusal::Failed(e.to_string())),
     }
 }

@@ -9,6 +9,7 @@ use std::path::Path;
 use std::process::Command;
 
 use demx::case::Case;
+use demx::engine::external::Inputs as _;
 use demx::verify::compare::{compare, Status};
 use demx::verify::execute::{Outcome, Runs, Variant};
 use demx::verify::{Engine, Suite};

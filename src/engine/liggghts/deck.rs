@@ -17,12 +17,14 @@
 
 use std::fmt::Write as _;
 
-use crate::case::{Case, Integrator, LawKind, PairParams};
+use crate::case::{Case, LawKind, PairParams};
+use crate::engine::external::{self, Unsupported};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
-use crate::physics::contact::{CoulombLimit, LeverArm};
+
+use super::CAPABILITIES;
 
 /// The deck's file names.
 pub const DECK: &str = "in.liggghts";
@@ -134,18 +136,6 @@ pub struct Deck {
     pub layout: Layout,
 }
 
-impl Deck {
-    /// Writes the files into `dir` (created if needed).
-    pub fn write_to(&self, dir: &std::path::Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        for (name, bytes) in &self.files {
-            let p = dir.join(name);
-            std::fs::write(&p, bytes).map_err(|e| Error::io(&p, e))?;
-        }
-        Ok(())
-    }
-}
-
 /// A string made safe for a `#` comment: control characters (a newline would end the comment and
 /// start a command) become spaces, and `&` (at the end of a line it joins the next line) becomes
 /// `+`. Everything else after `#` is ignored by LIGGGHTS' parser.
@@ -166,54 +156,38 @@ fn num(x: f64) -> String {
 }
 
 fn unsupported(case: &Case, key: &str, what: &str) -> Error {
-    Error::input(
-        &case.path,
-        key,
-        format!("LIGGGHTS 3.8 cannot express {what}"),
-    )
+    Unsupported::new(CAPABILITIES.engine, key, what).into_error(case)
 }
 
-/// Refuses what LIGGGHTS cannot express (issue 3 item 7).
-fn check_expressible(case: &Case) -> Result<()> {
-    if case.file.gas.is_some() {
-        return Err(unsupported(
-            case,
-            "gas",
-            "a gas phase (demx's [gas] runs natively only)",
-        ));
+/// The refusal of a case in which nothing can touch: LIGGGHTS needs the values of one real type
+/// pair to fill the pairs that never meet.
+pub fn untouchable(case: &Case, layout: &Layout) -> Option<Unsupported> {
+    placeholder(case, layout).is_none().then(|| {
+        Unsupported::new(
+            CAPABILITIES.engine,
+            "interaction",
+            "a case in which nothing can touch",
+        )
+    })
+}
+
+/// The resolved parameters of type pair (i, j) (0-based), if the two can touch.
+fn type_pair<'a>(case: &'a Case, layout: &Layout, i: usize, j: usize) -> Option<&'a PairParams> {
+    let (mi, mj) = (layout.type_material[i], layout.type_material[j]);
+    match (layout.type_is_wall[i], layout.type_is_wall[j]) {
+        (false, false) => case.pairs.particle(mi, mj),
+        (false, true) => case.pairs.wall(mi, mj),
+        (true, false) => case.pairs.wall(mj, mi),
+        (true, true) => None,
     }
-    if case.integrator != Integrator::VelocityVerlet {
-        return Err(unsupported(
-            case,
-            "simulation.integrator",
-            "the `euler` integrator (its `fix nve/sphere` is velocity Verlet): use integrator = \"velocity_verlet\"",
-        ));
-    }
-    if case.file.contact.coulomb_limit != CoulombLimit::Spring {
-        return Err(unsupported(
-            case,
-            "contact.coulomb_limit",
-            "a Coulomb limit on the total tangential force (its `tangential history` caps the spring alone): use coulomb_limit = \"spring\"",
-        ));
-    }
-    if case.file.contact.lever_arm != LeverArm::OverlapMidpoint {
-        return Err(unsupported(
-            case,
-            "contact.lever_arm",
-            "the lever arm r (it puts the contact point in the middle of the overlap): use lever_arm = \"overlap_midpoint\"",
-        ));
-    }
-    if case.settle.is_some() {
-        return Err(unsupported(
-            case,
-            "particles.settle",
-            "demx's settling stage in the deck: `demx run --engine liggghts` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
-        ));
-    }
-    if case.spheres.is_empty() {
-        return Err(unsupported(case, "particles", "a case without particles"));
-    }
-    Ok(())
+}
+
+/// The first real type pair's values, copied into the pairs that never touch.
+fn placeholder<'a>(case: &'a Case, layout: &Layout) -> Option<&'a PairParams> {
+    let nt = layout.type_material.len();
+    (0..nt)
+        .flat_map(|i| (0..nt).map(move |j| (i, j)))
+        .find_map(|(i, j)| type_pair(case, layout, i, j))
 }
 
 /// Which coordinate axis a unit vector lies along, if any.
@@ -364,176 +338,294 @@ pub fn generate(case: &Case) -> Result<Deck> {
     generate_for(case, 1)
 }
 
+/// Writes one line into a deck section (`writeln!` into a String cannot fail).
+macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
+
 /// Writes the deck of a case for `ranks` MPI ranks (`processors * * *` before `read_data` when
-/// more than one; LIGGGHTS then splits the box among them).
+/// more than one; LIGGGHTS then splits the box among them). The deck is its sections in order:
+/// header, contact law, walls, gravity and loads, integration and dumps, the run.
 pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
-    check_expressible(case)?;
+    if let Some(u) = external::expressible(&CAPABILITIES, case)
+        .into_iter()
+        .next()
+    {
+        return Err(u.into_error(case));
+    }
     let mut layout = Layout::of(case);
     layout.ranks = ranks.max(1);
-    let mut files = Vec::new();
-    let mut d = String::new();
-    let w = &mut d;
-    // `writeln!` into a String cannot fail.
-    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(w, $($t)*); } }
+    let contact = contact_section(case, &layout)?;
+    let walls = wall_section(case, &layout, &contact)?;
+    let mut d = header_section(case, &layout);
+    d.push_str(&contact.text);
+    d.push_str(&walls.text);
+    d.push_str(&loads_section(case, &layout, &walls));
+    d.push_str(&dump_section(case, &layout));
+    d.push_str(&run_section(case, &walls, &contact));
+    let mut files = vec![
+        (DECK.to_string(), d.into_bytes()),
+        (DATA.to_string(), data_file(case, &layout).into_bytes()),
+    ];
+    files.extend(walls.stl);
+    Ok(Deck { files, layout })
+}
 
-    l!(
+/// The deck's header: where it comes from, the contact rules it keeps, the case's notes, the
+/// box, the data file, the atom types and the neighbour list.
+fn header_section(case: &Case, layout: &Layout) -> String {
+    let mut d = String::new();
+    out!(
+        d,
         "# LIGGGHTS 3.8 deck written by demx {} for case {}",
         env!("CARGO_PKG_VERSION"),
         comment(case.name())
     );
-    l!("# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
-    l!("# Contact rules: Coulomb limit on the tangential spring only, contact point in the middle of");
-    l!("# the overlap (the case asks for coulomb_limit = \"spring\", lever_arm = \"overlap_midpoint\").");
+    out!(d, "# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
+    out!(d, "# Contact rules: Coulomb limit on the tangential spring only, contact point in the middle of");
+    out!(d, "# the overlap (the case asks for coulomb_limit = \"spring\", lever_arm = \"overlap_midpoint\").");
     for note in &case.notes {
-        l!("# {}", comment(note));
+        out!(d, "# {}", comment(note));
     }
-    l!("");
-    l!("units si");
-    l!("atom_style granular");
-    l!("atom_modify map array");
-    l!("# m: the box grows with the particles but never shrinks below the data file's box");
-    l!("boundary m m m");
-    l!("newton off");
-    l!("communicate single vel yes");
+    out!(d, "");
+    out!(d, "units si");
+    out!(d, "atom_style granular");
+    out!(d, "atom_modify map array");
+    out!(
+        d,
+        "# m: the box grows with the particles but never shrinks below the data file's box"
+    );
+    out!(d, "boundary m m m");
+    out!(d, "newton off");
+    out!(d, "communicate single vel yes");
     if layout.ranks > 1 {
-        l!("# {} MPI ranks: let LIGGGHTS split the box", layout.ranks);
-        l!("processors * * *");
+        out!(
+            d,
+            "# {} MPI ranks: let LIGGGHTS split the box",
+            layout.ranks
+        );
+        out!(d, "processors * * *");
     }
-    l!("read_data {DATA}");
-    l!("");
-    l!("# types:");
+    out!(d, "read_data {DATA}");
+    out!(d, "");
+    out!(d, "# types:");
     for (t, (&m, &wall)) in layout
         .type_material
         .iter()
         .zip(&layout.type_is_wall)
         .enumerate()
     {
-        l!(
+        out!(
+            d,
             "#   {} = material {} ({})",
             t + 1,
             comment(&case.materials[m as usize].name),
             if wall { "walls" } else { "particles" }
         );
     }
-    l!("neighbor {} bin", num(case.skin));
-    l!("neigh_modify delay 0");
-    l!("");
+    out!(d, "neighbor {} bin", num(case.skin));
+    out!(d, "neigh_modify delay 0");
+    out!(d, "");
+    d
+}
 
-    let section = contact_section(case, &layout)?;
-    w.push_str(&section.text);
-    let (model, opts) = (section.model, section.opts);
+/// The walls' part of a deck, and what the later sections need to know of them.
+struct WallSection {
+    /// The wall fixes, their motions and the one `wall/gran` fix of all meshes.
+    text: String,
+    /// The STL files of the mesh walls.
+    stl: Vec<(String, Vec<u8>)>,
+    /// The walls written as meshes.
+    meshes: Vec<usize>,
+    /// Per wall, the nine `fix print` fields of [`LOADS`].
+    load_fields: Vec<[String; 9]>,
+    /// The variables and computes those fields read.
+    load_lines: Vec<String>,
+    /// Per wall, the step after which it is gone (`remove_at`), if within the run.
+    removal: Vec<Option<u64>>,
+}
 
-    // Walls.
-    let mut meshes = Vec::new();
-    // Per wall, the nine `fix print` fields of LOADS.
-    let mut load_fields: Vec<[String; 9]> = Vec::new();
-    let mut load_lines: Vec<String> = Vec::new();
-    // The step after which each wall is gone (`remove_at`), if within the run.
-    let removal: Vec<Option<u64>> = case
-        .walls
-        .iter()
-        .map(|w| w.removal_step(case.dt).filter(|&s| s < case.steps))
-        .collect();
-    for (k, wall) in case.walls.iter().enumerate() {
-        let t = layout.wall_type(wall.material);
-        l!(
-            "# wall {k}: {} (material {})",
-            comment(&wall.name),
-            comment(&case.materials[wall.material as usize].name)
+/// The walls of a case: primitives for fixed axis-aligned planes and cylinders, meshes for the
+/// rest (see [`wall_command`]).
+fn wall_section(case: &Case, layout: &Layout, contact: &ContactSection) -> Result<WallSection> {
+    let mut ws = WallSection {
+        text: String::new(),
+        stl: Vec::new(),
+        meshes: Vec::new(),
+        load_fields: Vec::new(),
+        load_lines: Vec::new(),
+        removal: case
+            .walls
+            .iter()
+            .map(|w| w.removal_step(case.dt).filter(|&s| s < case.steps))
+            .collect(),
+    };
+    for k in 0..case.walls.len() {
+        wall(case, layout, k, contact, &mut ws)?;
+    }
+    if !ws.meshes.is_empty() {
+        out!(ws.text, "{}", mesh_fix(contact, &ws.meshes));
+    }
+    out!(ws.text, "");
+    Ok(ws)
+}
+
+/// One wall's comments, fix and load variables.
+fn wall(
+    case: &Case,
+    layout: &Layout,
+    k: usize,
+    contact: &ContactSection,
+    ws: &mut WallSection,
+) -> Result<()> {
+    let wall = &case.walls[k];
+    out!(
+        ws.text,
+        "# wall {k}: {} (material {})",
+        comment(&wall.name),
+        comment(&case.materials[wall.material as usize].name)
+    );
+    if ws.removal[k] == Some(0) {
+        // A gate the run starts without: the packing was settled against it.
+        out!(
+            ws.text,
+            "#   removed at the run's start (remove_at = 0): not in the deck, its loads read 0"
         );
-        if removal[k] == Some(0) {
-            // A gate the run starts without: the packing was settled against it.
-            l!("#   removed at the run's start (remove_at = 0): not in the deck, its loads read 0");
-            load_fields.push(std::array::from_fn(|_| "0".to_string()));
-            continue;
+        ws.load_fields
+            .push(std::array::from_fn(|_| "0".to_string()));
+        return Ok(());
+    }
+    if let (Some(s), Some(r)) = (ws.removal[k], wall.removed_at) {
+        out!(
+            ws.text,
+            "#   removed after step {s} (remove_at = {} s: its force is gone from step {s} on)",
+            num(r)
+        );
+    }
+    let t = layout.wall_type(wall.material);
+    match wall_command(case, k) {
+        WallCmd::Primitive(p) => primitive_wall(k, t, &p, wall, contact, ws),
+        WallCmd::Mesh(tris) => mesh_wall(k, t, wall, &tris, ws)?,
+    }
+    Ok(())
+}
+
+/// A primitive wall: its own `wall/gran` fix, its load summed from the particles' wall forces.
+fn primitive_wall(
+    k: usize,
+    t: usize,
+    primitive: &str,
+    wall: &WallBody,
+    contact: &ContactSection,
+    ws: &mut WallSection,
+) {
+    let (model, opts) = (&contact.model, &contact.opts);
+    // store_force: the per-particle wall force, summed into the wall's load below.
+    out!(
+        ws.text,
+        "fix w{k} all wall/gran {model} primitive type {t} {primitive} store_force yes {opts}"
+    );
+    ws.load_lines
+        .extend(primitive_load_lines(k, &wall.geometry));
+    for i in 1..=6 {
+        let sign = if i <= 3 { "-" } else { "" };
+        ws.load_lines
+            .push(format!("variable L{k}_{i} equal {sign}c_w{k}_sum[{i}]"));
+    }
+    ws.load_fields.push(std::array::from_fn(|i| {
+        if i < 6 {
+            format!("${{L{k}_{}}}", i + 1)
+        } else {
+            "0".to_string()
         }
-        if let (Some(s), Some(r)) = (removal[k], wall.removed_at) {
-            l!(
-                "#   removed after step {s} (remove_at = {} s: its force is gone from step {s} on)",
-                num(r)
+    }));
+}
+
+/// A mesh wall: its STL file, the stress module that sums its load, and its motion.
+fn mesh_wall(
+    k: usize,
+    t: usize,
+    wall: &WallBody,
+    tris: &[[Vec3; 3]],
+    ws: &mut WallSection,
+) -> Result<()> {
+    let file = format!("wall_{k}.stl");
+    let mut bytes = Vec::new();
+    write_stl_ascii(&mut bytes, &format!("wall_{k}"), tris)
+        .map_err(|e| Error::Run(format!("wall {}: cannot write its STL: {e}", wall.name)))?;
+    ws.stl.push((file.clone(), bytes));
+    // The stress module sums the force on the mesh and its torque about reference_point
+    // (f_wK[1–3], [4–6], the point itself in [7–9]).
+    let rp = torque_point(wall);
+    out!(
+        ws.text,
+        "fix w{k} all mesh/surface/stress file {file} type {t} reference_point {} {} {}",
+        num(rp.x),
+        num(rp.y),
+        num(rp.z)
+    );
+    for i in 1..=9 {
+        ws.load_lines
+            .push(format!("variable L{k}_{i} equal f_w{k}[{i}]"));
+    }
+    ws.load_fields
+        .push(std::array::from_fn(|i| format!("${{L{k}_{}}}", i + 1)));
+    match &wall.motion {
+        WallMotion::Fixed => {}
+        WallMotion::Translate { velocity } => {
+            out!(
+                ws.text,
+                "fix mv{k} all move/mesh mesh w{k} linear {} {} {}",
+                num(velocity.x),
+                num(velocity.y),
+                num(velocity.z)
             );
         }
-        match wall_command(case, k) {
-            WallCmd::Primitive(p) => {
-                // store_force: the per-particle wall force, summed into the wall's load below.
-                l!("fix w{k} all wall/gran {model} primitive type {t} {p} store_force yes {opts}");
-                load_lines.extend(primitive_load_lines(k, &wall.geometry));
-                for i in 1..=6 {
-                    let sign = if i <= 3 { "-" } else { "" };
-                    load_lines.push(format!("variable L{k}_{i} equal {sign}c_w{k}_sum[{i}]"));
-                }
-                load_fields.push(std::array::from_fn(|i| {
-                    if i < 6 {
-                        format!("${{L{k}_{}}}", i + 1)
-                    } else {
-                        "0".to_string()
-                    }
-                }));
-            }
-            WallCmd::Mesh(tris) => {
-                let file = format!("wall_{k}.stl");
-                let mut bytes = Vec::new();
-                write_stl_ascii(&mut bytes, &format!("wall_{k}"), &tris).map_err(|e| {
-                    Error::Run(format!("wall {}: cannot write its STL: {e}", wall.name))
-                })?;
-                files.push((file.clone(), bytes));
-                // The stress module sums the force on the mesh and its torque about
-                // reference_point (f_wK[1–3], [4–6], the point itself in [7–9]).
-                let rp = torque_point(wall);
-                l!(
-                    "fix w{k} all mesh/surface/stress file {file} type {t} reference_point {} {} {}",
-                    num(rp.x),
-                    num(rp.y),
-                    num(rp.z)
-                );
-                for i in 1..=9 {
-                    load_lines.push(format!("variable L{k}_{i} equal f_w{k}[{i}]"));
-                }
-                load_fields.push(std::array::from_fn(|i| format!("${{L{k}_{}}}", i + 1)));
-                match &wall.motion {
-                    WallMotion::Fixed => {}
-                    WallMotion::Translate { velocity } => {
-                        l!(
-                            "fix mv{k} all move/mesh mesh w{k} linear {} {} {}",
-                            num(velocity.x),
-                            num(velocity.y),
-                            num(velocity.z)
-                        );
-                    }
-                    WallMotion::Rotate {
-                        origin,
-                        axis,
-                        omega,
-                    } => {
-                        // LIGGGHTS takes a period; a negative ω turns the axis round.
-                        let a = if *omega < 0.0 { -axis } else { *axis };
-                        let period = std::f64::consts::TAU / omega.abs();
-                        l!("# period = 2π/|ω| from ω = {} rad/s", num(*omega));
-                        l!("fix mv{k} all move/mesh mesh w{k} rotate origin {} {} {} axis {} {} {} period {}",
-                            num(origin.x), num(origin.y), num(origin.z), num(a.x), num(a.y), num(a.z), num(period));
-                    }
-                }
-                meshes.push(k);
-            }
+        WallMotion::Rotate {
+            origin,
+            axis,
+            omega,
+        } => {
+            // LIGGGHTS takes a period; a negative ω turns the axis round.
+            let a = if *omega < 0.0 { -axis } else { *axis };
+            let period = std::f64::consts::TAU / omega.abs();
+            out!(ws.text, "# period = 2π/|ω| from ω = {} rad/s", num(*omega));
+            out!(
+                ws.text,
+                "fix mv{k} all move/mesh mesh w{k} rotate origin {} {} {} axis {} {} {} period {}",
+                num(origin.x),
+                num(origin.y),
+                num(origin.z),
+                num(a.x),
+                num(a.y),
+                num(a.z),
+                num(period)
+            );
         }
     }
-    // One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
-    let mesh_fix = |meshes: &[usize]| {
-        let ids: Vec<String> = meshes.iter().map(|k| format!("w{k}")).collect();
-        format!(
-            "fix w_meshes all wall/gran {model} mesh n_meshes {} meshes {} {opts}",
-            ids.len(),
-            ids.join(" ")
-        )
-    };
-    if !meshes.is_empty() {
-        l!("{}", mesh_fix(&meshes));
-    }
-    l!("");
+    ws.meshes.push(k);
+    Ok(())
+}
+
+/// One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
+fn mesh_fix(contact: &ContactSection, meshes: &[usize]) -> String {
+    let ids: Vec<String> = meshes.iter().map(|k| format!("w{k}")).collect();
+    format!(
+        "fix w_meshes all wall/gran {} mesh n_meshes {} meshes {} {}",
+        contact.model,
+        ids.len(),
+        ids.join(" "),
+        contact.opts
+    )
+}
+
+/// Gravity, and the `fix print` of [`LOADS`]: the wall loads, the particle–particle contact
+/// count and the energies, every series step.
+fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
+    let mut d = String::new();
     let g = Vec3::from(case.gravity);
     if g.norm() > 0.0 {
         let u = g / g.norm();
-        l!(
+        out!(
+            d,
             "fix grav all gravity {} vector {} {} {}",
             num(g.norm()),
             num(u.x),
@@ -541,72 +633,98 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
             num(u.z)
         );
     }
-    l!("# wall loads (force on the wall, torque about the reference point, the point) and the");
-    l!(
+    out!(
+        d,
+        "# wall loads (force on the wall, torque about the reference point, the point) and the"
+    );
+    out!(
+        d,
         "# number of particle-particle contacts, every {} steps into {LOADS}",
         layout.series_every
     );
-    for line in &load_lines {
-        l!("{line}");
+    for line in &ws.load_lines {
+        out!(d, "{line}");
     }
-    l!("compute n_pa all contact/atom");
-    l!("compute n_ps all reduce sum c_n_pa");
-    l!("variable n_pp equal c_n_ps/2");
-    l!("variable l_step equal step");
-    l!("# the energies of the series (the particles are dumped only at the snapshot steps)");
-    l!("compute e_kin all ke");
-    l!("compute e_rot all erotate/sphere");
-    l!(
+    out!(d, "compute n_pa all contact/atom");
+    out!(d, "compute n_ps all reduce sum c_n_pa");
+    out!(d, "variable n_pp equal c_n_ps/2");
+    out!(d, "variable l_step equal step");
+    out!(
+        d,
+        "# the energies of the series (the particles are dumped only at the snapshot steps)"
+    );
+    out!(d, "compute e_kin all ke");
+    out!(d, "compute e_rot all erotate/sphere");
+    out!(
+        d,
         "variable e_pot_atom atom -mass*({}*x+{}*y+{}*z)",
         par(case.gravity[0]),
         par(case.gravity[1]),
         par(case.gravity[2])
     );
-    l!("compute e_pot all reduce sum v_e_pot_atom");
-    l!("variable e_kin equal c_e_kin");
-    l!("variable e_rot equal c_e_rot");
-    l!("variable e_pot equal c_e_pot");
-    let fields: Vec<String> = load_fields.iter().flatten().cloned().collect();
-    l!(
+    out!(d, "compute e_pot all reduce sum v_e_pot_atom");
+    out!(d, "variable e_kin equal c_e_kin");
+    out!(d, "variable e_rot equal c_e_rot");
+    out!(d, "variable e_pot equal c_e_pot");
+    let fields: Vec<String> = ws.load_fields.iter().flatten().cloned().collect();
+    out!(
+        d,
         "fix loads all print {} \"${{l_step}}{}{} ${{n_pp}} ${{e_kin}} ${{e_rot}} ${{e_pot}}\" file {LOADS} screen no title \"# step, per wall fx fy fz tx ty tz rx ry rz, particle contacts, kinetic, rotational, potential energy\"",
         layout.series_every,
         if fields.is_empty() { "" } else { " " },
         fields.join(" ")
     );
-    l!("");
-    l!("# velocity Verlet, as demx's velocity_verlet");
-    l!("fix integrate all nve/sphere");
-    l!("timestep {}", num(case.dt));
-    l!("");
+    out!(d, "");
+    d
+}
+
+/// The integrator and time step, the probe and particle dumps, and the thermo output.
+fn dump_section(case: &Case, layout: &Layout) -> String {
+    let mut d = String::new();
+    out!(d, "# velocity Verlet, as demx's velocity_verlet");
+    out!(d, "fix integrate all nve/sphere");
+    out!(d, "timestep {}", num(case.dt));
+    out!(d, "");
     let fmt = |cols: usize| format!("\"%d{}\"", " %.17g".repeat(cols));
     let every = layout.series_every;
     if !layout.probe_ids.is_empty() {
         let ids: Vec<String> = layout.probe_ids.iter().map(u64::to_string).collect();
-        l!("group probes id {}", ids.join(" "));
-        l!("dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
-        l!("dump_modify d_probes sort id format {}", fmt(12));
+        out!(d, "group probes id {}", ids.join(" "));
+        out!(d, "dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
+        out!(d, "dump_modify d_probes sort id format {}", fmt(12));
     }
     let particle_format = format!("\"%d %d{}\"", " %.17g".repeat(10));
-    l!(
+    out!(
+        d,
         "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
         layout.particle_every
     );
-    l!("dump_modify d_all sort id format {particle_format}");
+    out!(d, "dump_modify d_all sort id format {particle_format}");
     if layout.last_dump {
-        l!("# the last step is not a multiple of the snapshot period: its frame (and step 0's)");
-        l!(
+        out!(
+            d,
+            "# the last step is not a multiple of the snapshot period: its frame (and step 0's)"
+        );
+        out!(
+            d,
             "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
             case.steps
         );
-        l!("dump_modify d_last sort id format {particle_format}");
+        out!(d, "dump_modify d_last sort id format {particle_format}");
     }
-    l!("thermo_style custom step atoms ke");
-    l!("thermo {}", (case.steps / 10).max(1));
+    out!(d, "thermo_style custom step atoms ke");
+    out!(d, "thermo {}", (case.steps / 10).max(1));
     // Flushed, so that demx can report the step reached while the run goes on.
-    l!("thermo_modify flush yes");
-    // Walls removed during the run: run up to the step, take the wall out, run on (those
-    // removed at step 0 were never written).
-    let mut stops: Vec<u64> = removal
+    out!(d, "thermo_modify flush yes");
+    d
+}
+
+/// The `run` commands: one run, or, where walls are removed during the run, a run up to each
+/// removal step, the wall taken out, and a run on (those removed at step 0 were never written).
+fn run_section(case: &Case, ws: &WallSection, contact: &ContactSection) -> String {
+    let mut d = String::new();
+    let mut stops: Vec<u64> = ws
+        .removal
         .iter()
         .flatten()
         .copied()
@@ -615,58 +733,69 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     stops.sort_unstable();
     stops.dedup();
     if stops.is_empty() {
-        l!("run {}", case.steps);
-    } else {
-        l!("# LIGGGHTS evaluates the forces at a stop twice: at the end of the run before it");
-        l!("# (with the wall) and in the next run's setup (without it), so the wall acts for");
-        l!("# half a kick more than in demx's native run.");
-        for s in stops {
-            l!("run {s} upto");
-            let gone: Vec<usize> = (0..case.walls.len())
-                .filter(|&k| removal[k] == Some(s))
-                .collect();
+        out!(d, "run {}", case.steps);
+        return d;
+    }
+    out!(
+        d,
+        "# LIGGGHTS evaluates the forces at a stop twice: at the end of the run before it"
+    );
+    out!(
+        d,
+        "# (with the wall) and in the next run's setup (without it), so the wall acts for"
+    );
+    out!(d, "# half a kick more than in demx's native run.");
+    let mut meshes = ws.meshes.clone();
+    for s in stops {
+        out!(d, "run {s} upto");
+        let gone: Vec<usize> = (0..case.walls.len())
+            .filter(|&k| ws.removal[k] == Some(s))
+            .collect();
+        for &k in &gone {
+            remove_wall(&mut d, case, k, s, meshes.contains(&k));
+        }
+        let before = meshes.len();
+        meshes.retain(|k| !gone.contains(k));
+        if meshes.len() < before {
+            // A mesh cannot leave a wall/gran fix: replace the fix (the remaining meshes'
+            // contacts start with fresh tangential springs), then drop the mesh and its motion.
+            out!(d, "unfix w_meshes");
             for &k in &gone {
-                l!(
-                    "# step {s}: wall {k} ({}) removed; its loads read 0 from here",
-                    comment(&case.walls[k].name)
-                );
-                let mesh = meshes.contains(&k);
-                let rp = torque_point(&case.walls[k]);
-                for i in 1..=9 {
-                    let value = match (mesh, i) {
-                        (true, 7..=9) => num(rp[i - 7]),
-                        (false, 7..=9) => continue,
-                        _ => "0".to_string(),
-                    };
-                    l!("variable L{k}_{i} equal {value}");
+                if case.walls[k].motion != WallMotion::Fixed {
+                    out!(d, "unfix mv{k}");
                 }
-                if !mesh {
-                    l!("uncompute w{k}_sum");
-                    l!("unfix w{k}");
-                }
+                out!(d, "unfix w{k}");
             }
-            let before = meshes.len();
-            meshes.retain(|k| !gone.contains(k));
-            if meshes.len() < before {
-                // A mesh cannot leave a wall/gran fix: replace the fix (the remaining meshes'
-                // contacts start with fresh tangential springs), then drop the mesh and its motion.
-                l!("unfix w_meshes");
-                for &k in &gone {
-                    if case.walls[k].motion != WallMotion::Fixed {
-                        l!("unfix mv{k}");
-                    }
-                    l!("unfix w{k}");
-                }
-                if !meshes.is_empty() {
-                    l!("{}", mesh_fix(&meshes));
-                }
+            if !meshes.is_empty() {
+                out!(d, "{}", mesh_fix(contact, &meshes));
             }
         }
-        l!("run {} upto", case.steps);
     }
-    files.insert(0, (DECK.to_string(), d.into_bytes()));
-    files.insert(1, (DATA.to_string(), data_file(case, &layout).into_bytes()));
-    Ok(Deck { files, layout })
+    out!(d, "run {} upto", case.steps);
+    d
+}
+
+/// Wall k taken out after step s: its loads read 0 (a mesh's reference point stays), and a
+/// primitive's fix and compute go.
+fn remove_wall(d: &mut String, case: &Case, k: usize, s: u64, mesh: bool) {
+    out!(
+        d,
+        "# step {s}: wall {k} ({}) removed; its loads read 0 from here",
+        comment(&case.walls[k].name)
+    );
+    let rp = torque_point(&case.walls[k]);
+    for i in 1..=9 {
+        let value = match (mesh, i) {
+            (true, 7..=9) => num(rp[i - 7]),
+            (false, 7..=9) => continue,
+            _ => "0".to_string(),
+        };
+        out!(d, "variable L{k}_{i} equal {value}");
+    }
+    if !mesh {
+        out!(d, "uncompute w{k}_sum");
+        out!(d, "unfix w{k}");
+    }
 }
 
 /// The contact section of a deck: the per-type-pair `fix property/global` matrices with each
@@ -691,19 +820,12 @@ pub fn contact_section(case: &Case, layout: &Layout) -> Result<ContactSection> {
     macro_rules! l { ($($t:tt)*) => { let _ = writeln!(w, $($t)*); } }
 
     // Pair table.
-    let pair = |i: usize, j: usize| -> Option<&PairParams> {
-        let (mi, mj) = (layout.type_material[i], layout.type_material[j]);
-        match (layout.type_is_wall[i], layout.type_is_wall[j]) {
-            (false, false) => case.pairs.particle(mi, mj),
-            (false, true) => case.pairs.wall(mi, mj),
-            (true, false) => case.pairs.wall(mj, mi),
-            (true, true) => None,
-        }
-    };
-    let placeholder = (0..nt)
-        .flat_map(|i| (0..nt).map(move |j| (i, j)))
-        .find_map(|(i, j)| pair(i, j))
-        .ok_or_else(|| unsupported(case, "interaction", "a case in which nothing can touch"))?
+    let pair = |i: usize, j: usize| type_pair(case, layout, i, j);
+    if let Some(u) = untouchable(case, layout) {
+        return Err(u.into_error(case));
+    }
+    let placeholder = placeholder(case, layout)
+        .expect("a touchable case has a real pair")
         .clone();
     l!("# contact parameters per type pair (row-major, type 1 first):");
     for i in 0..nt {
@@ -796,17 +918,8 @@ pub fn contact_section(case: &Case, layout: &Layout) -> Result<ContactSection> {
                 l!("hard_particles yes");
             }
             let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
-            if let Some(e) = (0..nt)
-                .flat_map(|i| (0..nt).map(move |j| (i, j)))
-                .filter_map(|(i, j)| pair(i, j))
-                .map(rest)
-                .find(|&e| e <= 0.05)
-            {
-                return Err(unsupported(
-                    case,
-                    "interaction.restitution",
-                    &format!("a restitution of {e} (model hertz needs 0.05 < e ≤ 1)"),
-                ));
+            if let Some(u) = external::capabilities::hertz_restitution(&CAPABILITIES, case) {
+                return Err(u.into_error(case));
             }
             l!("fix p_E all property/global youngsModulus peratomtype{ym}");
             l!("fix p_nu all property/global poissonsRatio peratomtype{pr}");

@@ -64,11 +64,8 @@ pub struct Translation {
 }
 
 fn refuse(case: &Case, what: String) -> Error {
-    Error::input(
-        &case.path,
-        "interaction",
-        format!("YADE 2023.02 cannot express {what}"),
-    )
+    crate::engine::external::Unsupported::new(super::CAPABILITIES.engine, "interaction", &what)
+        .into_error(case)
 }
 
 /// Translates the materials of `case` for the slot pairs that can touch.

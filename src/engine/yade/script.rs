@@ -18,15 +18,16 @@ use std::fmt::Write as _;
 
 use serde_json::json;
 
-use crate::case::{Case, Integrator, LawKind};
+use crate::case::{Case, LawKind};
+use crate::engine::external::{self, Unsupported};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
 use crate::geometry::walls::WallBody;
 use crate::geometry::walls::{WallGeometry, WallMotion};
 use crate::geometry::Vec3;
-use crate::physics::contact::{CoulombLimit, LeverArm};
 
 use super::materials::{self, SlotPair};
+use super::CAPABILITIES;
 
 /// The script's file name.
 pub const SCRIPT: &str = "script.py";
@@ -117,18 +118,6 @@ pub struct Script {
     pub not_comparable: Vec<String>,
 }
 
-impl Script {
-    /// Writes the files into `dir` (created if needed).
-    pub fn write_to(&self, dir: &std::path::Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        for (name, bytes) in &self.files {
-            let p = dir.join(name);
-            std::fs::write(&p, bytes).map_err(|e| Error::io(&p, e))?;
-        }
-        Ok(())
-    }
-}
-
 /// A string made safe for a Python `#` comment: a comment ends only at a line break, so every
 /// control character and Unicode line or paragraph separator becomes a space.
 pub fn comment(s: &str) -> String {
@@ -172,62 +161,15 @@ pub(super) fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
-fn unsupported(case: &Case, key: &str, what: &str) -> Error {
-    Error::input(
-        &case.path,
-        key,
-        format!("YADE 2023.02 cannot express {what}"),
-    )
-}
-
-/// Refuses what YADE (through this writer) cannot express.
-fn check_expressible(case: &Case) -> Result<()> {
-    if case.file.gas.is_some() {
-        return Err(unsupported(
-            case,
-            "gas",
-            "a gas phase (demx's [gas] runs natively only)",
-        ));
-    }
-    if case.attraction {
-        return Err(unsupported(
-            case,
-            "contact.attraction",
-            "an attractive normal force: each of its contact laws (Law2_ScGeom_ViscElPhys_Basic, Law2_ScGeom_MindlinPhys_Mindlin) clips F_n at zero, so a case with attraction = true is not comparable (use attraction = false)",
-        ));
-    }
-    if case.integrator != Integrator::VelocityVerlet {
-        return Err(unsupported(
-            case,
-            "simulation.integrator",
-            "the `euler` integrator (NewtonIntegrator is a leapfrog, equivalent to velocity Verlet): use integrator = \"velocity_verlet\"",
-        ));
-    }
-    if case.file.contact.coulomb_limit != CoulombLimit::Spring {
-        return Err(unsupported(
-            case,
-            "contact.coulomb_limit",
-            "a Coulomb limit on the total tangential force (its ViscEl and Mindlin laws cap the shear spring alone): use coulomb_limit = \"spring\"",
-        ));
-    }
-    if case.file.contact.lever_arm != LeverArm::OverlapMidpoint {
-        return Err(unsupported(
-            case,
-            "contact.lever_arm",
-            "the lever arm r (facets put the contact point in the middle of the overlap, r − δ/2, utils.wall on the plane, r − δ; neither is r): use lever_arm = \"overlap_midpoint\"",
-        ));
-    }
-    if case.settle.is_some() {
-        return Err(unsupported(
-            case,
-            "particles.settle",
-            "demx's settling stage in the script: `demx run --engine yade` settles natively first; for a script, save the packing with `demx pack` and load it with kind = \"file\"",
-        ));
-    }
-    if case.spheres.is_empty() {
-        return Err(unsupported(case, "particles", "a case without particles"));
-    }
-    Ok(())
+/// The refusal of a case in which no two slots can touch (YADE's materials are solved per pair).
+pub fn untouchable(pairs: &[SlotPair]) -> Option<Unsupported> {
+    pairs.is_empty().then(|| {
+        Unsupported::new(
+            CAPABILITIES.engine,
+            "interaction",
+            "a case in which nothing can touch",
+        )
+    })
 }
 
 /// A plane as one triangle (no shared edge, which YADE would count twice) whose inscribed circle
@@ -317,118 +259,108 @@ pub fn slot_pairs<'a>(case: &'a Case, layout: &Layout) -> Vec<SlotPair<'a>> {
     pairs
 }
 
-/// The script, data and STL files of a case.
+/// Writes one line into a script section (`writeln!` into a String cannot fail).
+macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
+
+/// The script, data and STL files of a case. The data file holds everything the script builds
+/// (materials, spheres, walls, outputs); the script is its header of derivations followed by the
+/// fixed Python.
 pub fn generate(case: &Case) -> Result<Script> {
-    check_expressible(case)?;
+    if let Some(u) = external::expressible(&CAPABILITIES, case)
+        .into_iter()
+        .next()
+    {
+        return Err(u.into_error(case));
+    }
     let layout = Layout::of(case);
     let pairs = slot_pairs(case, &layout);
-    if pairs.is_empty() {
-        return Err(unsupported(
-            case,
-            "interaction",
-            "a case in which nothing can touch",
-        ));
+    if let Some(u) = untouchable(&pairs) {
+        return Err(u.into_error(case));
     }
     let tr = materials::translate(case, &layout, &pairs)?;
+    let walls = wall_section(case, &layout)?;
+    let mut caveats = tr.caveats.clone();
+    caveats.extend(walls.caveats.iter().cloned());
+    if touching_at_start(case) {
+        caveats.push("particles touch at t = 0: the leapfrog half-step shift of the initial velocities uses gravity alone, not the initial contact forces".to_string());
+    }
+    let not_comparable = shared_edge_hits(case);
+    let notes = Notes {
+        caveats,
+        not_comparable,
+    };
+    let data = data_file(case, &layout, &tr, &walls, &notes)?;
+    let mut s = header_section(case, &layout, &tr, &walls, &notes);
+    s.push_str(PY_HEAD);
+    s.push_str(PY_MATERIALS);
+    s.push_str(PY_BODY);
+    let mut files = vec![
+        (SCRIPT.to_string(), s.into_bytes()),
+        (DATA.to_string(), data),
+    ];
+    files.extend(walls.stl);
+    Ok(Script {
+        files,
+        layout,
+        caveats: notes.caveats,
+        not_comparable: notes.not_comparable,
+    })
+}
 
-    // Leapfrog: YADE takes a body's velocity as v(−Δt/2). With no contact at t = 0 the
-    // acceleration is g, so v(−Δt/2) = v(0) − g Δt/2 gives the velocity-Verlet v(Δt/2).
-    let g = Vec3::from(case.gravity);
-    let shift = -g * (0.5 * case.dt);
-    let mut caveats = tr.caveats;
-    let (centre, extent) = crate::geometry::walls::case_spread(case);
-    let reach = 100.0 * extent;
-    let mut walls_json = Vec::new();
-    let mut files = Vec::new();
-    let mut wall_lines = Vec::new();
+/// Where the comparison needs care, and why it may not be comparable at all.
+struct Notes {
+    caveats: Vec<String>,
+    not_comparable: Vec<String>,
+}
+
+/// The leapfrog shift of the initial velocities: YADE takes a body's velocity as v(−Δt/2). With
+/// no contact at t = 0 the acceleration is g, so v(−Δt/2) = v(0) − g Δt/2 gives the
+/// velocity-Verlet v(Δt/2).
+fn velocity_shift(case: &Case) -> Vec3 {
+    -Vec3::from(case.gravity) * (0.5 * case.dt)
+}
+
+/// The walls of a case as the data file describes them, with the header's lines on each.
+struct WallSection {
+    /// Per wall, its entry in the data file's `walls`.
+    json: Vec<serde_json::Value>,
+    /// The STL files of the mesh and cylinder walls.
+    stl: Vec<(String, Vec<u8>)>,
+    /// The header's lines on the walls.
+    lines: Vec<String>,
+    /// Where the walls make the comparison need care.
+    caveats: Vec<String>,
+}
+
+/// Planes become one facet, cylinders and meshes facets from an STL; a wall gone before the
+/// first step is not built.
+fn wall_section(case: &Case, layout: &Layout) -> Result<WallSection> {
+    let mut ws = WallSection {
+        json: Vec::new(),
+        stl: Vec::new(),
+        lines: Vec::new(),
+        caveats: Vec::new(),
+    };
     for (k, w) in case.walls.iter().enumerate() {
         if absent(w, case.dt) {
-            wall_lines.push(format!(
+            ws.lines.push(format!(
                 "wall {k} ({}): remove_at = {} s, gone before the first step: not built (it served the settling that made the starting packing)",
                 w.name,
                 num(w.removed_at.unwrap_or(0.0))
             ));
-            walls_json.push(json!({"name": w.name, "kind": "absent"}));
+            ws.json.push(json!({"name": w.name, "kind": "absent"}));
             continue;
         }
-        let slot = layout.slot(w.material, true);
-        let (kind, tris) = match &w.geometry {
-            WallGeometry::Plane { point, normal } => {
-                wall_lines.push(format!(
-                    "wall {k} ({}): plane → one facet, inscribed radius {} m = 100 × the particles' extent {} m around their centroid (facets: lever arm r − δ/2 as the case asks; utils.wall would give r − δ)",
-                    w.name,
-                    num(reach),
-                    num(extent)
-                ));
-                (
-                    "triangles",
-                    vec![plane_triangle(point, normal, &centre, reach)],
-                )
-            }
-            WallGeometry::Cylinder { .. } => {
-                caveats.push(format!("wall {} is a cylinder tessellated into facets: YADE counts a contact on an edge shared by two facets twice", w.name));
-                wall_lines.push(format!(
-                    "wall {k} ({}): cylinder → facets of demx's tessellation, wall_{k}.stl",
-                    w.name
-                ));
-                ("stl", w.surface_triangles(0.0, &centre, extent))
-            }
-            WallGeometry::Mesh { mesh, .. } => {
-                caveats.push(format!("wall {} is a mesh: YADE counts a contact on an edge shared by two facets twice (LIGGGHTS and native once)", w.name));
-                wall_lines.push(format!(
-                    "wall {k} ({}): mesh → facets, wall_{k}.stl",
-                    w.name
-                ));
-                ("stl", mesh.to_triangles())
-            }
-        };
-        let motion = match &w.motion {
-            WallMotion::Fixed => json!({"kind": "fixed"}),
-            WallMotion::Translate { velocity } => {
-                let s = velocity.norm();
-                let axis = if s > 0.0 { velocity / s } else { Vec3::z() };
-                json!({"kind": "translate", "axis": [axis.x, axis.y, axis.z], "speed": s})
-            }
-            WallMotion::Rotate {
-                origin,
-                axis,
-                omega,
-            } => {
-                json!({"kind": "rotate", "axis": [axis.x, axis.y, axis.z], "omega": omega,
-                       "origin": [origin.x, origin.y, origin.z]})
-            }
-        };
-        // A wall removed during the run: the script erases its facets between two runs of
-        // O.run, before the step at which native stops counting it.
-        let removal = w.removed_at.map(|at| (at, removal_step(at, case.dt)));
-        let erase_before = match removal {
-            Some((at, step)) if step <= case.steps => {
-                wall_lines.push(format!(
-                    "wall {k} ({}): remove_at = {} s: its facets are erased before step {step}, the first step whose time (step × Δt = {} s) is ≥ remove_at, as native drops it",
-                    w.name,
-                    num(at),
-                    num(step as f64 * case.dt)
-                ));
-                Some(step)
-            }
-            Some((at, _)) => {
-                wall_lines.push(format!(
-                    "wall {k} ({}): remove_at = {} s is after the run's end: it stays",
-                    w.name,
-                    num(at)
-                ));
-                None
-            }
-            None => None,
-        };
-        let mut wj = json!({"name": w.name, "slot": slot, "kind": kind, "motion": motion,
-                            "remove_at_step": erase_before});
+        let (kind, tris) = wall_facets(case, k, &mut ws);
+        let erase_before = wall_removal(case, k, &mut ws.lines);
+        let mut wj = json!({"name": w.name, "slot": layout.slot(w.material, true), "kind": kind,
+                            "motion": motion_json(&w.motion), "remove_at_step": erase_before});
         if kind == "stl" {
             let file = format!("wall_{k}.stl");
             let mut bytes = Vec::new();
             write_stl_ascii(&mut bytes, &format!("wall_{k}"), &tris)
                 .map_err(|e| Error::Run(format!("wall {}: cannot write its STL: {e}", w.name)))?;
-            files.push((file.clone(), bytes));
+            ws.stl.push((file.clone(), bytes));
             wj["stl"] = json!(file);
         } else {
             wj["triangles"] = json!(tris
@@ -436,10 +368,99 @@ pub fn generate(case: &Case) -> Result<Script> {
                 .map(|t| t.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>())
                 .collect::<Vec<_>>());
         }
-        walls_json.push(wj);
+        ws.json.push(wj);
     }
-    // Initial contacts would add a force to the half-step shift: say so.
-    let touching = case.spheres.iter().any(|s| {
+    Ok(ws)
+}
+
+/// Wall k's facets and how the data file gives them (`triangles` inline, or `stl`), with the
+/// header's line and caveat on them.
+fn wall_facets(case: &Case, k: usize, ws: &mut WallSection) -> (&'static str, Vec<[Vec3; 3]>) {
+    let w = &case.walls[k];
+    let (centre, extent) = crate::geometry::walls::case_spread(case);
+    let reach = 100.0 * extent;
+    match &w.geometry {
+        WallGeometry::Plane { point, normal } => {
+            ws.lines.push(format!(
+                "wall {k} ({}): plane → one facet, inscribed radius {} m = 100 × the particles' extent {} m around their centroid (facets: lever arm r − δ/2 as the case asks; utils.wall would give r − δ)",
+                w.name,
+                num(reach),
+                num(extent)
+            ));
+            (
+                "triangles",
+                vec![plane_triangle(point, normal, &centre, reach)],
+            )
+        }
+        WallGeometry::Cylinder { .. } => {
+            ws.caveats.push(format!("wall {} is a cylinder tessellated into facets: YADE counts a contact on an edge shared by two facets twice", w.name));
+            ws.lines.push(format!(
+                "wall {k} ({}): cylinder → facets of demx's tessellation, wall_{k}.stl",
+                w.name
+            ));
+            ("stl", w.surface_triangles(0.0, &centre, extent))
+        }
+        WallGeometry::Mesh { mesh, .. } => {
+            ws.caveats.push(format!("wall {} is a mesh: YADE counts a contact on an edge shared by two facets twice (LIGGGHTS and native once)", w.name));
+            ws.lines.push(format!(
+                "wall {k} ({}): mesh → facets, wall_{k}.stl",
+                w.name
+            ));
+            ("stl", mesh.to_triangles())
+        }
+    }
+}
+
+/// A wall's motion as the script's `TranslationEngine` / `RotationEngine` take it.
+fn motion_json(motion: &WallMotion) -> serde_json::Value {
+    match motion {
+        WallMotion::Fixed => json!({"kind": "fixed"}),
+        WallMotion::Translate { velocity } => {
+            let s = velocity.norm();
+            let axis = if s > 0.0 { velocity / s } else { Vec3::z() };
+            json!({"kind": "translate", "axis": [axis.x, axis.y, axis.z], "speed": s})
+        }
+        WallMotion::Rotate {
+            origin,
+            axis,
+            omega,
+        } => {
+            json!({"kind": "rotate", "axis": [axis.x, axis.y, axis.z], "omega": omega,
+                   "origin": [origin.x, origin.y, origin.z]})
+        }
+    }
+}
+
+/// The step before which the script erases wall k's facets (a wall removed during the run:
+/// before the step at which native stops counting it), with the header's line on it.
+fn wall_removal(case: &Case, k: usize, lines: &mut Vec<String>) -> Option<u64> {
+    let w = &case.walls[k];
+    match w.removed_at.map(|at| (at, removal_step(at, case.dt))) {
+        Some((at, step)) if step <= case.steps => {
+            lines.push(format!(
+                "wall {k} ({}): remove_at = {} s: its facets are erased before step {step}, the first step whose time (step × Δt = {} s) is ≥ remove_at, as native drops it",
+                w.name,
+                num(at),
+                num(step as f64 * case.dt)
+            ));
+            Some(step)
+        }
+        Some((at, _)) => {
+            lines.push(format!(
+                "wall {k} ({}): remove_at = {} s is after the run's end: it stays",
+                w.name,
+                num(at)
+            ));
+            None
+        }
+        None => None,
+    }
+}
+
+/// Whether particles touch a wall or each other at t = 0 (then initial contact forces would
+/// add to the half-step shift; pairs are checked for cases of up to 2000 particles).
+fn touching_at_start(case: &Case) -> bool {
+    case.spheres.iter().any(|s| {
         let p = Vec3::from(s.position);
         case.walls
             .iter()
@@ -450,13 +471,18 @@ pub fn generate(case: &Case) -> Result<Script> {
             case.spheres[i + 1..].iter().any(|b| {
                 (Vec3::from(a.position) - Vec3::from(b.position)).norm() < a.radius + b.radius
             })
-        }));
-    if touching {
-        caveats.push("particles touch at t = 0: the leapfrog half-step shift of the initial velocities uses gravity alone, not the initial contact forces".to_string());
-    }
+        }))
+}
 
-    let not_comparable = shared_edge_hits(case);
-
+/// The data file [`DATA`]: everything the script builds, at full precision.
+fn data_file(
+    case: &Case,
+    layout: &Layout,
+    tr: &materials::Translation,
+    walls: &WallSection,
+    notes: &Notes,
+) -> Result<Vec<u8>> {
+    let shift = velocity_shift(case);
     let spheres_json: Vec<_> = case
         .spheres
         .iter()
@@ -480,74 +506,98 @@ pub fn generate(case: &Case) -> Result<Script> {
         "friction": tr.friction,
         "damping": tr.damping,
         "spheres": spheres_json,
-        "walls": walls_json,
+        "walls": walls.json,
         "probes": layout.probe_ids,
-        "caveats": caveats,
-        "not_comparable": not_comparable,
+        "caveats": notes.caveats,
+        "not_comparable": notes.not_comparable,
         "outputs": {"probes": PROBES, "particles": PARTICLES, "contacts": CONTACTS,
                     "walls": WALLS, "done": DONE},
     });
-    let data_bytes = serde_json::to_vec_pretty(&data).map_err(|e| Error::Run(e.to_string()))?;
+    serde_json::to_vec_pretty(&data).map_err(|e| Error::Run(e.to_string()))
+}
 
-    // The script: comments (derivations), then fixed Python.
+/// The script's header: how to run it, the derivations of what [`DATA`] holds (law, walls,
+/// integrator, recording), the reasons it is not comparable and its caveats.
+fn header_section(
+    case: &Case,
+    layout: &Layout,
+    tr: &materials::Translation,
+    walls: &WallSection,
+    notes: &Notes,
+) -> String {
     let mut s = String::new();
-    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(s, $($t)*); } }
-    l!("# -*- coding: utf-8 -*-");
-    l!(
+    out!(s, "# -*- coding: utf-8 -*-");
+    out!(
+        s,
         "# YADE 2023.02 script written by demx {} for case {}",
         env!("CARGO_PKG_VERSION"),
         comment(case.name())
     );
-    l!("# Run: OMP_WAIT_POLICY=PASSIVE yade -n -j 1 -x {SCRIPT}   (demx run --engine yade does this)");
-    l!("# Generated: edit the case, not this file. All data (particles, parameters, names, paths)");
-    l!("# is read from {DATA}; the numbers below are the derivations of what it holds.");
-    l!("#");
+    out!(s, "# Run: OMP_WAIT_POLICY=PASSIVE yade -n -j 1 -x {SCRIPT}   (demx run --engine yade does this)");
+    out!(
+        s,
+        "# Generated: edit the case, not this file. All data (particles, parameters, names, paths)"
+    );
+    out!(
+        s,
+        "# is read from {DATA}; the numbers below are the derivations of what it holds."
+    );
+    out!(s, "#");
     for line in &tr.lines {
-        l!("# {}", comment(line));
+        out!(s, "# {}", comment(line));
     }
-    l!("#");
-    l!("# Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's");
-    l!("# lever_arm = \"overlap_midpoint\").");
-    for w in &wall_lines {
-        l!("# {}", comment(w));
+    out!(s, "#");
+    out!(s, "# Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's");
+    out!(s, "# lever_arm = \"overlap_midpoint\").");
+    for w in &walls.lines {
+        out!(s, "# {}", comment(w));
     }
-    l!("# Integrator: NewtonIntegrator(damping=0) (its default 0.2 would damp), gravity = ({}, {}, {}) m/s², O.dt = {} s fixed,", num(g.x), num(g.y), num(g.z), num(case.dt));
-    l!(
+    s.push_str(&recording_lines(case, layout));
+    for c in &notes.not_comparable {
+        out!(s, "# NOT COMPARABLE: {}", comment(c));
+    }
+    if notes.caveats.is_empty() {
+        out!(s, "# Caveats: none.");
+    } else {
+        for c in &notes.caveats {
+            out!(s, "# CAVEAT: {}", comment(c));
+        }
+    }
+    out!(s, "");
+    out!(s, "DATA_FILE = {}", py_str(DATA));
+    s
+}
+
+/// The header's lines on the integrator, the leapfrog shift and when the recorders run.
+fn recording_lines(case: &Case, layout: &Layout) -> String {
+    let mut s = String::new();
+    let g = Vec3::from(case.gravity);
+    let shift = velocity_shift(case);
+    out!(s, "# Integrator: NewtonIntegrator(damping=0) (its default 0.2 would damp), gravity = ({}, {}, {}) m/s², O.dt = {} s fixed,", num(g.x), num(g.y), num(g.z), num(case.dt));
+    out!(
+        s,
         "# {} + 1 iterations (the last records step {}).",
         case.steps,
         case.steps
     );
-    l!("# Leapfrog: YADE takes the initial velocity as v(−Δt/2); {DATA} holds v0 − g Δt/2 = v0 + ({}, {}, {}) m/s", num(shift.x), num(shift.y), num(shift.z));
-    l!("# so that v(+Δt/2) is velocity Verlet's (no contact force at t = 0).");
-    l!("# Recording at step 0, every {} steps (series_interval / dt = {} / {}) and at the last step, by a PyRunner after the", layout.series_every, num(case.file.output.series_interval), num(case.dt));
-    l!("# InteractionLoop and before NewtonIntegrator; every particle at step 0, every {} steps and at the last step by a second one.", layout.snapshot_every);
-    l!("# There O.iter = i, positions are x(i Δt) and the");
-    l!("# forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes");
-    l!("# v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.");
-    l!("# (A PyRunner first in O.engines would see the previous step's forces.)");
-    for c in &not_comparable {
-        l!("# NOT COMPARABLE: {}", comment(c));
-    }
-    if caveats.is_empty() {
-        l!("# Caveats: none.");
-    } else {
-        for c in &caveats {
-            l!("# CAVEAT: {}", comment(c));
-        }
-    }
-    l!("");
-    l!("DATA_FILE = {}", py_str(DATA));
-    s.push_str(PY_HEAD);
-    s.push_str(PY_MATERIALS);
-    s.push_str(PY_BODY);
-    files.insert(0, (SCRIPT.to_string(), s.into_bytes()));
-    files.insert(1, (DATA.to_string(), data_bytes));
-    Ok(Script {
-        files,
-        layout,
-        caveats,
-        not_comparable,
-    })
+    out!(s, "# Leapfrog: YADE takes the initial velocity as v(−Δt/2); {DATA} holds v0 − g Δt/2 = v0 + ({}, {}, {}) m/s", num(shift.x), num(shift.y), num(shift.z));
+    out!(
+        s,
+        "# so that v(+Δt/2) is velocity Verlet's (no contact force at t = 0)."
+    );
+    out!(s, "# Recording at step 0, every {} steps (series_interval / dt = {} / {}) and at the last step, by a PyRunner after the", layout.series_every, num(case.file.output.series_interval), num(case.dt));
+    out!(s, "# InteractionLoop and before NewtonIntegrator; every particle at step 0, every {} steps and at the last step by a second one.", layout.snapshot_every);
+    out!(s, "# There O.iter = i, positions are x(i Δt) and the");
+    out!(
+        s,
+        "# forces are those at x(i Δt), while velocities are v((i − 1/2) Δt); the recorder writes"
+    );
+    out!(s, "# v(i Δt) = v + (F/m + g) Δt/2 and ω(i Δt) = ω + T/I Δt/2, the state velocity Verlet reports.");
+    out!(
+        s,
+        "# (A PyRunner first in O.engines would see the previous step's forces.)"
+    );
+    s
 }
 
 /// Distance between segments [p0, p1] and [q0, q1].

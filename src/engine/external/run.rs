@@ -1,0 +1,84 @@
+//! A run of an external engine in a run folder, the same steps for every engine: settle
+//! natively (so every engine starts from the same packing), refuse what the engine cannot
+//! express, write the inputs into `RUN/ENGINE/`, remove stale outputs, run with progress
+//! reports, read the outputs back and write the same series, snapshots and VTK files as a
+//! native run folder.
+
+use crate::case::Case;
+use crate::error::{Error, Result};
+use crate::run_folder::RunFolder;
+use crate::trajectory::Trajectory;
+
+use super::{Inputs, Translator, Unsupported};
+
+/// How a run of an external engine ended, when it did not fail.
+pub enum Outcome<R> {
+    /// It ran: the trajectory and the engine's report.
+    Ran(Trajectory, R),
+    /// The engine cannot express the case (after native settling): nothing was run.
+    Unsupported(Vec<Unsupported>),
+}
+
+impl<R> Outcome<R> {
+    /// The run, or the first refusal as the input error a command reports.
+    pub fn or_error(self, case: &Case) -> Result<(Trajectory, R)> {
+        match self {
+            Outcome::Ran(traj, report) => Ok((traj, report)),
+            Outcome::Unsupported(u) => Err(u
+                .into_iter()
+                .next()
+                .expect("a refusal lists at least one feature")
+                .into_error(case)),
+        }
+    }
+}
+
+/// Runs `case` in the engine of `t` into `folder`.
+pub fn run<T: Translator>(
+    t: &T,
+    case: &Case,
+    folder: &RunFolder,
+    runner: &T::Runner,
+) -> Result<Outcome<T::Report>> {
+    folder.write("case.toml", case.source.as_bytes())?;
+    let mut case = crate::engine::native::settle(case, folder)?;
+    case.settle = None;
+    let unsupported = t.unsupported(&case);
+    if !unsupported.is_empty() {
+        return Ok(Outcome::Unsupported(unsupported));
+    }
+    let dir = folder.dir.join(T::SUBDIR);
+    let inputs = t.generate(&case, Some(runner))?;
+    inputs.write_to(&dir)?;
+    t.log_start(&case, &inputs, runner, folder);
+    // Outputs of an earlier run in this folder must not pass for this run's, should the engine
+    // end without writing its own.
+    for f in T::OUTPUTS {
+        crate::engine::process::remove_stale(&dir.join(f))?;
+    }
+    let heartbeat = crate::engine::process::Heartbeat {
+        engine: T::NAME,
+        log: dir.join(T::LOG),
+        step_of: T::step_of,
+        steps: case.steps,
+        folder,
+        every: crate::engine::process::BEAT,
+    };
+    let finished = t.launch(&dir, runner, &heartbeat)?;
+    t.log_finished(&finished, folder);
+    let (traj, measured) = t.read(&case, &inputs, &dir).map_err(|e| {
+        let log = dir.join(T::LOG);
+        Error::Run(format!(
+            "{} ended without an error, but its output cannot be read: {}; last lines of \
+             {}:\n{}",
+            T::NAME,
+            crate::engine::process::reason(&e),
+            log.display(),
+            crate::engine::process::tail(&log, 20)
+        ))
+    })?;
+    // The same series, snapshots and VTK files as a native run folder, from what was read.
+    crate::engine::outputs::write_trajectory(&case, folder, &traj)?;
+    let report = t.report(inputs, finished, measured, folder);
+    Ok(Outcome::Ran(traj, report))
+}

@@ -1,0 +1,128 @@
+//! LIGGGHTS 3.8 as a [`Translator`]: its capability table, and the deck writer, runner and
+//! reader of this folder behind the shared run and committed-input plumbing
+//! ([`crate::engine::external`]).
+
+use std::path::Path;
+
+use crate::case::Case;
+use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
+use crate::error::Result;
+use crate::run_folder::RunFolder;
+use crate::trajectory::Trajectory;
+
+use super::deck::{self, Deck};
+use super::runner::{self, Finished, Runner};
+
+/// What a LIGGGHTS 3.8 deck can say (docs/engines.md has the measurements behind each row).
+pub const CAPABILITIES: Capabilities = Capabilities {
+    engine: "LIGGGHTS 3.8",
+    gas: Support::Refused("a gas phase (demx's [gas] runs natively only)"),
+    attraction: Support::Expressed,
+    euler: Support::Refused(
+        "the `euler` integrator (its `fix nve/sphere` is velocity Verlet): use integrator = \"velocity_verlet\"",
+    ),
+    coulomb_total: Support::Refused(
+        "a Coulomb limit on the total tangential force (its `tangential history` caps the spring alone): use coulomb_limit = \"spring\"",
+    ),
+    lever_arm_radius: Support::Refused(
+        "the lever arm r (it puts the contact point in the middle of the overlap): use lever_arm = \"overlap_midpoint\"",
+    ),
+    settle: Support::Refused(
+        "demx's settling stage in the deck: `demx run --engine liggghts` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
+    ),
+    no_particles: Support::Refused("a case without particles"),
+    hertz_restitution_above: Some((0.05, "model hertz needs 0.05 < e ≤ 1")),
+};
+
+/// The LIGGGHTS engine.
+pub struct Liggghts;
+
+impl external::Inputs for Deck {
+    fn files(&self) -> &[(String, Vec<u8>)] {
+        &self.files
+    }
+}
+
+impl Translator for Liggghts {
+    type Inputs = Deck;
+    type Runner = Runner;
+    type Finished = Finished;
+    type Measured = ();
+    type Report = Finished;
+
+    const NAME: &'static str = "LIGGGHTS";
+    const SUBDIR: &'static str = super::SUBDIR;
+    const COMMITTED: &'static str = "liggghts_inputs";
+    const LOG: &'static str = runner::LOG;
+    const OUTPUTS: &'static [&'static str] = &[deck::PARTICLE_DUMP, deck::PROBE_DUMP, deck::LOADS];
+    const REFUSAL_FILE: &'static str = super::UNSUPPORTED;
+    const REFUSAL_PREFIX: &'static str = "";
+
+    fn capabilities(&self) -> &'static Capabilities {
+        &CAPABILITIES
+    }
+
+    fn available(&self) -> bool {
+        runner::available()
+    }
+
+    fn unsupported(&self, case: &Case) -> Vec<Unsupported> {
+        let mut out = external::expressible(&CAPABILITIES, case);
+        if out.is_empty() {
+            out.extend(deck::untouchable(case, &deck::Layout::of(case)));
+        }
+        out
+    }
+
+    fn generate(&self, case: &Case, runner: Option<&Runner>) -> Result<Deck> {
+        deck::generate_for(case, runner.map_or(1, |r| r.ranks))
+    }
+
+    fn log_start(&self, case: &Case, _: &Deck, runner: &Runner, folder: &RunFolder) {
+        folder.log(&format!(
+            "LIGGGHTS: {} steps of {:e} s on {} MPI rank(s), deck {}",
+            case.steps,
+            case.dt,
+            runner.ranks.max(1),
+            folder.dir.join(super::SUBDIR).join(deck::DECK).display()
+        ));
+    }
+
+    fn launch(
+        &self,
+        dir: &Path,
+        runner: &Runner,
+        heartbeat: &crate::engine::process::Heartbeat,
+    ) -> Result<Finished> {
+        runner.run(dir, deck::DECK, Some(heartbeat))
+    }
+
+    fn log_finished(&self, finished: &Finished, folder: &RunFolder) {
+        if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
+            folder.log(&format!(
+                "warning: LIGGGHTS reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"
+            ));
+        }
+        folder.log(&format!(
+            "LIGGGHTS finished in {:.2} s ({})",
+            finished.wall_time_s,
+            finished
+                .loop_time_s
+                .map_or("its log gives no loop time".to_string(), |t| format!(
+                    "loop time {t:.3} s"
+                ))
+        ));
+    }
+
+    fn read(&self, case: &Case, inputs: &Deck, dir: &Path) -> Result<(Trajectory, ())> {
+        Ok((super::reader::read(case, &inputs.layout, dir)?, ()))
+    }
+
+    fn step_of(line: &str) -> Option<u64> {
+        runner::step_of(line)
+    }
+
+    fn report(&self, _: Deck, finished: Finished, _: (), _: &RunFolder) -> Finished {
+        finished
+    }
+}
