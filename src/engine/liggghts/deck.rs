@@ -813,26 +813,85 @@ pub struct ContactSection {
 
 /// Writes the contact section of `case` for the atom types of `layout` ([`ContactSection`]).
 pub fn contact_section(case: &Case, layout: &Layout) -> Result<ContactSection> {
-    let nt = layout.type_material.len();
-    let mut d = String::new();
-    let w = &mut d;
-    // `writeln!` into a String cannot fail.
-    macro_rules! l { ($($t:tt)*) => { let _ = writeln!(w, $($t)*); } }
-
-    // Pair table.
-    let pair = |i: usize, j: usize| type_pair(case, layout, i, j);
     if let Some(u) = untouchable(case, layout) {
         return Err(u.into_error(case));
     }
-    let placeholder = placeholder(case, layout)
-        .expect("a touchable case has a real pair")
-        .clone();
-    l!("# contact parameters per type pair (row-major, type 1 first):");
+    let table = TypeTable {
+        case,
+        layout,
+        placeholder: placeholder(case, layout).expect("a touchable case has a real pair"),
+    };
+    let mut d = pair_comments(&table);
+    let limit = if case.attraction { "off" } else { "on" };
+    // (model, its keywords): the keywords must follow `primitive …` / `mesh …` in wall/gran.
+    let (model, opts) = match case.law {
+        LawKind::Linear => linear_law(&table, &mut d, limit),
+        LawKind::Hertz => hertz_law(&table, &mut d, limit)?,
+    };
+    out!(
+        d,
+        "fix p_mu all property/global coefficientFriction peratomtypepair {}{}",
+        table.types(),
+        table.matrix(&|p| p.mu)
+    );
+    out!(
+        d,
+        "# normal force clipped at zero: {} (case attraction = {})",
+        !case.attraction,
+        case.attraction
+    );
+    out!(d, "pair_style gran {model} {opts}");
+    out!(d, "pair_coeff * *");
+    out!(d, "");
+    Ok(ContactSection {
+        text: d,
+        model,
+        opts,
+    })
+}
+
+/// The resolved parameters per pair of atom types, as the deck's matrices list them.
+struct TypeTable<'a> {
+    case: &'a Case,
+    layout: &'a Layout,
+    /// The values written for type pairs that never touch (LIGGGHTS checks every entry).
+    placeholder: &'a PairParams,
+}
+
+impl TypeTable<'_> {
+    /// The number of atom types.
+    fn types(&self) -> usize {
+        self.layout.type_material.len()
+    }
+
+    /// A `peratomtypepair` matrix of `f` (row-major, type 1 first).
+    fn matrix(&self, f: &dyn Fn(&PairParams) -> f64) -> String {
+        let nt = self.types();
+        let mut s = String::new();
+        for i in 0..nt {
+            for j in 0..nt {
+                let p = type_pair(self.case, self.layout, i, j).unwrap_or(self.placeholder);
+                let _ = write!(s, " {}", num(f(p)));
+            }
+        }
+        s
+    }
+}
+
+/// The comments that give every type pair's parameters and their derivation.
+fn pair_comments(table: &TypeTable) -> String {
+    let mut d = String::new();
+    let nt = table.types();
+    out!(
+        d,
+        "# contact parameters per type pair (row-major, type 1 first):"
+    );
     for i in 0..nt {
         for j in i..nt {
-            match pair(i, j) {
+            match type_pair(table.case, table.layout, i, j) {
                 Some(p) => {
-                    l!(
+                    out!(
+                        d,
                         "#   {}-{}: mu = {}{}",
                         i + 1,
                         j + 1,
@@ -841,115 +900,109 @@ pub fn contact_section(case: &Case, layout: &Layout) -> Result<ContactSection> {
                             .map_or(String::new(), |m| format!(", m* = {} kg", num(m)))
                     );
                     for line in &p.derivation {
-                        l!("#       {}", comment(line));
+                        out!(d, "#       {}", comment(line));
                     }
                 }
                 None => {
-                    l!("#   {}-{}: never in contact; values copied from a real pair to satisfy LIGGGHTS' checks", i + 1, j + 1);
+                    out!(d, "#   {}-{}: never in contact; values copied from a real pair to satisfy LIGGGHTS' checks", i + 1, j + 1);
                 }
             }
         }
     }
-    let matrix = |f: &dyn Fn(&PairParams) -> f64| -> String {
-        let mut s = String::new();
-        for i in 0..nt {
-            for j in 0..nt {
-                let p = pair(i, j).unwrap_or(&placeholder);
-                let _ = write!(s, " {}", num(f(p)));
-            }
-        }
-        s
-    };
-    let limit = if case.attraction { "off" } else { "on" };
-    // (model, its keywords): the keywords must follow `primitive …` / `mesh …` in wall/gran.
-    let (model, opts) = match case.law {
-        LawKind::Linear => {
-            l!("# linear law: F_n = k_n δ − gamman_abs v_n (absolute damping, N·s/m), F_t = −k_t ξ − gammat_abs v_t");
-            let lin = |p: &PairParams| p.linear.expect("linear law");
-            l!(
-                "fix p_kn all property/global kn peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).k_n)
-            );
-            l!(
-                "fix p_kt all property/global kt peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).k_t)
-            );
-            l!(
-                "fix p_gn all property/global gamman_abs peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).eta_n)
-            );
-            l!(
-                "fix p_gt all property/global gammat_abs peratomtypepair {nt}{}",
-                matrix(&|p| lin(p).eta_t)
-            );
-            (
-                "model hooke/stiffness tangential history".to_string(),
-                format!("absolute_damping on tangential_damping on limitForce {limit}"),
-            )
-        }
-        LawKind::Hertz => {
-            l!("# Hertz law: LIGGGHTS derives E*, G* from these per-type E, ν and β from e (normal_model_hertz.h)");
-            let mut ym = String::new();
-            let mut pr = String::new();
-            for &m in &layout.type_material {
-                let mat = &case.materials[m as usize];
-                let (e, nu) = (
-                    mat.youngs_modulus.ok_or_else(|| {
-                        unsupported(case, "material", "a Hertz material without youngs_modulus")
-                    })?,
-                    mat.poisson_ratio.ok_or_else(|| {
-                        unsupported(case, "material", "a Hertz material without poisson_ratio")
-                    })?,
-                );
-                let _ = write!(ym, " {}", num(e));
-                let _ = write!(pr, " {}", num(nu));
-            }
-            let es: Vec<f64> = layout
-                .type_material
-                .iter()
-                .filter_map(|&m| case.materials[m as usize].youngs_modulus)
-                .collect();
-            if es.iter().any(|&e| e < E_SOFT) {
-                l!("# a Young's modulus below 5e6 Pa: lift LIGGGHTS' sanity check");
-                l!("soft_particles yes");
-            }
-            if es.iter().any(|&e| e > E_HARD) {
-                l!("# a Young's modulus above 1e9 Pa: lift LIGGGHTS' sanity check");
-                l!("hard_particles yes");
-            }
-            let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
-            if let Some(u) = external::capabilities::hertz_restitution(&CAPABILITIES, case) {
-                return Err(u.into_error(case));
-            }
-            l!("fix p_E all property/global youngsModulus peratomtype{ym}");
-            l!("fix p_nu all property/global poissonsRatio peratomtype{pr}");
-            l!(
-                "fix p_e all property/global coefficientRestitution peratomtypepair {nt}{}",
-                matrix(&|p| rest(p))
-            );
-            (
-                "model hertz tangential history".to_string(),
-                format!("tangential_damping on limitForce {limit}"),
-            )
-        }
-    };
-    l!(
-        "fix p_mu all property/global coefficientFriction peratomtypepair {nt}{}",
-        matrix(&|p| p.mu)
+    d
+}
+
+/// The linear law's matrices; returns the model and its keywords.
+fn linear_law(table: &TypeTable, d: &mut String, limit: &str) -> (String, String) {
+    let nt = table.types();
+    out!(d, "# linear law: F_n = k_n δ − gamman_abs v_n (absolute damping, N·s/m), F_t = −k_t ξ − gammat_abs v_t");
+    let lin = |p: &PairParams| p.linear.expect("linear law");
+    out!(
+        d,
+        "fix p_kn all property/global kn peratomtypepair {nt}{}",
+        table.matrix(&|p| lin(p).k_n)
     );
-    l!(
-        "# normal force clipped at zero: {} (case attraction = {})",
-        !case.attraction,
-        case.attraction
+    out!(
+        d,
+        "fix p_kt all property/global kt peratomtypepair {nt}{}",
+        table.matrix(&|p| lin(p).k_t)
     );
-    l!("pair_style gran {model} {opts}");
-    l!("pair_coeff * *");
-    l!("");
-    Ok(ContactSection {
-        text: d,
-        model,
-        opts,
-    })
+    out!(
+        d,
+        "fix p_gn all property/global gamman_abs peratomtypepair {nt}{}",
+        table.matrix(&|p| lin(p).eta_n)
+    );
+    out!(
+        d,
+        "fix p_gt all property/global gammat_abs peratomtypepair {nt}{}",
+        table.matrix(&|p| lin(p).eta_t)
+    );
+    (
+        "model hooke/stiffness tangential history".to_string(),
+        format!("absolute_damping on tangential_damping on limitForce {limit}"),
+    )
+}
+
+/// The Hertz law's per-type moduli and per-pair restitutions (LIGGGHTS derives the rest);
+/// returns the model and its keywords.
+fn hertz_law(table: &TypeTable, d: &mut String, limit: &str) -> Result<(String, String)> {
+    let (case, layout, nt) = (table.case, table.layout, table.types());
+    out!(d, "# Hertz law: LIGGGHTS derives E*, G* from these per-type E, ν and β from e (normal_model_hertz.h)");
+    let mut ym = String::new();
+    let mut pr = String::new();
+    for &m in &layout.type_material {
+        let mat = &case.materials[m as usize];
+        let (e, nu) = (
+            mat.youngs_modulus.ok_or_else(|| {
+                unsupported(case, "material", "a Hertz material without youngs_modulus")
+            })?,
+            mat.poisson_ratio.ok_or_else(|| {
+                unsupported(case, "material", "a Hertz material without poisson_ratio")
+            })?,
+        );
+        let _ = write!(ym, " {}", num(e));
+        let _ = write!(pr, " {}", num(nu));
+    }
+    let es: Vec<f64> = layout
+        .type_material
+        .iter()
+        .filter_map(|&m| case.materials[m as usize].youngs_modulus)
+        .collect();
+    if es.iter().any(|&e| e < E_SOFT) {
+        out!(
+            d,
+            "# a Young's modulus below 5e6 Pa: lift LIGGGHTS' sanity check"
+        );
+        out!(d, "soft_particles yes");
+    }
+    if es.iter().any(|&e| e > E_HARD) {
+        out!(
+            d,
+            "# a Young's modulus above 1e9 Pa: lift LIGGGHTS' sanity check"
+        );
+        out!(d, "hard_particles yes");
+    }
+    if let Some(u) = external::capabilities::hertz_restitution(&CAPABILITIES, case) {
+        return Err(u.into_error(case));
+    }
+    let rest = |p: &PairParams| p.restitution.expect("Hertz law has a restitution");
+    out!(
+        d,
+        "fix p_E all property/global youngsModulus peratomtype{ym}"
+    );
+    out!(
+        d,
+        "fix p_nu all property/global poissonsRatio peratomtype{pr}"
+    );
+    out!(
+        d,
+        "fix p_e all property/global coefficientRestitution peratomtypepair {nt}{}",
+        table.matrix(&|p| rest(p))
+    );
+    Ok((
+        "model hertz tangential history".to_string(),
+        format!("tangential_damping on limitForce {limit}"),
+    ))
 }
 
 /// The `read_data` file: `atom-ID atom-type diameter density x y z` and
