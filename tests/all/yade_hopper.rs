@@ -152,7 +152,10 @@ fn yade_hopper_discharges_from_the_native_packing() {
     let hopper = &y.report.doubled_contacts[0];
     println!("hopper: doubled contacts {hopper:?}");
     assert_eq!(hopper.wall, "hopper");
-    assert!(hopper.max > 0, "no doubled contact on the hopper mesh: {hopper:?}");
+    assert!(
+        hopper.max > 0,
+        "no doubled contact on the hopper mesh: {hopper:?}"
+    );
     assert!(
         y.report
             .not_comparable
