@@ -131,7 +131,7 @@ fn external_run<T: Translator>(
     ran: impl FnOnce(Trajectory, T::Report) -> EngineRun,
 ) -> std::result::Result<EngineRun, Refusal> {
     match external::run(t, case, folder, runner) {
-        Ok(Outcome::Ran(traj, report)) => Ok(ran(traj, report)),
+        Ok(Outcome::Ran(traj, report)) => Ok(ran(*traj, report)),
         Ok(Outcome::Unsupported(u)) => Err(Refusal::NotComparable(
             u.iter()
                 .map(|u| u.to_string())

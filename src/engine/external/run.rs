@@ -13,8 +13,9 @@ use super::{Inputs, Translator, Unsupported};
 
 /// How a run of an external engine ended, when it did not fail.
 pub enum Outcome<R> {
-    /// It ran: the trajectory and the engine's report.
-    Ran(Trajectory, R),
+    /// It ran: the trajectory (boxed, so that an outcome is as small as a refusal) and the
+    /// engine's report.
+    Ran(Box<Trajectory>, R),
     /// The engine cannot express the case (after native settling): nothing was run.
     Unsupported(Vec<Unsupported>),
 }
@@ -23,7 +24,7 @@ impl<R> Outcome<R> {
     /// The run, or the first refusal as the input error a command reports.
     pub fn or_error(self, case: &Case) -> Result<(Trajectory, R)> {
         match self {
-            Outcome::Ran(traj, report) => Ok((traj, report)),
+            Outcome::Ran(traj, report) => Ok((*traj, report)),
             Outcome::Unsupported(u) => Err(u
                 .into_iter()
                 .next()
@@ -80,5 +81,5 @@ pub fn run<T: Translator>(
     // The same series, snapshots and VTK files as a native run folder, from what was read.
     crate::engine::outputs::write_trajectory(&case, folder, &traj)?;
     let report = t.report(inputs, finished, measured, folder);
-    Ok(Outcome::Ran(traj, report))
+    Ok(Outcome::Ran(Box::new(traj), report))
 }
