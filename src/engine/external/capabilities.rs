@@ -143,3 +143,55 @@ pub fn hertz_restitution(caps: &Capabilities, case: &Case) -> Option<Unsupported
         &format!("a restitution of {e} ({rule})"),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::{liggghts, yade};
+
+    /// The linear plane impact of the verification suite (attraction on), with `edit` applied.
+    fn case(edit: impl Fn(String) -> String) -> Case {
+        let toml = include_str!("../../../verification/cases/impact_plane_linear.toml");
+        Case::from_str(std::path::Path::new("plane.toml"), &edit(toml.to_string())).unwrap()
+    }
+
+    #[test]
+    fn every_refused_feature_is_listed_in_the_tables_order() {
+        let c = case(|t| {
+            t.replace("lever_arm = \"overlap_midpoint\"", "lever_arm = \"radius\"")
+                .replace("coulomb_limit = \"spring\"", "coulomb_limit = \"total\"")
+        });
+        let features = |caps: &Capabilities| -> Vec<String> {
+            expressible(caps, &c)
+                .into_iter()
+                .map(|u| u.feature)
+                .collect()
+        };
+        assert_eq!(
+            features(&liggghts::CAPABILITIES),
+            ["contact.coulomb_limit", "contact.lever_arm"]
+        );
+        assert_eq!(
+            features(&yade::CAPABILITIES),
+            [
+                "contact.attraction",
+                "contact.coulomb_limit",
+                "contact.lever_arm"
+            ]
+        );
+        let first = expressible(&liggghts::CAPABILITIES, &c).remove(0);
+        assert!(
+            first
+                .reason
+                .starts_with("LIGGGHTS 3.8 cannot express a Coulomb limit"),
+            "{first}"
+        );
+    }
+
+    #[test]
+    fn an_expressible_case_has_no_refusal() {
+        let c = case(|t| t.replace("attraction = true", "attraction = false"));
+        assert!(expressible(&liggghts::CAPABILITIES, &c).is_empty());
+        assert!(expressible(&yade::CAPABILITIES, &c).is_empty());
+    }
+}
