@@ -16,33 +16,55 @@ use crate::trajectory::{Probe, ProbeSample, SeriesRow, Trajectory, WallSample};
 
 /// The rows of one CSV file (header checked, each row parsed as numbers).
 fn rows(path: &Path, header: &str) -> Result<Vec<Vec<f64>>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut lines = text.lines();
-    let bad = |k: usize, m: String| Error::Run(format!("{}: line {k}: {m}", path.display()));
-    match lines.next() {
-        Some(h) if h.trim() == header => {}
-        other => return Err(bad(1, format!("expected header {header:?}, got {other:?}"))),
-    }
-    let ncols = header.split(',').count();
+    let bad = |line: u64, m: String| Error::Run(format!("{}: line {line}: {m}", path.display()));
+    // Rows of any length are read, so that a short or long one is named with its line.
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| Error::Run(format!("{}: {e}", path.display())))?;
+    let names: Vec<&str> = header.split(',').collect();
     let mut out = Vec::new();
-    for (k, l) in lines.enumerate() {
-        if l.trim().is_empty() {
+    let mut header_seen = false;
+    for (k, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| Error::Run(format!("{}: {e}", path.display())))?;
+        let line = record.position().map_or(k as u64 + 1, |p| p.line());
+        if k == 0 {
+            if !record.iter().eq(names.iter().copied()) {
+                let got = record.iter().collect::<Vec<_>>().join(",");
+                return Err(bad(
+                    line,
+                    format!("expected header {header:?}, got {got:?}"),
+                ));
+            }
+            header_seen = true;
             continue;
         }
-        let r: std::result::Result<Vec<f64>, _> = l.split(',').map(|x| x.trim().parse()).collect();
-        let r = r.map_err(|e| bad(k + 2, format!("{e} in {l:?}")))?;
-        if r.len() != ncols {
+        let r: std::result::Result<Vec<f64>, _> = record.iter().map(str::parse).collect();
+        let r = r.map_err(|e| {
+            bad(
+                line,
+                format!("{e} in {:?}", record.iter().collect::<Vec<_>>().join(",")),
+            )
+        })?;
+        if r.len() != names.len() {
             return Err(bad(
-                k + 2,
-                format!("{} values for {ncols} columns", r.len()),
+                line,
+                format!("{} values for {} columns", r.len(), names.len()),
             ));
         }
         // `nan` and `inf` parse: a diverged run must not reach the metrics as numbers.
         if let Some(j) = r.iter().position(|x| !x.is_finite()) {
-            let name = header.split(',').nth(j).unwrap_or("?");
-            return Err(bad(k + 2, format!("{name} = {} is not finite", r[j])));
+            return Err(bad(line, format!("{} = {} is not finite", names[j], r[j])));
         }
         out.push(r);
+    }
+    if !header_seen {
+        return Err(bad(
+            1,
+            format!("expected header {header:?}, got an empty file"),
+        ));
     }
     Ok(out)
 }
