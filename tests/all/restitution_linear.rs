@@ -127,16 +127,22 @@ fn mass(rho: f64, r: f64) -> f64 {
     rho * 4.0 / 3.0 * PI * r.powi(3)
 }
 
-fn check(label: &str, toml: &str, e: f64, attraction: bool, m_eff: f64) {
-    let run = common::run_toml(toml, 1);
-    let m = run.impact();
+/// The closed forms' (e, t_c) for target `e` at this file's k_n and effective mass `m_eff`:
+/// the damped oscillator's with attraction, the clipped law's without.
+fn closed_form(e: f64, attraction: bool, m_eff: f64) -> (f64, f64) {
     let z = zeta(e);
     let w0 = (KN / m_eff).sqrt();
-    let (e_ref, tc_ref) = if attraction {
+    if attraction {
         (e, PI / (w0 * (1.0 - z * z).sqrt()))
     } else {
         clipped(z, w0)
-    };
+    }
+}
+
+fn check(label: &str, toml: &str, e: f64, attraction: bool, m_eff: f64) {
+    let run = common::run_toml(toml, 1);
+    let m = run.impact();
+    let (e_ref, tc_ref) = closed_form(e, attraction, m_eff);
     let de = common::rel(m.restitution_normal, e_ref);
     let dt = common::rel(m.contact_time, tc_ref);
     println!(
@@ -216,13 +222,7 @@ fn time_step_of_the_cross_code_restitution_tests() {
         let fraction = format!("dt_fraction = {fraction:e}");
         let m =
             common::run_toml(&common::edit(&case, "dt_fraction = 5.0e-5", &fraction), 1).impact();
-        let z = zeta(e);
-        let w0 = (KN / m_eff).sqrt();
-        let (e_ref, tc_ref) = if attraction {
-            (e, PI / (w0 * (1.0 - z * z).sqrt()))
-        } else {
-            clipped(z, w0)
-        };
+        let (e_ref, tc_ref) = closed_form(e, attraction, m_eff);
         (
             common::rel(m.restitution_normal, e_ref),
             common::rel(m.contact_time, tc_ref),
