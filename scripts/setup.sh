@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything demx needs on Debian 12 (run as root): the C libraries its crates link
-# (HDF5, fontconfig/freetype for plots), the two codes it cross-validates against (LIGGGHTS 3.8 and
-# YADE 2023.02, Debian's packages), a Rust toolchain when none is present, and builds demx.
+# (HDF5, fontconfig/freetype for plots), the three codes it cross-validates against (LIGGGHTS 3.8,
+# YADE 2023.02 and LAMMPS 29 Sep 2021, Debian's packages), a Rust toolchain when none is present,
+# and builds demx.
 # Each stage prints a line when it starts and its duration when it ends; apt's own output goes
 # to /tmp/demx-setup-apt.log (its last lines are shown if it fails).
 set -euo pipefail
@@ -28,9 +29,9 @@ apt_quiet() {
 
 : >"$apt_log"
 stage "apt-get update" apt_quiet apt-get update
-stage "apt-get install (HDF5, fonts, LIGGGHTS, YADE: a few minutes on a bare machine)" \
+stage "apt-get install (HDF5, fonts, LIGGGHTS, YADE, LAMMPS: a few minutes on a bare machine)" \
     apt_quiet apt-get install -y build-essential pkg-config curl ca-certificates \
-    libhdf5-dev libfontconfig1-dev libfreetype-dev liggghts yade
+    libhdf5-dev libfontconfig1-dev libfreetype-dev liggghts yade lammps
 if ! command -v cargo >/dev/null 2>&1; then
     if [ -f "$HOME/.cargo/env" ]; then . "$HOME/.cargo/env"; fi
 fi

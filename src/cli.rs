@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand};
 
 use crate::case::Case;
 use crate::engine::external::Translator;
-use crate::engine::{liggghts, native, yade};
+use crate::engine::{lammps, liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::packing::write_packing;
 use crate::run_folder::RunFolder;
@@ -56,17 +56,19 @@ pub enum Command {
         /// Wall-clock limit for an external engine, s.
         #[arg(long, default_value_t = 3600)]
         time_limit: u64,
-        /// MPI ranks for LIGGGHTS (more than one: `mpirun --allow-run-as-root -np N liggghts`).
+        /// MPI ranks for LIGGGHTS or LAMMPS (more than one: `mpirun --allow-run-as-root -np N
+        /// liggghts|lmp`).
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
         np: u64,
     },
     /// Write another engine's input for a case: a LIGGGHTS deck (`demx gen liggghts CASE --out
-    /// DIR`) or a YADE script with its case.json (`demx gen yade CASE --out DIR`). With
-    /// `--check`, compare the committed inputs of every case in verification/cases with what the
-    /// generators write now: the LIGGGHTS decks in liggghts_inputs/ and the YADE scripts in
-    /// yade_scripts/ (exit 1 naming each file that differs).
+    /// DIR`), a YADE script with its case.json (`demx gen yade CASE --out DIR`) or a LAMMPS deck
+    /// (`demx gen lammps CASE --out DIR`). With `--check`, compare the committed inputs of every
+    /// case in verification/cases with what the generators write now: the LIGGGHTS decks in
+    /// liggghts_inputs/, the YADE scripts in yade_scripts/ and the LAMMPS decks in
+    /// lammps_inputs/ (exit 1 naming each file that differs).
     Gen {
-        /// The engine: liggghts or yade.
+        /// The engine: liggghts, yade or lammps.
         #[arg(value_enum)]
         engine: Option<GenEngine>,
         /// The case file (TOML).
@@ -74,11 +76,11 @@ pub enum Command {
         /// The folder to write the deck into.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Compare liggghts_inputs/ and yade_scripts/ with the generators' output for every case
-        /// in verification/cases.
+        /// Compare liggghts_inputs/, yade_scripts/ and lammps_inputs/ with the generators'
+        /// output for every case in verification/cases.
         #[arg(long)]
         check: bool,
-        /// Rewrite liggghts_inputs/ and yade_scripts/ from verification/cases.
+        /// Rewrite liggghts_inputs/, yade_scripts/ and lammps_inputs/ from verification/cases.
         #[arg(long, conflicts_with = "check")]
         update: bool,
     },
@@ -201,6 +203,8 @@ pub enum EngineKind {
     Liggghts,
     /// YADE 2023.02 (the `yade` executable, one thread).
     Yade,
+    /// LAMMPS 29 Sep 2021 with GRANULAR (the `lmp` executable).
+    Lammps,
 }
 
 /// The engines `demx gen` writes decks for.
@@ -210,6 +214,8 @@ pub enum GenEngine {
     Liggghts,
     /// YADE 2023.02 (script.py + case.json).
     Yade,
+    /// LAMMPS 29 Sep 2021 (in.lammps + data.lammps).
+    Lammps,
 }
 
 /// Runs the command line and returns the exit code.
@@ -273,11 +279,11 @@ pub fn execute(cmd: Command) -> Result<()> {
                     format!("must be > 0, got {max_overlap}"),
                 ));
             }
-            if np > 1 && engine != EngineKind::Liggghts {
+            if np > 1 && !matches!(engine, EngineKind::Liggghts | EngineKind::Lammps) {
                 return Err(Error::usage(
                     "--np",
-                    "MPI ranks are for --engine liggghts; the native engine takes --threads, \
-                     YADE runs on one thread",
+                    "MPI ranks are for --engine liggghts or lammps; the native engine takes \
+                     --threads, YADE runs on one thread",
                 ));
             }
             if quiet {
@@ -337,6 +343,14 @@ pub fn execute(cmd: Command) -> Result<()> {
                     };
                     run_yade(&case, &dir, &runner, quiet)
                 }
+                EngineKind::Lammps => {
+                    let runner = liggghts::Runner {
+                        timeout: std::time::Duration::from_secs(time_limit),
+                        ranks: np as usize,
+                        ..lammps::runner()
+                    };
+                    run_lammps(&case, &dir, &runner, quiet)
+                }
             }
         }
         Command::Gen {
@@ -351,6 +365,8 @@ pub fn execute(cmd: Command) -> Result<()> {
                 println!("wrote {LIGGGHTS_INPUTS}/");
                 yade::write_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
                 println!("wrote {YADE_SCRIPTS}/");
+                lammps::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LAMMPS_INPUTS))?;
+                println!("wrote {LAMMPS_INPUTS}/");
                 return Ok(());
             }
             gen(engine, case, out, check)
@@ -687,20 +703,33 @@ fn gen(
     check: bool,
 ) -> Result<()> {
     if check {
-        let diffs =
-            liggghts::check_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
-        let ydiffs = yade::check_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
-        if diffs.is_empty() && ydiffs.is_empty() {
-            println!("{LIGGGHTS_INPUTS}/ and {YADE_SCRIPTS}/ match the generators");
+        let cases = Path::new(VERIFICATION_CASES);
+        let committed = [
+            (
+                LIGGGHTS_INPUTS,
+                liggghts::check_inputs(cases, Path::new(LIGGGHTS_INPUTS))?,
+            ),
+            (
+                YADE_SCRIPTS,
+                yade::check_inputs(cases, Path::new(YADE_SCRIPTS))?,
+            ),
+            (
+                LAMMPS_INPUTS,
+                lammps::check_inputs(cases, Path::new(LAMMPS_INPUTS))?,
+            ),
+        ];
+        let all: Vec<String> = committed
+            .iter()
+            .flat_map(|(dir, diffs)| diffs.iter().map(move |d| format!("{dir}/{d}")))
+            .collect();
+        if all.is_empty() {
+            println!(
+                "{LIGGGHTS_INPUTS}/, {YADE_SCRIPTS}/ and {LAMMPS_INPUTS}/ match the generators"
+            );
             return Ok(());
         }
-        let mut all: Vec<String> = diffs
-            .iter()
-            .map(|d| format!("{LIGGGHTS_INPUTS}/{d}"))
-            .collect();
-        all.extend(ydiffs.iter().map(|d| format!("{YADE_SCRIPTS}/{d}")));
         return Err(Error::Run(format!(
-            "{LIGGGHTS_INPUTS}/ or {YADE_SCRIPTS}/ differs from what the generators write (regenerate with `demx gen --update`):\n  {}",
+            "{LIGGGHTS_INPUTS}/, {YADE_SCRIPTS}/ or {LAMMPS_INPUTS}/ differs from what the generators write (regenerate with `demx gen --update`):\n  {}",
             all.join("\n  ")
         )));
     }
@@ -717,10 +746,16 @@ fn gen(
         eprintln!("wrote {} files to {}", s.files.len(), out.display());
         return Ok(());
     }
+    if let (Some(GenEngine::Lammps), Some(case), Some(out)) = (engine, &case, &out) {
+        let case = Case::load(case)?;
+        let deck = lammps::generate(&case, out)?;
+        eprintln!("wrote {} files to {}", deck.files.len(), out.display());
+        return Ok(());
+    }
     let (Some(GenEngine::Liggghts), Some(case), Some(out)) = (engine, case, out) else {
         return Err(Error::usage(
             "demx gen",
-            "usage: demx gen liggghts|yade CASE.toml --out DIR, or demx gen --check",
+            "usage: demx gen liggghts|yade|lammps CASE.toml --out DIR, or demx gen --check",
         ));
     };
     let case = Case::load(&case)?;
@@ -736,6 +771,19 @@ pub fn run_liggghts(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: b
         let (traj, stats) = liggghts::run(case, &folder, runner)?;
         let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
         write_metrics(case, &folder, &traj, "liggghts", stats, None)
+    })
+}
+
+/// The committed LAMMPS decks, one folder per verification case.
+pub const LAMMPS_INPUTS: &str = <lammps::Lammps as Translator>::COMMITTED;
+
+/// Runs a case in LAMMPS into `dir` and writes `metrics.json` as [`run_native`] does.
+pub fn run_lammps(case: &Case, dir: &Path, runner: &liggghts::Runner, quiet: bool) -> Result<()> {
+    let folder = RunFolder::create(dir, quiet)?;
+    conclude(case, &folder, false, || {
+        let (traj, stats) = lammps::run(case, &folder, runner)?;
+        let stats = serde_json::to_value(stats).map_err(|e| Error::Run(e.to_string()))?;
+        write_metrics(case, &folder, &traj, "lammps", stats, None)
     })
 }
 

@@ -97,6 +97,7 @@ const OUTPUTS: &[&str] = &[
     "checkpoints",
     "liggghts",
     "yade",
+    "lammps",
     "discharge.csv",
     "discharge.png",
     "occupancy.csv",

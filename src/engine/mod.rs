@@ -3,6 +3,7 @@
 //! into the common trajectory.
 
 pub mod external;
+pub mod lammps;
 pub mod liggghts;
 pub mod native;
 pub mod outputs;

@@ -1,10 +1,11 @@
-//! The three engines as the harness sees them: whether each is installed, and one call that runs
+//! The four engines as the harness sees them: whether each is installed, and one call that runs
 //! a case in it and gives back the common trajectory.
 
 use serde::{Deserialize, Serialize};
 
 use crate::case::Case;
 use crate::engine::external::{self, Outcome, Translator};
+use crate::engine::lammps::{self, Lammps};
 use crate::engine::liggghts::{self, Liggghts};
 use crate::engine::native;
 use crate::engine::yade::{self, Yade};
@@ -21,6 +22,8 @@ pub enum Engine {
     Liggghts,
     /// YADE 2023.02 (Debian's `yade`).
     Yade,
+    /// LAMMPS 29 Sep 2021 with GRANULAR (Debian's `lammps`, binary `lmp`).
+    Lammps,
 }
 
 /// What a finished run gives the harness.
@@ -43,7 +46,12 @@ pub enum Refusal {
 
 impl Engine {
     /// All engines, in report order.
-    pub const ALL: [Engine; 3] = [Engine::Native, Engine::Liggghts, Engine::Yade];
+    pub const ALL: [Engine; 4] = [
+        Engine::Native,
+        Engine::Liggghts,
+        Engine::Yade,
+        Engine::Lammps,
+    ];
 
     /// The name used in suites, on the command line and in reports.
     pub fn name(self) -> &'static str {
@@ -51,6 +59,7 @@ impl Engine {
             Engine::Native => "native",
             Engine::Liggghts => "liggghts",
             Engine::Yade => "yade",
+            Engine::Lammps => "lammps",
         }
     }
 
@@ -71,11 +80,16 @@ impl Engine {
             Engine::Yade => {
                 Err("`yade` is not on PATH: install it with `apt-get install yade`".into())
             }
+            Engine::Lammps if Lammps.available() => Ok(()),
+            Engine::Lammps => {
+                Err("`lmp` is not on PATH: install it with `apt-get install lammps`".into())
+            }
         }
     }
 
     /// Runs a case (already settled: every engine starts from the same particles) in `folder`.
-    /// `threads` is for the native engine; LIGGGHTS runs on one rank and YADE on one thread.
+    /// `threads` is for the native engine; LIGGGHTS and LAMMPS run on one rank and YADE on one
+    /// thread.
     pub fn run(
         self,
         case: &Case,
@@ -100,6 +114,17 @@ impl Engine {
                     ..liggghts::Runner::default()
                 };
                 external_run(&Liggghts, case, folder, &runner, |traj, stats| EngineRun {
+                    traj,
+                    stats: to_json(serde_json::to_value(stats)),
+                    not_comparable: Vec::new(),
+                })
+            }
+            Engine::Lammps => {
+                let runner = liggghts::Runner {
+                    timeout: time_limit,
+                    ..lammps::runner()
+                };
+                external_run(&Lammps, case, folder, &runner, |traj, stats| EngineRun {
                     traj,
                     stats: to_json(serde_json::to_value(stats)),
                     not_comparable: Vec::new(),

@@ -11,7 +11,7 @@
 # YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),
 # per-material values solved so that every pair gets the case's value; the friction angle
 # is given per pair (Ip2 frictAngle = MatchMaker of material ids):
-#   pair glass–steel (wall) (materials 0 and 1): mu = 5e-1, friction angle atan(mu) = 4.636476090008061e-1 rad
+#   pair glass–steel (wall) (materials 0 and 1): mu = 0e0, friction angle atan(mu) = 0e0 rad
 #       k_t = 0.2857142857 k_n = 2.8571428571e3 N/m
 #       η_n = 2ζ√(m* k_n) = 1.5590261246e0 N·s/m, ζ = −ln e/√(π²+ln²e) = 0.2154537620 from e = 0.5, m* = 1.3089969390e-3 kg
 #       η_t = η_n √(k_t/k_n) = 8.3333451646e-1 N·s/m (same damping ratio as normal)
@@ -20,13 +20,13 @@
 #       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
 #       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
 #       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
-#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#       frictionAngle = 0e0 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #   material 1: case material steel (walls)
 #       kn = 2e4 N/m = 2 × 1e4 N/m (pair glass–steel (wall) split equally between its two materials)
 #       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (pair glass–steel (wall) split equally between its two materials)
 #       cn = 3.118052249161491e0 N·s/m = 2 × 1.5590261245807455e0 N·s/m (pair glass–steel (wall) split equally between its two materials)
 #       cs = 1.6666690329174565e0 N·s/m = 2 × 8.333345164587282e-1 N·s/m (pair glass–steel (wall) split equally between its two materials)
-#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#       frictionAngle = 0e0 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #
 # Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's
 # lever_arm = "overlap_midpoint").

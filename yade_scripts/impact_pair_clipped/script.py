@@ -11,7 +11,7 @@
 # YADE combines the two materials of a contact in series, x = x1 x2/(x1 + x2) (kn, ks, cn, cs),
 # per-material values solved so that every pair gets the case's value; the friction angle
 # is given per pair (Ip2 frictAngle = MatchMaker of material ids):
-#   pair glass–glass (materials 0 and 0): mu = 5e-1, friction angle atan(mu) = 4.636476090008061e-1 rad
+#   pair glass–glass (materials 0 and 0): mu = 0e0, friction angle atan(mu) = 0e0 rad
 #       k_t = 0.2857142857 k_n = 2.8571428571e3 N/m
 #       η_n = 2ζ√(m* k_n) = 1.1023979447e0 N·s/m, ζ = −ln e/√(π²+ln²e) = 0.2154537620 from e = 0.5, m* = 6.5449846950e-4 kg
 #       η_t = η_n √(k_t/k_n) = 5.8925648758e-1 N·s/m (same damping ratio as normal)
@@ -20,7 +20,7 @@
 #       ks = 5.714285714285714e3 N/m = 2 × 2.857142857142857e3 N/m (series of two equal values gives the pair glass–glass)
 #       cn = 2.204795889476057e0 N·s/m = 2 × 1.1023979447380285e0 N·s/m (series of two equal values gives the pair glass–glass)
 #       cs = 1.1785129751695589e0 N·s/m = 2 × 5.892564875847794e-1 N·s/m (series of two equal values gives the pair glass–glass)
-#       frictionAngle = 4.636476090008061e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#       frictionAngle = 0e0 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #
 # Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's
 # lever_arm = "overlap_midpoint").

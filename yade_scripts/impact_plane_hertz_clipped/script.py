@@ -14,17 +14,17 @@
 # sticking, cs = 2 βs √(m̄ ks). Native (LIGGGHTS' model hertz): γ_n = −2√(5/6) β √(S_n m*),
 # S_n = 2E*√(R*δ), β = ln e/√(ln²e + π²): βn = βs = −√(5/6) β per pair (Ip2 betan, betas =
 # MatchMakers of material ids; friction angles likewise through frictAngle):
-#   pair glass–plate (wall) (materials 0 and 1): mu = 3e-1, friction angle atan(mu) = 2.914567944778671e-1 rad
+#   pair glass–plate (wall) (materials 0 and 1): mu = 0e0, friction angle atan(mu) = 0e0 rad
 #       E* = 1/((1−ν₁²)/E₁ + (1−ν₂²)/E₂) = 7.2529465095e7 Pa; G* = 1.5134317064e7 Pa; β = ln e/√(ln²e+π²) = -0.2154537620 from e = 0.5
 #       betan = betas = −√(5/6) β = 1.9668147588043666e-1 (conversions::yade_mindlin_damping, β = -2.154537619662468e-1)
 #       kno/√R* = 9.670595346025988e7 Pa = native's 4/3 E*; kso/√R* = 1.210745365115399e8 Pa, native's 8G* = 1.2107453651153992e8 Pa
 #   material 0: case material glass (particles)
 #       young = 1e8 Pa, poisson = 3e-1 (the case material's: YADE's E* is the standard one)
-#       frictionAngle = 2.914567944778671e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#       frictionAngle = 0e0 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #   material 1: case material plate (walls)
 #       young = (1 − poisson²)/c_w = 2.4701573727282903e8 Pa (1.2350786863641452e0 × the case material's E = 2e8 Pa), c_w = √(2/3)/E* − (1 − ν_p²)/E_p = 2.157446609541023e-9 1/Pa (conversions::yade_wall_compliance) from native's E* = 7.252946509519492e7 Pa of pair glass–plate (wall) and the particle's E_p = 1e8 Pa, ν_p = 3e-1: YADE's facet contact radius 2r/3 then gives native's kno = 4/3 E*√r (R* = r)
 #       poisson = 6.834301245317321e-1 (the case's 2.5e-1) solved so that YADE's kso = 4√(2r/3) Ḡ/(2 − ν̄) equals native's 8G*√r, G* = 1.513431706394249e7 Pa (conversions::yade_wall_poisson)
-#       frictionAngle = 2.914567944778671e-1 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
+#       frictionAngle = 0e0 rad = the largest atan(mu) of this material's pairs (only the MatchMaker's fallback)
 #
 # Walls are facets: contact point in the middle of the overlap, lever arm r − δ/2 (the case's
 # lever_arm = "overlap_midpoint").

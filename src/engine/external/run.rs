@@ -42,12 +42,17 @@ pub fn run<T: Translator>(
     runner: &T::Runner,
 ) -> Result<Outcome<T::Report>> {
     folder.write("case.toml", case.source.as_bytes())?;
-    let mut case = crate::engine::native::settle(case, folder)?;
-    case.settle = None;
-    let unsupported = t.unsupported(&case);
+    // What the engine cannot express does not depend on where settling leaves the particles:
+    // refuse before spending a native settle on a run that will not happen.
+    let mut unsettled = case.clone();
+    unsettled.settle = None;
+    let unsupported = t.unsupported(&unsettled);
     if !unsupported.is_empty() {
         return Ok(Outcome::Unsupported(unsupported));
     }
+    drop(unsettled);
+    let mut case = crate::engine::native::settle(case, folder)?;
+    case.settle = None;
     let dir = folder.dir.join(T::SUBDIR);
     let inputs = t.generate(&case, Some(runner))?;
     inputs.write_to(&dir)?;

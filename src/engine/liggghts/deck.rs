@@ -363,7 +363,10 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     d.push_str(&run_section(case, &walls, &contact));
     let mut files = vec![
         (DECK.to_string(), d.into_bytes()),
-        (DATA.to_string(), data_file(case, &layout).into_bytes()),
+        (
+            DATA.to_string(),
+            data_file(case, &layout, "LIGGGHTS data file written by demx").into_bytes(),
+        ),
     ];
     files.extend(walls.stl);
     Ok(Deck { files, layout })
@@ -1006,10 +1009,12 @@ fn hertz_law(table: &TypeTable, d: &mut String, limit: &str) -> Result<(String, 
 }
 
 /// The `read_data` file: `atom-ID atom-type diameter density x y z` and
-/// `atom-ID vx vy vz wx wy wz` (atom_vec_sphere.cpp), every number at full precision.
-fn data_file(case: &Case, layout: &Layout) -> String {
+/// `atom-ID vx vy vz wx wy wz` (atom_vec_sphere.cpp), every number at full precision, with
+/// `title` as its first line. LAMMPS' `atom_style sphere` reads the same file
+/// (src/engine/lammps/deck.rs).
+pub fn data_file(case: &Case, layout: &Layout, title: &str) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "LIGGGHTS data file written by demx\n");
+    let _ = writeln!(s, "{title}\n");
     let _ = writeln!(s, "{} atoms", case.spheres.len());
     let _ = writeln!(s, "{} atom types\n", layout.type_material.len());
     // The box: the particles and every mesh (LIGGGHTS loses mesh elements outside it), plus a margin.

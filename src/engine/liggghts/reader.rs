@@ -1,4 +1,5 @@
-//! Reading LIGGGHTS' dumps back into the common [`Trajectory`].
+//! Reading LIGGGHTS' dumps back into the common [`Trajectory`]; LAMMPS writes the same files
+//! (src/engine/lammps/deck.rs), and [`read_as`] reads them under its name.
 //!
 //! `dump custom` text: blocks of `ITEM: TIMESTEP` (the step), `ITEM: NUMBER OF ATOMS`,
 //! `ITEM: BOX BOUNDS` (three lines) and `ITEM: ATOMS col…` followed by one row per atom. A row's
@@ -66,7 +67,7 @@ fn check_reaches(path: &Path, last: Option<u64>, expected: u64) -> Result<()> {
         Some(s) if s >= expected => Ok(()),
         Some(s) => Err(Error::Run(format!(
             "{}: ends at step {s}, before the run's last dump at step {expected}: the file is \
-             truncated or LIGGGHTS stopped early",
+             truncated or the engine stopped early",
             path.display()
         ))),
         None => Err(Error::Run(format!(
@@ -185,6 +186,11 @@ pub fn read_loads(layout: &Layout, dt: f64, path: &Path) -> Result<WallLoadsAndS
             )));
         }
         let step = vals[0] as u64;
+        if step == 0 {
+            // LAMMPS' `fix print` writes a row at the run's setup, LIGGGHTS' does not: step 0's
+            // series row comes from the first particle frame, and walls have no sample there.
+            continue;
+        }
         for (w, samples) in walls.iter_mut().enumerate() {
             let v = &vals[1 + 9 * w..10 + 9 * w];
             let f = crate::geometry::Vec3::new(v[0], v[1], v[2]);
@@ -264,8 +270,13 @@ fn read_frames(case: &Case, layout: &Layout, path: &Path) -> Result<Vec<Frame>> 
     Ok(frames)
 }
 
-/// Reads the dumps in `dir` of a run of `case`.
+/// Reads the dumps in `dir` of a LIGGGHTS run of `case`.
 pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
+    read_as(case, layout, dir, "liggghts")
+}
+
+/// Reads the dumps in `dir` of a run of `case` in `engine` (`liggghts`, `lammps`).
+pub fn read_as(case: &Case, layout: &Layout, dir: &Path, engine: &str) -> Result<Trajectory> {
     let dt = case.dt;
     let spheres: HashMap<u64, &crate::case::InitialSphere> =
         case.spheres.iter().map(|s| (s.id, s)).collect();
@@ -341,7 +352,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
             .find(|f| f.step == case.steps);
         frames.push(last.ok_or_else(|| {
             Error::Run(format!(
-                "{}: no frame of the last step {}: the file is truncated or LIGGGHTS stopped early",
+                "{}: no frame of the last step {}: the file is truncated or the engine stopped early",
                 path.display(),
                 case.steps
             ))
@@ -352,7 +363,7 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
         .ok_or_else(|| Error::Run(format!("{}: no frame", dir.join(PARTICLE_DUMP).display())))?;
     series.insert(0, frame_row(case, first));
     Ok(Trajectory {
-        engine: "liggghts".into(),
+        engine: engine.into(),
         dt,
         probes,
         series,

@@ -56,16 +56,51 @@ pub struct Finished {
     pub dangerous_builds: Option<u64>,
 }
 
+/// What differs between the codes of the LAMMPS family this runner starts: LIGGGHTS 3.8 and
+/// LAMMPS (src/engine/lammps/) take the same command line, write the same log lines
+/// (`ERROR`, `Loop time of`, `Dangerous builds`) and the same thermo lines.
+#[derive(Clone, Copy, Debug)]
+pub struct Code {
+    /// The code's name in messages.
+    pub name: &'static str,
+    /// How to install it, for the message of a missing binary.
+    pub install: &'static str,
+    /// The log its screen output goes to, in the run folder.
+    pub log: &'static str,
+    /// Arguments before `-in DECK`.
+    pub args: &'static [&'static str],
+}
+
+/// LIGGGHTS 3.8: its screen output is the log.
+pub const LIGGGHTS: Code = Code {
+    name: "LIGGGHTS",
+    install: "Install LIGGGHTS 3.8 (Debian/Ubuntu package `liggghts`: apt-get install liggghts)",
+    log: LOG,
+    args: &[],
+};
+
 impl Runner {
-    /// Runs `deck` (a file name in `dir`) in `dir`; `heartbeat`, if any, reports its progress
-    /// (its log being [`LOG`] and its steps read by [`step_of`]).
+    /// Runs `deck` (a file name in `dir`) in LIGGGHTS in `dir`; `heartbeat`, if any, reports its
+    /// progress (its log being [`LOG`] and its steps read by [`step_of`]).
     pub fn run(
         &self,
         dir: &Path,
         deck: &str,
         heartbeat: Option<&process::Heartbeat>,
     ) -> Result<Finished> {
-        let log_path = dir.join(LOG);
+        self.run_code(&LIGGGHTS, dir, deck, heartbeat)
+    }
+
+    /// Runs `deck` in `dir` in `code`, its screen output into `code.log`.
+    pub fn run_code(
+        &self,
+        code: &Code,
+        dir: &Path,
+        deck: &str,
+        heartbeat: Option<&process::Heartbeat>,
+    ) -> Result<Finished> {
+        let name = code.name;
+        let log_path = dir.join(code.log);
         let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
         let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
         let start = Instant::now();
@@ -81,7 +116,8 @@ impl Runner {
         } else {
             (&self.binary, Command::new(&self.binary))
         };
-        cmd.arg("-in")
+        cmd.args(code.args)
+            .arg("-in")
             .arg(deck)
             .current_dir(dir)
             .stdin(Stdio::null())
@@ -96,9 +132,9 @@ impl Runner {
                 ))
             } else if e.kind() == std::io::ErrorKind::NotFound {
                 Error::Run(format!(
-                    "cannot start {}: not found. Install LIGGGHTS 3.8 (Debian/Ubuntu package \
-                     `liggghts`: apt-get install liggghts)",
-                    self.binary.display()
+                    "cannot start {}: not found. {}",
+                    self.binary.display(),
+                    code.install
                 ))
             } else {
                 Error::Run(format!("cannot start {}: {e}", program.display()))
@@ -110,7 +146,7 @@ impl Runner {
             Ended::Exited(s) => s,
             Ended::TimedOut => {
                 return Err(Error::Run(format!(
-                    "LIGGGHTS ({}) ran past its time limit of {:.0} s (--time-limit) and was \
+                    "{name} ({}) ran past its time limit of {:.0} s (--time-limit) and was \
                      stopped with its process group; files kept in {}; last lines of {}:\n{}",
                     program.display(),
                     self.timeout.as_secs_f64(),
@@ -126,7 +162,8 @@ impl Runner {
             loop_time_s,
             dangerous_builds,
         } = scan_log(&log_path);
-        // LIGGGHTS can exit 0 after `ERROR:` on some paths; treat either as a failure.
+        // LIGGGHTS (and LAMMPS) can exit 0 after `ERROR:` on some paths; treat either as a
+        // failure.
         if !status.success() || error_line.is_some() {
             let what = if status.success() {
                 format!(
@@ -137,7 +174,7 @@ impl Runner {
                 process::describe(status)
             };
             return Err(Error::Run(format!(
-                "LIGGGHTS ({}) {what}; files kept in {}; last lines of {}:\n{}",
+                "{name} ({}) {what}; files kept in {}; last lines of {}:\n{}",
                 program.display(),
                 dir.display(),
                 log_path.display(),

@@ -54,7 +54,12 @@ impl Translator for Liggghts {
     const SUBDIR: &'static str = super::SUBDIR;
     const COMMITTED: &'static str = "liggghts_inputs";
     const LOG: &'static str = runner::LOG;
-    const OUTPUTS: &'static [&'static str] = &[deck::PARTICLE_DUMP, deck::PROBE_DUMP, deck::LOADS];
+    const OUTPUTS: &'static [&'static str] = &[
+        deck::PARTICLE_DUMP,
+        deck::LAST_DUMP,
+        deck::PROBE_DUMP,
+        deck::LOADS,
+    ];
     const REFUSAL_FILE: &'static str = super::UNSUPPORTED;
     const REFUSAL_PREFIX: &'static str = "";
 

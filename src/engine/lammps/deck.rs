@@ -1,0 +1,632 @@
+//! The deck writer: a case → a LAMMPS input deck (`in.lammps`) and its particle data
+//! (`data.lammps`), for Debian's `lammps` (29 Sep 2021, update 2; GRANULAR package).
+//!
+//! LAMMPS and LIGGGHTS share their input language, data file and `dump custom` format (LIGGGHTS
+//! is a fork of LAMMPS), so the deck writes the same outputs under the same names as the
+//! LIGGGHTS deck ([`crate::engine::liggghts::deck`]), and the LIGGGHTS reader reads them back.
+//! What differs is the contact law and the walls:
+//!
+//! - `pair_style granular` with one `pair_coeff I J` per pair of particle types: the linear law
+//!   as `hooke k_n η_n tangential linear_history k_t x_γt μ damping velocity` (absolute
+//!   dashpots, η_t = x_γt η_n), the Hertz law as `hertz/material E e′ ν tangential mindlin
+//!   k_t x_γt μ damping tsuji` with the numbers chosen so that LAMMPS' definitions give native's
+//!   E*, k_t = 8G*a and dashpots ([`hertz_coefficients`]); `limit_damping` where the case
+//!   forbids attraction;
+//! - walls are `fix wall/gran granular …` fixes with the same coefficients, one per wall and
+//!   particle type (a fix takes one coefficient set): `xplane|yplane|zplane` for fixed
+//!   axis-aligned planes, `zcylinder` for a fixed drum about the z axis. Their `contacts`
+//!   output (the force on each particle and its nearest point on the wall) gives the wall loads.
+//!
+//! docs/engines.md ("LAMMPS") has the measurements behind each definition. Atom types are the
+//! particle materials only (walls are not atoms in LAMMPS); every number derived from the case
+//! comes from the resolved [`crate::case::PairTable`], with its derivation in a comment.
+//!
+//! Safety: nothing the user wrote is pasted into a command: fixes and groups get generated
+//! names (`w0_1`, `t1`), user strings appear only in comments through
+//! [`crate::engine::liggghts::deck::comment`] (LAMMPS' parser treats `#` and `&` as LIGGGHTS'
+//! does).
+
+use std::fmt::Write as _;
+
+use crate::case::{Case, LawKind, PairParams};
+use crate::engine::external::Unsupported;
+use crate::engine::liggghts::deck::{
+    self as lig, comment, Layout, LAST_DUMP, LOADS, PARTICLE_DUMP, PROBE_DUMP,
+};
+use crate::error::Result;
+use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
+use crate::geometry::Vec3;
+use crate::physics::conversions::hertz_beta;
+
+use super::CAPABILITIES;
+
+/// The deck's file name.
+pub const DECK: &str = "in.lammps";
+/// The particle data file.
+pub const DATA: &str = "data.lammps";
+
+/// A generated deck: file names (all plain, in one folder) and contents.
+#[derive(Clone, Debug)]
+pub struct Deck {
+    /// The files, deck first.
+    pub files: Vec<(String, Vec<u8>)>,
+    /// The type and output layout (the LIGGGHTS reader's).
+    pub layout: Layout,
+}
+
+/// Writes one line into a deck section (`writeln!` into a String cannot fail).
+macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
+
+/// Full precision: the shortest text that reads back as the same `f64`, which LAMMPS' numeric
+/// parser (`strtod`) reads exactly.
+fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+/// The layout of a case in LAMMPS: LIGGGHTS' layout without the wall types (a LAMMPS wall is
+/// a fix, not atoms; particle types come first in LIGGGHTS' layout, so their numbers agree).
+pub fn layout_of(case: &Case, ranks: usize) -> Layout {
+    let mut layout = Layout::of(case);
+    let particle_types = layout.type_is_wall.iter().filter(|&&w| !w).count();
+    layout.type_material.truncate(particle_types);
+    layout.type_is_wall.truncate(particle_types);
+    layout.ranks = ranks.max(1);
+    layout
+}
+
+/// The coordinate axis a unit vector lies along, if any.
+pub fn axis_index(v: &Vec3) -> Option<usize> {
+    let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
+    (nz.len() == 1).then(|| nz[0])
+}
+
+/// The `fix wall/gran` wall style of a fixed wall LAMMPS has a primitive for: `zplane lo NULL`
+/// for a plane facing +z at z = lo (particles above it), `zplane NULL hi` for one facing −z,
+/// `zcylinder R` for a drum of radius R about the z axis (particles inside). `None` for every
+/// other wall.
+pub fn wall_style(w: &WallBody) -> Option<String> {
+    if w.motion != WallMotion::Fixed {
+        return None;
+    }
+    match &w.geometry {
+        WallGeometry::Plane { point, normal } => {
+            let a = axis_index(normal)?;
+            let axis = ["x", "y", "z"][a];
+            Some(if normal[a] > 0.0 {
+                format!("{axis}plane {} NULL", num(point[a]))
+            } else {
+                format!("{axis}plane NULL {}", num(point[a]))
+            })
+        }
+        WallGeometry::Cylinder {
+            point,
+            axis,
+            radius,
+            inner: true,
+        } if axis_index(axis) == Some(2) && point.x == 0.0 && point.y == 0.0 => {
+            Some(format!("zcylinder {}", num(*radius)))
+        }
+        _ => None,
+    }
+}
+
+/// LAMMPS' Tsuji damping coefficient α(e′) (`pair_granular.cpp`, `fix_wall_gran.cpp`: the
+/// sixth-order fit it applies to the coefficient given after the modulus).
+pub fn tsuji_alpha(e: f64) -> f64 {
+    1.2728 - 4.2783 * e + 11.087 * e.powi(2) - 22.348 * e.powi(3) + 27.467 * e.powi(4)
+        - 18.022 * e.powi(5)
+        + 4.8218 * e.powi(6)
+}
+
+/// The coefficient e′ LAMMPS must be given for its Tsuji dashpot to be native's: α(e′) =
+/// √5 |β(e)|, solved by bisection on [0, 1] where α falls from 1.2728 to 3e-4 (`None` where no
+/// e′ reaches it: e ≲ 0.114 or e ≳ 0.9996).
+///
+/// Native (src/physics/contact/damping_hertz.rs): γ_n = 2√(5/6)|β|√(S_n m*), S_n = 2E*a.
+/// LAMMPS: γ_n = α(e′)√(m* · 4/3 E* a). Equal when α(e′)√(4/3) = 2√(5/6)√2 |β|, i.e.
+/// α(e′) = √5 |β|.
+pub fn tsuji_coefficient(e: f64) -> Option<f64> {
+    let target = 5f64.sqrt() * hertz_beta(e).abs();
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    if !(tsuji_alpha(hi)..=tsuji_alpha(lo)).contains(&target) {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if tsuji_alpha(mid) > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(
+        if (tsuji_alpha(lo) - target).abs() <= (tsuji_alpha(hi) - target).abs() {
+            lo
+        } else {
+            hi
+        },
+    )
+}
+
+/// The arguments after `pair_coeff I J` (and after `wall/gran granular`) for one pair.
+pub fn coefficients(case: &Case, p: &PairParams) -> std::result::Result<String, Unsupported> {
+    let limit = if case.attraction {
+        ""
+    } else {
+        " limit_damping"
+    };
+    match case.law {
+        LawKind::Linear => {
+            let l = p.linear.expect("linear law");
+            let x = if l.eta_n > 0.0 {
+                l.eta_t / l.eta_n
+            } else if l.eta_t == 0.0 {
+                0.0
+            } else {
+                return Err(Unsupported::new(
+                    CAPABILITIES.engine,
+                    "interaction",
+                    "a tangential dashpot without a normal one (it gives η_t as a multiple of η_n)",
+                ));
+            };
+            Ok(format!(
+                "hooke {} {} tangential linear_history {} {} {} damping velocity{limit}",
+                num(l.k_n),
+                num(l.eta_n),
+                num(l.k_t),
+                num(x),
+                num(p.mu)
+            ))
+        }
+        LawKind::Hertz => {
+            let (e_mod, e_prime, k_t, x) = hertz_coefficients(p)?;
+            Ok(format!(
+                "hertz/material {} {} 0 tangential mindlin {} {} {} damping tsuji{limit}",
+                num(e_mod),
+                num(e_prime),
+                num(k_t),
+                num(x),
+                num(p.mu)
+            ))
+        }
+    }
+}
+
+/// The Hertz law's numbers for LAMMPS: (E, e′, k_t, x_γt) for `hertz/material E e′ 0 tangential
+/// mindlin k_t x_γt μ`. With ν = 0 both LAMMPS' pair mixing, E* = 1/((1−ν²)/E + (1−ν²)/E), and
+/// its wall rule, E* = E/(2(1−ν)), give E* = E/2: E = 2E*. k_t = 8G* (LAMMPS multiplies it by
+/// the contact radius a). Native's dashpots are γ_t/γ_n = √(S_t/S_n) = √(8G*a/(2E*a)) =
+/// 2√(G*/E*) apart, LAMMPS' x_γt apart: x_γt = 2√(G*/E*).
+pub fn hertz_coefficients(
+    p: &PairParams,
+) -> std::result::Result<(f64, f64, f64, f64), Unsupported> {
+    let h = p.hertz.expect("Hertz law");
+    let e = p.restitution.expect("a Hertz pair has a restitution");
+    let e_prime = tsuji_coefficient(e).ok_or_else(|| {
+        Unsupported::new(
+            CAPABILITIES.engine,
+            "interaction.restitution",
+            &format!(
+                "a Hertz restitution of {e} (its Tsuji damping α(e′) spans {:.4} to {:.4}, \
+                 native's needs √5|β(e)| = {:.4})",
+                tsuji_alpha(1.0),
+                tsuji_alpha(0.0),
+                5f64.sqrt() * hertz_beta(e).abs()
+            ),
+        )
+    })?;
+    Ok((
+        2.0 * h.e_star,
+        e_prime,
+        8.0 * h.g_star,
+        2.0 * (h.g_star / h.e_star).sqrt(),
+    ))
+}
+
+/// The resolved parameters of particle types i and j (0-based), if they can touch.
+fn type_pair<'a>(case: &'a Case, layout: &Layout, i: usize, j: usize) -> Option<&'a PairParams> {
+    case.pairs
+        .particle(layout.type_material[i], layout.type_material[j])
+}
+
+/// The values written for particle type pairs that never touch (LAMMPS wants every pair set):
+/// the first real particle pair's, else the first wall pair's.
+fn placeholder<'a>(case: &'a Case, layout: &Layout) -> Option<&'a PairParams> {
+    let nt = layout.type_material.len();
+    (0..nt)
+        .flat_map(|i| (0..nt).map(move |j| (i, j)))
+        .find_map(|(i, j)| type_pair(case, layout, i, j))
+        .or_else(|| {
+            case.walls.iter().find_map(|w| {
+                layout
+                    .type_material
+                    .iter()
+                    .find_map(|&m| case.pairs.wall(m, w.material))
+            })
+        })
+}
+
+/// Writes the deck of a case for `ranks` MPI ranks. The deck is its sections in order: header,
+/// contact law, walls and their loads, gravity, integration and dumps, the run.
+pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
+    if let Some(u) = super::translator::refusals(case).into_iter().next() {
+        return Err(u.into_error(case));
+    }
+    let layout = layout_of(case, ranks);
+    let mut d = header_section(case, &layout);
+    d.push_str(&contact_section(case, &layout).map_err(|u| u.into_error(case))?);
+    d.push_str(&wall_section(case, &layout).map_err(|u| u.into_error(case))?);
+    d.push_str(&dump_section(case, &layout));
+    out!(d, "run {}", case.steps);
+    let data = lig::data_file(case, &layout, "LAMMPS data file written by demx");
+    Ok(Deck {
+        files: vec![
+            (DECK.to_string(), d.into_bytes()),
+            (DATA.to_string(), data.into_bytes()),
+        ],
+        layout,
+    })
+}
+
+/// Writes the deck of a case for one MPI rank.
+pub fn generate(case: &Case) -> Result<Deck> {
+    generate_for(case, 1)
+}
+
+/// The deck's header: where it comes from, the contact rules, the case's notes, the box, the
+/// data file, the atom types and the neighbour list.
+fn header_section(case: &Case, layout: &Layout) -> String {
+    let mut d = String::new();
+    out!(
+        d,
+        "# LAMMPS (29 Sep 2021, GRANULAR) deck written by demx {} for case {}",
+        env!("CARGO_PKG_VERSION"),
+        comment(case.name())
+    );
+    out!(d, "# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
+    for note in &case.notes {
+        out!(d, "# {}", comment(note));
+    }
+    out!(d, "");
+    out!(d, "units si");
+    out!(d, "atom_style sphere");
+    out!(d, "atom_modify map array");
+    out!(
+        d,
+        "# m: the box grows with the particles but never shrinks below the data file's box"
+    );
+    out!(d, "boundary m m m");
+    out!(d, "newton off");
+    out!(d, "comm_modify vel yes");
+    if layout.ranks > 1 {
+        out!(d, "# {} MPI ranks: let LAMMPS split the box", layout.ranks);
+        out!(d, "processors * * *");
+    }
+    out!(d, "read_data {DATA}");
+    out!(d, "");
+    out!(d, "# types (particles only: a LAMMPS wall is a fix):");
+    for (t, &m) in layout.type_material.iter().enumerate() {
+        out!(
+            d,
+            "#   {} = material {}",
+            t + 1,
+            comment(&case.materials[m as usize].name)
+        );
+        out!(d, "group t{} type {}", t + 1, t + 1);
+    }
+    out!(d, "neighbor {} bin", num(case.skin));
+    out!(d, "neigh_modify delay 0");
+    out!(d, "");
+    d
+}
+
+/// The comment lines of one pair's derivation.
+fn derivation(d: &mut String, what: &str, p: &PairParams) {
+    out!(
+        d,
+        "# {what}: mu = {}{}",
+        num(p.mu),
+        p.reference_mass
+            .map_or(String::new(), |m| format!(", m* = {} kg", num(m)))
+    );
+    for line in &p.derivation {
+        out!(d, "#     {}", comment(line));
+    }
+}
+
+/// `pair_style granular` and one `pair_coeff` per pair of particle types.
+fn contact_section(case: &Case, layout: &Layout) -> std::result::Result<String, Unsupported> {
+    let mut d = String::new();
+    let placeholder = placeholder(case, layout).ok_or_else(|| {
+        Unsupported::new(
+            CAPABILITIES.engine,
+            "interaction",
+            "a case in which nothing can touch",
+        )
+    })?;
+    match case.law {
+        LawKind::Linear => {
+            out!(d, "# linear law: F_n = k_n δ − η_n v_n (damping velocity: η absolute, N·s/m), F_t = −k_t ξ − x_γt η_n v_t");
+        }
+        LawKind::Hertz => {
+            out!(d, "# Hertz law: hertz/material E e' nu with nu = 0 (E* = E/2), mindlin k_t = 8 G* (times a), Tsuji damping with alpha(e') = sqrt(5)|beta(e)|, x_gt = 2 sqrt(G*/E*)");
+        }
+    }
+    out!(
+        d,
+        "# normal force clipped at zero (limit_damping): {} (case attraction = {})",
+        !case.attraction,
+        case.attraction
+    );
+    out!(d, "pair_style granular");
+    let nt = layout.type_material.len();
+    for i in 0..nt {
+        for j in i..nt {
+            match type_pair(case, layout, i, j) {
+                Some(p) => {
+                    derivation(&mut d, &format!("types {}-{}", i + 1, j + 1), p);
+                    out!(
+                        d,
+                        "pair_coeff {} {} {}",
+                        i + 1,
+                        j + 1,
+                        coefficients(case, p)?
+                    );
+                }
+                None => {
+                    out!(d, "# types {}-{}: never in contact; values copied from a real pair (LAMMPS wants every pair set)", i + 1, j + 1);
+                    out!(
+                        d,
+                        "pair_coeff {} {} {}",
+                        i + 1,
+                        j + 1,
+                        coefficients(case, placeholder)?
+                    );
+                }
+            }
+        }
+    }
+    out!(d, "");
+    Ok(d)
+}
+
+/// A number in parentheses, so that a negative one reads right inside an expression.
+fn par(x: f64) -> String {
+    format!("({})", num(x))
+}
+
+/// The walls: per wall and particle type a `fix wall/gran` with the pair's coefficients and
+/// `contacts`, then per wall the variables of its load, and the `fix print` of [`LOADS`] with
+/// the particle–particle contact count and the energies.
+fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Unsupported> {
+    let mut d = String::new();
+    let mut fields: Vec<String> = Vec::new();
+    for (k, w) in case.walls.iter().enumerate() {
+        out!(
+            d,
+            "# wall {k}: {} (material {})",
+            comment(&w.name),
+            comment(&case.materials[w.material as usize].name)
+        );
+        let style = wall_style(w).expect("refusals leave only walls LAMMPS writes");
+        let mut sums = Vec::new();
+        for (t, &m) in layout.type_material.iter().enumerate() {
+            let Some(p) = case.pairs.wall(m, w.material) else {
+                continue;
+            };
+            let id = format!("w{k}_{}", t + 1);
+            derivation(&mut d, &format!("type {} against it", t + 1), p);
+            // contacts: per particle 1 if touching, the force on it (2-4), its nearest point on
+            // the wall (5-7) and its radius (8).
+            out!(
+                d,
+                "fix {id} t{} wall/gran granular {} {style} contacts",
+                t + 1,
+                coefficients(case, p)?
+            );
+            d.push_str(&load_lines(&id));
+            sums.push(id);
+        }
+        // The force on the wall is minus the sum of its forces on the particles; the torques
+        // are already of −f.
+        for i in 1..=6 {
+            let terms: Vec<String> = sums.iter().map(|id| format!("c_{id}_sum[{i}]")).collect();
+            let sum = if terms.is_empty() {
+                "0".to_string()
+            } else {
+                terms.join("+")
+            };
+            let sign = if i <= 3 { "-" } else { "" };
+            out!(d, "variable L{k}_{i} equal {sign}({sum})");
+            fields.push(format!("$(v_L{k}_{i}:%.17g)"));
+        }
+        fields.extend(["0", "0", "0"].map(str::to_string));
+    }
+    let g = Vec3::from(case.gravity);
+    if g.norm() > 0.0 {
+        let u = g / g.norm();
+        out!(
+            d,
+            "fix grav all gravity {} vector {} {} {}",
+            num(g.norm()),
+            num(u.x),
+            num(u.y),
+            num(u.z)
+        );
+    }
+    out!(
+        d,
+        "# wall loads (force on the wall, torque about the origin, the origin), the number of"
+    );
+    out!(
+        d,
+        "# particle-particle contacts and the energies, every {} steps into {LOADS}",
+        layout.series_every
+    );
+    out!(d, "compute n_pa all contact/atom");
+    out!(d, "compute n_ps all reduce sum c_n_pa");
+    out!(d, "variable n_pp equal c_n_ps/2");
+    out!(d, "variable l_step equal step");
+    out!(d, "compute e_kin all ke");
+    out!(d, "compute e_rot all erotate/sphere");
+    out!(
+        d,
+        "variable e_pot_atom atom -mass*({}*x+{}*y+{}*z)",
+        par(case.gravity[0]),
+        par(case.gravity[1]),
+        par(case.gravity[2])
+    );
+    out!(d, "compute e_pot all reduce sum v_e_pot_atom");
+    out!(d, "variable e_kin equal c_e_kin");
+    out!(d, "variable e_rot equal c_e_rot");
+    out!(d, "variable e_pot equal c_e_pot");
+    // LAMMPS' fix print also writes at the run's setup (step 0); the reader drops that row, as
+    // LIGGGHTS writes none.
+    out!(
+        d,
+        "fix loads all print {} \"${{l_step}}{}{} ${{n_pp}} $(v_e_kin:%.17g) $(v_e_rot:%.17g) $(v_e_pot:%.17g)\" file {LOADS} screen no title \"# step, per wall fx fy fz tx ty tz rx ry rz, particle contacts, kinetic, rotational, potential energy\"",
+        layout.series_every,
+        if fields.is_empty() { "" } else { " " },
+        fields.join(" ")
+    );
+    out!(d, "");
+    Ok(d)
+}
+
+/// The per-atom variables and the compute that give one wall fix's load: with s the
+/// particle's nearest point on the wall (columns 5–7 of `contacts`, r in column 8) and
+/// d = |s − x| = r − δ,
+/// the contact point in the middle of the overlap is c = x + (r + d)/(2d) (s − x), at r − δ/2
+/// from the centre, where native takes a wall's torque; τ = c × (−f). The compute `ID_sum` holds
+/// Σf (1–3) and Στ (4–6). A particle not touching has f = 0 and s = 0: the 1e-300 keeps its
+/// d from 0.
+fn load_lines(id: &str) -> String {
+    let mut d = String::new();
+    let xyz = ["x", "y", "z"];
+    let s = |j: usize| format!("f_{id}[{}]", j + 5);
+    let f = |j: usize| format!("f_{id}[{}]", j + 2);
+    out!(
+        d,
+        "variable {id}_d atom sqrt(({}-x)^2+({}-y)^2+({}-z)^2)+1e-300",
+        s(0),
+        s(1),
+        s(2)
+    );
+    // The radius from column 8 (LAMMPS' atom-style variables have no `radius`).
+    out!(d, "variable {id}_k atom (f_{id}[8]+v_{id}_d)/(2*v_{id}_d)");
+    for (j, x) in xyz.iter().enumerate() {
+        out!(d, "variable {id}_c{x} atom {x}+v_{id}_k*({}-{x})", s(j));
+    }
+    for (j, (a, b)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        out!(
+            d,
+            "variable {id}_t{} atom -(v_{id}_c{}*{}-v_{id}_c{}*{})",
+            xyz[j],
+            xyz[a],
+            f(b),
+            xyz[b],
+            f(a)
+        );
+    }
+    out!(
+        d,
+        "compute {id}_sum all reduce sum {} {} {} v_{id}_tx v_{id}_ty v_{id}_tz",
+        f(0),
+        f(1),
+        f(2)
+    );
+    d
+}
+
+/// The integrator and time step, the probe and particle dumps, and the thermo output.
+fn dump_section(case: &Case, layout: &Layout) -> String {
+    let mut d = String::new();
+    out!(d, "# velocity Verlet, as demx's velocity_verlet");
+    out!(d, "fix integrate all nve/sphere");
+    out!(d, "timestep {}", num(case.dt));
+    out!(d, "");
+    let fmt = |ints: usize, cols: usize| {
+        format!(
+            "\"{}{}\"",
+            vec!["%d"; ints].join(" "),
+            " %.17g".repeat(cols)
+        )
+    };
+    let every = layout.series_every;
+    if !layout.probe_ids.is_empty() {
+        let ids: Vec<String> = layout.probe_ids.iter().map(u64::to_string).collect();
+        out!(d, "group probes id {}", ids.join(" "));
+        out!(d, "dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
+        out!(d, "dump_modify d_probes sort id format line {}", fmt(1, 12));
+    }
+    out!(
+        d,
+        "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+        layout.particle_every
+    );
+    out!(d, "dump_modify d_all sort id format line {}", fmt(2, 10));
+    if layout.last_dump {
+        out!(
+            d,
+            "# the last step is not a multiple of the snapshot period: its frame (and step 0's)"
+        );
+        out!(
+            d,
+            "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+            case.steps
+        );
+        out!(d, "dump_modify d_last sort id format line {}", fmt(2, 10));
+    }
+    out!(d, "thermo_style custom step atoms ke");
+    out!(d, "thermo {}", (case.steps / 10).max(1));
+    // Flushed, so that demx can report the step reached while the run goes on.
+    out!(d, "thermo_modify flush yes");
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tsuji_coefficient_gives_natives_damping() {
+        for e in [0.2, 0.5, 0.7, 0.9, 0.99] {
+            let ep = tsuji_coefficient(e).unwrap();
+            let want = 5f64.sqrt() * hertz_beta(e).abs();
+            assert!(
+                (tsuji_alpha(ep) - want).abs() <= 4.0 * f64::EPSILON * want,
+                "{e}"
+            );
+        }
+        // α(0) = 1.2728 is the most LAMMPS' fit gives: e = 0.1 needs more.
+        assert!(tsuji_coefficient(0.1).is_none());
+        assert!(tsuji_coefficient(0.9999).is_none());
+    }
+
+    #[test]
+    fn fixed_axis_planes_and_the_z_drum_are_wall_styles() {
+        let plane = |normal: Vec3| {
+            WallBody::new(
+                "p".into(),
+                0,
+                WallGeometry::Plane {
+                    point: Vec3::new(0.0, 0.0, 0.25),
+                    normal,
+                },
+                WallMotion::Fixed,
+            )
+        };
+        assert_eq!(
+            wall_style(&plane(Vec3::z())).as_deref(),
+            Some("zplane 2.5e-1 NULL")
+        );
+        assert_eq!(
+            wall_style(&plane(-Vec3::z())).as_deref(),
+            Some("zplane NULL 2.5e-1")
+        );
+        assert_eq!(wall_style(&plane(Vec3::new(0.6, 0.0, 0.8))), None);
+    }
+}

@@ -1,0 +1,241 @@
+//! LAMMPS as a [`Translator`]: its capability table, the refusals only the case's numbers can
+//! tell ([`refusals`]), and the deck writer, the LAMMPS-family runner and the LIGGGHTS reader
+//! behind the shared run and committed-input plumbing ([`crate::engine::external`]).
+
+use std::path::Path;
+
+use crate::case::{Case, LawKind};
+use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
+use crate::engine::liggghts::runner::{self, Finished, Runner};
+use crate::error::Result;
+use crate::geometry::walls::{WallGeometry, WallMotion};
+use crate::physics::contact::{CoulombLimit, LeverArm};
+use crate::run_folder::RunFolder;
+use crate::trajectory::Trajectory;
+
+use super::deck::{self, Deck};
+
+/// The engine and version, as the reasons name it.
+const ENGINE: &str = "LAMMPS 29Sep2021";
+
+/// What a LAMMPS deck can say (docs/engines.md, "LAMMPS", has the measurements behind each
+/// row). The Coulomb rule and the lever arm depend on the case's numbers: [`refusals`].
+pub const CAPABILITIES: Capabilities = Capabilities {
+    engine: ENGINE,
+    gas: Support::Refused("a gas phase (demx's [gas] runs natively only)"),
+    attraction: Support::Expressed,
+    euler: Support::Refused(
+        "the `euler` integrator (its `fix nve/sphere` is velocity Verlet): use integrator = \"velocity_verlet\"",
+    ),
+    coulomb_total: Support::Expressed,
+    lever_arm_radius: Support::Expressed,
+    settle: Support::Refused(
+        "demx's settling stage in the deck: `demx run --engine lammps` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
+    ),
+    no_particles: Support::Refused("a case without particles"),
+    hertz_restitution_above: None,
+};
+
+/// Every feature of `case` a LAMMPS deck cannot express, in a fixed order: the table's, then
+/// the walls', then the contact rules' that the case's numbers decide, then the Hertz
+/// restitutions out of reach of LAMMPS' Tsuji damping.
+pub fn refusals(case: &Case) -> Vec<Unsupported> {
+    let mut out = external::expressible(&CAPABILITIES, case);
+    out.extend(walls(case));
+    out.extend(rules(case));
+    if case.law == LawKind::Hertz {
+        let pairs = case.pairs.particle.iter().chain(&case.pairs.wall).flatten();
+        out.extend(
+            pairs
+                .filter_map(|p| deck::hertz_coefficients(p).err())
+                .take(1),
+        );
+    }
+    out
+}
+
+/// The walls LAMMPS' deck cannot write: meshes (LAMMPS has no mesh wall), moving or removed
+/// walls and other shapes (not written yet), and a Hertz contact on a drum (LAMMPS puts the
+/// drum's curvature into R*, native takes the wall as flat).
+fn walls(case: &Case) -> Vec<Unsupported> {
+    let mut out = Vec::new();
+    for w in &case.walls {
+        let refuse = |what: String| Unsupported::new(ENGINE, "wall", &what);
+        if matches!(w.geometry, WallGeometry::Mesh { .. }) {
+            out.push(refuse(format!(
+                "the triangle-mesh wall {:?} (`fix wall/gran` takes planes, a z-cylinder and regions, no mesh)",
+                w.name
+            )));
+        } else if w.motion != WallMotion::Fixed {
+            out.push(refuse(format!(
+                "the moving wall {:?} (demx writes fixed LAMMPS walls only so far; LAMMPS moves a wall as a moving region)",
+                w.name
+            )));
+        } else if w.removal_step(case.dt).is_some_and(|s| s < case.steps) {
+            out.push(refuse(format!(
+                "the wall {:?} removed during the run (demx's LAMMPS deck writes one run)",
+                w.name
+            )));
+        } else if deck::wall_style(w).is_none() {
+            out.push(refuse(format!(
+                "the wall {:?}: demx writes only axis-aligned planes and a drum about the z axis as LAMMPS walls so far",
+                w.name
+            )));
+        } else if case.law == LawKind::Hertz && matches!(w.geometry, WallGeometry::Cylinder { .. })
+        {
+            out.push(refuse(format!(
+                "a Hertz contact on the drum {:?} (its `zcylinder` puts a curvature into R*, native takes the wall as flat)",
+                w.name
+            )));
+        }
+    }
+    out
+}
+
+/// The contact rules LAMMPS fixes, refused only where the case's numbers let them act.
+///
+/// - LAMMPS caps the total tangential force (spring and dashpot) and resets the spring to
+///   carry the cap less the dashpot's force; native's `spring` rule caps the spring alone, its
+///   `total` rule resets the spring to carry the whole cap. They agree where a pair has no
+///   friction (μ = 0: no tangential force at all) or no tangential dashpot.
+/// - Its pairs put the contact point at r − δ/2 (`overlap_midpoint`), its walls at r
+///   (`radius`): a case whose other rule would act needs μ = 0 there.
+fn rules(case: &Case) -> Vec<Unsupported> {
+    let rubbing = |p: &&crate::case::PairParams| p.mu > 0.0;
+    let pairs: Vec<_> = case
+        .pairs
+        .particle
+        .iter()
+        .flatten()
+        .filter(rubbing)
+        .collect();
+    let walls: Vec<_> = case.pairs.wall.iter().flatten().filter(rubbing).collect();
+    let mut out = Vec::new();
+    let damped = |p: &&&crate::case::PairParams| match (p.linear, p.hertz) {
+        (Some(l), _) => l.eta_t > 0.0,
+        (None, Some(_)) => p.restitution.is_some_and(|e| e < 1.0),
+        _ => false,
+    };
+    if pairs.iter().chain(&walls).any(|p| damped(&p)) {
+        let rule = match case.file.contact.coulomb_limit {
+            CoulombLimit::Spring => "the spring alone",
+            CoulombLimit::Total => "the total force with the spring reset to carry all of it",
+        };
+        out.push(Unsupported::new(
+            ENGINE,
+            "contact.coulomb_limit",
+            &format!(
+                "a Coulomb limit on {rule} with friction and a tangential dashpot (it caps spring and dashpot together and resets the spring to carry the cap less the dashpot): set friction = 0 or the tangential dashpot to 0"
+            ),
+        ));
+    }
+    match case.file.contact.lever_arm {
+        LeverArm::OverlapMidpoint if !walls.is_empty() => out.push(Unsupported::new(
+            ENGINE,
+            "contact.lever_arm",
+            "the lever arm r − δ/2 at a wall with friction (its `fix wall/gran` applies the tangential force at the lever arm r)",
+        )),
+        LeverArm::Radius if !pairs.is_empty() => out.push(Unsupported::new(
+            ENGINE,
+            "contact.lever_arm",
+            "the lever arm r between particles with friction (its `pair granular` applies the tangential force at r − δ/2)",
+        )),
+        _ => {}
+    }
+    out
+}
+
+/// The LAMMPS engine.
+pub struct Lammps;
+
+impl external::Inputs for Deck {
+    fn files(&self) -> &[(String, Vec<u8>)] {
+        &self.files
+    }
+}
+
+impl Translator for Lammps {
+    type Inputs = Deck;
+    type Runner = Runner;
+    type Finished = Finished;
+    type Measured = ();
+    type Report = Finished;
+
+    const NAME: &'static str = "LAMMPS";
+    const SUBDIR: &'static str = super::SUBDIR;
+    const COMMITTED: &'static str = "lammps_inputs";
+    const LOG: &'static str = super::LOG;
+    const OUTPUTS: &'static [&'static str] = &[
+        crate::engine::liggghts::deck::PARTICLE_DUMP,
+        crate::engine::liggghts::deck::LAST_DUMP,
+        crate::engine::liggghts::deck::PROBE_DUMP,
+        crate::engine::liggghts::deck::LOADS,
+    ];
+    const REFUSAL_FILE: &'static str = super::UNSUPPORTED;
+    const REFUSAL_PREFIX: &'static str = "";
+
+    fn capabilities(&self) -> &'static Capabilities {
+        &CAPABILITIES
+    }
+
+    fn available(&self) -> bool {
+        super::available()
+    }
+
+    fn unsupported(&self, case: &Case) -> Vec<Unsupported> {
+        refusals(case)
+    }
+
+    fn generate(&self, case: &Case, runner: Option<&Runner>) -> Result<Deck> {
+        deck::generate_for(case, runner.map_or(1, |r| r.ranks))
+    }
+
+    fn log_start(&self, case: &Case, _: &Deck, runner: &Runner, folder: &RunFolder) {
+        folder.log(&format!(
+            "LAMMPS: {} steps of {:e} s on {} MPI rank(s), deck {}",
+            case.steps,
+            case.dt,
+            runner.ranks.max(1),
+            folder.dir.join(super::SUBDIR).join(deck::DECK).display()
+        ));
+    }
+
+    fn launch(
+        &self,
+        dir: &Path,
+        runner: &Runner,
+        heartbeat: &crate::engine::process::Heartbeat,
+    ) -> Result<Finished> {
+        runner.run_code(&super::CODE, dir, deck::DECK, Some(heartbeat))
+    }
+
+    fn log_finished(&self, finished: &Finished, folder: &RunFolder) {
+        if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
+            folder.log(&format!(
+                "warning: LAMMPS reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"
+            ));
+        }
+        folder.log(&format!(
+            "LAMMPS finished in {:.2} s ({})",
+            finished.wall_time_s,
+            finished
+                .loop_time_s
+                .map_or("its log gives no loop time".to_string(), |t| format!(
+                    "loop time {t:.3} s"
+                ))
+        ));
+    }
+
+    fn read(&self, case: &Case, inputs: &Deck, dir: &Path) -> Result<(Trajectory, ())> {
+        let traj = crate::engine::liggghts::reader::read_as(case, &inputs.layout, dir, "lammps")?;
+        Ok((traj, ()))
+    }
+
+    fn step_of(line: &str) -> Option<u64> {
+        runner::step_of(line)
+    }
+
+    fn report(&self, _: Deck, finished: Finished, _: (), _: &RunFolder) -> Finished {
+        finished
+    }
+}
