@@ -1,4 +1,4 @@
-//! Criterion benchmark of the dense-bed step (the design folder's speed target, at 5,000
+//! Criterion benchmark of the dense-bed step (docs/performance.md's speed target, at 5,000
 //! particles so that it sets up in seconds): spheres r = 2 mm, ρ = 2500, linear law exactly as
 //! the LIGGGHTS reference deck (k_n = 1e4, k_t = 2/7 k_n, absolute damping, clipped normal force,
 //! μ = 0.5), dt = 4e-6 s, skin 0.1 d, in a box with a floor and four side walls. The bed is

@@ -1,8 +1,9 @@
 //! `demx bench`: the same cases timed in every engine, side by side, in one run — native on 1 and
-//! 2 threads, LIGGGHTS on 1 and 2 MPI ranks, YADE on 1 thread — from one packing settled
-//! natively, so every engine steps the identical particles. Speeds are particle-steps per
-//! second of the time loop alone (native's stepping time, LIGGGHTS' `Loop time`, YADE's
-//! `O.realtime`), and ratios are to native on one thread. Runs go one after another; the load
+//! 2 threads, LIGGGHTS and LAMMPS on 1 and 2 MPI ranks, YADE on 1 thread — from one packing
+//! settled natively, so every engine steps the identical particles. Speeds are particle-steps
+//! per second of the time loop alone (native's stepping time, LIGGGHTS' and LAMMPS' `Loop
+//! time`, YADE's `O.realtime`), and ratios are to native on one thread. An engine that cannot
+//! express a case gets no figure, and its row says why. Runs go one after another; the load
 //! of the machine before each is recorded, since a busy core makes any figure meaningless.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +12,7 @@ use std::time::Duration;
 use serde::Serialize;
 
 use crate::case::Case;
-use crate::engine::{liggghts, native, yade};
+use crate::engine::{lammps, liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::run_folder::RunFolder;
@@ -30,7 +31,7 @@ pub struct Options {
     pub steps: u64,
     /// The output folder.
     pub out: PathBuf,
-    /// Skip LIGGGHTS and YADE.
+    /// Skip LIGGGHTS, YADE and LAMMPS.
     pub native_only: bool,
 }
 
@@ -39,7 +40,7 @@ pub struct Options {
 pub struct Timing {
     /// The case.
     pub case: String,
-    /// `native`, `liggghts` or `yade`.
+    /// `native`, `liggghts`, `yade` or `lammps`.
     pub engine: String,
     /// Threads or ranks.
     pub parallel: usize,
@@ -145,6 +146,8 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
                 ("liggghts", 1),
                 ("liggghts", 2),
                 ("yade", 1),
+                ("lammps", 1),
+                ("lammps", 2),
             ]
         };
         for (engine, k) in configs {
@@ -164,6 +167,14 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
                         ..liggghts::Runner::default()
                     };
                     liggghts::run(&case, &folder, &runner).map(|(_, f)| f.loop_time_s)
+                }
+                "lammps" if lammps::available() => {
+                    let runner = liggghts::Runner {
+                        timeout: limit,
+                        ranks: k,
+                        ..lammps::runner()
+                    };
+                    lammps::run(&case, &folder, &runner).map(|(_, f)| f.loop_time_s)
                 }
                 "yade" if yade::runner::available() => {
                     let runner = yade::Runner {

@@ -125,8 +125,8 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Time the same cases in native (1 and 2 threads), LIGGGHTS (1 and 2 ranks) and YADE (1
-    /// thread) from one natively settled packing; write bench.json and bench.md.
+    /// Time the same cases in native (1 and 2 threads), LIGGGHTS and LAMMPS (1 and 2 ranks) and
+    /// YADE (1 thread) from one natively settled packing; write bench.json and bench.md.
     Bench {
         /// The case files (default: the dense bed, benches/dense-bed/bed.toml, and the hopper
         /// verification/cases/hopper_small.toml).

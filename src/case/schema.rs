@@ -106,6 +106,18 @@ pub struct Contact {
     /// `overlap_midpoint` (r − δ/2, LIGGGHTS).
     #[serde(default)]
     pub lever_arm: crate::physics::contact::LeverArm,
+    /// The contact point's distance from the centre in a particle–wall contact, where it differs
+    /// from `lever_arm` (LAMMPS' rule: r − δ/2 between particles, r at walls); absent: the
+    /// same as `lever_arm`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_lever_arm: Option<crate::physics::contact::LeverArm>,
+}
+
+impl Contact {
+    /// The lever arm of a particle–wall contact.
+    pub fn wall_lever(&self) -> crate::physics::contact::LeverArm {
+        self.wall_lever_arm.unwrap_or(self.lever_arm)
+    }
 }
 
 /// The contact laws demx implements.

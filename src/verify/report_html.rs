@@ -188,6 +188,14 @@ fn parameters(title: &str, t: &Told) -> String {
         }
         s.push_str("</ul>\n");
     }
+    match &t.lammps {
+        Ok(lines) => {
+            let _ = write!(s, "<p>LAMMPS was told:</p>\n<pre>{}</pre>\n", escape(lines));
+        }
+        Err(e) => {
+            let _ = writeln!(s, "<p>LAMMPS: not comparable — {}</p>", escape(e));
+        }
+    }
     s.push_str("</details>\n");
     s
 }

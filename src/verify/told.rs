@@ -1,6 +1,6 @@
 //! What each engine was told for one case: the pair parameters in demx's terms, the lines of
-//! the LIGGGHTS deck that set them, and YADE's per-material values — the translation users most
-//! often get wrong between codes. Gathered once as data, so `report.md` and `report.html` show
+//! the LIGGGHTS and LAMMPS decks that set them, and YADE's per-material values — the
+//! translation users most often get wrong between codes. Gathered once as data, so `report.md` and `report.html` show
 //! the same block; options are spelled as the case file spells them (`coulomb_limit =
 //! "spring"`), so a reader can copy them into a case.
 
@@ -37,6 +37,23 @@ pub struct Told {
     pub yade: Result<String, String>,
     /// YADE's caveats and not-comparable notes for the case.
     pub yade_notes: Vec<String>,
+    /// The LAMMPS deck's lines that set the contact, or why LAMMPS cannot run the case.
+    pub lammps: Result<String, String>,
+}
+
+/// The lines of a deck (`in.*`, the first file) that start with one of `heads`, or that are a
+/// fix whose line holds one of `fixes`.
+fn deck_lines(deck: &[u8], heads: &[&str], fixes: &[&str]) -> String {
+    let text = String::from_utf8_lossy(deck);
+    let lines: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            let l = l.trim_start();
+            heads.iter().any(|h| l.starts_with(h))
+                || (l.starts_with("fix") && fixes.iter().any(|f| l.contains(f)))
+        })
+        .collect();
+    lines.join("\n")
 }
 
 /// How YADE's materials read (shown above them).
@@ -98,19 +115,20 @@ pub fn told(case: &Case) -> Told {
     }
     let liggghts = crate::engine::liggghts::deck::generate(case)
         .map(|d| {
-            let text = String::from_utf8_lossy(&d.files[0].1).to_string();
-            let lines: Vec<&str> = text
-                .lines()
-                .filter(|l| {
-                    let l = l.trim_start();
-                    l.starts_with("pair_style")
-                        || l.starts_with("timestep")
-                        || l.starts_with("neighbor")
-                        || (l.starts_with("fix") && l.contains("property/global"))
-                        || (l.starts_with("fix") && l.contains("wall/gran"))
-                })
-                .collect();
-            lines.join("\n")
+            deck_lines(
+                &d.files[0].1,
+                &["pair_style", "timestep", "neighbor"],
+                &["property/global", "wall/gran"],
+            )
+        })
+        .map_err(|e| e.to_string());
+    let lammps = crate::engine::lammps::deck::generate(case)
+        .map(|d| {
+            deck_lines(
+                &d.files[0].1,
+                &["pair_style", "pair_coeff", "timestep", "neighbor"],
+                &["wall/gran"],
+            )
         })
         .map_err(|e| e.to_string());
     let (yade, yade_notes) = match crate::engine::yade::script::generate(case) {
@@ -136,6 +154,7 @@ pub fn told(case: &Case) -> Told {
         liggghts,
         yade,
         yade_notes,
+        lammps,
     }
 }
 
@@ -174,6 +193,14 @@ pub fn markdown(t: &Told) -> String {
     }
     for n in &t.yade_notes {
         let _ = writeln!(s, "\n- YADE: {}", cell(n));
+    }
+    match &t.lammps {
+        Ok(lines) => {
+            let _ = writeln!(s, "\nLAMMPS was told:\n\n```\n{lines}\n```");
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nLAMMPS: not comparable — {}", cell(e));
+        }
     }
     s
 }

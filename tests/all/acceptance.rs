@@ -1,6 +1,7 @@
 //! Issue 6: the harness. `demx verify` on the quick suite with every installed engine must pass
-//! (restitution in native, LIGGGHTS and YADE against the closed forms and each other), report
-//! YADE's known limits as "not comparable" rather than as passes, and write its reports; and a
+//! (restitution in native, LIGGGHTS, YADE and LAMMPS against the closed forms and each other),
+//! report YADE's known limits and what LAMMPS cannot express as "not comparable" rather than as
+//! passes, and write its reports; and a
 //! deliberately broken translation — YADE given the contact stiffness and damping without the
 //! series correction (docs/engines.md: e = 0.6457 instead of 0.5503) — must fail the comparison with a
 //! message a person can read: the harness catches what it exists to catch.
@@ -21,12 +22,18 @@ fn root() -> &'static Path {
 /// The verdicts the quick suite must give, per engine: (pass, not comparable). Nothing may fail,
 /// be inconclusive or be skipped. YADE's not-comparable ones are its known limits: attraction
 /// (it always clips) and the shared facet edge. Its bulk runs are in the full suite only.
-const EXPECTED: [(&str, usize, usize); 3] =
-    [("native", 28, 0), ("liggghts", 49, 0), ("yade", 35, 10)];
+/// LAMMPS' are the mesh walls (faces, vertex, edge, the oblique facet, the hopper and the mill)
+/// it has no wall for.
+const EXPECTED: [(&str, usize, usize); 4] = [
+    ("native", 31, 0),
+    ("liggghts", 49, 0),
+    ("yade", 35, 10),
+    ("lammps", 42, 19),
+];
 
 #[test]
 fn quick_suite_passes_in_every_engine() {
-    for engine in ["liggghts", "yade"] {
+    for engine in ["liggghts", "yade", "lammps"] {
         if demx::verify::Engine::parse(engine)
             .unwrap()
             .available()
@@ -96,6 +103,19 @@ fn quick_suite_passes_in_every_engine() {
         assert!(nc("plane_unclipped"), "YADE's clipping not reported");
         assert!(nc("mesh_edge"), "YADE's shared edge not reported");
     }
+    let lammps_nc = comparisons.iter().filter(|c| {
+        c["engine"] == "lammps"
+            && c["status"] == "not_comparable"
+            && c["reason"]
+                .as_str()
+                .unwrap_or("")
+                .contains("triangle-mesh wall")
+    });
+    assert_eq!(
+        lammps_nc.count(),
+        19,
+        "LAMMPS' missing mesh wall not reported"
+    );
     // The reports exist and are complete files.
     let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
     assert!(junit.trim_end().ends_with("</testsuites>"));

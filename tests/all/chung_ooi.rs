@@ -31,38 +31,38 @@ use demx::trajectory::Probe;
 
 /// A material of the benchmark.
 #[derive(Clone, Copy)]
-struct Mat {
+pub(crate) struct Mat {
     name: &'static str,
     youngs: f64,
     poisson: f64,
     density: f64,
 }
 
-const GLASS: Mat = Mat {
+pub(crate) const GLASS: Mat = Mat {
     name: "glass",
     youngs: 48e9,
     poisson: 0.20,
     density: 2800.0,
 };
-const LIMESTONE: Mat = Mat {
+pub(crate) const LIMESTONE: Mat = Mat {
     name: "limestone",
     youngs: 20e9,
     poisson: 0.25,
     density: 2500.0,
 };
-const AL_ALLOY: Mat = Mat {
+pub(crate) const AL_ALLOY: Mat = Mat {
     name: "al_alloy",
     youngs: 70e9,
     poisson: 0.30,
     density: 2699.0,
 };
-const MG_ALLOY: Mat = Mat {
+pub(crate) const MG_ALLOY: Mat = Mat {
     name: "mg_alloy",
     youngs: 40e9,
     poisson: 0.35,
     density: 1800.0,
 };
-const AL_OXIDE: Mat = Mat {
+pub(crate) const AL_OXIDE: Mat = Mat {
     name: "al_oxide",
     youngs: 380e9,
     poisson: 0.23,
@@ -81,14 +81,14 @@ const RIGID_FACTOR: f64 = 1e6;
 /// Steps per Hertz contact time.
 const STEPS_PER_CONTACT: f64 = 2000.0;
 
-fn mass(m: &Mat, r: f64) -> f64 {
+pub(crate) fn mass(m: &Mat, r: f64) -> f64 {
     m.density * 4.0 / 3.0 * PI * r.powi(3)
 }
 
 /// The Hertz closed forms of docs/verification.md §1 for an elastic normal impact at relative speed v:
 /// (δ_max, F_max, t_c) with δ_max = (15 m* v²/(16 E* √R*))^(2/5), F_max = 4/3 E* √R* δ_max^(3/2),
 /// t_c = 2.868 (m*²/(R* E*² v))^(1/5).
-fn hertz(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> (f64, f64, f64) {
+pub(crate) fn hertz(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> (f64, f64, f64) {
     let d = (15.0 * m_eff * v * v / (16.0 * e_star * r_eff.sqrt())).powf(0.4);
     let f = 4.0 / 3.0 * e_star * r_eff.sqrt() * d.powf(1.5);
     let t = 2.868 * (m_eff * m_eff / (r_eff * e_star * e_star * v)).powf(0.2);
@@ -96,7 +96,7 @@ fn hertz(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> (f64, f64, f64) {
 }
 
 /// E* of a sphere of `m` against the rigid plane.
-fn e_star_plane(m: &Mat) -> f64 {
+pub(crate) fn e_star_plane(m: &Mat) -> f64 {
     let s = 1.0 - m.poisson * m.poisson;
     1.0 / (s / m.youngs + s / (RIGID_FACTOR * m.youngs))
 }
@@ -128,7 +128,7 @@ fn header(name: &str, dt: f64, duration: f64, attraction: bool) -> String {
 /// A sphere (id 1) of radius r hitting the rigid plane z = 0 with velocity `vel` (v_z < 0) and
 /// spin `spin`, starting a gap of v_n t_c/20 above it; the run lasts the approach plus 2.5 t_c.
 #[allow(clippy::too_many_arguments)]
-fn plane_case(
+pub(crate) fn plane_case(
     name: &str,
     m: &Mat,
     r: f64,
@@ -174,7 +174,7 @@ fn plane_case(
 
 /// Two identical spheres (ids 1 at −x, 2 at +x) approaching along x at ±v with spins s1, s2.
 #[allow(clippy::too_many_arguments)]
-fn pair_case(
+pub(crate) fn pair_case(
     name: &str,
     m: &Mat,
     r: f64,

@@ -8,6 +8,8 @@
 //! under LAMMPS' rules (lever arm r at walls, no tangential dashpot); and a pair impact on two
 //! MPI ranks. The equality does not depend on Δt: t_c/1000 throughout.
 
+use std::path::Path;
+
 use crate::common;
 
 use demx::case::Case;
@@ -17,9 +19,9 @@ use demx::metrics::impact::{self, ImpactMetrics};
 use demx::run_folder::RunFolder;
 
 /// The agreement where the two codes compute the same thing (measured: a few 1e-16).
-const SAME: f64 = 1e-9;
+pub(crate) const SAME: f64 = 1e-9;
 
-fn lammps_or_skip() -> bool {
+pub(crate) fn lammps_or_skip() -> bool {
     if lammps::available() {
         true
     } else {
@@ -29,7 +31,7 @@ fn lammps_or_skip() -> bool {
 }
 
 /// Runs a case given as TOML text in LAMMPS on `ranks` MPI ranks; its impact metrics.
-fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
+pub(crate) fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
     std::env::set_var("DEMX_QUIET", "1");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.toml");
@@ -49,7 +51,7 @@ fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
 
 /// The metrics of both runs, each within [`SAME`] of native's (an undefined one must be
 /// undefined in both).
-fn compare(label: &str, toml: &str, ranks: usize) -> (ImpactMetrics, ImpactMetrics) {
+pub(crate) fn compare(label: &str, toml: &str, ranks: usize) -> (ImpactMetrics, ImpactMetrics) {
     let native = common::run_toml(toml, 1).impact();
     let lmp = run_lammps(toml, ranks);
     let pairs = [
@@ -305,7 +307,8 @@ fn lammps_refuses_what_its_rules_would_change() {
         "{r:?}"
     );
     assert!(
-        r.iter().any(|u| u.starts_with("contact.lever_arm: LAMMPS")),
+        r.iter()
+            .any(|u| u.starts_with("contact.wall_lever_arm: LAMMPS")),
         "{r:?}"
     );
     let mesh = normal_case("linear", false, 0.5, PLANE).replace(
@@ -324,4 +327,64 @@ fn lammps_refuses_what_its_rules_would_change() {
     );
     assert!(refusal(&normal_case("hertz", false, 0.5, PLANE)).is_empty());
     assert!(refusal(&oblique_case(0.5)).is_empty());
+}
+
+/// `lammps_inputs/` holds the deck of every case in `verification/cases/` (or `UNSUPPORTED.txt`
+/// with the first reason LAMMPS cannot express it); this is `demx gen --check`'s comparison.
+/// Regenerate with `demx gen --update`.
+#[test]
+fn committed_lammps_inputs_match_the_generator() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let diffs = lammps::check_inputs(
+        &root.join("verification/cases"),
+        &root.join("lammps_inputs"),
+    )
+    .unwrap();
+    assert!(
+        diffs.is_empty(),
+        "lammps_inputs/ is stale (run `demx gen --update`):\n{}",
+        diffs.join("\n")
+    );
+}
+
+/// `contact.wall_lever_arm` moves the contact point of particle–wall contacts alone: an oblique
+/// impact on a plane under `lever_arm = "overlap_midpoint"`, `wall_lever_arm = "radius"` is
+/// bitwise the one under `lever_arm = "radius"`, and an oblique pair impact is bitwise the one
+/// without `wall_lever_arm` (native runs; the rule LAMMPS fixes, docs/engines.md).
+#[test]
+fn the_wall_lever_arm_acts_at_walls_only() {
+    let plane = oblique_case(0.5);
+    let mixed = plane.replace(
+        "lever_arm = \"radius\"",
+        "lever_arm = \"overlap_midpoint\"\nwall_lever_arm = \"radius\"",
+    );
+    let (a, b) = (
+        common::run_toml(&plane, 1).impact(),
+        common::run_toml(&mixed, 1).impact(),
+    );
+    assert_eq!(a.spin_after, b.spin_after);
+    assert_eq!(a.restitution_tangential, b.restitution_tangential);
+    let midpoint = plane.replace("lever_arm = \"radius\"", "lever_arm = \"overlap_midpoint\"");
+    let c = common::run_toml(&midpoint, 1).impact();
+    assert!(
+        c.spin_after != a.spin_after,
+        "the wall's lever arm made no difference"
+    );
+
+    let pair = header(
+        "linear",
+        false,
+        &interaction("linear", 0.5, 0.5, "kt_ratio = 0.2857142857142857\n"),
+    ) + &PAIR.replace("velocity = [0.5, 0.0, 0.0]", "velocity = [0.5, 0.2, 0.0]");
+    let pair_mixed = pair.replace(
+        "lever_arm = \"overlap_midpoint\"",
+        "lever_arm = \"overlap_midpoint\"\nwall_lever_arm = \"radius\"",
+    );
+    let (p, q) = (
+        common::run_toml(&pair, 1).impact(),
+        common::run_toml(&pair_mixed, 1).impact(),
+    );
+    assert!(p.spin_after.is_some_and(|w| w.abs() > 0.0));
+    assert_eq!(p.spin_after, q.spin_after);
+    assert_eq!(p.restitution_tangential, q.restitution_tangential);
 }

@@ -3,7 +3,7 @@
 //! and the built `target/release/demx`, as a user who pasted it would. Each command must exit 0,
 //! or the status the README gives right after its block ("exits N"). A line that opens a GUI
 //! (`paraview …`) is not run; the files it names must exist. The restitution the README quotes
-//! for the tour's three engines is checked against what they printed.
+//! for the tour's four engines is checked against what they printed.
 //!
 //! The quick start's two commands (set-up and `cargo test`) are what CI runs itself (`.ci/run`).
 
@@ -63,9 +63,13 @@ fn scratch() -> tempfile::TempDir {
 
 #[test]
 fn the_readme_tour_runs_as_written() {
-    for engine in ["liggghts", "yade"] {
-        if !demx::engine::process::on_path(engine) {
-            crate::common::engine_missing(engine);
+    for (binary, package) in [
+        ("liggghts", "liggghts"),
+        ("yade", "yade"),
+        ("lmp", "lammps"),
+    ] {
+        if !demx::engine::process::on_path(binary) {
+            crate::common::engine_missing(package);
             return;
         }
     }
@@ -121,8 +125,8 @@ fn the_readme_tour_runs_as_written() {
             "the tour opens {f}, not written"
         );
     }
-    // "All three rebound within 1e-3 of the closed form, 0.550283 (… LIGGGHTS and YADE give
-    // 0.550229 on this case)": what the grep line printed.
+    // "All four rebound within 1e-3 of the closed form, 0.550283 (… the four give 0.550229 on
+    // this case)": what the grep line printed.
     assert!(readme.contains("0.550283") && readme.contains("give 0.550229"));
     let grep_at = expected
         .iter()
@@ -145,12 +149,9 @@ fn the_readme_tour_runs_as_written() {
                 .unwrap()
         })
         .collect();
-    assert_eq!(values.len(), 3, "{printed}");
+    assert_eq!(values.len(), 4, "{printed}");
     for e in &values {
         assert!((e / 0.550283 - 1.0).abs() < 1e-3, "{printed}");
-    }
-    // The folders sort as liggghts, native, yade.
-    for e in [values[0], values[2]] {
         assert!((e - 0.550229).abs() < 5e-7, "{printed}");
     }
 }

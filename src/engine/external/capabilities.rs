@@ -62,7 +62,8 @@ pub struct Capabilities {
     pub euler: Support,
     /// A Coulomb limit on the total tangential force (`contact.coulomb_limit = "total"`).
     pub coulomb_total: Support,
-    /// The lever arm r (`contact.lever_arm = "radius"`).
+    /// The lever arm r (`contact.lever_arm = "radius"`, or `contact.wall_lever_arm = "radius"`
+    /// at walls).
     pub lever_arm_radius: Support,
     /// demx's settling stage (`particles.settle`), which only the native engine runs.
     pub settle: Support,
@@ -91,6 +92,12 @@ pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {
         (
             case.file.contact.lever_arm != LeverArm::OverlapMidpoint,
             "contact.lever_arm",
+            caps.lever_arm_radius,
+        ),
+        (
+            case.file.contact.lever_arm == LeverArm::OverlapMidpoint
+                && case.file.contact.wall_lever() != LeverArm::OverlapMidpoint,
+            "contact.wall_lever_arm",
             caps.lever_arm_radius,
         ),
         (case.settle.is_some(), "particles.settle", caps.settle),

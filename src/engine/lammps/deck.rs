@@ -183,10 +183,12 @@ pub fn coefficients(case: &Case, p: &PairParams) -> std::result::Result<String, 
         }
         LawKind::Hertz => {
             let (e_mod, e_prime, k_t, x) = hertz_coefficients(p)?;
+            // An elastic pair (e = 1, β = 0) has no dashpot: a velocity dashpot of 0.
+            let (damp, model) =
+                e_prime.map_or(("0".to_string(), "velocity"), |ep| (num(ep), "tsuji"));
             Ok(format!(
-                "hertz/material {} {} 0 tangential mindlin {} {} {} damping tsuji{limit}",
+                "hertz/material {} {damp} 0 tangential mindlin {} {} {} damping {model}{limit}",
                 num(e_mod),
-                num(e_prime),
                 num(k_t),
                 num(x),
                 num(p.mu)
@@ -196,14 +198,17 @@ pub fn coefficients(case: &Case, p: &PairParams) -> std::result::Result<String, 
 }
 
 /// The Hertz law's numbers for LAMMPS: (E, e′, k_t, x_γt) for `hertz/material E e′ 0 tangential
-/// mindlin k_t x_γt μ`. With ν = 0 both LAMMPS' pair mixing, E* = 1/((1−ν²)/E + (1−ν²)/E), and
+/// mindlin k_t x_γt μ`, e′ `None` for an elastic pair (no dashpot, x_γt = 0). With ν = 0 both LAMMPS' pair mixing, E* = 1/((1−ν²)/E + (1−ν²)/E), and
 /// its wall rule, E* = E/(2(1−ν)), give E* = E/2: E = 2E*. k_t = 8G* (LAMMPS multiplies it by
 /// the contact radius a). Native's dashpots are γ_t/γ_n = √(S_t/S_n) = √(8G*a/(2E*a)) =
 /// 2√(G*/E*) apart, LAMMPS' x_γt apart: x_γt = 2√(G*/E*).
 pub fn hertz_coefficients(
     p: &PairParams,
-) -> std::result::Result<(f64, f64, f64, f64), Unsupported> {
+) -> std::result::Result<(f64, Option<f64>, f64, f64), Unsupported> {
     let h = p.hertz.expect("Hertz law");
+    if h.beta == 0.0 {
+        return Ok((2.0 * h.e_star, None, 8.0 * h.g_star, 0.0));
+    }
     let e = p.restitution.expect("a Hertz pair has a restitution");
     let e_prime = tsuji_coefficient(e).ok_or_else(|| {
         Unsupported::new(
@@ -220,7 +225,7 @@ pub fn hertz_coefficients(
     })?;
     Ok((
         2.0 * h.e_star,
-        e_prime,
+        Some(e_prime),
         8.0 * h.g_star,
         2.0 * (h.g_star / h.e_star).sqrt(),
     ))
@@ -411,6 +416,14 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
             comment(&w.name),
             comment(&case.materials[w.material as usize].name)
         );
+        if w.removal_step(case.dt) == Some(0) {
+            out!(
+                d,
+                "#   removed at the run's start (remove_at = 0): not in the deck, its loads read 0"
+            );
+            fields.extend(std::iter::repeat_n("0".to_string(), 9));
+            continue;
+        }
         let style = wall_style(w).expect("refusals leave only walls LAMMPS writes");
         let mut sums = Vec::new();
         for (t, &m) in layout.type_material.iter().enumerate() {
@@ -596,10 +609,8 @@ mod tests {
         for e in [0.2, 0.5, 0.7, 0.9, 0.99] {
             let ep = tsuji_coefficient(e).unwrap();
             let want = 5f64.sqrt() * hertz_beta(e).abs();
-            assert!(
-                (tsuji_alpha(ep) - want).abs() <= 4.0 * f64::EPSILON * want,
-                "{e}"
-            );
+            // e′ is found to its last bit; α's slope (up to 40 × α near e = 1) magnifies that.
+            assert!((tsuji_alpha(ep) - want).abs() <= 1e-13 * want, "{e}");
         }
         // α(0) = 1.2728 is the most LAMMPS' fit gives: e = 0.1 needs more.
         assert!(tsuji_coefficient(0.1).is_none());

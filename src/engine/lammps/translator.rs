@@ -61,6 +61,11 @@ fn walls(case: &Case) -> Vec<Unsupported> {
     let mut out = Vec::new();
     for w in &case.walls {
         let refuse = |what: String| Unsupported::new(ENGINE, "wall", &what);
+        if w.removal_step(case.dt) == Some(0) {
+            // A gate the run starts without (the packing was settled against it): not in the
+            // deck at all.
+            continue;
+        }
         if matches!(w.geometry, WallGeometry::Mesh { .. }) {
             out.push(refuse(format!(
                 "the triangle-mesh wall {:?} (`fix wall/gran` takes planes, a z-cylinder and regions, no mesh)",
@@ -99,7 +104,8 @@ fn walls(case: &Case) -> Vec<Unsupported> {
 ///   `total` rule resets the spring to carry the whole cap. They agree where a pair has no
 ///   friction (μ = 0: no tangential force at all) or no tangential dashpot.
 /// - Its pairs put the contact point at r − δ/2 (`overlap_midpoint`), its walls at r
-///   (`radius`): a case whose other rule would act needs μ = 0 there.
+///   (`radius`): a case says so with `lever_arm = "overlap_midpoint"` and `wall_lever_arm =
+///   "radius"`, or has no friction where its rule differs.
 fn rules(case: &Case) -> Vec<Unsupported> {
     let rubbing = |p: &&crate::case::PairParams| p.mu > 0.0;
     let pairs: Vec<_> = case
@@ -113,7 +119,7 @@ fn rules(case: &Case) -> Vec<Unsupported> {
     let mut out = Vec::new();
     let damped = |p: &&&crate::case::PairParams| match (p.linear, p.hertz) {
         (Some(l), _) => l.eta_t > 0.0,
-        (None, Some(_)) => p.restitution.is_some_and(|e| e < 1.0),
+        (None, Some(h)) => h.beta != 0.0,
         _ => false,
     };
     if pairs.iter().chain(&walls).any(|p| damped(&p)) {
@@ -129,18 +135,20 @@ fn rules(case: &Case) -> Vec<Unsupported> {
             ),
         ));
     }
-    match case.file.contact.lever_arm {
-        LeverArm::OverlapMidpoint if !walls.is_empty() => out.push(Unsupported::new(
+    let contact = &case.file.contact;
+    if contact.lever_arm == LeverArm::Radius && !pairs.is_empty() {
+        out.push(Unsupported::new(
             ENGINE,
             "contact.lever_arm",
-            "the lever arm r − δ/2 at a wall with friction (its `fix wall/gran` applies the tangential force at the lever arm r)",
-        )),
-        LeverArm::Radius if !pairs.is_empty() => out.push(Unsupported::new(
+            "the lever arm r between particles with friction (its `pair granular` applies the tangential force at r − δ/2): use lever_arm = \"overlap_midpoint\"",
+        ));
+    }
+    if contact.wall_lever() == LeverArm::OverlapMidpoint && !walls.is_empty() {
+        out.push(Unsupported::new(
             ENGINE,
-            "contact.lever_arm",
-            "the lever arm r between particles with friction (its `pair granular` applies the tangential force at r − δ/2)",
-        )),
-        _ => {}
+            "contact.wall_lever_arm",
+            "the lever arm r − δ/2 at a wall with friction (its `fix wall/gran` applies the tangential force at r): use wall_lever_arm = \"radius\"",
+        ));
     }
     out
 }

@@ -109,8 +109,11 @@ pub(super) struct LawState {
     pub laws: Laws,
     /// Whether the normal force may pull ([`crate::physics::contact::normal_force`]).
     pub attraction: bool,
-    /// 0.5 when the contact point is at the overlap's middle (c = r − δ/2), 0 for c = r.
+    /// 0.5 when a particle pair's contact point is at the overlap's middle (c = r − δ/2), 0 for
+    /// c = r.
     pub lever: f64,
+    /// The same for a particle–wall contact (`contact.wall_lever_arm`).
+    pub wall_lever: f64,
     /// Materials of the case (the tables are n × n).
     pub n_materials: usize,
 }
@@ -123,12 +126,18 @@ impl LawState {
         LawState {
             laws,
             attraction: case.attraction,
-            lever: match case.file.contact.lever_arm {
-                LeverArm::Radius => 0.0,
-                LeverArm::OverlapMidpoint => 0.5,
-            },
+            lever: lever(case.file.contact.lever_arm),
+            wall_lever: lever(case.file.contact.wall_lever()),
             n_materials: case.materials.len(),
         }
+    }
+}
+
+/// The fraction of the overlap a lever arm takes off the radius: c = r − lever·δ.
+fn lever(arm: LeverArm) -> f64 {
+    match arm {
+        LeverArm::Radius => 0.0,
+        LeverArm::OverlapMidpoint => 0.5,
     }
 }
 

@@ -14,8 +14,7 @@ pub const BLOCK: usize = 512;
 /// Rows per block of the pair-force pass, a function of the particle count only (never of the
 /// thread count, so that sums keep their order). Large blocks keep most partners j inside the
 /// block, where their share is added directly; about 8 blocks leave work for every thread of a
-/// small machine. (On the settled 20,000-sphere bed, 8 blocks of 2,560 rows ran about 4 %
-/// faster on one thread than 16 of 1,280, and no slower on two.)
+/// small machine (docs/performance.md has the measurement behind the 8).
 pub fn pair_block(n: usize) -> usize {
     (n / 8).clamp(256, 4096).next_multiple_of(64)
 }

@@ -271,7 +271,7 @@ impl WallContacts {
             pw: &laws.wall,
             nm: law.n_materials,
             attraction: law.attraction,
-            lever: law.lever,
+            lever: law.wall_lever,
             step,
             measuring: measure.is_some(),
             contacts: self,
