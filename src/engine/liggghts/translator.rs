@@ -25,7 +25,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "a Coulomb limit on the total tangential force (its `tangential history` caps the spring alone): use coulomb_limit = \"spring\"",
     ),
     lever_arm_radius: Support::Refused(
-        "the lever arm r (it puts the contact point in the middle of the overlap): use lever_arm = \"overlap_midpoint\"",
+        "the lever arm r (it puts the contact point in the middle of the overlap): use lever_arm = \"overlap_midpoint\" and no wall_lever_arm",
     ),
     settle: Support::Refused(
         "demx's settling stage in the deck: `demx run --engine liggghts` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",

@@ -30,7 +30,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "a Coulomb limit on the total tangential force (its ViscEl and Mindlin laws cap the shear spring alone): use coulomb_limit = \"spring\"",
     ),
     lever_arm_radius: Support::Refused(
-        "the lever arm r (facets put the contact point in the middle of the overlap, r − δ/2, utils.wall on the plane, r − δ; neither is r): use lever_arm = \"overlap_midpoint\"",
+        "the lever arm r (facets put the contact point in the middle of the overlap, r − δ/2, utils.wall on the plane, r − δ; neither is r): use lever_arm = \"overlap_midpoint\" and no wall_lever_arm",
     ),
     settle: Support::Refused(
         "demx's settling stage in the script: `demx run --engine yade` settles natively first; for a script, save the packing with `demx pack` and load it with kind = \"file\"",
