@@ -32,6 +32,14 @@ pub(crate) fn lammps_or_skip() -> bool {
 
 /// Runs a case given as TOML text in LAMMPS on `ranks` MPI ranks; its impact metrics.
 pub(crate) fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
+    let (case, traj) = run_lammps_trajectory(toml, ranks);
+    impact::measure_case(&case, &traj)
+        .expect("impact metrics")
+        .expect("the case has an impact analysis")
+}
+
+/// Runs a case given as TOML text in LAMMPS on `ranks` MPI ranks; the case and trajectory.
+fn run_lammps_trajectory(toml: &str, ranks: usize) -> (Case, demx::trajectory::Trajectory) {
     std::env::set_var("DEMX_QUIET", "1");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.toml");
@@ -44,9 +52,7 @@ pub(crate) fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
     };
     let (traj, _) =
         lammps::run(&case, &folder, &runner).unwrap_or_else(|e| panic!("LAMMPS run failed: {e}"));
-    impact::measure_case(&case, &traj)
-        .expect("impact metrics")
-        .expect("the case has an impact analysis")
+    (case, traj)
 }
 
 /// The metrics of both runs, each within [`SAME`] of native's (an undefined one must be
@@ -387,4 +393,52 @@ fn the_wall_lever_arm_acts_at_walls_only() {
     assert!(p.spin_after.is_some_and(|w| w.abs() > 0.0));
     assert_eq!(p.spin_after, q.spin_after);
     assert_eq!(p.restitution_tangential, q.restitution_tangential);
+}
+
+/// The wall loads LAMMPS' deck sums from `fix wall/gran … contacts` (force on the wall, torque
+/// about the origin at the case's contact point) are native's, sample by sample, within 1e-9 of
+/// the largest: a normal impact (contact point r − δ/2) and an oblique one with friction
+/// (contact point r, so the torque has a part from the tangential force too).
+#[test]
+fn lammps_wall_loads_equal_natives() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let normal = normal_case("linear", false, 0.5, PLANE)
+        .replace("velocity = [0.0, 0.0, -1.0]", "velocity = [0.3, 0.0, -1.0]");
+    for (label, toml) in [("normal", normal), ("oblique", oblique_case(0.5))] {
+        let native = common::run_toml(&toml, 1).traj;
+        let (_, lmp) = run_lammps_trajectory(&toml, 1);
+        let (n, l) = (&native.walls[0].1, &lmp.walls[0].1);
+        assert!(
+            l.len() > 100,
+            "{label}: only {} LAMMPS wall samples",
+            l.len()
+        );
+        let peak = |f: fn(&demx::trajectory::WallSample) -> [f64; 3]| {
+            n.iter().flat_map(f).fold(0.0f64, |m, x| m.max(x.abs()))
+        };
+        let (fmax, tmax) = (peak(|s| s.force), peak(|s| s.torque));
+        assert!(
+            fmax > 1.0 && tmax > 1e-5,
+            "{label}: no load ({fmax}, {tmax})"
+        );
+        let mut worst = (0.0f64, 0.0f64);
+        for b in l {
+            // Native's sample of the same step.
+            let a = n
+                .iter()
+                .find(|a| ((a.time - b.time) / lmp.dt).abs() < 0.5)
+                .unwrap_or_else(|| panic!("{label}: native has no sample at {}", b.time));
+            for k in 0..3 {
+                worst.0 = worst.0.max((a.force[k] - b.force[k]).abs() / fmax);
+                worst.1 = worst.1.max((a.torque[k] - b.torque[k]).abs() / tmax);
+            }
+        }
+        println!(
+            "{label}: wall force within {:.1e}, torque within {:.1e} of the peak",
+            worst.0, worst.1
+        );
+        assert!(worst.0 <= SAME && worst.1 <= SAME, "{label}: {worst:?}");
+    }
 }

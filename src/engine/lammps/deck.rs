@@ -36,6 +36,7 @@ use crate::engine::liggghts::deck::{
 use crate::error::Result;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
+use crate::physics::contact::LeverArm;
 use crate::physics::conversions::hertz_beta;
 
 use super::CAPABILITIES;
@@ -440,7 +441,7 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
                 t + 1,
                 coefficients(case, p)?
             );
-            d.push_str(&load_lines(&id));
+            d.push_str(&load_lines(&id, case.file.contact.wall_lever()));
             sums.push(id);
         }
         // The force on the wall is minus the sum of its forces on the particles; the torques
@@ -511,12 +512,12 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
 
 /// The per-atom variables and the compute that give one wall fix's load: with s the
 /// particle's nearest point on the wall (columns 5–7 of `contacts`, r in column 8) and
-/// d = |s − x| = r − δ,
-/// the contact point in the middle of the overlap is c = x + (r + d)/(2d) (s − x), at r − δ/2
-/// from the centre, where native takes a wall's torque; τ = c × (−f). The compute `ID_sum` holds
-/// Σf (1–3) and Στ (4–6). A particle not touching has f = 0 and s = 0: the 1e-300 keeps its
-/// d from 0.
-fn load_lines(id: &str) -> String {
+/// d = |s − x| = r − δ, the contact point at the case's wall lever arm c_i from the centre,
+/// where native takes a wall's torque (src/engine/native/wall_contacts.rs), is
+/// c = x + k (s − x) with k = c_i/d: (r + d)/(2d) for r − δ/2, r/d for r. τ = c × (−f). The
+/// compute `ID_sum` holds Σf (1–3) and Στ (4–6). A particle not touching has f = 0 and s = 0:
+/// the 1e-300 keeps its d from 0.
+fn load_lines(id: &str, lever: LeverArm) -> String {
     let mut d = String::new();
     let xyz = ["x", "y", "z"];
     let s = |j: usize| format!("f_{id}[{}]", j + 5);
@@ -529,7 +530,14 @@ fn load_lines(id: &str) -> String {
         s(2)
     );
     // The radius from column 8 (LAMMPS' atom-style variables have no `radius`).
-    out!(d, "variable {id}_k atom (f_{id}[8]+v_{id}_d)/(2*v_{id}_d)");
+    match lever {
+        LeverArm::OverlapMidpoint => {
+            out!(d, "variable {id}_k atom (f_{id}[8]+v_{id}_d)/(2*v_{id}_d)");
+        }
+        LeverArm::Radius => {
+            out!(d, "variable {id}_k atom f_{id}[8]/v_{id}_d");
+        }
+    }
     for (j, x) in xyz.iter().enumerate() {
         out!(d, "variable {id}_c{x} atom {x}+v_{id}_k*({}-{x})", s(j));
     }

@@ -517,7 +517,7 @@ impl<L: PairLaw> WallCtx<'_, L> {
             key: c.key,
             shear,
         });
-        // The load on the wall acts at the middle of the overlap.
+        // The load on the wall acts at the contact point, c_i from the centre (the lever arm).
         let x = p.pos[i];
         let at = [x[0] + ci * nv[0], x[1] + ci * nv[1], x[2] + ci * nv[2]];
         let origin = match &wall.motion {
