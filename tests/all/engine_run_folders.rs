@@ -1,4 +1,4 @@
-//! Issue 22: a LIGGGHTS or YADE run folder holds the same `series/`, `snapshots/`, `vtk/` and
+//! Issue 22: a LIGGGHTS, YADE or LAMMPS run folder holds the same `series/`, `snapshots/`, `vtk/` and
 //! `walls/` as a native one (docs/run-folder.md), written by the same writers from the trajectory
 //! read back. The impact on a plane with a snapshot every 2e-4 s runs in each engine; each
 //! folder is read with the same checks — the PVD's frames, each VTU's particles, each HDF5
@@ -131,5 +131,16 @@ fn external_run_folders_have_the_native_outputs() {
     if crate::yade_common::yade_or_skip() {
         let run = crate::yade_common::run_yade(&case(true), &[]);
         same_as_native("yade", &native_on, &contents(&run.dir.path().join("run")));
+    }
+    if crate::lammps_impacts::lammps_or_skip() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("case.toml");
+        std::fs::write(&path, case(true)).unwrap();
+        let case = demx::case::Case::load(&path).unwrap();
+        let folder = demx::run_folder::RunFolder::create(&dir.path().join("run"), true).unwrap();
+        demx::engine::lammps::run(&case, &folder, &demx::engine::lammps::runner())
+            .unwrap_or_else(|e| panic!("LAMMPS run failed: {e}"));
+        drop(folder);
+        same_as_native("lammps", &native_on, &contents(&dir.path().join("run")));
     }
 }
