@@ -30,12 +30,9 @@ use std::fmt::Write as _;
 
 use crate::case::{Case, LawKind, PairParams};
 use crate::engine::external::Unsupported;
-use crate::engine::liggghts::deck::{
-    self as lig, comment, Layout, LAST_DUMP, LOADS, PARTICLE_DUMP, PROBE_DUMP,
-};
+use crate::engine::liggghts::deck::{self as lig, axis_index, comment, Layout, LOADS};
 use crate::error::Result;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
-use crate::geometry::Vec3;
 use crate::physics::contact::LeverArm;
 use crate::physics::conversions::hertz_beta;
 
@@ -73,12 +70,6 @@ pub fn layout_of(case: &Case, ranks: usize) -> Layout {
     layout.type_is_wall.truncate(particle_types);
     layout.ranks = ranks.max(1);
     layout
-}
-
-/// The coordinate axis a unit vector lies along, if any.
-pub fn axis_index(v: &Vec3) -> Option<usize> {
-    let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
-    (nz.len() == 1).then(|| nz[0])
 }
 
 /// The `fix wall/gran` wall style of a fixed wall LAMMPS has a primitive for: `zplane lo NULL`
@@ -265,7 +256,7 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     let mut d = header_section(case, &layout);
     d.push_str(&contact_section(case, &layout).map_err(|u| u.into_error(case))?);
     d.push_str(&wall_section(case, &layout).map_err(|u| u.into_error(case))?);
-    d.push_str(&dump_section(case, &layout));
+    d.push_str(&lig::dump_section(case, &layout, "format line"));
     out!(d, "run {}", case.steps);
     let data = lig::data_file(case, &layout, "LAMMPS data file written by demx");
     Ok(Deck {
@@ -399,11 +390,6 @@ fn contact_section(case: &Case, layout: &Layout) -> std::result::Result<String, 
     Ok(d)
 }
 
-/// A number in parentheses, so that a negative one reads right inside an expression.
-fn par(x: f64) -> String {
-    format!("({})", num(x))
-}
-
 /// The walls: per wall and particle type a `fix wall/gran` with the pair's coefficients and
 /// `contacts`, then per wall the variables of its load, and the `fix print` of [`LOADS`] with
 /// the particle–particle contact count and the energies.
@@ -459,18 +445,7 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
         }
         fields.extend(["0", "0", "0"].map(str::to_string));
     }
-    let g = Vec3::from(case.gravity);
-    if g.norm() > 0.0 {
-        let u = g / g.norm();
-        out!(
-            d,
-            "fix grav all gravity {} vector {} {} {}",
-            num(g.norm()),
-            num(u.x),
-            num(u.y),
-            num(u.z)
-        );
-    }
+    lig::gravity(&mut d, case);
     out!(
         d,
         "# wall loads (force on the wall, torque about the origin, the origin), the number of"
@@ -480,23 +455,7 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
         "# particle-particle contacts and the energies, every {} steps into {LOADS}",
         layout.series_every
     );
-    out!(d, "compute n_pa all contact/atom");
-    out!(d, "compute n_ps all reduce sum c_n_pa");
-    out!(d, "variable n_pp equal c_n_ps/2");
-    out!(d, "variable l_step equal step");
-    out!(d, "compute e_kin all ke");
-    out!(d, "compute e_rot all erotate/sphere");
-    out!(
-        d,
-        "variable e_pot_atom atom -mass*({}*x+{}*y+{}*z)",
-        par(case.gravity[0]),
-        par(case.gravity[1]),
-        par(case.gravity[2])
-    );
-    out!(d, "compute e_pot all reduce sum v_e_pot_atom");
-    out!(d, "variable e_kin equal c_e_kin");
-    out!(d, "variable e_rot equal c_e_rot");
-    out!(d, "variable e_pot equal c_e_pot");
+    lig::series_variables(&mut d, case);
     // LAMMPS' fix print also writes at the run's setup (step 0); the reader drops that row, as
     // LIGGGHTS writes none.
     out!(
@@ -562,55 +521,10 @@ fn load_lines(id: &str, lever: LeverArm) -> String {
     d
 }
 
-/// The integrator and time step, the probe and particle dumps, and the thermo output.
-fn dump_section(case: &Case, layout: &Layout) -> String {
-    let mut d = String::new();
-    out!(d, "# velocity Verlet, as demx's velocity_verlet");
-    out!(d, "fix integrate all nve/sphere");
-    out!(d, "timestep {}", num(case.dt));
-    out!(d, "");
-    let fmt = |ints: usize, cols: usize| {
-        format!(
-            "\"{}{}\"",
-            vec!["%d"; ints].join(" "),
-            " %.17g".repeat(cols)
-        )
-    };
-    let every = layout.series_every;
-    if !layout.probe_ids.is_empty() {
-        let ids: Vec<String> = layout.probe_ids.iter().map(u64::to_string).collect();
-        out!(d, "group probes id {}", ids.join(" "));
-        out!(d, "dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
-        out!(d, "dump_modify d_probes sort id format line {}", fmt(1, 12));
-    }
-    out!(
-        d,
-        "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
-        layout.particle_every
-    );
-    out!(d, "dump_modify d_all sort id format line {}", fmt(2, 10));
-    if layout.last_dump {
-        out!(
-            d,
-            "# the last step is not a multiple of the snapshot period: its frame (and step 0's)"
-        );
-        out!(
-            d,
-            "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
-            case.steps
-        );
-        out!(d, "dump_modify d_last sort id format line {}", fmt(2, 10));
-    }
-    out!(d, "thermo_style custom step atoms ke");
-    out!(d, "thermo {}", (case.steps / 10).max(1));
-    // Flushed, so that demx can report the step reached while the run goes on.
-    out!(d, "thermo_modify flush yes");
-    d
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Vec3;
 
     #[test]
     fn the_tsuji_coefficient_gives_natives_damping() {
@@ -620,7 +534,11 @@ mod tests {
             // e′ is found to its last bit; α's slope (up to 40 × α near e = 1) magnifies that.
             assert!((tsuji_alpha(ep) - want).abs() <= 1e-13 * want, "{e}");
         }
-        // α(0) = 1.2728 is the most LAMMPS' fit gives: e = 0.1 needs more.
+        // docs/engines.md "LAMMPS": e = 0.5 → e′ ≈ 0.36665; α spans 1.2728 (e′ = 0) to 3e-4
+        // (e′ = 1), so native's damping is reachable for about 0.114 < e < 0.9996.
+        assert!((tsuji_coefficient(0.5).unwrap() - 0.36665).abs() < 5e-6);
+        assert!((tsuji_alpha(1.0) - 3e-4).abs() < 1e-9);
+        assert!(tsuji_coefficient(0.12).is_some() && tsuji_coefficient(0.999).is_some());
         assert!(tsuji_coefficient(0.1).is_none());
         assert!(tsuji_coefficient(0.9999).is_none());
     }

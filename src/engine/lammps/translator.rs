@@ -173,12 +173,9 @@ impl Translator for Lammps {
     const SUBDIR: &'static str = super::SUBDIR;
     const COMMITTED: &'static str = "lammps_inputs";
     const LOG: &'static str = super::LOG;
-    const OUTPUTS: &'static [&'static str] = &[
-        crate::engine::liggghts::deck::PARTICLE_DUMP,
-        crate::engine::liggghts::deck::LAST_DUMP,
-        crate::engine::liggghts::deck::PROBE_DUMP,
-        crate::engine::liggghts::deck::LOADS,
-    ];
+    // The LIGGGHTS deck's output files: the LAMMPS deck writes the same ones.
+    const OUTPUTS: &'static [&'static str] =
+        <crate::engine::liggghts::Liggghts as Translator>::OUTPUTS;
     const REFUSAL_FILE: &'static str = super::UNSUPPORTED;
     const REFUSAL_PREFIX: &'static str = "";
 
@@ -218,20 +215,7 @@ impl Translator for Lammps {
     }
 
     fn log_finished(&self, finished: &Finished, folder: &RunFolder) {
-        if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
-            folder.log(&format!(
-                "warning: LAMMPS reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"
-            ));
-        }
-        folder.log(&format!(
-            "LAMMPS finished in {:.2} s ({})",
-            finished.wall_time_s,
-            finished
-                .loop_time_s
-                .map_or("its log gives no loop time".to_string(), |t| format!(
-                    "loop time {t:.3} s"
-                ))
-        ));
+        runner::log_finished(Self::NAME, finished, folder);
     }
 
     fn read(&self, case: &Case, inputs: &Deck, dir: &Path) -> Result<(Trajectory, ())> {

@@ -191,7 +191,7 @@ fn placeholder<'a>(case: &'a Case, layout: &Layout) -> Option<&'a PairParams> {
 }
 
 /// Which coordinate axis a unit vector lies along, if any.
-fn axis_index(v: &Vec3) -> Option<usize> {
+pub fn axis_index(v: &Vec3) -> Option<usize> {
     let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
     (nz.len() == 1).then(|| nz[0])
 }
@@ -359,7 +359,7 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     d.push_str(&contact.text);
     d.push_str(&walls.text);
     d.push_str(&loads_section(case, &layout, &walls));
-    d.push_str(&dump_section(case, &layout));
+    d.push_str(&dump_section(case, &layout, "format"));
     d.push_str(&run_section(case, &walls, &contact));
     let mut files = vec![
         (DECK.to_string(), d.into_bytes()),
@@ -620,10 +620,8 @@ fn mesh_fix(contact: &ContactSection, meshes: &[usize]) -> String {
     )
 }
 
-/// Gravity, and the `fix print` of [`LOADS`]: the wall loads, the particle–particle contact
-/// count and the energies, every series step.
-fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
-    let mut d = String::new();
+/// `fix gravity`, where the case has gravity (LAMMPS' deck writes the same line).
+pub fn gravity(d: &mut String, case: &Case) {
     let g = Vec3::from(case.gravity);
     if g.norm() > 0.0 {
         let u = g / g.norm();
@@ -636,18 +634,12 @@ fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
             num(u.z)
         );
     }
-    out!(
-        d,
-        "# wall loads (force on the wall, torque about the reference point, the point) and the"
-    );
-    out!(
-        d,
-        "# number of particle-particle contacts, every {} steps into {LOADS}",
-        layout.series_every
-    );
-    for line in &ws.load_lines {
-        out!(d, "{line}");
-    }
+}
+
+/// The variables [`LOADS`] prints besides the wall loads: the step, the particle–particle
+/// contact count and the translational, rotational and potential energies (LAMMPS' deck
+/// defines the same ones).
+pub fn series_variables(d: &mut String, case: &Case) {
     out!(d, "compute n_pa all contact/atom");
     out!(d, "compute n_ps all reduce sum c_n_pa");
     out!(d, "variable n_pp equal c_n_ps/2");
@@ -669,6 +661,26 @@ fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
     out!(d, "variable e_kin equal c_e_kin");
     out!(d, "variable e_rot equal c_e_rot");
     out!(d, "variable e_pot equal c_e_pot");
+}
+
+/// Gravity, and the `fix print` of [`LOADS`]: the wall loads, the particle–particle contact
+/// count and the energies, every series step.
+fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
+    let mut d = String::new();
+    gravity(&mut d, case);
+    out!(
+        d,
+        "# wall loads (force on the wall, torque about the reference point, the point) and the"
+    );
+    out!(
+        d,
+        "# number of particle-particle contacts, every {} steps into {LOADS}",
+        layout.series_every
+    );
+    for line in &ws.load_lines {
+        out!(d, "{line}");
+    }
+    series_variables(&mut d, case);
     let fields: Vec<String> = ws.load_fields.iter().flatten().cloned().collect();
     out!(
         d,
@@ -682,7 +694,9 @@ fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
 }
 
 /// The integrator and time step, the probe and particle dumps, and the thermo output.
-fn dump_section(case: &Case, layout: &Layout) -> String {
+/// `format` is the `dump_modify` keyword that sets a whole line's format: `format` in
+/// LIGGGHTS 3.8, `format line` in LAMMPS (src/engine/lammps/deck.rs).
+pub fn dump_section(case: &Case, layout: &Layout, format: &str) -> String {
     let mut d = String::new();
     out!(d, "# velocity Verlet, as demx's velocity_verlet");
     out!(d, "fix integrate all nve/sphere");
@@ -694,7 +708,7 @@ fn dump_section(case: &Case, layout: &Layout) -> String {
         let ids: Vec<String> = layout.probe_ids.iter().map(u64::to_string).collect();
         out!(d, "group probes id {}", ids.join(" "));
         out!(d, "dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
-        out!(d, "dump_modify d_probes sort id format {}", fmt(12));
+        out!(d, "dump_modify d_probes sort id {format} {}", fmt(12));
     }
     let particle_format = format!("\"%d %d{}\"", " %.17g".repeat(10));
     out!(
@@ -702,7 +716,7 @@ fn dump_section(case: &Case, layout: &Layout) -> String {
         "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
         layout.particle_every
     );
-    out!(d, "dump_modify d_all sort id format {particle_format}");
+    out!(d, "dump_modify d_all sort id {format} {particle_format}");
     if layout.last_dump {
         out!(
             d,
@@ -713,7 +727,7 @@ fn dump_section(case: &Case, layout: &Layout) -> String {
             "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
             case.steps
         );
-        out!(d, "dump_modify d_last sort id format {particle_format}");
+        out!(d, "dump_modify d_last sort id {format} {particle_format}");
     }
     out!(d, "thermo_style custom step atoms ke");
     out!(d, "thermo {}", (case.steps / 10).max(1));

@@ -189,6 +189,25 @@ impl Runner {
     }
 }
 
+/// Logs how a run of `name` (LIGGGHTS, LAMMPS) ended: a warning on dangerous neighbour-list
+/// builds, the wall time and the code's own loop time.
+pub fn log_finished(name: &str, finished: &Finished, folder: &crate::run_folder::RunFolder) {
+    if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
+        folder.log(&format!(
+            "warning: {name} reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"
+        ));
+    }
+    folder.log(&format!(
+        "{name} finished in {:.2} s ({})",
+        finished.wall_time_s,
+        finished
+            .loop_time_s
+            .map_or("its log gives no loop time".to_string(), |t| format!(
+                "loop time {t:.3} s"
+            ))
+    ));
+}
+
 /// The step of a thermo line of the deck's `thermo_style custom step atoms ke` (flushed to the
 /// log as it is written, `thermo_modify flush yes`): three numbers, the first two integers.
 pub fn step_of(line: &str) -> Option<u64> {

@@ -103,20 +103,7 @@ impl Translator for Liggghts {
     }
 
     fn log_finished(&self, finished: &Finished, folder: &RunFolder) {
-        if let Some(n) = finished.dangerous_builds.filter(|&n| n > 0) {
-            folder.log(&format!(
-                "warning: LIGGGHTS reports {n} dangerous neighbour-list builds (contacts may have been missed): raise the skin"
-            ));
-        }
-        folder.log(&format!(
-            "LIGGGHTS finished in {:.2} s ({})",
-            finished.wall_time_s,
-            finished
-                .loop_time_s
-                .map_or("its log gives no loop time".to_string(), |t| format!(
-                    "loop time {t:.3} s"
-                ))
-        ));
+        runner::log_finished(Self::NAME, finished, folder);
     }
 
     fn read(&self, case: &Case, inputs: &Deck, dir: &Path) -> Result<(Trajectory, ())> {
