@@ -68,7 +68,7 @@ pub(crate) const AL_OXIDE: Mat = Mat {
     poisson: 0.23,
     density: 4000.0,
 };
-const STEEL: Mat = Mat {
+pub(crate) const STEEL: Mat = Mat {
     name: "steel",
     youngs: 208e9,
     poisson: 0.30,
@@ -739,7 +739,8 @@ fn test5_tangential_speed_sweep() {
 /// the default), with the spring reset to carry the capped force. With LIGGGHTS' rule (spring
 /// alone capped, dashpot added unchecked) |F_t| reaches 24 μ|F_n| over the first ~1 % of the
 /// contact and the friction impulse is 9 % too large; with the dashpot folded into the reset
-/// spring (LAMMPS) it comes out 16 % too small.
+/// spring (LAMMPS, `total_less_dashpot`) it comes out 9–17 % too small
+/// (`lammps_chung_ooi::lammps_chung_ooi_test6_spinning_sphere_on_plane`).
 #[test]
 fn test6_spinning_sphere_on_plane() {
     let (r, v_n, mu, e) = (0.1, 0.2, 0.4, 0.5);

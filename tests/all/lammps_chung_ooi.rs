@@ -4,18 +4,19 @@
 //! (`lammps_impacts::compare`), and against the published values with the native tests'
 //! tolerances. Test 1 runs frictionless: its impact is normal, so μ plays no part, and at
 //! μ = 0.35 LAMMPS' contact point between particles would differ from the case's (its
-//! docs/engines.md refusal). Tests 4–7 are oblique or rolling with friction at e < 1: LAMMPS'
-//! Coulomb rule folds the tangential dashpot into the reset spring, which native's rules do
-//! not, so LAMMPS refuses them (`lammps_impacts::lammps_refuses_what_its_rules_would_change`).
+//! docs/engines.md refusal). Tests 4–7 have friction and, at e < 1, a tangential dashpot: they
+//! run under LAMMPS' contact rules ([`lammps_rules`]), which native renders exactly, so LAMMPS
+//! equals native within 1e-9 there too; against the published closed forms tests 4, 5 and 7
+//! hold with the native tests' tolerances, and test 6 shows what LAMMPS' Coulomb rule costs.
 //!
 //! `cargo test --release --test all lammps_chung_ooi:: -- --nocapture` prints the values.
 
 use crate::chung_ooi::{
     e_star_plane, hertz, mass, pair_case, plane_case, AL_ALLOY, AL_OXIDE, GLASS, LIMESTONE,
-    MG_ALLOY,
+    MG_ALLOY, STEEL,
 };
 use crate::common;
-use crate::lammps_impacts::{compare, lammps_or_skip};
+use crate::lammps_impacts::{compare, lammps_or_skip, run_lammps_trajectory};
 
 /// Peak overlap, force and contact time within 1 % of the published table (the native tests'
 /// tolerance).
@@ -92,6 +93,205 @@ fn lammps_chung_ooi_test3_restitution() {
         assert!(
             (lmp.restitution_normal - e_in).abs() <= 1e-3,
             "e_in {e_in}: LAMMPS e_out {}",
+            lmp.restitution_normal
+        );
+    }
+}
+
+/// A Chung & Ooi set-up under the contact rules LAMMPS fixes (docs/engines.md, "LAMMPS"): the
+/// Coulomb cap on spring and dashpot with the spring reset to carry the cap less the dashpot
+/// (`total_less_dashpot`), the tangential force at r − δ/2 between particles with the slip at r
+/// (`midpoint_torque`), both at r on a wall.
+fn lammps_rules(toml: &str) -> String {
+    toml.replacen(
+        "[contact]\n",
+        "[contact]\ncoulomb_limit = \"total_less_dashpot\"\nlever_arm = \"midpoint_torque\"\n\
+         wall_lever_arm = \"radius\"\n",
+        1,
+    )
+}
+
+/// Test 4 (tests/all/chung_ooi.rs's set-up): the aluminium-oxide sphere at 3.9 m/s and θ = 5° …
+/// 85°, μ = 0.092, e = 0.98. LAMMPS = native at every angle; in gross sliding (θ > 32.5°)
+/// e_t = 1 − μ(1+e) cot θ, ω′ = −2.5 μ(1+e) V cos θ / R and tan θ′ = (tan θ − 3.5 μ(1+e))/e
+/// within 2 %, as natively: at e = 0.98 the tangential dashpot is too weak for the rule to
+/// show.
+#[test]
+fn lammps_chung_ooi_test4_oblique_impacts() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let (r, speed, mu, e): (f64, f64, f64, f64) = (2.5e-3, 3.9, 0.092, 0.98);
+    let k = mu * (1.0 + e);
+    let mut failures = Vec::new();
+    for deg in (1..=17).map(|k| 5.0 * k as f64) {
+        let th = deg.to_radians();
+        let vel = [speed * th.sin(), 0.0, -speed * th.cos()];
+        let toml = lammps_rules(&plane_case(
+            "lco4", &AL_OXIDE, r, vel, [0.0; 3], mu, e, true,
+        ));
+        let (_, lmp) = compare(&format!("test 4 θ {deg}°"), &toml, 1);
+        if th.tan() <= 3.5 * k {
+            continue;
+        }
+        for (what, m, rf) in [
+            (
+                "e_t",
+                lmp.restitution_tangential.unwrap(),
+                1.0 - k / th.tan(),
+            ),
+            (
+                "ω′",
+                lmp.spin_after.unwrap(),
+                -2.5 * k * speed * th.cos() / r,
+            ),
+            (
+                "θ′",
+                lmp.rebound_angle_deg.unwrap(),
+                ((th.tan() - 3.5 * k) / e).atan().to_degrees(),
+            ),
+        ] {
+            println!("test 4 θ {deg}°: LAMMPS {what} {m:.6}, sliding limit {rf:.6}");
+            if common::rel(m, rf) > 0.02 {
+                failures.push(format!("θ = {deg}°: {what} = {m:.6} against {rf:.6}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Test 5 (tests/all/chung_ooi.rs's set-up): the steel sphere R = 10 µm at v_n = 5 m/s and
+/// v_t = 0.1 … 21 m/s, μ = 0.3, e = 1 (no dashpot: every Coulomb rule is the same one). LAMMPS
+/// = native; in gross sliding (Ψ = v_t/(μ v_n) > 7) Ψ′ = Ψ − 7 and Rω′/(μ v_n) = −5 within
+/// 2 %, with Ψ′ = tan θ′/μ from the rebound angle of the contact point.
+#[test]
+fn lammps_chung_ooi_test5_tangential_speed_sweep() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let (r, v_n, mu, e) = (10e-6, 5.0, 0.3, 1.0);
+    let mut failures = Vec::new();
+    for v_t in [0.1, 1.0, 3.0, 6.0, 9.0, 12.0, 15.0, 18.0, 21.0] {
+        let toml = lammps_rules(&plane_case(
+            "lco5",
+            &STEEL,
+            r,
+            [v_t, 0.0, -v_n],
+            [0.0; 3],
+            mu,
+            e,
+            true,
+        ));
+        let (_, lmp) = compare(&format!("test 5 v_t {v_t}"), &toml, 1);
+        let psi = v_t / (mu * v_n);
+        if psi <= 3.5 * (1.0 + e) {
+            continue;
+        }
+        let psi_after = lmp.rebound_angle_deg.unwrap().to_radians().tan() / mu;
+        let spin = r * lmp.spin_after.unwrap() / (mu * v_n);
+        for (what, m, rf) in [
+            ("Ψ′", psi_after, psi - 3.5 * (1.0 + e)),
+            ("Rω′/μv_n", spin, -2.5 * (1.0 + e)),
+        ] {
+            println!("test 5 Ψ {psi:.3}: LAMMPS {what} {m:.5}, sliding limit {rf:.5}");
+            if common::rel(m, rf) > 0.02 {
+                failures.push(format!("Ψ = {psi:.4}: {what} = {m:.6} against {rf:.6}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Test 6 (tests/all/chung_ooi.rs's set-up): the Al-alloy sphere R = 0.1 m at v_n = 0.2 m/s
+/// spinning at ω₀, μ = 0.4, e = 0.5, attraction off. LAMMPS = native under LAMMPS' rule at every
+/// spin. Against the closed form of gross sliding, β = x − 1 (β = −v′_cp·t₀/(Rω₀), x = 3.5 μ
+/// (v_n + v′_n)/(Rω₀)), LAMMPS' rule falls short: resetting the spring to carry the cap less
+/// the dashpot's force leaves it short of the cap while the dashpot is large, early in the
+/// contact, and friction impulse is lost. Every sliding point misses by more than the native
+/// test's 2 %, and the friction impulse, 1 + β against the closed form's x, is 8–18 % short
+/// (measured: 9.0 %, 11.8 % and 16.5 % at ω₀ = 21, 10 and 5 rad/s; docs/engines.md,
+/// "LAMMPS").
+#[test]
+fn lammps_chung_ooi_test6_spinning_sphere_on_plane() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let (r, v_n, mu, e) = (0.1, 0.2, 0.4, 0.5);
+    let mut sliding_points = 0;
+    for w0 in [0.7, 2.0, 5.0, 10.0, 21.0] {
+        let toml = lammps_rules(&plane_case(
+            "lco6",
+            &AL_ALLOY,
+            r,
+            [0.0, 0.0, -v_n],
+            [0.0, w0, 0.0],
+            mu,
+            e,
+            false,
+        ));
+        let (_, lmp) = compare(&format!("test 6 ω₀ {w0}"), &toml, 1);
+        let v_after = lmp.restitution_normal * v_n;
+        let slip = r * w0;
+        let beta = -lmp.rebound_angle_deg.unwrap().to_radians().tan() * v_after / slip;
+        let x = 3.5 * mu * (v_n + v_after) / slip;
+        if x >= 1.0 {
+            continue;
+        }
+        sliding_points += 1;
+        let beta_ref = x - 1.0;
+        // The contact point's slip is reduced by friction impulse: 1 + β against x.
+        let short = 1.0 - (1.0 + beta) / x;
+        println!(
+            "test 6 ω₀ {w0}: x {x:.4}, LAMMPS β {beta:.5}, sliding limit {beta_ref:.5}, \
+             friction impulse {:.1} % short",
+            100.0 * short
+        );
+        assert!(
+            common::rel(beta, beta_ref) > 0.02 && (0.08..=0.18).contains(&short),
+            "ω₀ {w0}: β = {beta} against {beta_ref}, {:.1} % short: LAMMPS' Coulomb rule changed?",
+            100.0 * short
+        );
+    }
+    assert!(sliding_points >= 3, "too few sliding points");
+}
+
+/// Test 7 (tests/all/chung_ooi.rs's set-up): two Al-alloy spheres R = 0.1 m at ±0.2 m/s rolling
+/// together (spins ±ω ẑ), μ = 0.4, e = 0.5: no slip, so no tangential force whatever the
+/// Coulomb rule. LAMMPS = native; in LAMMPS' trajectory ω′ = ω and v′_t = 0 within 1e-6
+/// relative and e_n within 1e-3 of e, as natively.
+#[test]
+fn lammps_chung_ooi_test7_spheres_rolling_together() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let (r, v, mu, e) = (0.1, 0.2, 0.4, 0.5);
+    for w in [0.5, 5.0, 20.0] {
+        let toml = lammps_rules(&pair_case(
+            "lco7",
+            &AL_ALLOY,
+            r,
+            v,
+            [0.0, 0.0, w],
+            [0.0, 0.0, -w],
+            mu,
+            e,
+        ));
+        let (_, lmp) = compare(&format!("test 7 ω {w}"), &toml, 1);
+        let (_, traj) = run_lammps_trajectory(&toml, 1);
+        for (id, spin) in [(1, w), (-1, -w)] {
+            let p = traj.probe(if id > 0 { 1 } else { 2 }).expect("probe");
+            let last = p.samples.last().expect("samples");
+            let dw = common::rel(last.spin[2], spin).max(last.spin[0].hypot(last.spin[1]) / w);
+            let vt = last.velocity[1].hypot(last.velocity[2]) / v;
+            println!("test 7 ω {w}: LAMMPS |ω′−ω|/ω {dw:.2e}, |v′_t|/v {vt:.2e}");
+            assert!(
+                dw <= 1e-6 && vt <= 1e-6,
+                "ω {w}: spin or tangential velocity changed"
+            );
+        }
+        assert!(
+            (lmp.restitution_normal - e).abs() <= 1e-3,
+            "ω {w}: e_n {}",
             lmp.restitution_normal
         );
     }

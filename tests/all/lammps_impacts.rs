@@ -5,8 +5,9 @@
 //! metric agrees to 1e-9 relative: normal impacts on a plane, a drum and between two unequal
 //! spheres at e ∈ {0.1, 0.5, 0.9} (Hertz from 0.2: LAMMPS' Tsuji damping cannot reach native's
 //! at e = 0.1), clipped and not; oblique impacts on a plane with friction μ ∈ {0.1, 0.5, 10}
-//! under LAMMPS' rules (lever arm r at walls, no tangential dashpot); and a pair impact on two
-//! MPI ranks. The equality does not depend on Δt: t_c/1000 throughout.
+//! under LAMMPS' rules (lever arm r at walls, no tangential dashpot); the same with a
+//! tangential dashpot, on a plane and between particles, under native's rendering of LAMMPS'
+//! Coulomb rule (`coulomb_limit = "total_less_dashpot"`); and a pair impact on two MPI ranks. The equality does not depend on Δt: t_c/1000 throughout.
 
 use std::path::Path;
 
@@ -39,7 +40,10 @@ pub(crate) fn run_lammps(toml: &str, ranks: usize) -> ImpactMetrics {
 }
 
 /// Runs a case given as TOML text in LAMMPS on `ranks` MPI ranks; the case and trajectory.
-fn run_lammps_trajectory(toml: &str, ranks: usize) -> (Case, demx::trajectory::Trajectory) {
+pub(crate) fn run_lammps_trajectory(
+    toml: &str,
+    ranks: usize,
+) -> (Case, demx::trajectory::Trajectory) {
     std::env::set_var("DEMX_QUIET", "1");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.toml");
@@ -260,6 +264,76 @@ fn lammps_oblique_impacts_on_a_plane_equal_native() {
     }
 }
 
+/// An oblique impact with friction and a tangential dashpot (the linear law's default: the
+/// normal damping ratio; the Hertz law's: native's γ_t) under LAMMPS' Coulomb rule
+/// (`coulomb_limit = "total_less_dashpot"`) and lever arms (between particles the torque at
+/// r − δ/2 and the slip at r, `midpoint_torque`; r at walls): on the plane and between the
+/// unequal spheres, sliding at 1 m/s (3 m/s for Hertz)
+/// across a normal approach of the same speed.
+fn dashpot_case(law: &str, mu: f64, geometry: &str) -> String {
+    let (v, speed) = if law == "linear" {
+        (1.0, "1.0")
+    } else {
+        (3.0, "3.0")
+    };
+    let geometry = geometry
+        .replace(
+            "velocity = [0.0, 0.0, -1.0]",
+            &format!("velocity = [{speed}, 0.0, -{speed}]"),
+        )
+        .replace(
+            "velocity = [0.5, 0.0, 0.0]",
+            &format!("velocity = [{}, {speed}, 0.0]", 0.5 * v),
+        )
+        .replace(
+            "velocity = [-0.5, 0.0, 0.0]",
+            &format!("velocity = [-{}, 0.0, 0.0]", 0.5 * v),
+        );
+    header(law, false, &interaction(law, 0.5, mu, ""))
+        .replace(
+            "coulomb_limit = \"spring\"",
+            "coulomb_limit = \"total_less_dashpot\"\nwall_lever_arm = \"radius\"",
+        )
+        .replace("\"overlap_midpoint\"", "\"midpoint_torque\"")
+        + &geometry
+}
+
+/// LAMMPS' Coulomb rule, where it differs from the other two (friction with a tangential
+/// dashpot), is native's `total_less_dashpot`: every metric within 1e-9, for the linear and
+/// Hertz laws, on a plane and between particles, at μ ∈ {0.2, 0.3, 0.5}. The rule is what is
+/// tested: for each law and geometry, native's `total` rule, which resets the spring to carry
+/// the whole cap, misses LAMMPS' e_t by more than 1 % at one μ at least (the rules part where
+/// the contact passes from sliding to sticking; they agree in gross sliding and in sticking).
+#[test]
+fn lammps_coulomb_rule_is_natives_total_less_dashpot() {
+    if !lammps_or_skip() {
+        return;
+    }
+    for law in ["linear", "hertz"] {
+        for (name, geometry) in [("plane", PLANE), ("pair", PAIR)] {
+            let mut apart: f64 = 0.0;
+            for mu in [0.2, 0.3, 0.5] {
+                let toml = dashpot_case(law, mu, geometry);
+                let label = format!("{law} {name} μ={mu} with a tangential dashpot");
+                let (native, _) = compare(&label, &toml, 1);
+                let total =
+                    common::run_toml(&toml.replace("\"total_less_dashpot\"", "\"total\""), 1)
+                        .impact();
+                let (a, b) = (
+                    native.restitution_tangential.expect("e_t"),
+                    total.restitution_tangential.expect("e_t"),
+                );
+                println!("{label}: e_t {a:.6}, under the `total` rule {b:.6}");
+                apart = apart.max(common::rel(b, a));
+            }
+            assert!(
+                apart > 0.01,
+                "{law} {name}: the rules agree within {apart:.1e}: the cases do not test the rule"
+            );
+        }
+    }
+}
+
 #[test]
 fn lammps_on_two_ranks_equals_one() {
     if !lammps_or_skip() {
@@ -333,6 +407,12 @@ fn lammps_refuses_what_its_rules_would_change() {
     );
     assert!(refusal(&normal_case("hertz", false, 0.5, PLANE)).is_empty());
     assert!(refusal(&oblique_case(0.5)).is_empty());
+    for law in ["linear", "hertz"] {
+        for geometry in [PLANE, PAIR] {
+            let r = refusal(&dashpot_case(law, 0.5, geometry));
+            assert!(r.is_empty(), "{law}: {r:?}");
+        }
+    }
 }
 
 /// `lammps_inputs/` holds the deck of every case in `verification/cases/` (or `UNSUPPORTED.txt`

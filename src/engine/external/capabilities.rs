@@ -60,7 +60,8 @@ pub struct Capabilities {
     pub attraction: Support,
     /// The explicit Euler integrator (`simulation.integrator = "euler"`).
     pub euler: Support,
-    /// A Coulomb limit on the total tangential force (`contact.coulomb_limit = "total"`).
+    /// A Coulomb limit on the total tangential force (`contact.coulomb_limit = "total"` or
+    /// `"total_less_dashpot"`).
     pub coulomb_total: Support,
     /// The lever arm r (`contact.lever_arm = "radius"`, or `contact.wall_lever_arm = "radius"`
     /// at walls).

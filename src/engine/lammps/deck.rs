@@ -490,7 +490,7 @@ fn load_lines(id: &str, lever: LeverArm) -> String {
     );
     // The radius from column 8 (LAMMPS' atom-style variables have no `radius`).
     match lever {
-        LeverArm::OverlapMidpoint => {
+        LeverArm::OverlapMidpoint | LeverArm::MidpointTorque => {
             out!(d, "variable {id}_k atom (f_{id}[8]+v_{id}_d)/(2*v_{id}_d)");
         }
         LeverArm::Radius => {

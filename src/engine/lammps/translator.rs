@@ -100,12 +100,14 @@ fn walls(case: &Case) -> Vec<Unsupported> {
 /// The contact rules LAMMPS fixes, refused only where the case's numbers let them act.
 ///
 /// - LAMMPS caps the total tangential force (spring and dashpot) and resets the spring to
-///   carry the cap less the dashpot's force; native's `spring` rule caps the spring alone, its
-///   `total` rule resets the spring to carry the whole cap. They agree where a pair has no
-///   friction (μ = 0: no tangential force at all) or no tangential dashpot.
-/// - Its pairs put the contact point at r − δ/2 (`overlap_midpoint`), its walls at r
-///   (`radius`): a case says so with `lever_arm = "overlap_midpoint"` and `wall_lever_arm =
-///   "radius"`, or has no friction where its rule differs.
+///   carry the cap less the dashpot's force: native's `total_less_dashpot` rule. Native's
+///   `spring` rule caps the spring alone, its `total` rule resets the spring to carry the whole
+///   cap. They agree with LAMMPS' where a pair has no friction (μ = 0: no tangential force at
+///   all) or no tangential dashpot.
+/// - Its pairs apply the tangential force at r − δ/2 but take the slip velocity at r
+///   (`midpoint_torque`), its walls do both at r (`radius`): a case says so with `lever_arm =
+///   "midpoint_torque"` and `wall_lever_arm = "radius"`, or has no friction where its rule
+///   differs.
 fn rules(case: &Case) -> Vec<Unsupported> {
     let rubbing = |p: &&crate::case::PairParams| p.mu > 0.0;
     let pairs: Vec<_> = case
@@ -122,32 +124,33 @@ fn rules(case: &Case) -> Vec<Unsupported> {
         (None, Some(h)) => h.beta != 0.0,
         _ => false,
     };
-    if pairs.iter().chain(&walls).any(|p| damped(&p)) {
-        let rule = match case.file.contact.coulomb_limit {
-            CoulombLimit::Spring => "the spring alone",
-            CoulombLimit::Total => "the total force with the spring reset to carry all of it",
-        };
+    let rule = match case.file.contact.coulomb_limit {
+        CoulombLimit::Spring => Some("the spring alone"),
+        CoulombLimit::Total => Some("the total force with the spring reset to carry all of it"),
+        CoulombLimit::TotalLessDashpot => None,
+    };
+    if let Some(rule) = rule.filter(|_| pairs.iter().chain(&walls).any(|p| damped(&p))) {
         out.push(Unsupported::new(
             ENGINE,
             "contact.coulomb_limit",
             &format!(
-                "a Coulomb limit on {rule} with friction and a tangential dashpot (it caps spring and dashpot together and resets the spring to carry the cap less the dashpot): set friction = 0 or the tangential dashpot to 0"
+                "a Coulomb limit on {rule} with friction and a tangential dashpot (it caps spring and dashpot together and resets the spring to carry the cap less the dashpot): use coulomb_limit = \"total_less_dashpot\", or set friction = 0 or the tangential dashpot to 0"
             ),
         ));
     }
     let contact = &case.file.contact;
-    if contact.lever_arm == LeverArm::Radius && !pairs.is_empty() {
+    if contact.lever_arm != LeverArm::MidpointTorque && !pairs.is_empty() {
         out.push(Unsupported::new(
             ENGINE,
             "contact.lever_arm",
-            "the lever arm r between particles with friction (its `pair granular` applies the tangential force at r − δ/2): use lever_arm = \"overlap_midpoint\"",
+            "another lever arm than its own between particles with friction (its `pair granular` applies the tangential force at r − δ/2 and takes the slip velocity at r): use lever_arm = \"midpoint_torque\"",
         ));
     }
-    if contact.wall_lever() == LeverArm::OverlapMidpoint && !walls.is_empty() {
+    if contact.wall_lever() != LeverArm::Radius && !walls.is_empty() {
         out.push(Unsupported::new(
             ENGINE,
             "contact.wall_lever_arm",
-            "the lever arm r − δ/2 at a wall with friction (its `fix wall/gran` applies the tangential force at r): use wall_lever_arm = \"radius\"",
+            "another lever arm than r at a wall with friction (its `fix wall/gran` takes the slip velocity and applies the tangential force at r): use wall_lever_arm = \"radius\"",
         ));
     }
     out

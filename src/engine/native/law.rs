@@ -3,7 +3,9 @@
 //! choice of law and Coulomb rule to the kernels generic over it ([`with_law!`]).
 
 use crate::case::{Case, LawKind, PairParams};
-use crate::physics::contact::coulomb::{CoulombRule, SpringLimit, TotalLimit};
+use crate::physics::contact::coulomb::{
+    CoulombRule, SpringLimit, TotalLessDashpotLimit, TotalLimit,
+};
 use crate::physics::contact::laws::{self, HertzLaw, LinearLaw};
 use crate::physics::contact::{BadParameter, Coefficients, ContactLaw, CoulombLimit, LeverArm};
 use crate::physics::real::{dot, Lanes, PerLane};
@@ -63,6 +65,8 @@ pub(super) enum Laws {
     LinearSpring(Tables<LinearLaw<SpringLimit>>),
     HertzTotal(Tables<HertzLaw<TotalLimit>>),
     HertzSpring(Tables<HertzLaw<SpringLimit>>),
+    LinearLessDashpot(Tables<LinearLaw<TotalLessDashpotLimit>>),
+    HertzLessDashpot(Tables<HertzLaw<TotalLessDashpotLimit>>),
 }
 
 /// Runs `$body` with `$t` bound to the [`Tables`] of the case's law: the one place the
@@ -74,6 +78,8 @@ macro_rules! with_law {
             $crate::engine::native::law::Laws::LinearSpring($t) => $body,
             $crate::engine::native::law::Laws::HertzTotal($t) => $body,
             $crate::engine::native::law::Laws::HertzSpring($t) => $body,
+            $crate::engine::native::law::Laws::LinearLessDashpot($t) => $body,
+            $crate::engine::native::law::Laws::HertzLessDashpot($t) => $body,
         }
     };
 }
@@ -99,6 +105,12 @@ impl Laws {
             }
             (LawKind::Hertz, CoulombLimit::Total) => Laws::HertzTotal(Tables::of(case, hertz)?),
             (LawKind::Hertz, CoulombLimit::Spring) => Laws::HertzSpring(Tables::of(case, hertz)?),
+            (LawKind::Linear, CoulombLimit::TotalLessDashpot) => {
+                Laws::LinearLessDashpot(Tables::of(case, linear)?)
+            }
+            (LawKind::Hertz, CoulombLimit::TotalLessDashpot) => {
+                Laws::HertzLessDashpot(Tables::of(case, hertz)?)
+            }
         })
     }
 }
@@ -109,11 +121,10 @@ pub(super) struct LawState {
     pub laws: Laws,
     /// Whether the normal force may pull ([`crate::physics::contact::normal_force`]).
     pub attraction: bool,
-    /// 0.5 when a particle pair's contact point is at the overlap's middle (c = r − δ/2), 0 for
-    /// c = r.
-    pub lever: f64,
+    /// A particle pair's lever arms (`contact.lever_arm`).
+    pub lever: Levers,
     /// The same for a particle–wall contact (`contact.wall_lever_arm`).
-    pub wall_lever: f64,
+    pub wall_lever: Levers,
     /// Materials of the case (the tables are n × n).
     pub n_materials: usize,
 }
@@ -133,12 +144,24 @@ impl LawState {
     }
 }
 
-/// The fraction of the overlap a lever arm takes off the radius: c = r − lever·δ.
-fn lever(arm: LeverArm) -> f64 {
-    match arm {
-        LeverArm::Radius => 0.0,
-        LeverArm::OverlapMidpoint => 0.5,
-    }
+/// The fractions of the overlap the lever arms take off the radius, c = r − fraction·δ: the
+/// torque's and the slip velocity's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Levers {
+    /// The torque's lever arm: 0.5 at the overlap's middle (c = r − δ/2), 0 for c = r.
+    pub torque: f64,
+    /// Where the slip velocity is taken.
+    pub slip: f64,
+}
+
+/// The lever arms a case's `arm` names.
+fn lever(arm: LeverArm) -> Levers {
+    let (torque, slip) = match arm {
+        LeverArm::Radius => (0.0, 0.0),
+        LeverArm::OverlapMidpoint => (0.5, 0.5),
+        LeverArm::MidpointTorque => (0.5, 0.0),
+    };
+    Levers { torque, slip }
 }
 
 /// The refusal of a pair resolved for another law than the case's.

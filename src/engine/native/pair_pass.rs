@@ -39,7 +39,7 @@ pub(super) struct PairPass<'a, L> {
     /// evaluation before the first step (see [`super::sim::Simulation::prepare`]), which never
     /// measures dissipation (the rate divides by it).
     pub dt: f64,
-    pub lever: f64,
+    pub lever: super::law::Levers,
     pub measuring: bool,
     pub limit: f64,
 }
@@ -135,14 +135,15 @@ struct Outcome<T> {
 }
 
 /// One particle–particle contact (seed eqs. 1–6 and 3): the normal n = d/|d|, the overlap
-/// δ = r_i + r_j − |d|, the lever arms c = r − lever·δ, the slip velocity
-/// v_ij = v_i − v_j + (c_i ω_i + c_j ω_j) × n, and the law's forces, advancing the spring.
+/// δ = r_i + r_j − |d|, the lever arms c = r − torque·δ, the slip velocity
+/// v_ij = v_i − v_j + (s_i ω_i + s_j ω_j) × n with s = r − slip·δ (s = c but in LAMMPS'
+/// rule), and the law's forces, advancing the spring. `levers` is (torque, slip).
 #[inline(always)]
 fn pair_contact<T: Real, L: ContactLaw<T>>(
     a: &Approach<T>,
     law: &L,
     shear: &mut [T; 3],
-    lever: T,
+    levers: (T, T),
     dt: T,
     attraction: bool,
 ) -> Outcome<T> {
@@ -151,12 +152,14 @@ fn pair_contact<T: Real, L: ContactLaw<T>>(
     let n = [a.d[0] * inv, a.d[1] * inv, a.d[2] * inv];
     let rs = a.ri + a.rj;
     let overlap = rs - dist;
-    let ci = a.ri - lever * overlap;
-    let cj = a.rj - lever * overlap;
+    let (torque, slip) = levers;
+    let ci = a.ri - torque * overlap;
+    let cj = a.rj - torque * overlap;
+    let (si, sj) = (a.ri - slip * overlap, a.rj - slip * overlap);
     let w = [
-        ci * a.wi[0] + cj * a.wj[0],
-        ci * a.wi[1] + cj * a.wj[1],
-        ci * a.wi[2] + cj * a.wj[2],
+        si * a.wi[0] + sj * a.wj[0],
+        si * a.wi[1] + sj * a.wj[1],
+        si * a.wi[2] + sj * a.wj[2],
     ];
     let wxn = cross(&w, &n);
     let v_rel = [a.dv[0] + wxn[0], a.dv[1] + wxn[1], a.dv[2] + wxn[2]];
@@ -298,7 +301,8 @@ fn scalar_row<L: PairLaw>(
             wj: omega[j],
         };
         let before = *shear;
-        let o = pair_contact(&approach, law, shear, ctx.lever, dt, ctx.attraction);
+        let levers = (ctx.lever.torque, ctx.lever.slip);
+        let o = pair_contact(&approach, law, shear, levers, dt, ctx.attraction);
         let overlap = o.touch.overlap;
         // One comparison per contact: the guard against a time step too large or a
         // stiffness too low costs next to nothing.
@@ -658,8 +662,8 @@ fn compute<L: PairLaw>(
         nm,
         ..
     } = *ctx;
-    let (lever, dt, limit) = (
-        Lanes::splat(ctx.lever),
+    let (levers, dt, limit) = (
+        (Lanes::splat(ctx.lever.torque), Lanes::splat(ctx.lever.slip)),
         Lanes::splat(ctx.dt),
         Lanes::splat(ctx.limit),
     );
@@ -693,7 +697,7 @@ fn compute<L: PairLaw>(
         let q = std::array::from_fn(|l| material[i[l]] as usize * nm + material[j[l]] as usize);
         let law = gather_law(pp, q);
         let mut spring = gather3(shear, at.map(|c| c.pair as usize));
-        let o = pair_contact(&approach, &law, &mut spring, lever, dt, ctx.attraction);
+        let o = pair_contact(&approach, &law, &mut spring, levers, dt, ctx.attraction);
         let rmin = Lanes(std::array::from_fn(|l| ri.0[l].min(rj.0[l])));
         let (mut ti, mut tj) = (
             o.forces.nft.map(|x| o.ci * x),

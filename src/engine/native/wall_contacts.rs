@@ -345,7 +345,7 @@ struct WallCtx<'a, L> {
     pw: &'a [L],
     nm: usize,
     attraction: bool,
-    lever: f64,
+    lever: super::law::Levers,
     step: WallStep,
     measuring: bool,
     contacts: &'a WallContacts,
@@ -550,8 +550,9 @@ struct WallTouch {
 }
 
 /// One particle–wall contact (seed eqs. 1–6 and 3, the wall a particle of infinite mass;
-/// docs/design.md, "Walls"): the lever arm c_i = r_i − lever·δ, the slip velocity
-/// v_ij = v_i − v_wall + c_i ω_i × n with the wall's surface velocity at the contact point,
+/// docs/design.md, "Walls"): the lever arm c_i = r_i − torque·δ, the slip velocity
+/// v_ij = v_i − v_wall + s_i ω_i × n (s_i = r_i − slip·δ) with the wall's surface velocity at
+/// the contact point,
 /// R* = r_i and m* = m_i, and the law's forces, advancing the spring: the mirror of the pair
 /// pass's `pair_contact`, with the same law kernel.
 #[inline(always)]
@@ -559,15 +560,16 @@ fn wall_contact<L: ContactLaw<f64>>(
     a: &WallApproach,
     law: &L,
     shear: &mut [f64; 3],
-    lever: f64,
+    lever: super::law::Levers,
     dt: f64,
     attraction: bool,
 ) -> WallTouch {
     let c = a.contact;
     let n = [c.normal.x, c.normal.y, c.normal.z];
-    let ci = a.radius - lever * c.overlap;
+    let ci = a.radius - lever.torque * c.overlap;
+    let si = a.radius - lever.slip * c.overlap;
     let (w, vw) = (a.omega, a.surface);
-    let wxn = cross(&[ci * w[0], ci * w[1], ci * w[2]], &n);
+    let wxn = cross(&[si * w[0], si * w[1], si * w[2]], &n);
     let v_rel = [
         a.vel[0] - vw.x + wxn[0],
         a.vel[1] - vw.y + wxn[1],

@@ -57,6 +57,9 @@ pub enum LeverArm {
     Radius,
     /// In the middle of the overlap, r − δ/2 (LIGGGHTS 3.8, YADE facets).
     OverlapMidpoint,
+    /// The torque at r − δ/2, the slip velocity taken at r (LAMMPS 2021 `pair granular`;
+    /// docs/engines.md, "LAMMPS").
+    MidpointTorque,
 }
 
 /// How the Coulomb limit caps the tangential force (the case's `coulomb_limit`; the rule types
@@ -72,6 +75,11 @@ pub enum CoulombLimit {
     /// Only the spring force k_t|ξ| is compared with μ|F_n|; the dashpot is added, uncapped, while
     /// the contact sticks (LIGGGHTS 3.8 and YADE ViscElPhys; docs/engines.md, "Linear law").
     Spring,
+    /// LAMMPS' tangential history (2021 `linear_history` and `mindlin`; docs/engines.md,
+    /// "LAMMPS"): the whole tangential force capped as under `Total`, the spring reset to carry
+    /// the cap less the dashpot's force, so that spring and dashpot together give the cap, and
+    /// turned with the normal keeping its length.
+    TotalLessDashpot,
 }
 
 /// The coefficients a law gives at one overlap (per lane, for [`Lanes`]): what the normal,

@@ -1,7 +1,7 @@
 //! The total tangential spring with history (seed eqs. 2 and 4–6; docs/design.md, "Tangential
 //! force" and "Coulomb limit"): the spring ξ, the contact's history, accumulates v_t Δt and is
 //! kept in the current tangent plane; F_t = −k_t ξ − γ_t v_t; where the rule's trial force
-//! exceeds F_crit = μ|F_n| the force is scaled to F_crit and the spring reset to carry it alone.
+//! exceeds F_crit = μ|F_n| the force is scaled to F_crit and the spring reset as the rule says.
 //! The tangential models whose history is this spring ([`super::tangential_linear`],
 //! [`super::tangential_mindlin`]) differ only in their stiffness; one with a loading history
 //! (Mindlin–Deresiewicz) brings its own [`TangentialModel::force`].
@@ -14,7 +14,8 @@ use crate::physics::real::Real;
 
 /// Advances the spring `shear` (m) by the slip `v_t` over `dt`, keeps it in the tangent plane of
 /// `n`, and returns the tangential force on i, capped at `limit` = μ|F_n| under the rule `R`.
-/// While sliding the spring is reset so that the force it gives is the capped force (seed eq. 5).
+/// While sliding the spring is reset to the force the rule has it carry (seed eq. 5: the capped
+/// force).
 #[inline(always)]
 pub fn spring_force<T: Real, R: CoulombRule>(
     c: &Coefficients<T>,
@@ -24,14 +25,7 @@ pub fn spring_force<T: Real, R: CoulombRule>(
     limit: T,
     dt: T,
 ) -> [T; 3] {
-    for k in 0..3 {
-        shear[k] = shear[k] + v_t[k] * dt;
-    }
-    // Keep the spring in the current tangent plane (LIGGGHTS projects without rescaling).
-    let along = shear[0] * n[0] + shear[1] * n[1] + shear[2] * n[2];
-    for k in 0..3 {
-        shear[k] = shear[k] - along * n[k];
-    }
+    R::advance(shear, n, v_t, dt, c.k_t, limit);
     // Written without data-dependent branches: in a dense packing sticking and sliding contacts
     // alternate at random, and a mispredicted branch here costs more than the division; it is
     // also what lets four contacts go through it side by side.
@@ -40,15 +34,13 @@ pub fn spring_force<T: Real, R: CoulombRule>(
     let trial = [0, 1, 2].map(|k| R::trial(spring[k], dashpot[k]));
     let size = (trial[0] * trial[0] + trial[1] * trial[1] + trial[2] * trial[2]).sqrt();
     let sliding = size.gt(limit);
-    // Sliding (seed eqs. 4–6): scale to μ|F_n|; the spring alone then carries the limited force
-    // (docs/design.md: "the spring is reset to match the limited force"). Folding the dashpot
-    // into the reset spring as well (LAMMPS) is not offered: docs/design.md, "Coulomb limit",
-    // and docs/verification.md §1, test 6.
+    // Sliding (seed eqs. 4–6): scale to μ|F_n| and reset the spring to what the rule has it
+    // carry (docs/design.md, "Coulomb limit").
     let ratio = T::select(sliding, limit / size, T::splat(1.0));
     let mut f = [T::splat(0.0); 3];
     for k in 0..3 {
         let capped = trial[k] * ratio;
-        shear[k] = T::select(sliding, -capped * c.inv_k_t, shear[k]);
+        shear[k] = T::select(sliding, -R::reset(capped, dashpot[k]) * c.inv_k_t, shear[k]);
         f[k] = R::force(sliding, capped, spring[k], dashpot[k]);
     }
     f
@@ -57,7 +49,7 @@ pub fn spring_force<T: Real, R: CoulombRule>(
 #[cfg(test)]
 mod tests {
     use super::super::compliance;
-    use super::super::coulomb::{SpringLimit, TotalLimit};
+    use super::super::coulomb::{SpringLimit, TotalLessDashpotLimit, TotalLimit};
     use super::*;
 
     fn coefficients(elastic: f64, k_t: f64, gamma_t: f64) -> Coefficients {
@@ -103,6 +95,13 @@ mod tests {
             spring[0] < -9.0,
             "LIGGGHTS' rule leaves the dashpot uncapped: {spring:?}"
         );
+        // LAMMPS' rule caps the same total, but the spring is reset to the cap less the
+        // dashpot's force: −k_t ξ = −0.5 + 10, so that with the slip unchanged the next trial
+        // force is the cap again.
+        let mut s3 = [0.0; 3];
+        let lammps = spring_force::<f64, TotalLessDashpotLimit>(&c, &mut s3, &n, &v_t, 0.5, 1e-6);
+        assert!((lammps[0] + 0.5).abs() < 1e-12, "{lammps:?}");
+        assert!((-c.k_t * s3[0] - 9.5).abs() < 1e-12, "{s3:?}");
     }
 
     #[test]
