@@ -310,23 +310,6 @@ fn liggghts_hopper_discharges_from_the_native_packing() {
     );
 }
 
-/// The largest difference in velocity (m/s), spin (rad/s) and position (m) between two frames of
-/// the same particles.
-fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64; 3] {
-    assert_eq!(a.id, b.id, "the same particles in both frames");
-    let far = |x: &[[f64; 3]], y: &[[f64; 3]]| {
-        x.iter()
-            .zip(y)
-            .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max)
-    };
-    [
-        far(&a.velocity, &b.velocity),
-        far(&a.spin, &b.spin),
-        far(&a.position, &b.position),
-    ]
-}
-
 /// A settled bed with its contacts already loaded, falling out of the hopper: native and
 /// LIGGGHTS follow it particle by particle. Their contact laws, mesh contacts and integrators are
 /// the same arithmetic, so only the order of sums differs (≈1e-16 relative), and the bed's
@@ -372,7 +355,7 @@ fn liggghts_follows_a_settled_bed_particle_by_particle() {
         .fold(0.0, f64::max);
     assert!(fastest > 0.02, "fastest particle {fastest} m/s");
     for (a, b) in pairs {
-        let [dv, dw, dx] = frame_gap(a, b);
+        let [dv, dw, dx] = common::frame_gap(a, b);
         println!(
             "step {}: largest gap |Δv| {dv:.2e} m/s, |Δω| {dw:.2e} rad/s, |Δx| {dx:.2e} m",
             a.step

@@ -30,6 +30,7 @@ mod gas_spouted_bed;
 mod guards;
 mod hopper;
 mod injection_strings;
+mod lammps_bed;
 mod lammps_chung_ooi;
 mod lammps_impacts;
 mod liggghts_chung_ooi;

@@ -25,6 +25,9 @@ pub trait CoulombRule: Copy + Default + Send + Sync + 'static {
     fn force<T: Real>(sliding: T::Mask, capped: T, spring: T, dashpot: T) -> T;
     /// The force component the spring −k_t ξ is reset to carry where the contact slides.
     fn reset<T: Real>(capped: T, dashpot: T) -> T;
+    /// Whether a contact that slides with no spring at all (ξ = 0: its dashpot alone exceeds
+    /// the cap) gets no tangential force and keeps ξ = 0 (LAMMPS: its reset needs a spring).
+    const UNSPRUNG_SLIDES_FREE: bool = false;
     /// Advances the spring `shear` by the slip `v_t` over `dt` and keeps it in the tangent plane
     /// of the current normal `n` (from i towards the contact), for a contact of stiffness `k_t`
     /// and cap `limit`: by default the sum projected, without rescaling (LIGGGHTS 3.8).
@@ -46,9 +49,10 @@ pub struct TotalLimit;
 
 /// LAMMPS' tangential history (`linear_history` and `mindlin`; docs/engines.md, "LAMMPS"): the
 /// whole tangential force capped as [`TotalLimit`], the spring reset so that spring and dashpot
-/// together give the cap, and turned into a new tangent plane keeping its length. The next
-/// step's trial force then starts at the cap if the slip is unchanged; the price is friction
-/// impulse lost while the dashpot is large (docs/verification.md §1, test 6).
+/// together give the cap, turned into a new tangent plane keeping its length, and no force
+/// where a contact slides with no spring yet. The next step's trial force then starts at the
+/// cap if the slip is unchanged; the price is friction impulse lost while the dashpot is large
+/// (docs/verification.md §1, test 6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TotalLessDashpotLimit;
 
@@ -75,6 +79,7 @@ impl CoulombRule for TotalLimit {
 
 impl CoulombRule for TotalLessDashpotLimit {
     const LIMIT: CoulombLimit = CoulombLimit::TotalLessDashpot;
+    const UNSPRUNG_SLIDES_FREE: bool = true;
     #[inline(always)]
     fn trial<T: Real>(spring: T, dashpot: T) -> T {
         spring - dashpot

@@ -43,6 +43,21 @@ pub fn spring_force<T: Real, R: CoulombRule>(
         shear[k] = T::select(sliding, -R::reset(capped, dashpot[k]) * c.inv_k_t, shear[k]);
         f[k] = R::force(sliding, capped, spring[k], dashpot[k]);
     }
+    if R::UNSPRUNG_SLIDES_FREE {
+        // A contact sliding on its dashpot alone, with no spring yet (the evaluation before the
+        // first step, where springs do not advance), gets no tangential force and keeps no
+        // spring under this rule.
+        let stretch = spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2];
+        let sprung = stretch.gt(T::splat(0.0));
+        for k in 0..3 {
+            f[k] = T::select(sprung, f[k], T::select(sliding, T::splat(0.0), f[k]));
+            shear[k] = T::select(
+                sprung,
+                shear[k],
+                T::select(sliding, T::splat(0.0), shear[k]),
+            );
+        }
+    }
     f
 }
 
@@ -102,6 +117,24 @@ mod tests {
         let lammps = spring_force::<f64, TotalLessDashpotLimit>(&c, &mut s3, &n, &v_t, 0.5, 1e-6);
         assert!((lammps[0] + 0.5).abs() < 1e-12, "{lammps:?}");
         assert!((-c.k_t * s3[0] - 9.5).abs() < 1e-12, "{s3:?}");
+    }
+
+    #[test]
+    fn lammps_rule_gives_no_force_to_a_contact_sliding_without_a_spring() {
+        // The evaluation before the first step (dt = 0): a fresh contact whose dashpot alone
+        // (10 N) exceeds the cap (0.5 N).
+        let c = coefficients(1.0, 100.0, 10.0);
+        let (n, v_t) = ([0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+        let mut s = [0.0; 3];
+        let f = spring_force::<f64, TotalLessDashpotLimit>(&c, &mut s, &n, &v_t, 0.5, 0.0);
+        assert_eq!((f, s), ([0.0; 3], [0.0; 3]));
+        // The seed's rule caps it.
+        let f = spring_force::<f64, TotalLimit>(&c, &mut s, &n, &v_t, 0.5, 0.0);
+        assert!((f[0] + 0.5).abs() < 1e-12, "{f:?}");
+        // Once the spring has advanced, LAMMPS' rule caps it too.
+        let mut s = [0.0; 3];
+        let f = spring_force::<f64, TotalLessDashpotLimit>(&c, &mut s, &n, &v_t, 0.5, 1e-6);
+        assert!((f[0] + 0.5).abs() < 1e-12, "{f:?}");
     }
 
     #[test]

@@ -102,3 +102,20 @@ pub fn impact_dt_fraction(e: f64) -> f64 {
         2.0e-4
     }
 }
+
+/// The largest difference in velocity (m/s), spin (rad/s) and position (m) between two frames of
+/// the same particles.
+pub fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64; 3] {
+    assert_eq!(a.id, b.id, "the same particles in both frames");
+    let far = |x: &[[f64; 3]], y: &[[f64; 3]]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max)
+    };
+    [
+        far(&a.velocity, &b.velocity),
+        far(&a.spin, &b.spin),
+        far(&a.position, &b.position),
+    ]
+}
