@@ -103,18 +103,26 @@ fn quick_suite_passes_in_every_engine() {
         assert!(nc("plane_unclipped"), "YADE's clipping not reported");
         assert!(nc("mesh_edge"), "YADE's shared edge not reported");
     }
-    let lammps_nc = comparisons.iter().filter(|c| {
-        c["engine"] == "lammps"
-            && c["status"] == "not_comparable"
-            && c["reason"]
-                .as_str()
-                .unwrap_or("")
-                .contains("triangle-mesh wall")
-    });
+    // LAMMPS has no mesh wall, and refuses the bin and the mill with their measured reasons.
+    let lammps_nc = |why: &str| {
+        comparisons
+            .iter()
+            .filter(|c| {
+                c["engine"] == "lammps"
+                    && c["status"] == "not_comparable"
+                    && c["reason"].as_str().unwrap_or("").contains(why)
+            })
+            .count()
+    };
     assert_eq!(
-        lammps_nc.count(),
-        19,
+        lammps_nc("triangle-mesh wall"),
+        15,
         "LAMMPS' missing mesh wall not reported"
+    );
+    assert_eq!(
+        lammps_nc("the generated bin") + lammps_nc("the generated mill"),
+        4,
+        "LAMMPS' refusal of the bin and the mill not reported"
     );
     // The reports exist and are complete files.
     let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();

@@ -8,6 +8,7 @@ use crate::case::{Case, LawKind};
 use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
 use crate::engine::liggghts::runner::{self, Finished, Runner};
 use crate::error::Result;
+use crate::geometry::shapes::Shape;
 use crate::geometry::walls::{WallGeometry, WallMotion};
 use crate::physics::contact::{CoulombLimit, LeverArm};
 use crate::run_folder::RunFolder;
@@ -66,7 +67,9 @@ fn walls(case: &Case) -> Vec<Unsupported> {
             // deck at all.
             continue;
         }
-        if matches!(w.geometry, WallGeometry::Mesh { .. }) {
+        if let Some(shape) = w.shape() {
+            out.push(refuse(generated_shape(&w.name, shape)));
+        } else if matches!(w.geometry, WallGeometry::Mesh { .. }) {
             out.push(refuse(format!(
                 "the triangle-mesh wall {:?} (`fix wall/gran` takes planes, a z-cylinder and regions, no mesh)",
                 w.name
@@ -95,6 +98,34 @@ fn walls(case: &Case) -> Vec<Unsupported> {
         }
     }
     out
+}
+
+/// Why a generated shape has no LAMMPS wall: each would be a composition of regions, and what
+/// LAMMPS 2021 does with those was measured (docs/engines.md, "LAMMPS", "Region walls").
+fn generated_shape(name: &str, shape: &Shape) -> String {
+    let (kind, why) = match shape {
+        Shape::Bin(_) => (
+            "bin",
+            "its floor with an orifice would be a region intersection, and LAMMPS' \
+             intersections have no contact at the edge where their surfaces meet: a sphere \
+             overhanging the orifice's rim falls through it and is then kicked sideways by the \
+             throat (tests/all/lammps_regions.rs)",
+        ),
+        Shape::Funnel(_) => (
+            "funnel",
+            "one `cone` region would be it (a single region keeps its edges), not written yet",
+        ),
+        Shape::Plate(_) => (
+            "plate",
+            "written only as a gate the run starts without; a plate that stays is not written yet",
+        ),
+        Shape::Mill(_) => (
+            "mill",
+            "a turning drum with lifters would be one moving region per shell, lifter and end \
+             wall (LAMMPS cannot move a union region); not written yet",
+        ),
+    };
+    format!("the generated {kind} {name:?}: {why}")
 }
 
 /// The contact rules LAMMPS fixes, refused only where the case's numbers let them act.
