@@ -153,10 +153,10 @@ pub enum Command {
     ///
     /// `demx calibrate --from-targets FILE`: translate physical targets (restitution, collision
     /// time or stiffness, E and ν, friction) into every pair's parameters, native and as
-    /// LIGGGHTS lines and YADE materials; write translation.json, translation.md,
-    /// liggghts_params_LAW.in and yade_materials_LAW.py, and print the table. `--confirm` then
-    /// runs each pair's normal impact in native, LIGGGHTS and YADE and checks e within 1e-3 and
-    /// t_c within 1 % (exit 1 if one fails).
+    /// LIGGGHTS lines, YADE materials and LAMMPS lines; write translation.json,
+    /// translation.md, liggghts_params_LAW.in, yade_materials_LAW.py and lammps_params_LAW.in,
+    /// and print the table. `--confirm` then runs each pair's normal impact in native, LIGGGHTS,
+    /// YADE and LAMMPS and checks e within 1e-3 and t_c within 1 % (exit 1 if one fails).
     Calibrate {
         /// The calibration spec (TOML).
         #[arg(

@@ -1,7 +1,7 @@
 //! Direct translation (`demx calibrate --from-targets`): from physical targets — restitution,
 //! collision time or stiffness, or Young's modulus and Poisson's ratio, friction — to the contact
-//! law's parameters for every pair of materials, native and as LIGGGHTS lines and YADE material
-//! definitions, with the time-step limit.
+//! law's parameters for every pair of materials, native and as LIGGGHTS lines, YADE material
+//! definitions and LAMMPS lines, with the time-step limit.
 //!
 //! The targets are what a normal impact must show in the engines, with the file's clipping
 //! choice: the rebound e = −v′_n/v_n and the overlap's duration t_c, both as `metrics::impact`
@@ -184,6 +184,9 @@ pub struct LawResult {
     pub liggghts_wall: String,
     /// Every material in one YADE set, or why YADE cannot give all the pairs at once.
     pub yade: std::result::Result<YadeSet, String>,
+    /// The LAMMPS lines (`pair_style granular`, `pair_coeff`, the `wall/gran` keywords per wall
+    /// material), or why LAMMPS cannot give a pair.
+    pub lammps: std::result::Result<String, String>,
     /// The time-step limit.
     pub timestep: Timestep,
 }
@@ -594,8 +597,10 @@ fn translate_law(t: &Targets, law: LawKind) -> Result<LawResult> {
                 .into(),
         )
     };
+    let lammps = crate::engine::lammps::deck::parameters(&case).map_err(|u| u.to_string());
     Ok(LawResult {
         law,
+        lammps,
         liggghts_types: layout
             .type_material
             .iter()

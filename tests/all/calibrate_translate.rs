@@ -268,6 +268,34 @@ fn files_carry_every_pair() {
             assert_eq!(vals[i * nt + j], value(pp), "{}", pp.label);
             assert_eq!(vals[j * nt + i], value(pp), "{}", pp.label);
         }
+        // The LAMMPS file: a `pair_coeff` per particle pair and the `wall/gran` keywords per
+        // wall pair, each with the pair's stiffness, and the real `lmp` reads it.
+        let lmp_lines = std::fs::read_to_string(out.join(output::lammps_file(law))).unwrap();
+        for pp in &law.pairs {
+            let stiffness = match law.law {
+                LawKind::Linear => format!("hooke {:e} ", pp.native.linear.unwrap().k_n),
+                LawKind::Hertz => {
+                    format!(
+                        "hertz/material {:e} ",
+                        2.0 * pp.native.hertz.unwrap().e_star
+                    )
+                }
+            };
+            let (i, j) = (pp.liggghts_types.0, pp.liggghts_types.1);
+            let head = if pp.pair.wall {
+                format!("# fix ID t{i} wall/gran granular {stiffness}")
+            } else {
+                format!("pair_coeff {} {} {stiffness}", i.min(j), i.max(j))
+            };
+            assert!(
+                lmp_lines
+                    .lines()
+                    .any(|l| l.starts_with(&head) && l.contains("limit_damping")),
+                "{}: no line `{head}…` in\n{lmp_lines}",
+                pp.label
+            );
+        }
+        lammps_reads(&out.join(output::lammps_file(law)), law, dir.path());
         // The YADE file is Python, and each pair's set gives its values through YADE's rules.
         let py = out.join(output::yade_file(law));
         let ok = Command::new("python3")
@@ -324,6 +352,37 @@ fn files_carry_every_pair() {
             }
         }
     }
+}
+
+/// The real LAMMPS reads a `lammps_params_LAW.in` into a box with its particle types (skipped,
+/// with the reason, where `lmp` is not installed).
+fn lammps_reads(params: &Path, law: &translate::LawResult, scratch: &Path) {
+    if !crate::lammps_impacts::lammps_or_skip() {
+        return;
+    }
+    let types = law.liggghts_types.iter().filter(|(_, w)| !w).count();
+    let deck = scratch.join("in.params");
+    std::fs::write(
+        &deck,
+        format!(
+            "units si\natom_style sphere\nregion box block 0 1 0 1 0 1\ncreate_box {types} box\n\
+             comm_modify vel yes\ninclude {}\nrun 0\n",
+            params.display()
+        ),
+    )
+    .unwrap();
+    let out = Command::new("lmp")
+        .args(["-log", "none", "-in"])
+        .arg(&deck)
+        .current_dir(scratch)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "lmp does not read {}:\n{}",
+        params.display(),
+        String::from_utf8_lossy(&out.stdout)
+    );
 }
 
 /// The real YADE execs a `yade_materials_LAW.py` and builds every set in it (skipped, with the
@@ -468,7 +527,7 @@ fn acceptance(law: LawKind) {
     let dir = tempfile::tempdir().unwrap();
     let checks = confirm::confirm(&tr, dir.path(), &confirm::Options::default()).unwrap();
     println!("{}", confirm::markdown(&checks));
-    assert_eq!(checks.len(), 9 * 3, "9 pairs × 3 engines");
+    assert_eq!(checks.len(), 9 * 4, "9 pairs × 4 engines");
     let mut ran = 0;
     for c in &checks {
         match &c.status {

@@ -1,6 +1,7 @@
 //! `demx calibrate --from-targets FILE --confirm`: every pair's normal impact (sphere on plane
 //! for a wall pair, head-on spheres for a particle pair; [`super::impact_case_text`]) with the
-//! translated parameters, run natively and in the real LIGGGHTS and YADE through demx's engines,
+//! translated parameters, run natively and in the real LIGGGHTS, YADE and LAMMPS through demx's
+//! engines,
 //! measured by the one metrics code (`metrics::impact`), against the targets: e within 1e-3
 //! (docs/verification.md §1 test 3 and §2: what the clipped law supports at Δt = t_c/2000) and t_c
 //! within 1 % (§1). An engine that is not installed is reported as skipped with its package; a
@@ -13,7 +14,7 @@ use serde::Serialize;
 
 use super::{law_name, LawResult, PairResult, Translation};
 use crate::case::Case;
-use crate::engine::{liggghts, native, yade};
+use crate::engine::{lammps, liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::metrics::impact;
 use crate::run_folder::RunFolder;
@@ -24,7 +25,7 @@ pub const RESTITUTION_TOLERANCE: f64 = 1e-3;
 pub const CONTACT_TIME_TOLERANCE: f64 = 1e-2;
 
 /// The engines a confirmation runs.
-pub const ENGINES: [&str; 3] = ["native", "liggghts", "yade"];
+pub const ENGINES: [&str; 4] = ["native", "liggghts", "yade", "lammps"];
 
 /// How one engine did on one pair.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -97,6 +98,18 @@ fn folder_name(k: usize, p: &PairResult) -> String {
     s
 }
 
+/// The pair's impact under the contact rules LAMMPS fixes (docs/engines.md, "LAMMPS"): the
+/// impact is normal, so neither the Coulomb rule nor the lever arm acts, but LAMMPS refuses the
+/// LIGGGHTS rules the translation's case names wherever a pair has friction and a dashpot.
+fn lammps_rules(case: &Case) -> Case {
+    let mut case = case.clone();
+    let contact = &mut case.file.contact;
+    contact.coulomb_limit = crate::physics::contact::CoulombLimit::TotalLessDashpot;
+    contact.lever_arm = crate::physics::contact::LeverArm::MidpointTorque;
+    contact.wall_lever_arm = Some(crate::physics::contact::LeverArm::Radius);
+    case
+}
+
 fn run_engine(
     engine: &str,
     case: &Case,
@@ -112,6 +125,13 @@ fn run_engine(
                 ..liggghts::Runner::default()
             };
             liggghts::run(case, &folder, &r)?.0
+        }
+        "lammps" => {
+            let r = liggghts::Runner {
+                timeout: opts.time_limit,
+                ..lammps::runner()
+            };
+            lammps::run(&lammps_rules(case), &folder, &r)?.0
         }
         _ => {
             let r = yade::Runner {
@@ -175,12 +195,18 @@ fn confirm_pair(
             "yade" if !yade::runner::available() => {
                 Some("yade not installed (apt-get install yade)")
             }
+            "lammps" if !lammps::available() => Some("lmp not installed (apt-get install lammps)"),
             _ => None,
         };
         if let Some(why) = missing {
             check.status = Status::Skipped(why.into());
         } else if let (true, Err(why)) = (engine == "yade", &p.yade) {
             check.status = Status::NotExpressible(why.clone());
+        } else if let (true, Some(why)) = (
+            engine == "lammps",
+            lammps::translator::refusals(&lammps_rules(&case)).first(),
+        ) {
+            check.status = Status::NotExpressible(why.to_string());
         } else {
             match run_engine(engine, &case, &run, opts) {
                 Ok(m) => {

@@ -19,6 +19,11 @@ pub fn liggghts_file(law: &LawResult) -> String {
     format!("liggghts_params_{}.in", law_name(law.law))
 }
 
+/// `lammps_params_LAW.in`.
+pub fn lammps_file(law: &LawResult) -> String {
+    format!("lammps_params_{}.in", law_name(law.law))
+}
+
 /// The YADE file of a law.
 pub fn yade_file(law: &LawResult) -> String {
     format!("yade_materials_{}.py", law_name(law.law))
@@ -148,6 +153,18 @@ pub fn markdown(tr: &Translation) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        match &law.lammps {
+            Ok(_) => {
+                let _ = writeln!(
+                    s,
+                    "LAMMPS: `{}` (particle types as LIGGGHTS', walls as `fix wall/gran` keywords).",
+                    lammps_file(law)
+                );
+            }
+            Err(why) => {
+                let _ = writeln!(s, "LAMMPS: not expressible: {why}.");
+            }
+        }
         match &law.yade {
             Ok(_) => {
                 let _ = writeln!(
@@ -243,6 +260,7 @@ pub fn json(tr: &Translation) -> Value {
                 "timestep": law.timestep,
                 "liggghts": {"file": liggghts_file(law), "types": law.liggghts_types.iter().map(|(m, w)| json!({"material": m, "walls": w})).collect::<Vec<_>>(), "wall_gran": law.liggghts_wall},
                 "yade": {"file": yade_file(law), "all": match &law.yade { Ok(s) => yade_json(s), Err(w) => json!({"not_expressible": w}) }},
+                "lammps": match &law.lammps { Ok(_) => json!({"file": lammps_file(law)}), Err(w) => json!({"not_expressible": w}) },
             })
         })
         .collect();
@@ -299,6 +317,34 @@ pub fn liggghts(tr: &Translation, law: &LawResult) -> String {
     }
     s.push('\n');
     s.push_str(&law.liggghts);
+    s
+}
+
+/// `lammps_params_LAW.in`.
+pub fn lammps(tr: &Translation, law: &LawResult, lines: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# LAMMPS 29Sep2021 (GRANULAR) contact parameters written by demx {} (calibrate --from-targets) from {}, {} law",
+        env!("CARGO_PKG_VERSION"),
+        lcomment(&tr.targets.path.display().to_string()),
+        law_name(law.law)
+    );
+    let _ = writeln!(s, "# {}", clip_words(tr));
+    let _ = writeln!(
+        s,
+        "# include after read_data / create_box with the particle types of the LIGGGHTS file (walls are fixes, not types):"
+    );
+    for (i, (m, _)) in law.liggghts_types.iter().filter(|(_, w)| !w).enumerate() {
+        let _ = writeln!(s, "#   type {} = {}", i + 1, lcomment(m));
+    }
+    let _ = writeln!(
+        s,
+        "# needs: atom_style sphere, comm_modify vel yes, fix nve/sphere."
+    );
+    let _ = writeln!(s, "# LAMMPS applies its own Coulomb rule and contact point (demx's coulomb_limit = \"total_less_dashpot\", lever_arm = \"midpoint_torque\", wall_lever_arm = \"radius\"; docs/engines.md): the targets are normal impacts, which those do not change.");
+    s.push('\n');
+    s.push_str(lines);
     s
 }
 
@@ -402,6 +448,9 @@ pub fn write_all(tr: &Translation, dir: &Path) -> Result<Vec<PathBuf>> {
     ];
     for law in &tr.laws {
         out.push(write(dir, &liggghts_file(law), &liggghts(tr, law))?);
+        if let Ok(lines) = &law.lammps {
+            out.push(write(dir, &lammps_file(law), &lammps(tr, law, lines))?);
+        }
         out.push(write(dir, &yade_file(law), &yade(tr, law))?);
     }
     Ok(out)

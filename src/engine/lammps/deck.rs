@@ -268,6 +268,42 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     })
 }
 
+/// The contact parameters of a case as LAMMPS lines, for a deck of the user's own (`demx
+/// calibrate --from-targets`): the particle types' `pair_style granular` and `pair_coeff`
+/// lines, then per wall material and particle type the `fix wall/gran granular` keywords, a
+/// commented template with a placeholder wall style. Each with its derivation; the first pair
+/// LAMMPS cannot express refuses them all.
+pub fn parameters(case: &Case) -> std::result::Result<String, Unsupported> {
+    let layout = layout_of(case, 1);
+    let mut d = contact_section(case, &layout)?;
+    let mut walls: Vec<u32> = case.walls.iter().map(|w| w.material).collect();
+    walls.sort_unstable();
+    walls.dedup();
+    for wm in walls {
+        for (t, &m) in layout.type_material.iter().enumerate() {
+            let Some(p) = case.pairs.wall(m, wm) else {
+                continue;
+            };
+            derivation(
+                &mut d,
+                &format!(
+                    "type {} against a wall of {}",
+                    t + 1,
+                    comment(&case.materials[wm as usize].name)
+                ),
+                p,
+            );
+            out!(
+                d,
+                "# fix ID t{} wall/gran granular {} WALLSTYLE (zplane lo NULL, zcylinder R, …)",
+                t + 1,
+                coefficients(case, p)?
+            );
+        }
+    }
+    Ok(d)
+}
+
 /// Writes the deck of a case for one MPI rank.
 pub fn generate(case: &Case) -> Result<Deck> {
     generate_for(case, 1)
