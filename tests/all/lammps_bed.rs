@@ -87,33 +87,10 @@ fn lammps_follows_a_slumping_bed_particle_by_particle_on_one_and_two_ranks() {
         return;
     }
     let native = common::run_toml(BED, 1);
-    let last = native.traj.frames.last().expect("frames");
-    let fastest = last
-        .velocity
-        .iter()
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-        .fold(0.0, f64::max);
+    let fastest = common::fastest_at_end(&native.traj);
     assert!(fastest > 0.05, "the bed does not move: {fastest} m/s");
     for ranks in [1, 2] {
         let (_, lmp) = run_lammps_trajectory(BED, ranks);
-        let pairs: Vec<_> = native
-            .traj
-            .frames
-            .iter()
-            .filter_map(|a| lmp.frames.iter().find(|b| b.step == a.step).map(|b| (a, b)))
-            .collect();
-        assert!(pairs.len() >= 8, "{} frames at common steps", pairs.len());
-        for (a, b) in pairs {
-            let [dv, dw, dx] = common::frame_gap(a, b);
-            println!(
-                "{ranks} rank(s), step {}: largest gap |Δv| {dv:.2e} m/s, |Δω| {dw:.2e} rad/s, |Δx| {dx:.2e} m",
-                a.step
-            );
-            assert!(
-                dv < 1e-9 && dw < 1e-6 && dx < 1e-12,
-                "{ranks} rank(s), step {}: native and LAMMPS part: |Δv| {dv:e} m/s, |Δω| {dw:e} rad/s, |Δx| {dx:e} m",
-                a.step
-            );
-        }
+        common::assert_follows(&native.traj, &lmp, &format!("LAMMPS on {ranks} rank(s)"), 8);
     }
 }

@@ -332,38 +332,9 @@ fn liggghts_follows_a_settled_bed_particle_by_particle() {
     );
     let files = [("hopper.stl", hopper_mesh(true)), ("packing.csv", packing)];
     let (n, l) = both("hopper_follow", &run, &files);
-    // Frames at the same steps (LIGGGHTS' last dump is the last whole snapshot period).
-    let pairs: Vec<_> = n
-        .traj
-        .frames
-        .iter()
-        .filter_map(|a| {
-            l.traj
-                .frames
-                .iter()
-                .find(|b| b.step == a.step)
-                .map(|b| (a, b))
-        })
-        .collect();
-    assert!(pairs.len() >= 6, "{} frames at common steps", pairs.len());
     // The bed moves: the comparison is not of particles at rest.
-    let last = n.traj.frames.last().unwrap();
-    let fastest = last
-        .velocity
-        .iter()
-        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-        .fold(0.0, f64::max);
+    let fastest = common::fastest_at_end(&n.traj);
     assert!(fastest > 0.02, "fastest particle {fastest} m/s");
-    for (a, b) in pairs {
-        let [dv, dw, dx] = common::frame_gap(a, b);
-        println!(
-            "step {}: largest gap |Δv| {dv:.2e} m/s, |Δω| {dw:.2e} rad/s, |Δx| {dx:.2e} m",
-            a.step
-        );
-        assert!(
-            dv < 1e-9 && dw < 1e-6 && dx < 1e-12,
-            "step {}: native and LIGGGHTS part: |Δv| {dv:e} m/s, |Δω| {dw:e} rad/s, |Δx| {dx:e} m",
-            a.step
-        );
-    }
+    // Frames at the same steps (LIGGGHTS' last dump is the last whole snapshot period).
+    common::assert_follows(&n.traj, &l.traj, "LIGGGHTS", 6);
 }

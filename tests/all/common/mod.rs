@@ -105,7 +105,7 @@ pub fn impact_dt_fraction(e: f64) -> f64 {
 
 /// The largest difference in velocity (m/s), spin (rad/s) and position (m) between two frames of
 /// the same particles.
-pub fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64; 3] {
+fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64; 3] {
     assert_eq!(a.id, b.id, "the same particles in both frames");
     let far = |x: &[[f64; 3]], y: &[[f64; 3]]| {
         x.iter()
@@ -118,4 +118,53 @@ pub fn frame_gap(a: &demx::io::frame::Frame, b: &demx::io::frame::Frame) -> [f64
         far(&a.spin, &b.spin),
         far(&a.position, &b.position),
     ]
+}
+
+/// The fastest particle of a trajectory's last frame, m/s (a comparison of beds that follow each
+/// other must not be one of particles at rest).
+pub fn fastest_at_end(traj: &demx::trajectory::Trajectory) -> f64 {
+    let last = traj.frames.last().expect("frames");
+    last.velocity
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max)
+}
+
+/// Asserts that `other` (named `who`) follows `native` particle by particle: at least
+/// `min_frames` frames at common steps, and in each every particle's velocity within 1e-9 m/s,
+/// spin within 1e-6 rad/s and position within 1e-12 m (what differs is the order of sums).
+pub fn assert_follows(
+    native: &demx::trajectory::Trajectory,
+    other: &demx::trajectory::Trajectory,
+    who: &str,
+    min_frames: usize,
+) {
+    let pairs: Vec<_> = native
+        .frames
+        .iter()
+        .filter_map(|a| {
+            other
+                .frames
+                .iter()
+                .find(|b| b.step == a.step)
+                .map(|b| (a, b))
+        })
+        .collect();
+    assert!(
+        pairs.len() >= min_frames,
+        "{who}: {} frames at common steps",
+        pairs.len()
+    );
+    for (a, b) in pairs {
+        let [dv, dw, dx] = frame_gap(a, b);
+        println!(
+            "{who}, step {}: largest gap |Δv| {dv:.2e} m/s, |Δω| {dw:.2e} rad/s, |Δx| {dx:.2e} m",
+            a.step
+        );
+        assert!(
+            dv < 1e-9 && dw < 1e-6 && dx < 1e-12,
+            "{who}, step {}: native and it part: |Δv| {dv:e} m/s, |Δω| {dw:e} rad/s, |Δx| {dx:e} m",
+            a.step
+        );
+    }
 }
