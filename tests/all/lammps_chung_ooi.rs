@@ -5,7 +5,7 @@
 //! tolerances. Test 1 runs frictionless: its impact is normal, so μ plays no part, and at
 //! μ = 0.35 LAMMPS' contact point between particles would differ from the case's (its
 //! docs/engines.md refusal). Tests 4–7 have friction and, at e < 1, a tangential dashpot: they
-//! run under LAMMPS' contact rules ([`lammps_rules`]), which native renders exactly, so LAMMPS
+//! run under LAMMPS' contact rules (`lammps_impacts::lammps_rules`), which native renders exactly, so LAMMPS
 //! equals native within 1e-9 there too; against the published closed forms tests 4, 5 and 7
 //! hold with the native tests' tolerances, and test 6 shows what LAMMPS' Coulomb rule costs.
 //!
@@ -16,7 +16,7 @@ use crate::chung_ooi::{
     MG_ALLOY, STEEL,
 };
 use crate::common;
-use crate::lammps_impacts::{compare, lammps_or_skip, run_lammps_trajectory};
+use crate::lammps_impacts::{compare, lammps_or_skip, lammps_rules, run_lammps_trajectory};
 
 /// Peak overlap, force and contact time within 1 % of the published table (the native tests'
 /// tolerance).
@@ -96,19 +96,6 @@ fn lammps_chung_ooi_test3_restitution() {
             lmp.restitution_normal
         );
     }
-}
-
-/// A Chung & Ooi set-up under the contact rules LAMMPS fixes (docs/engines.md, "LAMMPS"): the
-/// Coulomb cap on spring and dashpot with the spring reset to carry the cap less the dashpot
-/// (`total_less_dashpot`), the tangential force at r − δ/2 between particles with the slip at r
-/// (`midpoint_torque`), both at r on a wall.
-fn lammps_rules(toml: &str) -> String {
-    toml.replacen(
-        "[contact]\n",
-        "[contact]\ncoulomb_limit = \"total_less_dashpot\"\nlever_arm = \"midpoint_torque\"\n\
-         wall_lever_arm = \"radius\"\n",
-        1,
-    )
 }
 
 /// Test 4 (tests/all/chung_ooi.rs's set-up): the aluminium-oxide sphere at 3.9 m/s and θ = 5° …

@@ -289,13 +289,26 @@ fn dashpot_case(law: &str, mu: f64, geometry: &str) -> String {
             "velocity = [-0.5, 0.0, 0.0]",
             &format!("velocity = [-{}, 0.0, 0.0]", 0.5 * v),
         );
-    header(law, false, &interaction(law, 0.5, mu, ""))
-        .replace(
-            "coulomb_limit = \"spring\"",
-            "coulomb_limit = \"total_less_dashpot\"\nwall_lever_arm = \"radius\"",
-        )
-        .replace("\"overlap_midpoint\"", "\"midpoint_torque\"")
-        + &geometry
+    lammps_rules(&header(law, false, &interaction(law, 0.5, mu, ""))) + &geometry
+}
+
+/// A case (TOML) under the contact rules LAMMPS fixes (docs/engines.md, "LAMMPS"): the Coulomb
+/// cap on spring and dashpot with the spring reset to carry the cap less the dashpot
+/// (`total_less_dashpot`), between particles the tangential force at r − δ/2 with the slip at
+/// r (`midpoint_torque`), both at r on a wall. The case's own rule keys give way.
+pub(crate) fn lammps_rules(toml: &str) -> String {
+    let rule_key = |l: &str| {
+        ["coulomb_limit", "lever_arm", "wall_lever_arm"]
+            .iter()
+            .any(|k| l.trim_start().starts_with(&format!("{k} ")))
+    };
+    let kept: Vec<&str> = toml.lines().filter(|l| !rule_key(l)).collect();
+    (kept.join("\n") + "\n").replacen(
+        "[contact]\n",
+        "[contact]\ncoulomb_limit = \"total_less_dashpot\"\nlever_arm = \"midpoint_torque\"\n\
+         wall_lever_arm = \"radius\"\n",
+        1,
+    )
 }
 
 /// LAMMPS' Coulomb rule, where it differs from the other two (friction with a tangential

@@ -14,17 +14,30 @@ use std::marker::PhantomData;
 use super::{checked, BadParameter, CoulombLimit};
 use crate::physics::real::{Lanes, PerLane, Real, LANES};
 
-/// What the Coulomb limit compares with μ|F_n|, and what a sticking contact's force is.
+/// What the Coulomb limit compares with μ|F_n|, what a sticking contact's force is, and how the
+/// spring is reset and kept. The defaults are the seed's rule ([`TotalLimit`]); each other rule
+/// overrides where it differs.
 pub trait CoulombRule: Copy + Default + Send + Sync + 'static {
     /// The case's name for the rule.
     const LIMIT: CoulombLimit;
-    /// The trial force's component from the spring's −k_t ξ and the dashpot's γ_t v_t.
-    fn trial<T: Real>(spring: T, dashpot: T) -> T;
+    /// The trial force's component from the spring's −k_t ξ and the dashpot's γ_t v_t: by
+    /// default both.
+    #[inline(always)]
+    fn trial<T: Real>(spring: T, dashpot: T) -> T {
+        spring - dashpot
+    }
     /// The force's component: `capped`, the trial scaled to the limit (by 1 while sticking),
-    /// or what the rule adds to it while the contact sticks.
-    fn force<T: Real>(sliding: T::Mask, capped: T, spring: T, dashpot: T) -> T;
-    /// The force component the spring −k_t ξ is reset to carry where the contact slides.
-    fn reset<T: Real>(capped: T, dashpot: T) -> T;
+    /// or what the rule adds to it while the contact sticks. By default `capped`.
+    #[inline(always)]
+    fn force<T: Real>(_sliding: T::Mask, capped: T, _spring: T, _dashpot: T) -> T {
+        capped
+    }
+    /// The force component the spring −k_t ξ is reset to carry where the contact slides: by
+    /// default the capped force.
+    #[inline(always)]
+    fn reset<T: Real>(capped: T, _dashpot: T) -> T {
+        capped
+    }
     /// Whether a contact that slides with no spring at all (ξ = 0: its dashpot alone exceeds
     /// the cap) gets no tangential force and keeps ξ = 0 (LAMMPS: its reset needs a spring).
     const UNSPRUNG_SLIDES_FREE: bool = false;
@@ -63,31 +76,11 @@ pub struct SpringLimit;
 
 impl CoulombRule for TotalLimit {
     const LIMIT: CoulombLimit = CoulombLimit::Total;
-    #[inline(always)]
-    fn trial<T: Real>(spring: T, dashpot: T) -> T {
-        spring - dashpot
-    }
-    #[inline(always)]
-    fn force<T: Real>(_sliding: T::Mask, capped: T, _spring: T, _dashpot: T) -> T {
-        capped
-    }
-    #[inline(always)]
-    fn reset<T: Real>(capped: T, _dashpot: T) -> T {
-        capped
-    }
 }
 
 impl CoulombRule for TotalLessDashpotLimit {
     const LIMIT: CoulombLimit = CoulombLimit::TotalLessDashpot;
     const UNSPRUNG_SLIDES_FREE: bool = true;
-    #[inline(always)]
-    fn trial<T: Real>(spring: T, dashpot: T) -> T {
-        spring - dashpot
-    }
-    #[inline(always)]
-    fn force<T: Real>(_sliding: T::Mask, capped: T, _spring: T, _dashpot: T) -> T {
-        capped
-    }
     #[inline(always)]
     fn reset<T: Real>(capped: T, dashpot: T) -> T {
         // −k_t ξ − γ_t v_t = capped.
@@ -124,10 +117,6 @@ impl CoulombRule for SpringLimit {
     fn force<T: Real>(sliding: T::Mask, capped: T, spring: T, dashpot: T) -> T {
         // Sticking under LIGGGHTS' rule: the dashpot is added to the spring, uncapped.
         T::select(sliding, capped, spring - dashpot)
-    }
-    #[inline(always)]
-    fn reset<T: Real>(capped: T, _dashpot: T) -> T {
-        capped
     }
 }
 

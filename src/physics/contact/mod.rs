@@ -77,8 +77,9 @@ pub enum CoulombLimit {
     Spring,
     /// LAMMPS' tangential history (2021 `linear_history` and `mindlin`; docs/engines.md,
     /// "LAMMPS"): the whole tangential force capped as under `Total`, the spring reset to carry
-    /// the cap less the dashpot's force, so that spring and dashpot together give the cap, and
-    /// turned with the normal keeping its length.
+    /// the cap less the dashpot's force, so that spring and dashpot together give the cap,
+    /// turned with the normal keeping its length, and no force where a contact slides with no
+    /// spring yet.
     TotalLessDashpot,
 }
 
