@@ -351,6 +351,17 @@ impl Spec {
                 format!("unsupported version {}, expected 1", f.version),
             ));
         }
+        let docs = self.read_cases()?;
+        self.check_parameters(&docs)?;
+        self.check_targets(&docs)?;
+        self.check_cases(&docs)?;
+        self.check_fit()
+    }
+
+    /// Every named case: its name, its file, read as a TOML document (name → document).
+    fn read_cases(&self) -> Result<BTreeMap<String, toml::Value>> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
         if f.cases.is_empty() {
             return Err(err("cases".into(), "names no case".into()));
         }
@@ -371,6 +382,14 @@ impl Spec {
             }
             docs.insert(name.clone(), read_case_doc(&p)?);
         }
+        Ok(docs)
+    }
+
+    /// Every free parameter: a distinct name, finite bounds, a start inside them, and keys
+    /// that name numbers in the spec's cases.
+    fn check_parameters(&self, docs: &BTreeMap<String, toml::Value>) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
         if f.parameters.is_empty() {
             return Err(err(
                 "parameter".into(),
@@ -411,35 +430,58 @@ impl Spec {
                     format!("{s} lies outside [{}, {}]", p.min, p.max),
                 ));
             }
-            if p.keys.is_empty() || p.keys.values().all(Vec::is_empty) {
-                return Err(err(key("keys"), "sets no case key".into()));
-            }
-            for (case, paths) in &p.keys {
-                let Some(doc) = docs.get(case) else {
-                    return Err(err(
-                        key(&format!("keys.{case}")),
-                        format!("no case {case:?} in [cases]"),
-                    ));
-                };
-                for path in paths {
-                    let mut d = doc.clone();
-                    set_key(&mut d, path, toml::Value::Float(s))
-                        .map_err(|m| err(key(&format!("keys.{case}")), m))?;
-                    match value_at(doc, path) {
-                        Some(toml::Value::Float(_) | toml::Value::Integer(_)) => {}
-                        v => {
-                            return Err(err(
-                                key(&format!("keys.{case}")),
-                                format!(
-                                    "{path:?} holds {}, not a number: a parameter sets a number",
-                                    v.map_or("nothing".to_string(), toml::Value::to_string)
-                                ),
-                            ))
-                        }
+            self.check_parameter_keys(k, p, s, docs)?;
+        }
+        Ok(())
+    }
+
+    /// The `k`th parameter's keys: each case is in `[cases]`, and each path there holds a
+    /// number that the start value `s` can replace.
+    fn check_parameter_keys(
+        &self,
+        k: usize,
+        p: &Parameter,
+        s: f64,
+        docs: &BTreeMap<String, toml::Value>,
+    ) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let key = |s: &str| format!("parameter[{k}].{s}");
+        if p.keys.is_empty() || p.keys.values().all(Vec::is_empty) {
+            return Err(err(key("keys"), "sets no case key".into()));
+        }
+        for (case, paths) in &p.keys {
+            let Some(doc) = docs.get(case) else {
+                return Err(err(
+                    key(&format!("keys.{case}")),
+                    format!("no case {case:?} in [cases]"),
+                ));
+            };
+            for path in paths {
+                let mut d = doc.clone();
+                set_key(&mut d, path, toml::Value::Float(s))
+                    .map_err(|m| err(key(&format!("keys.{case}")), m))?;
+                match value_at(doc, path) {
+                    Some(toml::Value::Float(_) | toml::Value::Integer(_)) => {}
+                    v => {
+                        return Err(err(
+                            key(&format!("keys.{case}")),
+                            format!(
+                                "{path:?} holds {}, not a number: a parameter sets a number",
+                                v.map_or("nothing".to_string(), toml::Value::to_string)
+                            ),
+                        ))
                     }
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Every target: a distinct name, a case in `[cases]`, a dotted metric, its sweep and
+    /// seeds, and one measured value and sigma per sweep point.
+    fn check_targets(&self, docs: &BTreeMap<String, toml::Value>) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
         if f.targets.is_empty() {
             return Err(err("target".into(), "the spec has no target".into()));
         }
@@ -464,56 +506,81 @@ impl Spec {
                     format!("{:?} is not a dotted path into metrics.json", t.metric),
                 ));
             }
-            for (what, sw) in [("sweep", &t.sweep), ("seeds", &t.seeds)] {
-                let Some(sw) = sw else { continue };
-                if sw.values.is_empty() {
-                    return Err(err(key(&format!("{what}.values")), "is empty".into()));
-                }
-                // The suite's seeds share this type; a fit averages every seed at every
-                // evaluation, so a start-small-and-grow count would be silently ignored.
-                if sw.initial.is_some() {
-                    return Err(err(
-                        key(&format!("{what}.initial")),
-                        "is a verification suite's key (seeds added while an equivalence test is \
-                         inconclusive); a calibration averages all of its seeds: remove it"
-                            .into(),
-                    ));
-                }
-                if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
-                    return Err(err(
-                        key("sweep.values"),
-                        "sweep values must be numbers".into(),
-                    ));
-                }
-                let mut d = doc.clone();
-                set_key(&mut d, &sw.key, sw.values[0].clone())
-                    .map_err(|m| err(key(&format!("{what}.key")), m))?;
+            self.check_target_sweeps(k, t, doc)?;
+            self.check_target_values(k, t)?;
+        }
+        Ok(())
+    }
+
+    /// The `k`th target's sweep and seeds: non-empty, no `initial`, numeric sweep values, and
+    /// a key that can be set in the target's case `doc`.
+    fn check_target_sweeps(&self, k: usize, t: &Target, doc: &toml::Value) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let key = |s: &str| format!("target[{k}].{s}");
+        for (what, sw) in [("sweep", &t.sweep), ("seeds", &t.seeds)] {
+            let Some(sw) = sw else { continue };
+            if sw.values.is_empty() {
+                return Err(err(key(&format!("{what}.values")), "is empty".into()));
             }
-            let n = t.points();
-            for (what, v) in [("measured", &t.measured), ("sigma", &t.sigma)] {
-                if let Values::Each(list) = v {
-                    if list.len() != n {
-                        return Err(err(
-                            key(what),
-                            format!("has {} values for {n} sweep point(s)", list.len()),
-                        ));
-                    }
+            // The suite's seeds share this type; a fit averages every seed at every
+            // evaluation, so a start-small-and-grow count would be silently ignored.
+            if sw.initial.is_some() {
+                return Err(err(
+                    key(&format!("{what}.initial")),
+                    "is a verification suite's key (seeds added while an equivalence test is \
+                     inconclusive); a calibration averages all of its seeds: remove it"
+                        .into(),
+                ));
+            }
+            if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
+                return Err(err(
+                    key("sweep.values"),
+                    "sweep values must be numbers".into(),
+                ));
+            }
+            let mut d = doc.clone();
+            set_key(&mut d, &sw.key, sw.values[0].clone())
+                .map_err(|m| err(key(&format!("{what}.key")), m))?;
+        }
+        Ok(())
+    }
+
+    /// The `k`th target's measured values and sigmas: one per sweep point (or one for all),
+    /// finite, sigmas > 0.
+    fn check_target_values(&self, k: usize, t: &Target) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let key = |s: &str| format!("target[{k}].{s}");
+        let n = t.points();
+        for (what, v) in [("measured", &t.measured), ("sigma", &t.sigma)] {
+            if let Values::Each(list) = v {
+                if list.len() != n {
+                    return Err(err(
+                        key(what),
+                        format!("has {} values for {n} sweep point(s)", list.len()),
+                    ));
                 }
-                for p in 0..n {
-                    let x = v.at(p, n).unwrap_or(f64::NAN);
-                    if !x.is_finite() || (what == "sigma" && x <= 0.0) {
-                        return Err(err(
-                            key(what),
-                            format!(
-                                "must be {}, got {x}",
-                                if what == "sigma" { "> 0" } else { "finite" }
-                            ),
-                        ));
-                    }
+            }
+            for p in 0..n {
+                let x = v.at(p, n).unwrap_or(f64::NAN);
+                if !x.is_finite() || (what == "sigma" && x <= 0.0) {
+                    return Err(err(
+                        key(what),
+                        format!(
+                            "must be {}, got {x}",
+                            if what == "sigma" { "> 0" } else { "finite" }
+                        ),
+                    ));
                 }
             }
         }
-        self.check_cases(&docs)?;
+        Ok(())
+    }
+
+    /// The fit's options: a budget that can build the first simplex, and each step and
+    /// threshold in its range.
+    fn check_fit(&self) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
         let o = &f.fit;
         if o.budget < f.parameters.len() + 2 {
             return Err(err(

@@ -197,6 +197,23 @@ impl Targets {
 
 fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
     let ctx = Ctx::new(path);
+    check_header(&ctx, &file)?;
+    let hertz = file.laws.contains(&LawKind::Hertz);
+    let linear = file.laws.contains(&LawKind::Linear);
+    ctx.positive("impact_speed", file.impact_speed)?;
+    let materials = check_materials(&ctx, &file, hertz)?;
+    let pairs = check_pairs(&ctx, &file, &materials, linear)?;
+    let ordered = every_touching_pair(&ctx, &file, &materials, &pairs)?;
+    Ok(Targets {
+        path: path.to_path_buf(),
+        file,
+        materials,
+        pairs: ordered,
+    })
+}
+
+/// The file's version, name and laws.
+fn check_header(ctx: &Ctx, file: &TargetsFile) -> Result<()> {
     if file.version != TARGETS_VERSION {
         return Err(ctx.err(
             "version",
@@ -206,16 +223,18 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
             ),
         ));
     }
-    check_name(&ctx, "name", &file.name)?;
+    check_name(ctx, "name", &file.name)?;
     if file.laws.is_empty() {
         return Err(ctx.err("laws", "must name at least one law: \"linear\", \"hertz\""));
     }
     if file.laws.len() == 2 && file.laws[0] == file.laws[1] {
         return Err(ctx.err("laws", "names the same law twice"));
     }
-    let hertz = file.laws.contains(&LawKind::Hertz);
-    let linear = file.laws.contains(&LawKind::Linear);
-    ctx.positive("impact_speed", file.impact_speed)?;
+    Ok(())
+}
+
+/// Particle materials, then wall materials, each checked, their names distinct.
+fn check_materials(ctx: &Ctx, file: &TargetsFile, hertz: bool) -> Result<Vec<Material>> {
     if file.materials.is_empty() {
         return Err(ctx.err(
             "material",
@@ -224,48 +243,12 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
     }
     let mut materials = Vec::new();
     for (k, m) in file.materials.iter().enumerate() {
-        let key = |s: &str| format!("material[{k}].{s}");
-        check_name(&ctx, &key("name"), &m.name)?;
-        ctx.positive(&key("density"), m.density)?;
-        ctx.positive(&key("radius"), m.radius)?;
-        let range = match m.radius_range {
-            Some([lo, hi]) => {
-                ctx.positive(&key("radius_range"), lo)?;
-                ctx.positive(&key("radius_range"), hi)?;
-                if !(lo <= m.radius && m.radius <= hi) {
-                    return Err(ctx.err(
-                        key("radius_range"),
-                        format!(
-                            "must hold the radius: [{lo}, {hi}] with min ≤ radius = {} ≤ max",
-                            m.radius
-                        ),
-                    ));
-                }
-                [lo, hi]
-            }
-            None => [m.radius, m.radius],
-        };
-        elastic(
-            &ctx,
-            &format!("material[{k}]"),
-            m.youngs_modulus,
-            m.poisson_ratio,
-            hertz,
-        )?;
-        materials.push(Material {
-            name: m.name.clone(),
-            wall: false,
-            density: m.density,
-            radius: m.radius,
-            radius_range: range,
-            youngs_modulus: m.youngs_modulus,
-            poisson_ratio: m.poisson_ratio,
-        });
+        materials.push(particle_material(ctx, k, m, hertz)?);
     }
     for (k, m) in file.wall_materials.iter().enumerate() {
         let key = format!("wall_material[{k}]");
-        check_name(&ctx, &format!("{key}.name"), &m.name)?;
-        elastic(&ctx, &key, m.youngs_modulus, m.poisson_ratio, hertz)?;
+        check_name(ctx, &format!("{key}.name"), &m.name)?;
+        elastic(ctx, &key, m.youngs_modulus, m.poisson_ratio, hertz)?;
         materials.push(Material {
             name: m.name.clone(),
             wall: true,
@@ -296,6 +279,58 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
             ));
         }
     }
+    Ok(materials)
+}
+
+/// The `k`th `[[material]]`: its name, density, radius (within its range) and elastic constants.
+fn particle_material(ctx: &Ctx, k: usize, m: &TargetMaterial, hertz: bool) -> Result<Material> {
+    let key = |s: &str| format!("material[{k}].{s}");
+    check_name(ctx, &key("name"), &m.name)?;
+    ctx.positive(&key("density"), m.density)?;
+    ctx.positive(&key("radius"), m.radius)?;
+    let range = match m.radius_range {
+        Some([lo, hi]) => {
+            ctx.positive(&key("radius_range"), lo)?;
+            ctx.positive(&key("radius_range"), hi)?;
+            if !(lo <= m.radius && m.radius <= hi) {
+                return Err(ctx.err(
+                    key("radius_range"),
+                    format!(
+                        "must hold the radius: [{lo}, {hi}] with min ≤ radius = {} ≤ max",
+                        m.radius
+                    ),
+                ));
+            }
+            [lo, hi]
+        }
+        None => [m.radius, m.radius],
+    };
+    elastic(
+        ctx,
+        &format!("material[{k}]"),
+        m.youngs_modulus,
+        m.poisson_ratio,
+        hertz,
+    )?;
+    Ok(Material {
+        name: m.name.clone(),
+        wall: false,
+        density: m.density,
+        radius: m.radius,
+        radius_range: range,
+        youngs_modulus: m.youngs_modulus,
+        poisson_ratio: m.poisson_ratio,
+    })
+}
+
+/// Every `[[pair]]` in file order: its materials found and ordered (particle first, then the
+/// lower index), given once, its targets checked.
+fn check_pairs(
+    ctx: &Ctx,
+    file: &TargetsFile,
+    materials: &[Material],
+    linear: bool,
+) -> Result<Vec<Pair>> {
     let find = |k: usize, j: usize, name: &str| -> Result<usize> {
         materials
             .iter()
@@ -332,51 +367,7 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
                 ),
             ));
         }
-        ctx.finite(&sub("restitution"), t.restitution)?;
-        if !(t.restitution > 0.0 && t.restitution <= 1.0) {
-            return Err(ctx.err(
-                sub("restitution"),
-                format!("must lie in (0, 1], got {}", t.restitution),
-            ));
-        }
-        ctx.non_negative(&sub("friction"), t.friction)?;
-        for (name, v) in [
-            ("collision_time", t.collision_time),
-            ("kn", t.kn),
-            ("kt_ratio", t.kt_ratio),
-            ("impact_speed", t.impact_speed),
-        ] {
-            if let Some(v) = v {
-                ctx.positive(&sub(name), v)?;
-            }
-        }
-        if linear {
-            match (t.collision_time, t.kn) {
-                (Some(_), Some(_)) => {
-                    return Err(ctx.err(sub("kn"), "give collision_time or kn, not both"))
-                }
-                (None, None) => {
-                    return Err(ctx.err(
-                        sub("collision_time"),
-                        "missing: the linear law needs collision_time (s) or kn (N/m)",
-                    ))
-                }
-                _ => {}
-            }
-        } else {
-            for (name, given) in [
-                ("collision_time", t.collision_time.is_some()),
-                ("kn", t.kn.is_some()),
-                ("kt_ratio", t.kt_ratio.is_some()),
-            ] {
-                if given {
-                    return Err(ctx.err(
-                        sub(name),
-                        "not used by the hertz law, the only law in `laws` (its stiffness comes from the materials' youngs_modulus and poisson_ratio)",
-                    ));
-                }
-            }
-        }
+        check_pair_target(ctx, &key, t, linear)?;
         pairs.push(Pair {
             key,
             a,
@@ -386,7 +377,69 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
             speed: t.impact_speed.unwrap_or(file.impact_speed),
         });
     }
-    // Every pair that can touch, and in a fixed order: particle pairs, then walls.
+    Ok(pairs)
+}
+
+/// One pair's targets: restitution in (0, 1], friction, and the stiffness keys the laws use
+/// (collision_time or kn for the linear law; none of them for the Hertz law alone).
+fn check_pair_target(ctx: &Ctx, key: &str, t: &PairTarget, linear: bool) -> Result<()> {
+    let sub = |s: &str| format!("{key}.{s}");
+    ctx.finite(&sub("restitution"), t.restitution)?;
+    if !(t.restitution > 0.0 && t.restitution <= 1.0) {
+        return Err(ctx.err(
+            sub("restitution"),
+            format!("must lie in (0, 1], got {}", t.restitution),
+        ));
+    }
+    ctx.non_negative(&sub("friction"), t.friction)?;
+    for (name, v) in [
+        ("collision_time", t.collision_time),
+        ("kn", t.kn),
+        ("kt_ratio", t.kt_ratio),
+        ("impact_speed", t.impact_speed),
+    ] {
+        if let Some(v) = v {
+            ctx.positive(&sub(name), v)?;
+        }
+    }
+    if linear {
+        match (t.collision_time, t.kn) {
+            (Some(_), Some(_)) => {
+                return Err(ctx.err(sub("kn"), "give collision_time or kn, not both"))
+            }
+            (None, None) => {
+                return Err(ctx.err(
+                    sub("collision_time"),
+                    "missing: the linear law needs collision_time (s) or kn (N/m)",
+                ))
+            }
+            _ => {}
+        }
+    } else {
+        for (name, given) in [
+            ("collision_time", t.collision_time.is_some()),
+            ("kn", t.kn.is_some()),
+            ("kt_ratio", t.kt_ratio.is_some()),
+        ] {
+            if given {
+                return Err(ctx.err(
+                    sub(name),
+                    "not used by the hertz law, the only law in `laws` (its stiffness comes from the materials' youngs_modulus and poisson_ratio)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every pair that can touch, and in a fixed order: particle pairs, then walls; a pair that
+/// can touch and has no `[[pair]]` is refused.
+fn every_touching_pair(
+    ctx: &Ctx,
+    file: &TargetsFile,
+    materials: &[Material],
+    pairs: &[Pair],
+) -> Result<Vec<Pair>> {
     let np = file.materials.len();
     let mut ordered = Vec::new();
     for a in 0..np {
@@ -406,12 +459,7 @@ fn check(path: &Path, file: TargetsFile) -> Result<Targets> {
         }
     }
     ordered.sort_by_key(|p| (p.wall, p.a, p.b));
-    Ok(Targets {
-        path: path.to_path_buf(),
-        file,
-        materials,
-        pairs: ordered,
-    })
+    Ok(ordered)
 }
 
 /// E and ν: checked when given, required by the Hertz law.
