@@ -124,107 +124,7 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     let mut all = Vec::new();
     for path in &opts.cases {
-        let case = load(path, opts.particles, opts.steps)?;
-        let name = case.name().to_string();
-        let base = opts.out.join(&name);
-        let settle = RunFolder::create(&base.join("settle"), false)?;
-        eprintln!("{name}: settling {} particles natively", case.spheres.len());
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .map_err(|e| Error::Run(e.to_string()))?;
-        let case = pool.install(|| native::settle(&case, &settle))?;
-        drop(settle);
-        let n = case.spheres.len();
-        let mut timings: Vec<Timing> = Vec::new();
-        let configs: Vec<(&str, usize)> = if opts.native_only {
-            vec![("native", 1), ("native", 2)]
-        } else {
-            vec![
-                ("native", 1),
-                ("native", 2),
-                ("liggghts", 1),
-                ("liggghts", 2),
-                ("yade", 1),
-                ("lammps", 1),
-                ("lammps", 2),
-            ]
-        };
-        for (engine, k) in configs {
-            let load_before = load_average().unwrap_or(f64::NAN);
-            let dir = base.join(format!("{engine}-{k}"));
-            let folder = RunFolder::create(&dir, true)?;
-            eprintln!("{name}: {engine} on {k} (load {load_before:.2}) …");
-            let limit = Duration::from_secs(3600);
-            let result: Result<Option<f64>> = match engine {
-                "native" => native::run(&case, &folder, k).map(|(_, s)| {
-                    Some(s.particles as f64 * s.steps as f64 / s.particle_steps_per_s)
-                }),
-                "liggghts" if liggghts::runner::available() => {
-                    let runner = liggghts::Runner {
-                        timeout: limit,
-                        ranks: k,
-                        ..liggghts::Runner::default()
-                    };
-                    liggghts::run(&case, &folder, &runner).map(|(_, f)| f.loop_time_s)
-                }
-                "lammps" if lammps::available() => {
-                    let runner = liggghts::Runner {
-                        timeout: limit,
-                        ranks: k,
-                        ..lammps::runner()
-                    };
-                    lammps::run(&case, &folder, &runner).map(|(_, f)| f.loop_time_s)
-                }
-                "yade" if yade::runner::available() => {
-                    let runner = yade::Runner {
-                        timeout: limit,
-                        threads: k,
-                        ..yade::Runner::default()
-                    };
-                    yade::run(&case, &folder, &runner).map(|(_, r)| r.finished.realtime_s)
-                }
-                _ => Err(Error::Run(format!(
-                    "{engine} is not installed (apt-get install {engine})"
-                ))),
-            };
-            let (loop_s, note) = match result {
-                Ok(Some(t)) => (Some(t), String::new()),
-                Ok(None) => (None, "the engine reported no loop time".into()),
-                Err(e) => (None, e.to_string()),
-            };
-            let speed = loop_s.map(|t| n as f64 * case.steps as f64 / t);
-            eprintln!(
-                "{name}: {engine} on {k}: {}",
-                speed.map_or(note.clone(), |s| format!(
-                    "{:.3} M particle-steps/s",
-                    s / 1e6
-                ))
-            );
-            timings.push(Timing {
-                case: name.clone(),
-                engine: engine.to_string(),
-                parallel: k,
-                particles: n,
-                steps: case.steps,
-                loop_s,
-                particle_steps_per_s: speed,
-                ratio_to_native_1: None,
-                load_before,
-                note,
-            });
-        }
-        let reference = timings
-            .iter()
-            .find(|t| t.engine == "native" && t.parallel == 1)
-            .and_then(|t| t.particle_steps_per_s);
-        for t in &mut timings {
-            t.ratio_to_native_1 = match (t.particle_steps_per_s, reference) {
-                (Some(s), Some(r)) => Some(s / r),
-                _ => None,
-            };
-        }
-        all.extend(timings);
+        all.extend(bench_case(opts, path)?);
     }
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -240,6 +140,123 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
         .map_err(|e| Error::io(&p, e))?;
     print!("{table}");
     Ok(all)
+}
+
+/// One case's timings: the case settled natively once (in `out/NAME/settle`), then timed on
+/// every engine configuration from the same packing, each compared with native on one thread.
+fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
+    let case = load(path, opts.particles, opts.steps)?;
+    let name = case.name().to_string();
+    let base = opts.out.join(&name);
+    let settle = RunFolder::create(&base.join("settle"), false)?;
+    eprintln!("{name}: settling {} particles natively", case.spheres.len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| Error::Run(e.to_string()))?;
+    let case = pool.install(|| native::settle(&case, &settle))?;
+    drop(settle);
+    let mut timings: Vec<Timing> = Vec::new();
+    let configs: Vec<(&str, usize)> = if opts.native_only {
+        vec![("native", 1), ("native", 2)]
+    } else {
+        vec![
+            ("native", 1),
+            ("native", 2),
+            ("liggghts", 1),
+            ("liggghts", 2),
+            ("yade", 1),
+            ("lammps", 1),
+            ("lammps", 2),
+        ]
+    };
+    for (engine, k) in configs {
+        timings.push(time_engine(&case, &name, &base, engine, k)?);
+    }
+    let reference = timings
+        .iter()
+        .find(|t| t.engine == "native" && t.parallel == 1)
+        .and_then(|t| t.particle_steps_per_s);
+    for t in &mut timings {
+        t.ratio_to_native_1 = match (t.particle_steps_per_s, reference) {
+            (Some(s), Some(r)) => Some(s / r),
+            _ => None,
+        };
+    }
+    Ok(timings)
+}
+
+/// One engine on `k` threads or ranks, run into `base/ENGINE-k`: its speed in particle-steps
+/// per second of its time loop, or a note saying why there is none.
+fn time_engine(case: &Case, name: &str, base: &Path, engine: &str, k: usize) -> Result<Timing> {
+    let n = case.spheres.len();
+    let load_before = load_average().unwrap_or(f64::NAN);
+    let dir = base.join(format!("{engine}-{k}"));
+    let folder = RunFolder::create(&dir, true)?;
+    eprintln!("{name}: {engine} on {k} (load {load_before:.2}) …");
+    let result = loop_seconds(case, &folder, engine, k);
+    let (loop_s, note) = match result {
+        Ok(Some(t)) => (Some(t), String::new()),
+        Ok(None) => (None, "the engine reported no loop time".into()),
+        Err(e) => (None, e.to_string()),
+    };
+    let speed = loop_s.map(|t| n as f64 * case.steps as f64 / t);
+    eprintln!(
+        "{name}: {engine} on {k}: {}",
+        speed.map_or(note.clone(), |s| format!(
+            "{:.3} M particle-steps/s",
+            s / 1e6
+        ))
+    );
+    Ok(Timing {
+        case: name.to_string(),
+        engine: engine.to_string(),
+        parallel: k,
+        particles: n,
+        steps: case.steps,
+        loop_s,
+        particle_steps_per_s: speed,
+        ratio_to_native_1: None,
+        load_before,
+        note,
+    })
+}
+
+/// The seconds one engine's time loop took on `k` threads or ranks (an hour at most), as the
+/// engine reports them; an engine that is not installed is an error.
+fn loop_seconds(case: &Case, folder: &RunFolder, engine: &str, k: usize) -> Result<Option<f64>> {
+    let limit = Duration::from_secs(3600);
+    match engine {
+        "native" => native::run(case, folder, k)
+            .map(|(_, s)| Some(s.particles as f64 * s.steps as f64 / s.particle_steps_per_s)),
+        "liggghts" if liggghts::runner::available() => {
+            let runner = liggghts::Runner {
+                timeout: limit,
+                ranks: k,
+                ..liggghts::Runner::default()
+            };
+            liggghts::run(case, folder, &runner).map(|(_, f)| f.loop_time_s)
+        }
+        "lammps" if lammps::available() => {
+            let runner = liggghts::Runner {
+                timeout: limit,
+                ranks: k,
+                ..lammps::runner()
+            };
+            lammps::run(case, folder, &runner).map(|(_, f)| f.loop_time_s)
+        }
+        "yade" if yade::runner::available() => {
+            let runner = yade::Runner {
+                timeout: limit,
+                threads: k,
+                ..yade::Runner::default()
+            };
+            yade::run(case, folder, &runner).map(|(_, r)| r.finished.realtime_s)
+        }
+        _ => Err(Error::Run(format!(
+            "{engine} is not installed (apt-get install {engine})"
+        ))),
+    }
 }
 
 /// The Markdown table of the timings.

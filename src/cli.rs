@@ -271,88 +271,17 @@ pub fn execute(cmd: Command) -> Result<()> {
             engine,
             time_limit,
             np,
-        } => {
-            let threads = threads_or_default(threads)?;
-            if max_overlap.is_nan() || max_overlap <= 0.0 {
-                return Err(Error::usage(
-                    "--max-overlap",
-                    format!("must be > 0, got {max_overlap}"),
-                ));
-            }
-            if np > 1 && !matches!(engine, EngineKind::Liggghts | EngineKind::Lammps) {
-                return Err(Error::usage(
-                    "--np",
-                    "MPI ranks are for --engine liggghts or lammps; the native engine takes \
-                     --threads, YADE runs on one thread",
-                ));
-            }
-            if quiet {
-                crate::progress::silence();
-            }
-            if resume.is_some() && engine != EngineKind::Native {
-                return Err(Error::usage(
-                    "--resume",
-                    "only native runs write checkpoints",
-                ));
-            }
-            let case = match (case, &resume) {
-                (Some(c), _) => c,
-                (None, Some(dir)) => native::checkpointed_case(dir)?,
-                (None, None) => {
-                    return Err(Error::usage(
-                        "demx run CASE",
-                        "give a case file, or --resume DIR",
-                    ))
-                }
-            };
-            let case = match Case::load(&case) {
-                Ok(c) => c,
-                Err(e) => {
-                    // A user who named a new run folder finds the reason there too, and nothing
-                    // else; a folder another process holds is left alone.
-                    if let Some(dir) = &out {
-                        if let Ok(folder) = RunFolder::create(dir, true) {
-                            folder.note(&format!("demx: {e}"));
-                        }
-                    }
-                    return Err(e);
-                }
-            };
-            let opts = native::RunOptions {
-                threads,
-                limits: native::guard::Limits { max_overlap },
-                resume: resume.is_some(),
-            };
-            let dir = resume
-                .or(out)
-                .unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
-            match engine {
-                EngineKind::Native => run_native(&case, &dir, &opts, quiet),
-                EngineKind::Liggghts => {
-                    let runner = liggghts::Runner {
-                        timeout: std::time::Duration::from_secs(time_limit),
-                        ranks: np as usize,
-                        ..liggghts::Runner::default()
-                    };
-                    run_liggghts(&case, &dir, &runner, quiet)
-                }
-                EngineKind::Yade => {
-                    let runner = yade::Runner {
-                        timeout: std::time::Duration::from_secs(time_limit),
-                        ..yade::Runner::default()
-                    };
-                    run_yade(&case, &dir, &runner, quiet)
-                }
-                EngineKind::Lammps => {
-                    let runner = liggghts::Runner {
-                        timeout: std::time::Duration::from_secs(time_limit),
-                        ranks: np as usize,
-                        ..lammps::runner()
-                    };
-                    run_lammps(&case, &dir, &runner, quiet)
-                }
-            }
-        }
+        } => run_command(
+            case,
+            out,
+            resume,
+            max_overlap,
+            threads,
+            quiet,
+            engine,
+            time_limit,
+            np,
+        ),
         Command::Gen {
             engine,
             case,
@@ -361,36 +290,11 @@ pub fn execute(cmd: Command) -> Result<()> {
             update,
         } => {
             if update {
-                liggghts::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
-                println!("wrote {LIGGGHTS_INPUTS}/");
-                yade::write_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
-                println!("wrote {YADE_SCRIPTS}/");
-                lammps::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LAMMPS_INPUTS))?;
-                println!("wrote {LAMMPS_INPUTS}/");
-                return Ok(());
+                return gen_update();
             }
             gen(engine, case, out, check)
         }
-        Command::Pack { case, out, threads } => {
-            let threads = threads_or_default(threads)?;
-            let case = Case::load(&case)?;
-            let tmp = tempdir_for(&out)?;
-            let folder = RunFolder::create(&tmp, false)?;
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| Error::Run(e.to_string()))?;
-            let settled = pool.install(|| native::settle(&case, &folder))?;
-            write_packing(&out, &settled.spheres).map_err(|e| Error::io(&out, e))?;
-            drop(folder);
-            let _ = std::fs::remove_dir_all(&tmp);
-            eprintln!(
-                "wrote {} particles to {}",
-                settled.spheres.len(),
-                out.display()
-            );
-            Ok(())
-        }
+        Command::Pack { case, out, threads } => pack_command(&case, &out, threads),
         Command::Verify {
             suite,
             engines,
@@ -406,24 +310,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             steps,
             out,
             native_only,
-        } => {
-            let cases = if cases.is_empty() {
-                vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)]
-            } else {
-                cases
-            };
-            if steps == 0 || particles == Some(0) {
-                return Err(Error::usage("--steps/--particles", "must be ≥ 1"));
-            }
-            crate::bench::run(&crate::bench::Options {
-                cases,
-                particles,
-                steps,
-                out,
-                native_only,
-            })?;
-            Ok(())
-        }
+        } => bench_command(cases, particles, steps, out, native_only),
         Command::Calibrate {
             spec,
             from_targets,
@@ -443,20 +330,203 @@ pub fn execute(cmd: Command) -> Result<()> {
                 "missing: give a calibration spec, or --from-targets FILE (a targets file)",
             )),
         },
-        Command::Check { case } => {
-            let case = Case::load(&case)?;
-            println!(
-                "{}: {} particles, {} walls, {} steps; {}",
-                case.name(),
-                case.spheres.len(),
-                case.walls.len(),
-                case.steps,
-                case.timestep.describe()
-            );
-            println!("cost: {}", case.cost.describe());
-            Ok(())
+        Command::Check { case } => check_command(&case),
+    }
+}
+
+/// `demx run`: checks the options, loads the case (or the one a checkpoint names) and runs it
+/// on the chosen engine into `--out` (or the resumed folder, or `runs/NAME`).
+#[allow(clippy::too_many_arguments)]
+fn run_command(
+    case: Option<PathBuf>,
+    out: Option<PathBuf>,
+    resume: Option<PathBuf>,
+    max_overlap: f64,
+    threads: Option<usize>,
+    quiet: bool,
+    engine: EngineKind,
+    time_limit: u64,
+    np: u64,
+) -> Result<()> {
+    let threads = threads_or_default(threads)?;
+    if max_overlap.is_nan() || max_overlap <= 0.0 {
+        return Err(Error::usage(
+            "--max-overlap",
+            format!("must be > 0, got {max_overlap}"),
+        ));
+    }
+    if np > 1 && !matches!(engine, EngineKind::Liggghts | EngineKind::Lammps) {
+        return Err(Error::usage(
+            "--np",
+            "MPI ranks are for --engine liggghts or lammps; the native engine takes \
+             --threads, YADE runs on one thread",
+        ));
+    }
+    if quiet {
+        crate::progress::silence();
+    }
+    if resume.is_some() && engine != EngineKind::Native {
+        return Err(Error::usage(
+            "--resume",
+            "only native runs write checkpoints",
+        ));
+    }
+    let case = load_run_case(case, &resume, &out)?;
+    let opts = native::RunOptions {
+        threads,
+        limits: native::guard::Limits { max_overlap },
+        resume: resume.is_some(),
+    };
+    let dir = resume
+        .or(out)
+        .unwrap_or_else(|| PathBuf::from("runs").join(case.name()));
+    run_on_engine(engine, &case, &dir, &opts, time_limit, np, quiet)
+}
+
+/// The case `demx run` runs: the file given, or the one the checkpoint in `--resume DIR` names.
+fn load_run_case(
+    case: Option<PathBuf>,
+    resume: &Option<PathBuf>,
+    out: &Option<PathBuf>,
+) -> Result<Case> {
+    let case = match (case, resume) {
+        (Some(c), _) => c,
+        (None, Some(dir)) => native::checkpointed_case(dir)?,
+        (None, None) => {
+            return Err(Error::usage(
+                "demx run CASE",
+                "give a case file, or --resume DIR",
+            ))
+        }
+    };
+    match Case::load(&case) {
+        Ok(c) => Ok(c),
+        Err(e) => {
+            // A user who named a new run folder finds the reason there too, and nothing
+            // else; a folder another process holds is left alone.
+            if let Some(dir) = out {
+                if let Ok(folder) = RunFolder::create(dir, true) {
+                    folder.note(&format!("demx: {e}"));
+                }
+            }
+            Err(e)
         }
     }
+}
+
+/// Runs a loaded case into `dir` on one engine: natively, or through the external engine's
+/// runner with its time limit (and MPI ranks for LIGGGHTS and LAMMPS).
+fn run_on_engine(
+    engine: EngineKind,
+    case: &Case,
+    dir: &Path,
+    opts: &native::RunOptions,
+    time_limit: u64,
+    np: u64,
+    quiet: bool,
+) -> Result<()> {
+    match engine {
+        EngineKind::Native => run_native(case, dir, opts, quiet),
+        EngineKind::Liggghts => {
+            let runner = liggghts::Runner {
+                timeout: std::time::Duration::from_secs(time_limit),
+                ranks: np as usize,
+                ..liggghts::Runner::default()
+            };
+            run_liggghts(case, dir, &runner, quiet)
+        }
+        EngineKind::Yade => {
+            let runner = yade::Runner {
+                timeout: std::time::Duration::from_secs(time_limit),
+                ..yade::Runner::default()
+            };
+            run_yade(case, dir, &runner, quiet)
+        }
+        EngineKind::Lammps => {
+            let runner = liggghts::Runner {
+                timeout: std::time::Duration::from_secs(time_limit),
+                ranks: np as usize,
+                ..lammps::runner()
+            };
+            run_lammps(case, dir, &runner, quiet)
+        }
+    }
+}
+
+/// `demx gen --update`: rewrites the committed LIGGGHTS inputs, YADE scripts and LAMMPS
+/// inputs from the verification cases.
+fn gen_update() -> Result<()> {
+    liggghts::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LIGGGHTS_INPUTS))?;
+    println!("wrote {LIGGGHTS_INPUTS}/");
+    yade::write_inputs(Path::new(VERIFICATION_CASES), Path::new(YADE_SCRIPTS))?;
+    println!("wrote {YADE_SCRIPTS}/");
+    lammps::write_inputs(Path::new(VERIFICATION_CASES), Path::new(LAMMPS_INPUTS))?;
+    println!("wrote {LAMMPS_INPUTS}/");
+    Ok(())
+}
+
+/// `demx pack`: settles the case natively in a scratch folder beside `out` and writes the
+/// settled spheres to `out` as a packing.
+fn pack_command(case: &Path, out: &Path, threads: Option<usize>) -> Result<()> {
+    let threads = threads_or_default(threads)?;
+    let case = Case::load(case)?;
+    let tmp = tempdir_for(out)?;
+    let folder = RunFolder::create(&tmp, false)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Run(e.to_string()))?;
+    let settled = pool.install(|| native::settle(&case, &folder))?;
+    write_packing(out, &settled.spheres).map_err(|e| Error::io(out, e))?;
+    drop(folder);
+    let _ = std::fs::remove_dir_all(&tmp);
+    eprintln!(
+        "wrote {} particles to {}",
+        settled.spheres.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `demx bench`: the dense bed and the hopper unless cases are given, each for `steps` steps.
+fn bench_command(
+    cases: Vec<PathBuf>,
+    particles: Option<usize>,
+    steps: u64,
+    out: PathBuf,
+    native_only: bool,
+) -> Result<()> {
+    let cases = if cases.is_empty() {
+        vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)]
+    } else {
+        cases
+    };
+    if steps == 0 || particles == Some(0) {
+        return Err(Error::usage("--steps/--particles", "must be ≥ 1"));
+    }
+    crate::bench::run(&crate::bench::Options {
+        cases,
+        particles,
+        steps,
+        out,
+        native_only,
+    })?;
+    Ok(())
+}
+
+/// `demx check`: loads a case and prints its size, steps, time step and cost estimate.
+fn check_command(case: &Path) -> Result<()> {
+    let case = Case::load(case)?;
+    println!(
+        "{}: {} particles, {} walls, {} steps; {}",
+        case.name(),
+        case.spheres.len(),
+        case.walls.len(),
+        case.steps,
+        case.timestep.describe()
+    );
+    println!("cost: {}", case.cost.describe());
+    Ok(())
 }
 
 /// Engine names from the command line (`--engines`, `--allow-missing`).
