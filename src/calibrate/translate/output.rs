@@ -56,145 +56,169 @@ pub fn markdown(tr: &Translation) -> String {
     for law in &tr.laws {
         let _ = writeln!(s, "## {} law\n", law_name(law.law));
         match law.law {
-            crate::case::LawKind::Linear => {
-                let _ = writeln!(s, "| pair | e target | t_c target (s) | k_n (N/m) | k_t (N/m) | η_n (N·s/m) | η_t (N·s/m) | μ | ζ | m* (kg) | e predicted | t_c predicted (s) |");
-                let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-                for p in &law.pairs {
-                    let l = p.native.linear.expect("linear");
-                    let zeta = match p.inputs {
-                        Inputs::Linear { zeta, .. } => zeta,
-                        _ => f64::NAN,
-                    };
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | {} | {} | {} | {} | {:.6} | {} | {:.6} | {} |",
-                        p.label,
-                        p.pair.target.restitution,
-                        p.pair.target.collision_time.map_or("(from k_n)".into(), g),
-                        g(l.k_n),
-                        g(l.k_t),
-                        g(l.eta_n),
-                        g(l.eta_t),
-                        p.native.mu,
-                        zeta,
-                        g(p.m_eff),
-                        p.predicted.restitution,
-                        g(p.predicted.contact_time)
-                    );
-                }
-            }
-            crate::case::LawKind::Hertz => {
-                let _ = writeln!(s, "| pair | e target | v (m/s) | E* (Pa) | G* (Pa) | R* (m) | m* (kg) | μ | LIGGGHTS coefficientRestitution | β | YADE β_n = β_s | e predicted | t_c predicted (s) |");
-                let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-                for p in &law.pairs {
-                    let h = p.native.hertz.expect("hertz");
-                    let e_in = match p.inputs {
-                        Inputs::Hertz { e_in } => e_in,
-                        _ => f64::NAN,
-                    };
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | {} | {} | {} | {} | {:.6} | {:.6} | {:.6} | {:.6} | {} |",
-                        p.label,
-                        p.pair.target.restitution,
-                        p.pair.speed,
-                        g(h.e_star),
-                        g(h.g_star),
-                        g(p.r_eff),
-                        g(p.m_eff),
-                        p.native.mu,
-                        e_in,
-                        h.beta,
-                        crate::physics::conversions::yade_mindlin_damping(h.beta),
-                        p.predicted.restitution,
-                        g(p.predicted.contact_time)
-                    );
-                }
-            }
+            crate::case::LawKind::Linear => linear_table(&mut s, law),
+            crate::case::LawKind::Hertz => hertz_table(&mut s, law),
         }
-        for p in law.pairs.iter().filter(|p| p.range.is_some()) {
-            let [lo, hi] = p.range.expect("filtered");
-            let _ = writeln!(
-                s,
-                "\n{}: over the radius range, e = {:.6} … {:.6}, t_c = {} … {} s (smallest … largest radii)",
-                p.label,
-                lo.restitution,
-                hi.restitution,
-                g(lo.contact_time),
-                g(hi.contact_time)
-            );
-        }
-        let ts = &law.timestep;
-        let _ = writeln!(
-            s,
-            "\nTime step: the shortest contact is {} ({} s at the smallest radii): dt ≤ t_c/10 = {} s (demx refuses more), dt ≤ t_c/1000 = {} s for e within 1e-3 (docs/verification.md §2).",
-            ts.controlling,
-            g(ts.collision_time),
-            g(ts.dt_max),
-            g(ts.dt_accurate)
-        );
-        if let Some((tr_, m)) = &ts.rayleigh {
-            let _ = writeln!(
-                s,
-                "Rayleigh time T_R = {} s ({}, smallest radius): dt = {:.3} T_R at t_c/10.",
-                g(*tr_),
-                m,
-                ts.dt_max / tr_
-            );
-        }
-        let _ = writeln!(
-            s,
-            "\nLIGGGHTS: `{}` (atom types: {}).",
-            liggghts_file(law),
-            law.liggghts_types
-                .iter()
-                .enumerate()
-                .map(|(i, (m, w))| format!("{} = {m}{}", i + 1, if *w { " (walls)" } else { "" }))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        match &law.lammps {
-            Ok(_) => {
-                let _ = writeln!(
-                    s,
-                    "LAMMPS: `{}` (particle types as LIGGGHTS', walls as `fix wall/gran` keywords).",
-                    lammps_file(law)
-                );
-            }
-            Err(why) => {
-                let _ = writeln!(s, "LAMMPS: not expressible: {why}.");
-            }
-        }
-        match &law.yade {
-            Ok(_) => {
-                let _ = writeln!(
-                    s,
-                    "YADE: `{}`, set `all` holds every material.",
-                    yade_file(law)
-                );
-            }
-            Err(why) => {
-                let _ = writeln!(
-                    s,
-                    "YADE: no single set of per-material values gives every pair: {why}. `{}` holds one set per pair.",
-                    yade_file(law)
-                );
-            }
-        }
-        for p in &law.pairs {
-            if let Err(why) = &p.yade {
-                let _ = writeln!(s, "YADE cannot express {}: {why}", p.label);
-            }
-            if let Some(line) = utils_wall_line(p) {
-                let _ = writeln!(s, "YADE {}: {line}", p.label);
-            }
-        }
-        if law.law == crate::case::LawKind::Linear && law.pairs.iter().any(|p| p.pair.wall) {
-            let _ = writeln!(s, "YADE walls: facets or utils.wall take the same ViscElMat (the linear law has no contact radius); utils.wall's lever arm r − δ changes oblique impacts by 1–2 % (docs/engines.md).");
-        }
+        radius_ranges(&mut s, law);
+        timestep_lines(&mut s, law);
+        engine_lines(&mut s, law);
         s.push('\n');
     }
     s
+}
+
+/// The linear law's table: per pair, the targets, the stiffnesses and dampings, and the impact
+/// they predict.
+fn linear_table(s: &mut String, law: &LawResult) {
+    let _ = writeln!(s, "| pair | e target | t_c target (s) | k_n (N/m) | k_t (N/m) | η_n (N·s/m) | η_t (N·s/m) | μ | ζ | m* (kg) | e predicted | t_c predicted (s) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for p in &law.pairs {
+        let l = p.native.linear.expect("linear");
+        let zeta = match p.inputs {
+            Inputs::Linear { zeta, .. } => zeta,
+            _ => f64::NAN,
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.6} | {} | {:.6} | {} |",
+            p.label,
+            p.pair.target.restitution,
+            p.pair.target.collision_time.map_or("(from k_n)".into(), g),
+            g(l.k_n),
+            g(l.k_t),
+            g(l.eta_n),
+            g(l.eta_t),
+            p.native.mu,
+            zeta,
+            g(p.m_eff),
+            p.predicted.restitution,
+            g(p.predicted.contact_time)
+        );
+    }
+}
+
+/// The Hertz law's table: per pair, the targets, the effective moduli, radius and mass, each
+/// engine's damping input, and the impact they predict.
+fn hertz_table(s: &mut String, law: &LawResult) {
+    let _ = writeln!(s, "| pair | e target | v (m/s) | E* (Pa) | G* (Pa) | R* (m) | m* (kg) | μ | LIGGGHTS coefficientRestitution | β | YADE β_n = β_s | e predicted | t_c predicted (s) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for p in &law.pairs {
+        let h = p.native.hertz.expect("hertz");
+        let e_in = match p.inputs {
+            Inputs::Hertz { e_in } => e_in,
+            _ => f64::NAN,
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.6} | {:.6} | {:.6} | {:.6} | {} |",
+            p.label,
+            p.pair.target.restitution,
+            p.pair.speed,
+            g(h.e_star),
+            g(h.g_star),
+            g(p.r_eff),
+            g(p.m_eff),
+            p.native.mu,
+            e_in,
+            h.beta,
+            crate::physics::conversions::yade_mindlin_damping(h.beta),
+            p.predicted.restitution,
+            g(p.predicted.contact_time)
+        );
+    }
+}
+
+/// The impact at both ends of the radius range, for each pair whose materials give one.
+fn radius_ranges(s: &mut String, law: &LawResult) {
+    for p in law.pairs.iter().filter(|p| p.range.is_some()) {
+        let [lo, hi] = p.range.expect("filtered");
+        let _ = writeln!(
+            s,
+            "\n{}: over the radius range, e = {:.6} … {:.6}, t_c = {} … {} s (smallest … largest radii)",
+            p.label,
+            lo.restitution,
+            hi.restitution,
+            g(lo.contact_time),
+            g(hi.contact_time)
+        );
+    }
+}
+
+/// The time step the shortest contact allows (and the Rayleigh time's share of it).
+fn timestep_lines(s: &mut String, law: &LawResult) {
+    let ts = &law.timestep;
+    let _ = writeln!(
+        s,
+        "\nTime step: the shortest contact is {} ({} s at the smallest radii): dt ≤ t_c/10 = {} s (demx refuses more), dt ≤ t_c/1000 = {} s for e within 1e-3 (docs/verification.md §2).",
+        ts.controlling,
+        g(ts.collision_time),
+        g(ts.dt_max),
+        g(ts.dt_accurate)
+    );
+    if let Some((tr_, m)) = &ts.rayleigh {
+        let _ = writeln!(
+            s,
+            "Rayleigh time T_R = {} s ({}, smallest radius): dt = {:.3} T_R at t_c/10.",
+            g(*tr_),
+            m,
+            ts.dt_max / tr_
+        );
+    }
+}
+
+/// The files each external engine reads (LIGGGHTS, LAMMPS, YADE), and what one of them cannot
+/// express.
+fn engine_lines(s: &mut String, law: &LawResult) {
+    let _ = writeln!(
+        s,
+        "\nLIGGGHTS: `{}` (atom types: {}).",
+        liggghts_file(law),
+        law.liggghts_types
+            .iter()
+            .enumerate()
+            .map(|(i, (m, w))| format!("{} = {m}{}", i + 1, if *w { " (walls)" } else { "" }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    match &law.lammps {
+        Ok(_) => {
+            let _ = writeln!(
+                s,
+                "LAMMPS: `{}` (particle types as LIGGGHTS', walls as `fix wall/gran` keywords).",
+                lammps_file(law)
+            );
+        }
+        Err(why) => {
+            let _ = writeln!(s, "LAMMPS: not expressible: {why}.");
+        }
+    }
+    match &law.yade {
+        Ok(_) => {
+            let _ = writeln!(
+                s,
+                "YADE: `{}`, set `all` holds every material.",
+                yade_file(law)
+            );
+        }
+        Err(why) => {
+            let _ = writeln!(
+                s,
+                "YADE: no single set of per-material values gives every pair: {why}. `{}` holds one set per pair.",
+                yade_file(law)
+            );
+        }
+    }
+    for p in &law.pairs {
+        if let Err(why) = &p.yade {
+            let _ = writeln!(s, "YADE cannot express {}: {why}", p.label);
+        }
+        if let Some(line) = utils_wall_line(p) {
+            let _ = writeln!(s, "YADE {}: {line}", p.label);
+        }
+    }
+    if law.law == crate::case::LawKind::Linear && law.pairs.iter().any(|p| p.pair.wall) {
+        let _ = writeln!(s, "YADE walls: facets or utils.wall take the same ViscElMat (the linear law has no contact radius); utils.wall's lever arm r − δ changes oblique impacts by 1–2 % (docs/engines.md).");
+    }
 }
 
 /// The `utils.wall` alternative of a Hertz wall pair, in words.
@@ -350,33 +374,7 @@ pub fn lammps(tr: &Translation, law: &LawResult, lines: &str) -> String {
 
 /// `yade_materials_LAW.py`.
 pub fn yade(tr: &Translation, law: &LawResult) -> String {
-    let mut sets = serde_json::Map::new();
-    let mut header = Vec::new();
-    if let Ok(all) = &law.yade {
-        sets.insert("all".into(), yade_json(all));
-        header.push("set 'all': every material".to_string());
-        header.extend(all.lines.iter().map(|l| format!("  {l}")));
-        header.extend(all.caveats.iter().map(|c| format!("  CAVEAT: {c}")));
-    } else if let Err(why) = &law.yade {
-        header.push(format!("no set 'all': {why}"));
-    }
-    for p in &law.pairs {
-        match &p.yade {
-            Ok(set) => {
-                sets.insert(yade_key(p), yade_json(set));
-                header.push(format!(
-                    "set '{}': this pair alone (the set `demx calibrate --confirm` runs)",
-                    yade_key(p)
-                ));
-                header.extend(set.lines.iter().map(|l| format!("  {l}")));
-                header.extend(set.caveats.iter().map(|c| format!("  CAVEAT: {c}")));
-            }
-            Err(why) => header.push(format!("pair {}: YADE cannot express it: {why}", p.label)),
-        }
-        if let Some(line) = utils_wall_line(p) {
-            header.push(format!("pair {}: {line}", p.label));
-        }
-    }
+    let (sets, header) = yade_sets(law);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -429,6 +427,39 @@ pub fn yade(tr: &Translation, law: &LawResult) -> String {
     }
     let _ = writeln!(s, "    return dict(zip(D['names'], mats)), physics, law");
     s
+}
+
+/// The YADE material sets of one law (`all` when one set gives every pair, then one per pair
+/// YADE can express), and the header lines that describe them.
+fn yade_sets(law: &LawResult) -> (serde_json::Map<String, Value>, Vec<String>) {
+    let mut sets = serde_json::Map::new();
+    let mut header = Vec::new();
+    if let Ok(all) = &law.yade {
+        sets.insert("all".into(), yade_json(all));
+        header.push("set 'all': every material".to_string());
+        header.extend(all.lines.iter().map(|l| format!("  {l}")));
+        header.extend(all.caveats.iter().map(|c| format!("  CAVEAT: {c}")));
+    } else if let Err(why) = &law.yade {
+        header.push(format!("no set 'all': {why}"));
+    }
+    for p in &law.pairs {
+        match &p.yade {
+            Ok(set) => {
+                sets.insert(yade_key(p), yade_json(set));
+                header.push(format!(
+                    "set '{}': this pair alone (the set `demx calibrate --confirm` runs)",
+                    yade_key(p)
+                ));
+                header.extend(set.lines.iter().map(|l| format!("  {l}")));
+                header.extend(set.caveats.iter().map(|c| format!("  CAVEAT: {c}")));
+            }
+            Err(why) => header.push(format!("pair {}: YADE cannot express it: {why}", p.label)),
+        }
+        if let Some(line) = utils_wall_line(p) {
+            header.push(format!("pair {}: {line}", p.label));
+        }
+    }
+    (sets, header)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf> {
