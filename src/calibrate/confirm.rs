@@ -69,19 +69,8 @@ pub fn confirm(
     }
     let threads = if jobs > 1 { 1 } else { execute::free_cores() };
     let results: Vec<Vec<RunResult>> = execute::parallel(&tasks, jobs, |&(t, p, s)| {
-        let target = &spec.file.targets[t];
-        let dir = out
-            .join("confirm")
-            .join(&target.name)
-            .join(format!("p{p}_s{s}"));
-        let case = objective
-            .case_at(&best.values, t, p, s)
-            .and_then(|c| match c.settle {
-                Some(_) => execute::settle_case(&c, &dir, threads),
-                None => Ok(c),
-            });
-        let case = match case {
-            Ok(c) => c,
+        let v = match confirm_variant(spec, objective, best, out, threads, (t, p, s)) {
+            Ok(v) => v,
             Err(e) => {
                 return engines
                     .iter()
@@ -89,44 +78,89 @@ pub fn confirm(
                     .collect()
             }
         };
-        let v = Variant {
-            entry: t,
-            point: p,
-            sweep_value: target.sweep.as_ref().and_then(|sw| number(&sw.values[p])),
-            label: target.label(p),
-            seed: s,
-            case,
-            dir,
-        };
         engines
             .iter()
-            .map(|&engine| {
-                if let Err(why) = engine.available() {
-                    return Err(("skipped", why));
-                }
-                match execute::run_one(&v, engine, threads, time_limit) {
-                    Outcome::Done {
-                        metrics,
-                        not_comparable,
-                        ..
-                    } => {
-                        if !not_comparable.is_empty() {
-                            return Err(("not_comparable", not_comparable.join("; ")));
-                        }
-                        steady(&v.case, &metrics, &target.metric, spec.file.fit.min_r2)
-                            .map_err(|r| ("failed", r))?;
-                        lookup(&metrics, &target.metric).map_err(|m| match m {
-                            Missing::NotReported(r) => ("not_comparable", r),
-                            Missing::Error(r) => ("failed", r),
-                        })
-                    }
-                    Outcome::Skipped(r) => Err(("skipped", r)),
-                    Outcome::NotComparable(r) => Err(("not_comparable", r)),
-                    Outcome::Failed(r) => Err(("failed", r)),
-                }
-            })
+            .map(|&engine| engine_run(spec, &v, engine, threads, time_limit))
             .collect()
     });
+    confirm_points(spec, best, &engines, &results)
+}
+
+/// Target `t`'s case at point `p` and seed `s` with the fitted values (settled first when the
+/// case settles), as a variant run in `out/confirm/TARGET/pP_sS`.
+fn confirm_variant(
+    spec: &Spec,
+    objective: &Objective,
+    best: &Evaluation,
+    out: &Path,
+    threads: usize,
+    (t, p, s): (usize, usize, usize),
+) -> crate::error::Result<Variant> {
+    let target = &spec.file.targets[t];
+    let dir = out
+        .join("confirm")
+        .join(&target.name)
+        .join(format!("p{p}_s{s}"));
+    let case = objective
+        .case_at(&best.values, t, p, s)
+        .and_then(|c| match c.settle {
+            Some(_) => execute::settle_case(&c, &dir, threads),
+            None => Ok(c),
+        })?;
+    Ok(Variant {
+        entry: t,
+        point: p,
+        sweep_value: target.sweep.as_ref().and_then(|sw| number(&sw.values[p])),
+        label: target.label(p),
+        seed: s,
+        case,
+        dir,
+    })
+}
+
+/// One engine's run of a variant: the target's metric, once the run is done, comparable and
+/// steady; else why not.
+fn engine_run(
+    spec: &Spec,
+    v: &Variant,
+    engine: Engine,
+    threads: usize,
+    time_limit: Duration,
+) -> RunResult {
+    let target = &spec.file.targets[v.entry];
+    if let Err(why) = engine.available() {
+        return Err(("skipped", why));
+    }
+    match execute::run_one(v, engine, threads, time_limit) {
+        Outcome::Done {
+            metrics,
+            not_comparable,
+            ..
+        } => {
+            if !not_comparable.is_empty() {
+                return Err(("not_comparable", not_comparable.join("; ")));
+            }
+            steady(&v.case, &metrics, &target.metric, spec.file.fit.min_r2)
+                .map_err(|r| ("failed", r))?;
+            lookup(&metrics, &target.metric).map_err(|m| match m {
+                Missing::NotReported(r) => ("not_comparable", r),
+                Missing::Error(r) => ("failed", r),
+            })
+        }
+        Outcome::Skipped(r) => Err(("skipped", r)),
+        Outcome::NotComparable(r) => Err(("not_comparable", r)),
+        Outcome::Failed(r) => Err(("failed", r)),
+    }
+}
+
+/// The runs' results gathered per target point (in task order: targets, points, seeds), each
+/// engine's value the mean over the seeds.
+fn confirm_points(
+    spec: &Spec,
+    best: &Evaluation,
+    engines: &[Engine],
+    results: &[Vec<RunResult>],
+) -> Vec<ConfirmPoint> {
     let mut points = Vec::new();
     let mut k = 0;
     for (t, target) in spec.file.targets.iter().enumerate() {
@@ -139,27 +173,7 @@ pub fn confirm(
                 .enumerate()
                 .map(|(e, engine)| {
                     let seeds: Vec<&RunResult> = runs.iter().map(|r| &r[e]).collect();
-                    match seeds.iter().find_map(|r| r.as_ref().err()) {
-                        Some((status, reason)) => EngineValue {
-                            engine: engine.name().into(),
-                            value: None,
-                            status: status.to_string(),
-                            reason: reason.clone(),
-                        },
-                        None => {
-                            let vals: Vec<f64> = seeds
-                                .iter()
-                                .filter_map(|r| r.as_ref().ok())
-                                .copied()
-                                .collect();
-                            EngineValue {
-                                engine: engine.name().into(),
-                                value: Some(vals.iter().sum::<f64>() / vals.len() as f64),
-                                status: "done".into(),
-                                reason: String::new(),
-                            }
-                        }
-                    }
+                    seed_mean(*engine, &seeds)
                 })
                 .collect();
             points.push(ConfirmPoint {
@@ -173,6 +187,31 @@ pub fn confirm(
         }
     }
     points
+}
+
+/// One engine's value at a target point: the mean over its seeds, or the first seed's failure.
+fn seed_mean(engine: Engine, seeds: &[&RunResult]) -> EngineValue {
+    match seeds.iter().find_map(|r| r.as_ref().err()) {
+        Some((status, reason)) => EngineValue {
+            engine: engine.name().into(),
+            value: None,
+            status: status.to_string(),
+            reason: reason.clone(),
+        },
+        None => {
+            let vals: Vec<f64> = seeds
+                .iter()
+                .filter_map(|r| r.as_ref().ok())
+                .copied()
+                .collect();
+            EngineValue {
+                engine: engine.name().into(),
+                value: Some(vals.iter().sum::<f64>() / vals.len() as f64),
+                status: "done".into(),
+                reason: String::new(),
+            }
+        }
+    }
 }
 
 /// The confirmation as a table: one line per target point.

@@ -97,31 +97,7 @@ pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
     } else {
         None
     };
-    let parameters: Vec<Fitted> = spec
-        .file
-        .parameters
-        .iter()
-        .enumerate()
-        .map(|(j, p)| {
-            let s = optimise::fraction(p, best.values[j]);
-            Fitted {
-                name: p.name.clone(),
-                value: best.values[j],
-                min: p.min,
-                max: p.max,
-                start: p.start_value(),
-                at_bound: if s <= AT_BOUND {
-                    "lower".into()
-                } else if s >= 1.0 - AT_BOUND {
-                    "upper".into()
-                } else {
-                    String::new()
-                },
-                sigma: sensitivity.as_ref().and_then(|x| x.sigma[j]),
-                conditional_sigma: sensitivity.as_ref().and_then(|x| x.conditional_sigma[j]),
-            }
-        })
-        .collect();
+    let parameters = fitted_parameters(&spec, &best, sensitivity.as_ref());
     let (reached, statement) = verdict(
         &spec,
         &best,
@@ -158,6 +134,39 @@ pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
         report,
         out: opts.out.clone(),
     })
+}
+
+/// Each parameter's fitted value with its bounds, start, whether it sits at a bound, and its
+/// σ when the sensitivity gives one.
+fn fitted_parameters(
+    spec: &Spec,
+    best: &Evaluation,
+    sensitivity: Option<&uncertainty::Sensitivity>,
+) -> Vec<Fitted> {
+    spec.file
+        .parameters
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let s = optimise::fraction(p, best.values[j]);
+            Fitted {
+                name: p.name.clone(),
+                value: best.values[j],
+                min: p.min,
+                max: p.max,
+                start: p.start_value(),
+                at_bound: if s <= AT_BOUND {
+                    "lower".into()
+                } else if s >= 1.0 - AT_BOUND {
+                    "upper".into()
+                } else {
+                    String::new()
+                },
+                sigma: sensitivity.and_then(|x| x.sigma[j]),
+                conditional_sigma: sensitivity.and_then(|x| x.conditional_sigma[j]),
+            }
+        })
+        .collect()
 }
 
 /// Whether every target point is within `accept`·σ, and the verdict in words.

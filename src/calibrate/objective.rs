@@ -104,6 +104,10 @@ struct Task {
     seed: usize,
 }
 
+/// A run of an evaluation batch: the task that first needs it, and its case document (or why
+/// the document could not be made).
+type PlannedRun = (Task, std::result::Result<toml::Value, String>);
+
 impl<'a> Objective<'a> {
     /// The objective of `spec`, running into `out/evals` on up to `jobs` parallel runs.
     pub fn new(spec: &'a Spec, out: &Path, jobs: usize, quiet: bool) -> Result<Objective<'a>> {
@@ -183,36 +187,7 @@ impl<'a> Objective<'a> {
     pub fn evaluate(&self, candidates: &[Vec<f64>], purpose: &str) -> Vec<Evaluation> {
         let first = self.next.fetch_add(candidates.len(), Ordering::SeqCst);
         let targets = &self.spec.file.targets;
-        let mut tasks = Vec::new();
-        let mut runs: Vec<(Task, std::result::Result<toml::Value, String>)> = Vec::new();
-        let mut seen: BTreeMap<(usize, String), usize> = BTreeMap::new();
-        for (c, values) in candidates.iter().enumerate() {
-            for (t, target) in targets.iter().enumerate() {
-                for point in 0..target.points() {
-                    for seed in 0..target.seeds() {
-                        let task = Task {
-                            candidate: c,
-                            target: t,
-                            point,
-                            seed,
-                        };
-                        let doc = self
-                            .doc_at(values, t, point, seed)
-                            .map_err(|e| e.to_string());
-                        let text = match &doc {
-                            Ok(d) => format!("{}\n{d}", target.case),
-                            // Never shared: each keeps its own reason.
-                            Err(_) => format!("error {t} {point} {seed}"),
-                        };
-                        let run = *seen.entry((c, text)).or_insert_with(|| {
-                            runs.push((task, doc));
-                            runs.len() - 1
-                        });
-                        tasks.push((task, run));
-                    }
-                }
-            }
-        }
+        let (tasks, runs) = self.plan_runs(candidates);
         let t0 = Instant::now();
         let threads = if self.jobs > 1 {
             1
@@ -268,6 +243,44 @@ impl<'a> Objective<'a> {
                 }
             })
             .collect()
+    }
+
+    /// Every task of a batch (candidate, target, point, seed) with the index of the run it
+    /// reads, and the runs: one per distinct case document of a candidate, each with the task
+    /// that first needed it and the document (or why it could not be made).
+    fn plan_runs(&self, candidates: &[Vec<f64>]) -> (Vec<(Task, usize)>, Vec<PlannedRun>) {
+        let targets = &self.spec.file.targets;
+        let mut tasks = Vec::new();
+        let mut runs: Vec<PlannedRun> = Vec::new();
+        let mut seen: BTreeMap<(usize, String), usize> = BTreeMap::new();
+        for (c, values) in candidates.iter().enumerate() {
+            for (t, target) in targets.iter().enumerate() {
+                for point in 0..target.points() {
+                    for seed in 0..target.seeds() {
+                        let task = Task {
+                            candidate: c,
+                            target: t,
+                            point,
+                            seed,
+                        };
+                        let doc = self
+                            .doc_at(values, t, point, seed)
+                            .map_err(|e| e.to_string());
+                        let text = match &doc {
+                            Ok(d) => format!("{}\n{d}", target.case),
+                            // Never shared: each keeps its own reason.
+                            Err(_) => format!("error {t} {point} {seed}"),
+                        };
+                        let run = *seen.entry((c, text)).or_insert_with(|| {
+                            runs.push((task, doc));
+                            runs.len() - 1
+                        });
+                        tasks.push((task, run));
+                    }
+                }
+            }
+        }
+        (tasks, runs)
     }
 
     /// Says one line about an evaluation (unless quiet).

@@ -530,64 +530,11 @@ fn translate_law(t: &Targets, law: LawKind) -> Result<LawResult> {
         .map(|p| inputs(t, law, p))
         .collect::<Result<Vec<_>>>()?;
     let case = full_case(t, law, &ins)?;
-    let index = |m: usize| {
-        case.materials
-            .iter()
-            .position(|x| x.name == t.materials[m].name)
-            .expect("every material is in the case") as u32
-    };
     let layout = deck::Layout::of(&case);
     let section = deck::contact_section(&case, &layout)?;
     let mut pairs = Vec::new();
     for (k, (p, i)) in t.pairs.iter().zip(&ins).enumerate() {
-        let (a, b) = (index(p.a), index(p.b));
-        let native = if p.wall {
-            case.pairs.wall(a, b)
-        } else {
-            case.pairs.particle(a, b)
-        }
-        .expect("every pair was given")
-        .clone();
-        let (ma, mb) = (&t.materials[p.a], &t.materials[p.b]);
-        let predicted = predict(t, p, &native, ma.radius, mb.radius);
-        let range = (ma.radius_range[0] < ma.radius_range[1]
-            || (!p.wall && mb.radius_range[0] < mb.radius_range[1]))
-            .then(|| {
-                [0, 1].map(|j| predict(t, p, &native, ma.radius_range[j], mb.radius_range[j]))
-            });
-        let (m_eff, r_eff) = reduced(t, p, ma.radius, mb.radius);
-        let impact_case = impact_case_text(t, law, k, i, predicted.contact_time);
-        let yade_utils_wall = (law == LawKind::Hertz && p.wall).then(|| utils_wall(t, p, &native));
-        let yade = Case::from_str(&generated_path(t, law, &format!("pair {k}")), &impact_case)
-            .map_err(|e| e.to_string())
-            .and_then(|c| {
-                if t.clipped() {
-                    yade_set(&c)
-                } else {
-                    Err("YADE always clips the normal force at zero (the targets have attraction = true)".into())
-                }
-            });
-        pairs.push(PairResult {
-            label: t.label(p),
-            pair: p.clone(),
-            m_eff,
-            r_eff,
-            inputs: *i,
-            native,
-            predicted,
-            range,
-            liggghts_types: (
-                layout.particle_type(a),
-                if p.wall {
-                    layout.wall_type(b)
-                } else {
-                    layout.particle_type(b)
-                },
-            ),
-            yade,
-            impact_case,
-            yade_utils_wall,
-        });
+        pairs.push(pair_result(t, law, &case, &layout, k, p, i));
     }
     let yade = if t.clipped() {
         yade_set(&case)
@@ -613,6 +560,71 @@ fn translate_law(t: &Targets, law: LawKind) -> Result<LawResult> {
         pairs,
         yade,
     })
+}
+
+/// One pair of the law's case: its native parameters, the impact they predict (and over the
+/// radius range), its impact case, and its LIGGGHTS types and YADE set.
+fn pair_result(
+    t: &Targets,
+    law: LawKind,
+    case: &Case,
+    layout: &deck::Layout,
+    k: usize,
+    p: &Pair,
+    i: &Inputs,
+) -> PairResult {
+    let index = |m: usize| {
+        case.materials
+            .iter()
+            .position(|x| x.name == t.materials[m].name)
+            .expect("every material is in the case") as u32
+    };
+    let (a, b) = (index(p.a), index(p.b));
+    let native = if p.wall {
+        case.pairs.wall(a, b)
+    } else {
+        case.pairs.particle(a, b)
+    }
+    .expect("every pair was given")
+    .clone();
+    let (ma, mb) = (&t.materials[p.a], &t.materials[p.b]);
+    let predicted = predict(t, p, &native, ma.radius, mb.radius);
+    let range = (ma.radius_range[0] < ma.radius_range[1]
+        || (!p.wall && mb.radius_range[0] < mb.radius_range[1]))
+        .then(|| [0, 1].map(|j| predict(t, p, &native, ma.radius_range[j], mb.radius_range[j])));
+    let (m_eff, r_eff) = reduced(t, p, ma.radius, mb.radius);
+    let impact_case = impact_case_text(t, law, k, i, predicted.contact_time);
+    let yade_utils_wall = (law == LawKind::Hertz && p.wall).then(|| utils_wall(t, p, &native));
+    let yade = Case::from_str(&generated_path(t, law, &format!("pair {k}")), &impact_case)
+        .map_err(|e| e.to_string())
+        .and_then(|c| {
+            if t.clipped() {
+                yade_set(&c)
+            } else {
+                Err("YADE always clips the normal force at zero (the targets have attraction = true)".into())
+            }
+        });
+    PairResult {
+        label: t.label(p),
+        pair: p.clone(),
+        m_eff,
+        r_eff,
+        inputs: *i,
+        native,
+        predicted,
+        range,
+        liggghts_types: (
+            layout.particle_type(a),
+            if p.wall {
+                layout.wall_type(b)
+            } else {
+                layout.particle_type(b)
+            },
+        ),
+        yade,
+        impact_case,
+        yade_utils_wall,
+    }
 }
 
 /// The shortest contact (both partners at their smallest radius) and, for Hertz, the Rayleigh

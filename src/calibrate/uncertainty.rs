@@ -44,10 +44,72 @@ pub fn sensitivity(
     best: &Evaluation,
 ) -> (Sensitivity, Vec<Evaluation>) {
     let params = &spec.file.parameters;
+    let (candidates, steps) = difference_points(spec, best);
+    let done = objective.evaluate(&candidates, "jacobian");
+    for e in &done {
+        objective.say(e, best.chi2);
+        if e.chi2.is_finite() {
+            objective.discard(e.index);
+        }
+    }
+    let mut notes = Vec::new();
+    let (jac, rough) = jacobian(spec, best, &done, &steps, &mut notes);
+    let m = jac.len();
+    let n = params.len();
+    let finite = jac.iter().flatten().all(|v| v.is_finite()) && m > 0 && !rough.contains(&true);
+    let jm = DMatrix::from_fn(m, n, |i, j| jac[i][j]);
+    let jtj = jm.transpose() * &jm;
+    let conditional_sigma = (0..n)
+        .map(|j| {
+            // One parameter alone needs only its own column to be smooth.
+            let own = (0..m).all(|i| jac[i][j].is_finite()) && !rough[j];
+            let d = jtj[(j, j)];
+            (own && d > 0.0).then(|| 1.0 / d.sqrt())
+        })
+        .collect();
+    let cov = if finite {
+        covariance(&jtj, &mut notes)
+    } else {
+        None
+    };
+    let sigma = (0..n)
+        .map(|j| {
+            cov.as_ref()
+                .map(|c| c[(j, j)])
+                .filter(|v| *v > 0.0)
+                .map(f64::sqrt)
+        })
+        .collect();
+    let correlation = cov.as_ref().map(|c| {
+        (0..n)
+            .map(|j| {
+                (0..n)
+                    .map(|k| c[(j, k)] / (c[(j, j)] * c[(k, k)]).sqrt())
+                    .collect()
+            })
+            .collect()
+    });
+    (
+        Sensitivity {
+            jacobian: jac,
+            steps,
+            sigma,
+            conditional_sigma,
+            correlation,
+            notes,
+        },
+        done,
+    )
+}
+
+/// The candidates of the finite difference, two per parameter (the others at `best`), and the
+/// two values each parameter is differenced between: `fit.jacobian_step` of its range either
+/// side, one-sided where that would leave the range.
+fn difference_points(spec: &Spec, best: &Evaluation) -> (Vec<Vec<f64>>, Vec<[f64; 2]>) {
     let h = spec.file.fit.jacobian_step;
     let mut candidates = Vec::new();
     let mut steps = Vec::new();
-    for (j, p) in params.iter().enumerate() {
+    for (j, p) in spec.file.parameters.iter().enumerate() {
         let s = fraction(p, best.values[j]);
         let (lo, hi) = if s - h < 0.0 {
             (s, s + h)
@@ -64,14 +126,21 @@ pub fn sensitivity(
         }
         steps.push(pair);
     }
-    let done = objective.evaluate(&candidates, "jacobian");
-    for e in &done {
-        objective.say(e, best.chi2);
-        if e.chi2.is_finite() {
-            objective.discard(e.index);
-        }
-    }
-    let mut notes = Vec::new();
+    (candidates, steps)
+}
+
+/// The Jacobian of the pulls (rows target points, columns parameters; NaN where a run failed)
+/// from the evaluations `done` at `steps`, and which columns are rough; a note for each column
+/// without a usable derivative.
+fn jacobian(
+    spec: &Spec,
+    best: &Evaluation,
+    done: &[Evaluation],
+    steps: &[[f64; 2]],
+    notes: &mut Vec<String>,
+) -> (Vec<Vec<f64>>, Vec<bool>) {
+    let params = &spec.file.parameters;
+    let h = spec.file.fit.jacobian_step;
     let base = best.pulls();
     let m = base.as_ref().map_or(0, Vec::len);
     let n = params.len();
@@ -104,64 +173,26 @@ pub fn sensitivity(
             )),
         }
     }
-    let finite = jac.iter().flatten().all(|v| v.is_finite()) && m > 0 && !rough.contains(&true);
-    let jm = DMatrix::from_fn(m, n, |i, j| jac[i][j]);
-    let jtj = jm.transpose() * &jm;
-    let conditional_sigma = (0..n)
-        .map(|j| {
-            // One parameter alone needs only its own column to be smooth.
-            let own = (0..m).all(|i| jac[i][j].is_finite()) && !rough[j];
-            let d = jtj[(j, j)];
-            (own && d > 0.0).then(|| 1.0 / d.sqrt())
-        })
-        .collect();
-    let cov = if finite {
-        // A relative pivot threshold: a JᵀJ whose smallest eigenvalue is 1e-12 of its largest
-        // is numerically singular, whatever try_inverse says.
-        let eig = jtj.clone().symmetric_eigen().eigenvalues;
-        let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| {
-            (a.min(v), b.max(v.abs()))
-        });
-        if lo > 1e-12 * hi {
-            jtj.clone().try_inverse()
-        } else {
-            notes.push(format!(
-                "JᵀJ is singular (eigenvalues from {lo:.3e} to {hi:.3e}): the targets do not \
-                 identify every parameter independently"
-            ));
-            None
-        }
-    } else {
-        None
-    };
-    let sigma = (0..n)
-        .map(|j| {
-            cov.as_ref()
-                .map(|c| c[(j, j)])
-                .filter(|v| *v > 0.0)
-                .map(f64::sqrt)
-        })
-        .collect();
-    let correlation = cov.as_ref().map(|c| {
-        (0..n)
-            .map(|j| {
-                (0..n)
-                    .map(|k| c[(j, k)] / (c[(j, j)] * c[(k, k)]).sqrt())
-                    .collect()
-            })
-            .collect()
+    (jac, rough)
+}
+
+/// The covariance (JᵀJ)⁻¹, or None (with a note) when JᵀJ is numerically singular.
+fn covariance(jtj: &DMatrix<f64>, notes: &mut Vec<String>) -> Option<DMatrix<f64>> {
+    // A relative pivot threshold: a JᵀJ whose smallest eigenvalue is 1e-12 of its largest
+    // is numerically singular, whatever try_inverse says.
+    let eig = jtj.clone().symmetric_eigen().eigenvalues;
+    let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| {
+        (a.min(v), b.max(v.abs()))
     });
-    (
-        Sensitivity {
-            jacobian: jac,
-            steps,
-            sigma,
-            conditional_sigma,
-            correlation,
-            notes,
-        },
-        done,
-    )
+    if lo > 1e-12 * hi {
+        jtj.clone().try_inverse()
+    } else {
+        notes.push(format!(
+            "JᵀJ is singular (eigenvalues from {lo:.3e} to {hi:.3e}): the targets do not \
+             identify every parameter independently"
+        ));
+        None
+    }
 }
 
 /// Whether a column's pulls bend over the difference step: the backward and forward one-sided

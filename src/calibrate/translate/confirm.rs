@@ -148,6 +148,40 @@ fn run_engine(
     Ok(m)
 }
 
+/// Why an engine cannot run here: its executable is not installed.
+fn missing(engine: &str) -> Option<&'static str> {
+    match engine {
+        "liggghts" if !liggghts::runner::available() => {
+            Some("liggghts not installed (apt-get install liggghts)")
+        }
+        "yade" if !yade::runner::available() => Some("yade not installed (apt-get install yade)"),
+        "lammps" if !lammps::available() => Some("lmp not installed (apt-get install lammps)"),
+        _ => None,
+    }
+}
+
+/// Records a run's measured impact in `check` and fails it where e or t_c is off its target by
+/// more than the tolerance (or is NaN).
+fn judge(check: &mut Check, m: &impact::ImpactMetrics) {
+    let (e_t, t_t) = (check.restitution_target, check.contact_time_target);
+    check.restitution = m.restitution_normal;
+    check.contact_time = m.contact_time;
+    let de = m.restitution_normal - e_t;
+    let dt = m.contact_time / t_t - 1.0;
+    let mut why = Vec::new();
+    if de.is_nan() || de.abs() > RESTITUTION_TOLERANCE {
+        why.push(format!(
+            "e off by {de:+.2e} (tolerance {RESTITUTION_TOLERANCE:e})"
+        ));
+    }
+    if dt.is_nan() || dt.abs() > CONTACT_TIME_TOLERANCE {
+        why.push(format!("t_c off by {:+.3} % (tolerance 1 %)", 100.0 * dt));
+    }
+    if !why.is_empty() {
+        check.status = Status::Fail(why.join("; "));
+    }
+}
+
 fn confirm_pair(
     law: &LawResult,
     k: usize,
@@ -188,17 +222,7 @@ fn confirm_pair(
             status: Status::Pass,
             run: run.clone(),
         };
-        let missing = match engine.as_str() {
-            "liggghts" if !liggghts::runner::available() => {
-                Some("liggghts not installed (apt-get install liggghts)")
-            }
-            "yade" if !yade::runner::available() => {
-                Some("yade not installed (apt-get install yade)")
-            }
-            "lammps" if !lammps::available() => Some("lmp not installed (apt-get install lammps)"),
-            _ => None,
-        };
-        if let Some(why) = missing {
+        if let Some(why) = missing(engine) {
             check.status = Status::Skipped(why.into());
         } else if let (true, Err(why)) = (engine == "yade", &p.yade) {
             check.status = Status::NotExpressible(why.clone());
@@ -209,24 +233,7 @@ fn confirm_pair(
             check.status = Status::NotExpressible(why.to_string());
         } else {
             match run_engine(engine, &case, &run, opts) {
-                Ok(m) => {
-                    check.restitution = m.restitution_normal;
-                    check.contact_time = m.contact_time;
-                    let de = m.restitution_normal - e_t;
-                    let dt = m.contact_time / t_t - 1.0;
-                    let mut why = Vec::new();
-                    if de.is_nan() || de.abs() > RESTITUTION_TOLERANCE {
-                        why.push(format!(
-                            "e off by {de:+.2e} (tolerance {RESTITUTION_TOLERANCE:e})"
-                        ));
-                    }
-                    if dt.is_nan() || dt.abs() > CONTACT_TIME_TOLERANCE {
-                        why.push(format!("t_c off by {:+.3} % (tolerance 1 %)", 100.0 * dt));
-                    }
-                    if !why.is_empty() {
-                        check.status = Status::Fail(why.join("; "));
-                    }
-                }
+                Ok(m) => judge(&mut check, &m),
                 Err(e) => check.status = Status::Fail(e.to_string()),
             }
         }
