@@ -131,6 +131,26 @@ pub fn read_all(
     dir: &Path,
 ) -> Result<(Trajectory, Vec<DoubledContacts>)> {
     let dt = case.dt;
+    let probes = read_probes(case, layout, dir)?;
+    let frames = read_frames(case, dir)?;
+    let series = read_series(case, dir)?;
+    let WallRows { walls, doubled } = read_walls(case, dir)?;
+    let traj = Trajectory {
+        engine: "yade".into(),
+        dt,
+        probes,
+        series,
+        walls,
+        last: frames.last().cloned(),
+        frames,
+    };
+    Ok((traj, doubled))
+}
+
+/// The probes' samples from probes.csv, in the layout's probe order (mass and radius from the
+/// case's spheres).
+fn read_probes(case: &Case, layout: &Layout, dir: &Path) -> Result<Vec<Probe>> {
+    let dt = case.dt;
     let spheres: HashMap<u64, &crate::case::InitialSphere> =
         case.spheres.iter().map(|s| (s.id, s)).collect();
     let mut probes: Vec<Probe> = layout
@@ -167,6 +187,12 @@ pub fn read_all(
             });
         }
     }
+    Ok(probes)
+}
+
+/// The particle snapshots of particles.csv, one frame per recorded step.
+fn read_frames(case: &Case, dir: &Path) -> Result<Vec<Frame>> {
+    let dt = case.dt;
     // Frames from the particle rows (written at the snapshot steps), grouped by step in order.
     let mut frames: Vec<Frame> = Vec::new();
     let path = dir.join(PARTICLES);
@@ -195,14 +221,19 @@ pub fn read_all(
         frame.velocity.push(v3(&r, 7));
         frame.spin.push(v3(&r, 10));
     }
-    // The series: contacts and energies, every series step.
+    Ok(frames)
+}
+
+/// The series of contacts.csv: contacts and energies, every series step.
+fn read_series(case: &Case, dir: &Path) -> Result<Vec<SeriesRow>> {
+    let dt = case.dt;
     let path = dir.join(CONTACTS);
     let contact_rows = rows(
         &path,
         "step,particle_contacts,wall_contacts,kinetic,rotational,potential",
     )?;
     check_reaches(&path, contact_rows.last().map(|r| r[0]), case.steps)?;
-    let series: Vec<SeriesRow> = contact_rows
+    Ok(contact_rows
         .into_iter()
         .map(|r| SeriesRow {
             time: r[0] * dt,
@@ -213,7 +244,19 @@ pub fn read_all(
             potential: r[5],
             dissipation: None,
         })
-        .collect();
+        .collect())
+}
+
+/// What walls.csv holds: each wall's samples (by name, in the case's order) and its doubled
+/// contacts.
+struct WallRows {
+    walls: Vec<(String, Vec<WallSample>)>,
+    doubled: Vec<DoubledContacts>,
+}
+
+/// Reads walls.csv: the force and torque samples of every wall, and its doubled contacts.
+fn read_walls(case: &Case, dir: &Path) -> Result<WallRows> {
+    let dt = case.dt;
     let mut walls: Vec<(String, Vec<WallSample>)> = case
         .walls
         .iter()
@@ -250,14 +293,5 @@ pub fn read_all(
     for d in &mut doubled {
         d.mean /= d.of_frames.max(1) as f64;
     }
-    let traj = Trajectory {
-        engine: "yade".into(),
-        dt,
-        probes,
-        series,
-        walls,
-        last: frames.last().cloned(),
-        frames,
-    };
-    Ok((traj, doubled))
+    Ok(WallRows { walls, doubled })
 }

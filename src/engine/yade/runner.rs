@@ -8,7 +8,7 @@
 //! localhost (guarded by an auth cookie) and an XML-RPC info server while it runs.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::engine::process::{self, Ended};
@@ -77,29 +77,7 @@ impl Runner {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let threads = self.threads.clamp(1, cores);
         let start = Instant::now();
-        let mut cmd = Command::new(&self.binary);
-        cmd.arg("-n")
-            .arg("-j")
-            .arg(threads.to_string())
-            .arg("-x")
-            .arg(script)
-            .current_dir(dir)
-            .env("OMP_WAIT_POLICY", "PASSIVE")
-            .env("OMP_NUM_THREADS", threads.to_string())
-            .stdin(Stdio::null())
-            .stdout(log)
-            .stderr(err);
-        let mut child = process::spawn(&mut cmd).map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound {
-                Error::Run(format!(
-                    "cannot start {}: not found. Install YADE 2023.02 (Debian/Ubuntu package \
-                     `yade`: apt-get install yade)",
-                    self.binary.display()
-                ))
-            } else {
-                Error::Run(format!("cannot start {}: {e}", self.binary.display()))
-            }
-        })?;
+        let mut child = self.spawn(dir, script, threads, log, err)?;
         let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", self.binary.display())))?;
         let status = match ended {
@@ -119,21 +97,7 @@ impl Runner {
         let wall_time_s = start.elapsed().as_secs_f64();
         let done_text = std::fs::read_to_string(dir.join(done)).ok();
         if !status.success() || done_text.is_none() {
-            let what = match (status.success(), done_text.is_some()) {
-                (true, _) => "exited with status 0, but the script did not reach its end".into(),
-                (false, true) => process::describe(status),
-                (false, false) => format!(
-                    "{}, before the script reached its end",
-                    process::describe(status)
-                ),
-            };
-            return Err(Error::Run(format!(
-                "YADE ({}) {what}; files kept in {}; last lines of {}:\n{}",
-                self.binary.display(),
-                dir.display(),
-                log_path.display(),
-                tail(&log_path, 20)
-            )));
+            return Err(self.unfinished(dir, &log_path, status, done_text.is_some()));
         }
         let realtime_s = done_text
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -143,6 +107,67 @@ impl Runner {
             realtime_s,
             threads,
         })
+    }
+
+    /// Starts YADE on `script` in `dir` with `threads` OpenMP threads, its standard output into
+    /// `log` and its standard error into `err`.
+    fn spawn(
+        &self,
+        dir: &Path,
+        script: &str,
+        threads: usize,
+        log: std::fs::File,
+        err: std::fs::File,
+    ) -> Result<Child> {
+        let mut cmd = Command::new(&self.binary);
+        cmd.arg("-n")
+            .arg("-j")
+            .arg(threads.to_string())
+            .arg("-x")
+            .arg(script)
+            .current_dir(dir)
+            .env("OMP_WAIT_POLICY", "PASSIVE")
+            .env("OMP_NUM_THREADS", threads.to_string())
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err);
+        process::spawn(&mut cmd).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                Error::Run(format!(
+                    "cannot start {}: not found. Install YADE 2023.02 (Debian/Ubuntu package \
+                     `yade`: apt-get install yade)",
+                    self.binary.display()
+                ))
+            } else {
+                Error::Run(format!("cannot start {}: {e}", self.binary.display()))
+            }
+        })
+    }
+
+    /// The error of a run that exited with `status` without proving it reached the script's end
+    /// (`done_seen`: whether the completion file was written).
+    fn unfinished(
+        &self,
+        dir: &Path,
+        log_path: &Path,
+        status: ExitStatus,
+        done_seen: bool,
+    ) -> Error {
+        let what = match (status.success(), done_seen) {
+            (true, _) => "exited with status 0, but the script did not reach its end".into(),
+            (false, true) => process::describe(status),
+            (false, false) => format!(
+                "{}, before the script reached its end",
+                process::describe(status)
+            ),
+        };
+        Error::Run(format!(
+            "YADE ({}) {what}; files kept in {}; last lines of {}:\n{}",
+            self.binary.display(),
+            dir.display(),
+            log_path.display(),
+            tail(log_path, 20)
+        ))
     }
 }
 
