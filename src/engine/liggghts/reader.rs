@@ -278,6 +278,42 @@ pub fn read(case: &Case, layout: &Layout, dir: &Path) -> Result<Trajectory> {
 /// Reads the dumps in `dir` of a run of `case` in `engine` (`liggghts`, `lammps`).
 pub fn read_as(case: &Case, layout: &Layout, dir: &Path, engine: &str) -> Result<Trajectory> {
     let dt = case.dt;
+    let probes = read_probes(case, layout, dir)?;
+    let (wall_samples, mut series) = read_loads(layout, dt, &dir.join(LOADS))?;
+    // `fix print` writes at the end of steps every, 2·every, …: none in a run shorter than that.
+    let last_load = last_dump_step(case.steps, layout.series_every);
+    if last_load > 0 {
+        check_reaches(
+            &dir.join(LOADS),
+            series.last().map(|r| (r.time / dt).round() as u64),
+            last_load,
+        )?;
+    }
+    let frames = read_particle_frames(case, layout, dir)?;
+    let first = frames
+        .first()
+        .ok_or_else(|| Error::Run(format!("{}: no frame", dir.join(PARTICLE_DUMP).display())))?;
+    series.insert(0, frame_row(case, first));
+    Ok(Trajectory {
+        engine: engine.into(),
+        dt,
+        probes,
+        series,
+        walls: case
+            .walls
+            .iter()
+            .map(|w| w.name.clone())
+            .zip(wall_samples)
+            .collect(),
+        last: frames.last().cloned(),
+        frames,
+    })
+}
+
+/// The probes' samples from the probe dump, in the layout's probe order (mass and radius from
+/// the case's spheres).
+fn read_probes(case: &Case, layout: &Layout, dir: &Path) -> Result<Vec<Probe>> {
+    let dt = case.dt;
     let spheres: HashMap<u64, &crate::case::InitialSphere> =
         case.spheres.iter().map(|s| (s.id, s)).collect();
     let mass_of = |id: u64| {
@@ -328,16 +364,12 @@ pub fn read_as(case: &Case, layout: &Layout, dir: &Path, engine: &str) -> Result
         })?;
         check_reaches(&path, last, last_dump_step(case.steps, layout.series_every))?;
     }
-    let (wall_samples, mut series) = read_loads(layout, dt, &dir.join(LOADS))?;
-    // `fix print` writes at the end of steps every, 2·every, …: none in a run shorter than that.
-    let last_load = last_dump_step(case.steps, layout.series_every);
-    if last_load > 0 {
-        check_reaches(
-            &dir.join(LOADS),
-            series.last().map(|r| (r.time / dt).round() as u64),
-            last_load,
-        )?;
-    }
+    Ok(probes)
+}
+
+/// The particle frames: the particle dump's, then the last step's from its own dump where the
+/// layout writes one.
+fn read_particle_frames(case: &Case, layout: &Layout, dir: &Path) -> Result<Vec<Frame>> {
     let path = dir.join(PARTICLE_DUMP);
     let mut frames = read_frames(case, layout, &path)?;
     check_reaches(
@@ -358,22 +390,5 @@ pub fn read_as(case: &Case, layout: &Layout, dir: &Path, engine: &str) -> Result
             ))
         })?);
     }
-    let first = frames
-        .first()
-        .ok_or_else(|| Error::Run(format!("{}: no frame", dir.join(PARTICLE_DUMP).display())))?;
-    series.insert(0, frame_row(case, first));
-    Ok(Trajectory {
-        engine: engine.into(),
-        dt,
-        probes,
-        series,
-        walls: case
-            .walls
-            .iter()
-            .map(|w| w.name.clone())
-            .zip(wall_samples)
-            .collect(),
-        last: frames.last().cloned(),
-        frames,
-    })
+    Ok(frames)
 }

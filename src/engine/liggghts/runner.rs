@@ -104,42 +104,8 @@ impl Runner {
         let log = std::fs::File::create(&log_path).map_err(|e| Error::io(&log_path, e))?;
         let err = log.try_clone().map_err(|e| Error::io(&log_path, e))?;
         let start = Instant::now();
-        // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (docs/engines.md): keep the screen
-        // output and send it to the log instead.
-        let (program, mut cmd) = if self.ranks > 1 {
-            let mut c = Command::new(&self.mpirun);
-            c.arg("--allow-run-as-root")
-                .arg("-np")
-                .arg(self.ranks.to_string())
-                .arg(&self.binary);
-            (&self.mpirun, c)
-        } else {
-            (&self.binary, Command::new(&self.binary))
-        };
-        cmd.args(code.args)
-            .arg("-in")
-            .arg(deck)
-            .current_dir(dir)
-            .stdin(Stdio::null())
-            .stdout(log)
-            .stderr(err);
-        let mut child = process::spawn(&mut cmd).map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound && self.ranks > 1 {
-                Error::Run(format!(
-                    "cannot start {}: not found. Install Open MPI (Debian/Ubuntu package \
-                     `openmpi-bin`), or run with one rank",
-                    program.display()
-                ))
-            } else if e.kind() == std::io::ErrorKind::NotFound {
-                Error::Run(format!(
-                    "cannot start {}: not found. {}",
-                    self.binary.display(),
-                    code.install
-                ))
-            } else {
-                Error::Run(format!("cannot start {}: {e}", program.display()))
-            }
-        })?;
+        let (program, mut cmd) = self.command(code, dir, deck, log, err);
+        let mut child = process::spawn(&mut cmd).map_err(|e| self.spawn_error(code, program, e))?;
         let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", program.display())))?;
         let status = match ended {
@@ -186,6 +152,58 @@ impl Runner {
             loop_time_s,
             dangerous_builds,
         })
+    }
+
+    /// The program to start (`mpirun` for several ranks, else the code's binary) and its command
+    /// line running `deck` in `dir`, standard output into `log` and standard error into `err`.
+    fn command(
+        &self,
+        code: &Code,
+        dir: &Path,
+        deck: &str,
+        log: std::fs::File,
+        err: std::fs::File,
+    ) -> (&PathBuf, Command) {
+        // `-screen none` crashes LIGGGHTS 3.8 once a mesh is read (docs/engines.md): keep the screen
+        // output and send it to the log instead.
+        let (program, mut cmd) = if self.ranks > 1 {
+            let mut c = Command::new(&self.mpirun);
+            c.arg("--allow-run-as-root")
+                .arg("-np")
+                .arg(self.ranks.to_string())
+                .arg(&self.binary);
+            (&self.mpirun, c)
+        } else {
+            (&self.binary, Command::new(&self.binary))
+        };
+        cmd.args(code.args)
+            .arg("-in")
+            .arg(deck)
+            .current_dir(dir)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err);
+        (program, cmd)
+    }
+
+    /// Why `program` could not be started: a missing `mpirun` or code binary says what to
+    /// install.
+    fn spawn_error(&self, code: &Code, program: &Path, e: std::io::Error) -> Error {
+        if e.kind() == std::io::ErrorKind::NotFound && self.ranks > 1 {
+            Error::Run(format!(
+                "cannot start {}: not found. Install Open MPI (Debian/Ubuntu package \
+                 `openmpi-bin`), or run with one rank",
+                program.display()
+            ))
+        } else if e.kind() == std::io::ErrorKind::NotFound {
+            Error::Run(format!(
+                "cannot start {}: not found. {}",
+                self.binary.display(),
+                code.install
+            ))
+        } else {
+            Error::Run(format!("cannot start {}: {e}", program.display()))
+        }
     }
 }
 
