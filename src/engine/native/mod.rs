@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use crate::case::{Case, Settle};
 use crate::error::{Error, Result};
-use crate::fluid::record::GasRecorder;
+use crate::fluid::record::{GasMetrics, GasRecorder};
 use crate::fluid::GasPhase;
 use crate::geometry::walls::WallMotion;
 use crate::io::checkpoint::{self, Checkpoint};
@@ -161,21 +161,7 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
         stop.describe(),
         st.max_time
     ));
-    // Particles inserted at rest start below any threshold: do not stop before they have had
-    // the time to fall through the packing's height.
-    let g = case.gravity;
-    let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-    let (lo, hi) = case
-        .spheres
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-            (a.min(s.position[2]), b.max(s.position[2]))
-        });
-    let min_time = if g > 0.0 && hi > lo {
-        (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
-    } else {
-        0.0
-    };
+    let min_time = fall_time(case);
     let mut progress = Progress::new("settle", steps, folder);
     let mut settled = false;
     let mut tops = Vec::new();
@@ -220,6 +206,30 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
         (e[0] + e[1]) / n,
         stop.state(&sim.particles, &tops)
     ));
+    settled_case(case, folder, &sim)
+}
+
+/// The least time settling runs: the free fall through the packing's height plus a collision.
+fn fall_time(case: &Case) -> f64 {
+    // Particles inserted at rest start below any threshold: do not stop before they have had
+    // the time to fall through the packing's height.
+    let g = case.gravity;
+    let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    let (lo, hi) = case
+        .spheres
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s.position[2]), b.max(s.position[2]))
+        });
+    if g > 0.0 && hi > lo {
+        (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
+    } else {
+        0.0
+    }
+}
+
+/// Writes the settled packing as `packing.csv` and returns the case starting from it.
+fn settled_case(case: &Case, folder: &RunFolder, sim: &Simulation) -> Result<Case> {
     let spheres = sim.particles.spheres();
     let path = folder.path("packing.csv")?;
     write_packing(&path, &spheres).map_err(|e| Error::io(&path, e))?;
@@ -457,22 +467,19 @@ fn write_checkpoint(
     checkpoint::prune(&dir).map_err(|e| Error::io(&dir, e))
 }
 
+/// Runs the case (after settling it, or from the run folder's checkpoint) on the current rayon
+/// pool of `opts.threads` threads.
 fn run_in_pool(
     case: &Case,
     folder: &RunFolder,
     opts: &RunOptions,
 ) -> Result<(Trajectory, RunStats)> {
     let threads = opts.threads;
-    folder.log(&format!("case {} ({})", case.name(), case.path.display()));
-    folder.log(&format!("time step: {}", case.timestep.describe()));
-    for note in &case.notes {
-        folder.log(note);
-    }
-    let resume = if opts.resume {
-        Some(load_checkpoint(case, folder)?)
-    } else {
-        None
-    };
+    log_case(case, folder);
+    let resume = opts
+        .resume
+        .then(|| load_checkpoint(case, folder))
+        .transpose()?;
     let settled;
     let case = match resume {
         // The checkpoint holds the settled particles.
@@ -491,74 +498,33 @@ fn run_in_pool(
     sim.measure_dissipation_every = rec.series_every();
     let start = Instant::now();
     let mut output_time = 0.0;
-    let name = "last_good";
-    // A guard that stops the run keeps what was recorded: the files are finished and renamed.
-    let fail = |rec: Recorder, sim: &Simulation, s: Stop| {
-        let e = stopped(folder, s, name);
-        if let Err(f) = rec.finish(sim) {
-            folder.log(&format!("finishing the outputs: {f}"));
-        }
-        e
-    };
     let mut guard = match &resume {
-        Some(c) => {
-            sim.restore(&c.sim)
-                .map_err(|e| Error::Run(format!("cannot resume from the checkpoint: {e}")))?;
-            Guard::resume(case, &mut sim, opts.limits, c.guard)
-        }
-        None => {
-            let duration = case.steps as f64 * case.dt;
-            let mut guard = Guard::new(case, &mut sim, opts.limits, duration);
-            sim.prepare();
-            if let Err(s) = guard.start(&sim) {
-                return Err(fail(rec, &sim, s));
+        Some(c) => resume_guard(case, opts, &mut sim, c)?,
+        None => match start_fresh(case, opts, &mut sim, &mut rec, &mut gas_rec)? {
+            Ok((guard, secs)) => {
+                output_time += secs;
+                guard
             }
-            let out0 = Instant::now();
-            rec.record(&mut sim, false)?;
-            record_gas(&mut gas_rec, &sim, false)?;
-            output_time += out0.elapsed().as_secs_f64();
-            guard
-        }
+            Err(s) => return Err(fail(folder, rec, &sim, s)),
+        },
     };
     let first = sim.step;
-    let interval = case.file.output.checkpoint_interval;
-    let checkpoint_every = (interval > 0.0).then(|| ((interval / case.dt).round() as u64).max(1));
-    folder.log(&format!(
-        "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s){}",
-        sim.particles.len(),
-        sim.walls.len(),
-        case.steps,
-        case.dt,
-        checkpoint_every.map_or(String::new(), |k| format!(
-            ", a checkpoint every {k} steps in {}",
-            checkpoint_dir(&folder.dir).display()
-        ))
-    ));
+    let checkpoint_every = checkpoint_every(case);
+    log_running(case, folder, &sim, threads, checkpoint_every);
     let mut progress = Progress::new("run", case.steps, folder);
     progress.set(first);
     for k in first..case.steps {
         sim.step();
         if let Err(s) = guard.after_step(&sim) {
-            return Err(fail(rec, &sim, s));
+            return Err(fail(folder, rec, &sim, s));
         }
         let last = k + 1 == case.steps;
         let t = Instant::now();
         let energies = rec.record(&mut sim, last)?;
         record_gas(&mut gas_rec, &sim, last)?;
         output_time += t.elapsed().as_secs_f64();
-        let checked = match energies {
-            Some(e) => guard.check_energy(&sim, e),
-            None => Ok(()),
-        }
-        .and_then(|()| {
-            if (k + 1) % CHECK_EVERY == 0 || last {
-                guard.check(&sim)
-            } else {
-                Ok(())
-            }
-        });
-        if let Err(s) = checked {
-            return Err(fail(rec, &sim, s));
+        if let Err(s) = check_step(&mut guard, &sim, energies, k, last) {
+            return Err(fail(folder, rec, &sim, s));
         }
         if (k + 1) % 256 == 0 {
             progress.set(k + 1);
@@ -572,16 +538,144 @@ fn run_in_pool(
     progress.finish();
     let wall_time = start.elapsed().as_secs_f64();
     sim.timers.output = output_time;
-    let traj = rec.finish(&sim)?;
+    let (traj, gas) = finish_outputs(&sim, rec, gas_rec)?;
+    let stats = run_stats(case, &sim, threads, first, wall_time, resume.as_ref(), gas);
+    log_stats(folder, &stats, case.steps - first);
+    Ok((traj, stats))
+}
+
+/// Logs which case runs, with its time step and the notes case loading left.
+fn log_case(case: &Case, folder: &RunFolder) {
+    folder.log(&format!("case {} ({})", case.name(), case.path.display()));
+    folder.log(&format!("time step: {}", case.timestep.describe()));
+    for note in &case.notes {
+        folder.log(note);
+    }
+}
+
+/// The error of a run a guard stopped; the run keeps what was recorded: the files are finished
+/// and renamed.
+fn fail(folder: &RunFolder, rec: Recorder, sim: &Simulation, s: Stop) -> Error {
+    let e = stopped(folder, s, "last_good");
+    if let Err(f) = rec.finish(sim) {
+        folder.log(&format!("finishing the outputs: {f}"));
+    }
+    e
+}
+
+/// Starts a run from step 0: its guard, started on the prepared simulation, and the time spent
+/// recording the initial outputs, s; the guard's stop where the initial state fails it.
+fn start_fresh(
+    case: &Case,
+    opts: &RunOptions,
+    sim: &mut Simulation,
+    rec: &mut Recorder,
+    gas_rec: &mut Option<GasRecorder>,
+) -> Result<std::result::Result<(Guard, f64), Stop>> {
+    let duration = case.steps as f64 * case.dt;
+    let mut guard = Guard::new(case, sim, opts.limits, duration);
+    sim.prepare();
+    if let Err(s) = guard.start(sim) {
+        return Ok(Err(s));
+    }
+    let out0 = Instant::now();
+    rec.record(sim, false)?;
+    record_gas(gas_rec, sim, false)?;
+    Ok(Ok((guard, out0.elapsed().as_secs_f64())))
+}
+
+/// Goes on from checkpoint `c`: the simulation restored to its state, and its guard.
+fn resume_guard(
+    case: &Case,
+    opts: &RunOptions,
+    sim: &mut Simulation,
+    c: &Checkpoint,
+) -> Result<Guard> {
+    sim.restore(&c.sim)
+        .map_err(|e| Error::Run(format!("cannot resume from the checkpoint: {e}")))?;
+    Ok(Guard::resume(case, sim, opts.limits, c.guard))
+}
+
+/// The steps between checkpoints (`output.checkpoint_interval` in steps, at least 1), `None`
+/// without checkpoints.
+fn checkpoint_every(case: &Case) -> Option<u64> {
+    let interval = case.file.output.checkpoint_interval;
+    (interval > 0.0).then(|| ((interval / case.dt).round() as u64).max(1))
+}
+
+/// Logs what the run steps: particles, walls, steps, threads and the checkpoints it writes.
+fn log_running(
+    case: &Case,
+    folder: &RunFolder,
+    sim: &Simulation,
+    threads: usize,
+    checkpoint_every: Option<u64>,
+) {
+    folder.log(&format!(
+        "running {} particles, {} walls, {} steps of {:e} s on {threads} thread(s){}",
+        sim.particles.len(),
+        sim.walls.len(),
+        case.steps,
+        case.dt,
+        checkpoint_every.map_or(String::new(), |k| format!(
+            ", a checkpoint every {k} steps in {}",
+            checkpoint_dir(&folder.dir).display()
+        ))
+    ));
+}
+
+/// The guard's checks after step `k`: the energies where this step recorded them, the full
+/// check every [`CHECK_EVERY`] steps and at the last.
+fn check_step(
+    guard: &mut Guard,
+    sim: &Simulation,
+    energies: Option<[f64; 3]>,
+    k: u64,
+    last: bool,
+) -> std::result::Result<(), Stop> {
+    match energies {
+        Some(e) => guard.check_energy(sim, e),
+        None => Ok(()),
+    }
+    .and_then(|()| {
+        if (k + 1).is_multiple_of(CHECK_EVERY) || last {
+            guard.check(sim)
+        } else {
+            Ok(())
+        }
+    })
+}
+
+/// Finishes the run's outputs: the trajectory, and the gas phase's metrics where it has one.
+fn finish_outputs(
+    sim: &Simulation,
+    rec: Recorder,
+    gas_rec: Option<GasRecorder>,
+) -> Result<(Trajectory, Option<GasMetrics>)> {
+    let traj = rec.finish(sim)?;
     let gas = match (gas_rec, sim.coupling.gas()) {
         (Some(r), Some(g)) => Some(r.finish(g)?),
         _ => None,
     };
+    Ok((traj, gas))
+}
+
+/// The statistics of a finished run that stepped from step `first` (that of `resume`, where it
+/// went on from a checkpoint) to the case's last in `wall_time` s.
+fn run_stats(
+    case: &Case,
+    sim: &Simulation,
+    threads: usize,
+    first: u64,
+    wall_time: f64,
+    resume: Option<&Checkpoint>,
+    gas: Option<GasMetrics>,
+) -> RunStats {
     let gas_wall_time_s = sim.coupling.gas().map(|g| g.stats.wall_time);
     let t = sim.timers;
     let steps = case.steps;
     let stepped = steps - first;
-    let stats = RunStats {
+    RunStats {
         particles: sim.particles.len(),
         steps,
         dt: case.dt,
@@ -596,10 +690,15 @@ fn run_in_pool(
         ],
         neighbour_builds: sim.counts.builds,
         threads,
-        resumed_from_step: resume.as_ref().map(|c| c.sim.step),
+        resumed_from_step: resume.map(|c| c.sim.step),
         gas,
         gas_wall_time_s,
-    };
+    }
+}
+
+/// Logs the run's speed and the share of its wall time in each stage.
+fn log_stats(folder: &RunFolder, stats: &RunStats, stepped: u64) {
+    let wall_time = stats.wall_time_s;
     folder.log(&format!(
         "done: {} steps in {:.3} s, {:.4e} particle-steps/s, {} neighbour builds",
         stepped, wall_time, stats.particle_steps_per_s, stats.neighbour_builds
@@ -610,7 +709,6 @@ fn run_in_pool(
             100.0 * secs / wall_time.max(1e-12)
         ));
     }
-    Ok((traj, stats))
 }
 
 /// Gives `sim` the case's gas phase, if it has one (issue 7), and returns its recorder.

@@ -148,27 +148,9 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
     let n = pos.len();
     let ncell = grid.len();
     let cell_of: Vec<u32> = pos.iter().map(|p| grid.index(p) as u32).collect();
-    let mut cell_start = vec![0u32; ncell + 1];
-    for &c in &cell_of {
-        cell_start[c as usize + 1] += 1;
-    }
-    for k in 1..=ncell {
-        cell_start[k] += cell_start[k - 1];
-    }
-    // The forward half of the 26 neighbouring cells: every cell with a larger linear index.
+    let cell_start = cell_starts(&cell_of, ncell);
     let [nx, ny, nz] = grid.dims;
-    let mut stencil = Vec::new();
-    for dz in -1i64..=1 {
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let lin = dx + nx as i64 * (dy + ny as i64 * dz);
-                if lin > 0 {
-                    stencil.push((dx, dy, dz));
-                }
-            }
-        }
-    }
-    stencil.sort_by_key(|&(dx, dy, dz)| dx + nx as i64 * (dy + ny as i64 * dz));
+    let stencil = forward_stencil(grid.dims);
     let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|b| {
@@ -208,6 +190,44 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
             (counts, js)
         })
         .collect();
+    let (row_start, j) = compress_rows(n, blocks);
+    with_cross_index(n, row_start, j)
+}
+
+/// Where each cell's particles start (len cells + 1), for particles sorted by cell.
+fn cell_starts(cell_of: &[u32], ncell: usize) -> Vec<u32> {
+    let mut cell_start = vec![0u32; ncell + 1];
+    for &c in cell_of {
+        cell_start[c as usize + 1] += 1;
+    }
+    for k in 1..=ncell {
+        cell_start[k] += cell_start[k - 1];
+    }
+    cell_start
+}
+
+/// The forward half of the 26 neighbouring cells: every cell with a larger linear index, in the
+/// order of that index.
+fn forward_stencil(dims: [usize; 3]) -> Vec<(i64, i64, i64)> {
+    let [nx, ny, _] = dims;
+    let mut stencil = Vec::new();
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let lin = dx + nx as i64 * (dy + ny as i64 * dz);
+                if lin > 0 {
+                    stencil.push((dx, dy, dz));
+                }
+            }
+        }
+    }
+    stencil.sort_by_key(|&(dx, dy, dz)| dx + nx as i64 * (dy + ny as i64 * dz));
+    stencil
+}
+
+/// The compressed rows (`row_start`, `j`) of the `n` particles from each block's row lengths and
+/// partners, in block order.
+fn compress_rows(n: usize, blocks: Vec<(Vec<u32>, Vec<u32>)>) -> (Vec<u32>, Vec<u32>) {
     let mut row_start = Vec::with_capacity(n + 1);
     row_start.push(0u32);
     let mut j = Vec::with_capacity(blocks.iter().map(|b| b.1.len()).sum());
@@ -217,6 +237,12 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
         }
         j.extend_from_slice(&js);
     }
+    (row_start, j)
+}
+
+/// The half list of the compressed rows, with the reverse index of the pairs that cross a pair
+/// block.
+fn with_cross_index(n: usize, row_start: Vec<u32>, j: Vec<u32>) -> PairList {
     // Reverse index of the pairs that cross a pair block: for each partner, in pair order.
     let block = pair_block(n);
     let crosses = |row: usize, jj: u32| row / block != jj as usize / block;

@@ -490,20 +490,7 @@ fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
             &mut near,
         );
         contacts += m as u64;
-        let groups = m.div_ceil(LANES);
-        // The lanes past the last contact repeat it: their loads stay in bounds, and what
-        // they give is never read.
-        if m > 0 {
-            let last = found[m - 1];
-            found[m..groups * LANES].fill(last);
-        }
-        compute(
-            ctx,
-            shear,
-            &found[..groups * LANES],
-            &near[..groups],
-            &mut given[..groups],
-        );
+        compute_found(ctx, shear, m, &mut found, &near, &mut given);
         for (c, at) in found[..m].iter().enumerate() {
             let (g, l) = (&given[c / LANES], c % LANES);
             let (i, j) = (at.i as usize, at.j as usize);
@@ -537,6 +524,32 @@ fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
     }
     sum.close(lo, force, torque);
     (contacts, 0.0, worst)
+}
+
+/// Computes the `m` contacts [`find`] put in `found`, [`LANES`] at a time, into `given`.
+#[inline(always)]
+fn compute_found<L: PairLaw>(
+    ctx: &PairPass<L>,
+    shear: &[[f64; 3]],
+    m: usize,
+    found: &mut [Found; BATCH],
+    near: &[Near; BATCH / LANES],
+    given: &mut [Given; BATCH / LANES],
+) {
+    let groups = m.div_ceil(LANES);
+    // The lanes past the last contact repeat it: their loads stay in bounds, and what
+    // they give is never read.
+    if m > 0 {
+        let last = found[m - 1];
+        found[m..groups * LANES].fill(last);
+    }
+    compute(
+        ctx,
+        shear,
+        &found[..groups * LANES],
+        &near[..groups],
+        &mut given[..groups],
+    );
 }
 
 /// The distance test over the block's listed pairs from the cursor on, until [`BATCH`]

@@ -105,6 +105,95 @@ fn triple(r: &[f64]) -> [f64; 3] {
     [r[0], r[1], r[2]]
 }
 
+/// The time series read back from the energy file's rows.
+fn series_rows(energy_rows: &[Vec<f64>]) -> Vec<SeriesRow> {
+    energy_rows
+        .iter()
+        .map(|r| SeriesRow {
+            time: r[0],
+            kinetic: r[1],
+            rotational: r[2],
+            potential: r[3],
+            particle_contacts: r[4] as u64,
+            wall_contacts: r[5] as u64,
+            dissipation: (!r[6].is_nan()).then_some(r[6]),
+        })
+        .collect()
+}
+
+/// Every wall's load samples read back from the wall file's rows (six columns per wall).
+fn wall_samples(case: &Case, wall_rows: &[Vec<f64>]) -> Vec<(String, Vec<WallSample>)> {
+    let mut wall_series: Vec<(String, Vec<WallSample>)> = case
+        .walls
+        .iter()
+        .map(|w| (w.name.clone(), Vec::new()))
+        .collect();
+    for r in wall_rows {
+        for (k, (_, samples)) in wall_series.iter_mut().enumerate() {
+            samples.push(WallSample {
+                time: r[0],
+                force: triple(&r[1 + 6 * k..]),
+                torque: triple(&r[4 + 6 * k..]),
+            });
+        }
+    }
+    wall_series
+}
+
+/// The case's probes (mass and radius from its spheres) with their samples read back from the
+/// probe file's rows.
+fn probe_samples(case: &Case, probe_ids: &[u64], probe_rows: &[Vec<f64>]) -> Result<Vec<Probe>> {
+    let mut probes_meta: Vec<Probe> = probe_ids
+        .iter()
+        .map(|id| {
+            let s = case.spheres.iter().find(|s| s.id == *id);
+            Probe {
+                id: *id,
+                radius: s.map_or(0.0, |s| s.radius),
+                mass: s.map_or(0.0, |s| {
+                    sphere_mass(case.materials[s.material as usize].density, s.radius)
+                }),
+                samples: Vec::new(),
+            }
+        })
+        .collect();
+    for r in probe_rows {
+        let id = r[1] as u64;
+        let Some(probe) = probes_meta.iter_mut().find(|p| p.id == id) else {
+            return Err(Error::Run(format!(
+                "series/probes.csv names particle {id}, which is not a probe of the case"
+            )));
+        };
+        probe.samples.push(ProbeSample {
+            time: r[0],
+            position: triple(&r[2..]),
+            velocity: triple(&r[5..]),
+            spin: triple(&r[8..]),
+            force: triple(&r[11..]),
+        });
+    }
+    Ok(probes_meta)
+}
+
+/// The frames of the snapshots a checkpointed run wrote (none when starting), read back, and
+/// the snapshot writer that goes on after them.
+fn read_snapshots(
+    case: &Case,
+    folder: &RunFolder,
+    resume: Option<&Checkpoint>,
+) -> Result<(Vec<Frame>, Snapshots)> {
+    let mut frames = Vec::new();
+    let mut snapshots = Snapshots::new(case);
+    for &(step, time) in resume.map_or(&[][..], |c| &c.snapshots[..]) {
+        let p = folder.dir.join(format!("snapshots/snap_{step:09}.h5"));
+        frames.push(read_snapshot(&p).map_err(|e| {
+            Error::Run(format!("cannot read back the snapshot of step {step}: {e}"))
+        })?);
+        snapshots.written_before(step, time, !case.walls.is_empty());
+    }
+    Ok((frames, snapshots))
+}
+
 impl<'a> Recorder<'a> {
     /// Opens the series files and writes the case and the walls' geometry.
     pub fn new(case: &Case, folder: &'a RunFolder) -> Result<Recorder<'a>> {
@@ -118,6 +207,7 @@ impl<'a> Recorder<'a> {
         Recorder::open(case, folder, Some(c))
     }
 
+    /// [`Recorder::new`], or with `resume` [`Recorder::resume`].
     fn open(
         case: &Case,
         folder: &'a RunFolder,
@@ -161,71 +251,11 @@ impl<'a> Recorder<'a> {
             )?;
             (Some(w), rows)
         };
-        let mut probes_meta: Vec<Probe> = probe_ids
-            .iter()
-            .map(|id| {
-                let s = case.spheres.iter().find(|s| s.id == *id);
-                Probe {
-                    id: *id,
-                    radius: s.map_or(0.0, |s| s.radius),
-                    mass: s.map_or(0.0, |s| {
-                        sphere_mass(case.materials[s.material as usize].density, s.radius)
-                    }),
-                    samples: Vec::new(),
-                }
-            })
-            .collect();
         // The trajectory so far, from the files (nothing when starting).
-        let series: Vec<SeriesRow> = energy_rows
-            .iter()
-            .map(|r| SeriesRow {
-                time: r[0],
-                kinetic: r[1],
-                rotational: r[2],
-                potential: r[3],
-                particle_contacts: r[4] as u64,
-                wall_contacts: r[5] as u64,
-                dissipation: (!r[6].is_nan()).then_some(r[6]),
-            })
-            .collect();
-        let mut wall_series: Vec<(String, Vec<WallSample>)> = case
-            .walls
-            .iter()
-            .map(|w| (w.name.clone(), Vec::new()))
-            .collect();
-        for r in &wall_rows {
-            for (k, (_, samples)) in wall_series.iter_mut().enumerate() {
-                samples.push(WallSample {
-                    time: r[0],
-                    force: triple(&r[1 + 6 * k..]),
-                    torque: triple(&r[4 + 6 * k..]),
-                });
-            }
-        }
-        for r in &probe_rows {
-            let id = r[1] as u64;
-            let Some(probe) = probes_meta.iter_mut().find(|p| p.id == id) else {
-                return Err(Error::Run(format!(
-                    "series/probes.csv names particle {id}, which is not a probe of the case"
-                )));
-            };
-            probe.samples.push(ProbeSample {
-                time: r[0],
-                position: triple(&r[2..]),
-                velocity: triple(&r[5..]),
-                spin: triple(&r[8..]),
-                force: triple(&r[11..]),
-            });
-        }
-        let mut frames = Vec::new();
-        let mut snapshots = Snapshots::new(case);
-        for &(step, time) in resume.map_or(&[][..], |c| &c.snapshots[..]) {
-            let p = folder.dir.join(format!("snapshots/snap_{step:09}.h5"));
-            frames.push(read_snapshot(&p).map_err(|e| {
-                Error::Run(format!("cannot read back the snapshot of step {step}: {e}"))
-            })?);
-            snapshots.written_before(step, time, !case.walls.is_empty());
-        }
+        let series = series_rows(&energy_rows);
+        let wall_series = wall_samples(case, &wall_rows);
+        let probes_meta = probe_samples(case, &probe_ids, &probe_rows)?;
+        let (frames, snapshots) = read_snapshots(case, folder, resume)?;
         Ok(Recorder {
             folder,
             series_every,
