@@ -299,7 +299,6 @@ fn wall_geometry(
     gravity: Vec3,
 ) -> Result<(WallGeometry, Option<WallMotion>)> {
     let key = |s: &str| wall_key(k, s);
-    let shape_err = |e: ShapeError| ctx.err(key(&format!("shape.{}", e.key)), e.message);
     let geometry = match &w.shape {
         WallShape::Plane { point, normal } => WallGeometry::Plane {
             point: ctx.vector(&key("shape.point"), *point)?,
@@ -321,64 +320,9 @@ fn wall_geometry(
             scale,
             translate,
         } => mesh_file(ctx, k, file, *scale, *translate)?,
-        WallShape::Bin {
-            floor,
-            section,
-            width,
-            height,
-            orifice,
-            orifice_width,
-        } => generated(
-            ctx,
-            k,
-            Shape::Bin(
-                Bin::new(
-                    ctx.vector(&key("shape.floor"), *floor)?,
-                    *section,
-                    ctx.positive(&key("shape.width"), *width)?,
-                    ctx.positive(&key("shape.height"), *height)?,
-                    *orifice,
-                    ctx.positive(&key("shape.orifice_width"), *orifice_width)?,
-                )
-                .map_err(shape_err)?,
-            ),
-            d,
-        )?,
-        WallShape::Funnel {
-            outlet,
-            outlet_diameter,
-            half_angle_deg,
-            height,
-            top_diameter,
-        } => {
-            let positive = |name: &str, v: Option<f64>| -> Result<Option<f64>> {
-                v.map(|v| ctx.positive(&key(&format!("shape.{name}")), v))
-                    .transpose()
-            };
-            let funnel = Funnel::new(
-                ctx.vector(&key("shape.outlet"), *outlet)?,
-                ctx.positive(&key("shape.outlet_diameter"), *outlet_diameter)?,
-                ctx.finite(&key("shape.half_angle_deg"), *half_angle_deg)?,
-                positive("height", *height)?,
-                positive("top_diameter", *top_diameter)?,
-            )
-            .map_err(shape_err)?;
-            generated(ctx, k, Shape::Funnel(funnel), d)?
-        }
-        WallShape::Plate {
-            centre,
-            normal,
-            outline,
-            width,
-        } => {
-            let plate = Plate {
-                centre: ctx.vector(&key("shape.centre"), *centre)?,
-                normal: ctx.direction(&key("shape.normal"), *normal)?,
-                outline: *outline,
-                width: ctx.positive(&key("shape.width"), *width)?,
-            };
-            generated(ctx, k, Shape::Plate(plate), d)?
-        }
+        WallShape::Bin { .. } => generated(ctx, k, Shape::Bin(bin(ctx, k, w)?), d)?,
+        WallShape::Funnel { .. } => generated(ctx, k, Shape::Funnel(funnel(ctx, k, w)?), d)?,
+        WallShape::Plate { .. } => generated(ctx, k, Shape::Plate(plate(ctx, k, w)?), d)?,
         WallShape::Mill { .. } => {
             let mill = mill(ctx, k, w, d, gravity)?;
             let turning = WallMotion::Rotate {
@@ -390,6 +334,83 @@ fn wall_geometry(
         }
     };
     Ok((geometry, None))
+}
+
+/// The error of a shape's constructor, at wall `k`'s key the constructor names.
+fn shape_error(ctx: &Ctx, k: usize, e: ShapeError) -> Error {
+    ctx.err(wall_key(k, &format!("shape.{}", e.key)), e.message)
+}
+
+/// A bin wall's floor, section and orifice.
+fn bin(ctx: &Ctx, k: usize, w: &Wall) -> Result<Bin> {
+    let key = |s: &str| wall_key(k, s);
+    let WallShape::Bin {
+        floor,
+        section,
+        width,
+        height,
+        orifice,
+        orifice_width,
+    } = &w.shape
+    else {
+        unreachable!("bin() is called for bin walls only");
+    };
+    Bin::new(
+        ctx.vector(&key("shape.floor"), *floor)?,
+        *section,
+        ctx.positive(&key("shape.width"), *width)?,
+        ctx.positive(&key("shape.height"), *height)?,
+        *orifice,
+        ctx.positive(&key("shape.orifice_width"), *orifice_width)?,
+    )
+    .map_err(|e| shape_error(ctx, k, e))
+}
+
+/// A funnel wall's outlet, cone and (optional) height or top diameter.
+fn funnel(ctx: &Ctx, k: usize, w: &Wall) -> Result<Funnel> {
+    let key = |s: &str| wall_key(k, s);
+    let WallShape::Funnel {
+        outlet,
+        outlet_diameter,
+        half_angle_deg,
+        height,
+        top_diameter,
+    } = &w.shape
+    else {
+        unreachable!("funnel() is called for funnel walls only");
+    };
+    let positive = |name: &str, v: Option<f64>| -> Result<Option<f64>> {
+        v.map(|v| ctx.positive(&key(&format!("shape.{name}")), v))
+            .transpose()
+    };
+    Funnel::new(
+        ctx.vector(&key("shape.outlet"), *outlet)?,
+        ctx.positive(&key("shape.outlet_diameter"), *outlet_diameter)?,
+        ctx.finite(&key("shape.half_angle_deg"), *half_angle_deg)?,
+        positive("height", *height)?,
+        positive("top_diameter", *top_diameter)?,
+    )
+    .map_err(|e| shape_error(ctx, k, e))
+}
+
+/// A plate wall's centre, normal, outline and width.
+fn plate(ctx: &Ctx, k: usize, w: &Wall) -> Result<Plate> {
+    let key = |s: &str| wall_key(k, s);
+    let WallShape::Plate {
+        centre,
+        normal,
+        outline,
+        width,
+    } = &w.shape
+    else {
+        unreachable!("plate() is called for plate walls only");
+    };
+    Ok(Plate {
+        centre: ctx.vector(&key("shape.centre"), *centre)?,
+        normal: ctx.direction(&key("shape.normal"), *normal)?,
+        outline: *outline,
+        width: ctx.positive(&key("shape.width"), *width)?,
+    })
 }
 
 /// A mesh read from an STL file, scaled and moved as the case says.
@@ -585,6 +606,13 @@ pub fn initial_overlaps(
     if spheres.is_empty() {
         return Ok(());
     }
+    particle_overlaps(ctx, spheres, allowed)?;
+    wall_overlaps(ctx, spheres, walls, allowed)
+}
+
+/// The first pair of particles that overlap by more than `allowed` of the smaller radius, as
+/// an error; pairs are found in a grid of cells two largest radii wide.
+fn particle_overlaps(ctx: &Ctx, spheres: &[InitialSphere], allowed: f64) -> Result<()> {
     let rmax = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
     let cell = 2.0 * rmax;
     let key = |p: &[f64; 3]| -> (i64, i64, i64) {
@@ -607,35 +635,49 @@ pub fn initial_overlaps(
                         continue;
                     };
                     for &j in list {
-                        if j <= i {
-                            continue;
-                        }
-                        let o = &spheres[j];
-                        let d = ((s.position[0] - o.position[0]).powi(2)
-                            + (s.position[1] - o.position[1]).powi(2)
-                            + (s.position[2] - o.position[2]).powi(2))
-                        .sqrt();
-                        let overlap = s.radius + o.radius - d;
-                        let rmin = s.radius.min(o.radius);
-                        if overlap > allowed * rmin {
-                            return Err(ctx.err(
-                                "particles",
-                                format!(
-                                    "particles {} and {} start overlapping by {overlap:.4e} m \
-                                     ({} % of the smaller radius; at most {} % allowed, \
-                                     see simulation.max_initial_overlap)",
-                                    s.id,
-                                    o.id,
-                                    percent(overlap / rmin),
-                                    percent(allowed)
-                                ),
-                            ));
+                        if j > i {
+                            pair_overlap(ctx, s, &spheres[j], allowed)?;
                         }
                     }
                 }
             }
         }
     }
+    Ok(())
+}
+
+/// Particles s and o must not overlap by more than `allowed` of the smaller radius.
+fn pair_overlap(ctx: &Ctx, s: &InitialSphere, o: &InitialSphere, allowed: f64) -> Result<()> {
+    let d = ((s.position[0] - o.position[0]).powi(2)
+        + (s.position[1] - o.position[1]).powi(2)
+        + (s.position[2] - o.position[2]).powi(2))
+    .sqrt();
+    let overlap = s.radius + o.radius - d;
+    let rmin = s.radius.min(o.radius);
+    if overlap > allowed * rmin {
+        return Err(ctx.err(
+            "particles",
+            format!(
+                "particles {} and {} start overlapping by {overlap:.4e} m \
+                 ({} % of the smaller radius; at most {} % allowed, \
+                 see simulation.max_initial_overlap)",
+                s.id,
+                o.id,
+                percent(overlap / rmin),
+                percent(allowed)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// No particle may overlap a wall by more than `allowed` of its radius.
+fn wall_overlaps(
+    ctx: &Ctx,
+    spheres: &[InitialSphere],
+    walls: &[WallBody],
+    allowed: f64,
+) -> Result<()> {
     let mut contacts = Vec::new();
     for s in spheres {
         let c = Vec3::new(s.position[0], s.position[1], s.position[2]);
@@ -729,6 +771,23 @@ pub fn output(ctx: &Ctx, f: &CaseFile, spheres: &[InitialSphere]) -> Result<()> 
 pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
     ctx.positive("gas.density", g.density)?;
     ctx.positive("gas.viscosity", g.viscosity)?;
+    gas_grid(ctx, g)?;
+    if gravity[0] != 0.0 || gravity[1] != 0.0 || gravity[2] > 0.0 {
+        return Err(ctx.err(
+            "simulation.gravity",
+            format!(
+                "with a [gas] table gravity must point along −z (the gas grid's inlet is at the \
+                 bottom, its outlet at the top), got {gravity:?}"
+            ),
+        ));
+    }
+    gas_inlet(ctx, g)?;
+    gas_solver(ctx, g)?;
+    turbulence(ctx, &g.turbulence)
+}
+
+/// Checks the gas grid: its origin, cell sizes and cell counts (at most 10⁷ cells).
+fn gas_grid(ctx: &Ctx, g: &super::schema::Gas) -> Result<()> {
     ctx.vector("gas.origin", g.origin)?;
     for (a, &h) in g.cell_size.iter().enumerate() {
         ctx.positive(&format!("gas.cell_size[{a}]"), h)?;
@@ -751,15 +810,11 @@ pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
     {
         return Err(ctx.err("gas.cells", "at most 10⁷ cells"));
     }
-    if gravity[0] != 0.0 || gravity[1] != 0.0 || gravity[2] > 0.0 {
-        return Err(ctx.err(
-            "simulation.gravity",
-            format!(
-                "with a [gas] table gravity must point along −z (the gas grid's inlet is at the \
-                 bottom, its outlet at the top), got {gravity:?}"
-            ),
-        ));
-    }
+    Ok(())
+}
+
+/// Checks `[gas] inlet`: a velocity or a ramp, and the jet's widths against the grid.
+fn gas_inlet(ctx: &Ctx, g: &super::schema::Gas) -> Result<()> {
     let inlet = &g.inlet;
     match (inlet.velocity, &inlet.ramp) {
         (Some(u), None) => {
@@ -807,6 +862,12 @@ pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// Checks the gas solver's settings: coupling interval, CFL number, pressure tolerance and
+/// iteration limit.
+fn gas_solver(ctx: &Ctx, g: &super::schema::Gas) -> Result<()> {
     if let Some(n) = g.coupling_interval {
         if n == 0 {
             return Err(ctx.err("gas.coupling_interval", "must be at least 1 particle step"));
@@ -830,7 +891,7 @@ pub fn gas(ctx: &Ctx, g: &super::schema::Gas, gravity: [f64; 3]) -> Result<()> {
     if g.max_iterations == Some(0) {
         return Err(ctx.err("gas.max_iterations", "must be at least 1"));
     }
-    turbulence(ctx, &g.turbulence)
+    Ok(())
 }
 
 /// Checks `[gas] turbulence`: k_epsilon needs the inflow's intensity and length scale; laminar

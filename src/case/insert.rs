@@ -19,7 +19,7 @@ use super::schema::{CaseFile, ParticleSet, RadiusDistribution, Region, Settle};
 use super::{InitialSphere, MaterialModel};
 use crate::error::Result;
 use crate::geometry::shapes::{Mill, Shape};
-use crate::geometry::walls::WallBody;
+use crate::geometry::walls::{WallBody, WallContact};
 use crate::geometry::Vec3;
 use crate::io::packing;
 
@@ -140,73 +140,16 @@ pub fn initial_spheres(
         let velocity: [f64; 3] = ctx.vector(&key("velocity"), *velocity)?.into();
         let (rmin, rmax) = radius_range(ctx, &key("radius"), radius)?;
         let space = space(ctx, &key("region"), region, walls)?;
-        let count = match (count, fill_fraction) {
-            (Some(n), None) => {
-                if solid_fraction.is_some() {
-                    return Err(ctx.err(
-                        key("solid_fraction"),
-                        "only used with fill_fraction (this insertion gives a count)",
-                    ));
-                }
-                if *n == 0 {
-                    return Err(ctx.err(key("count"), "must be ≥ 1"));
-                }
-                *n
-            }
-            (None, Some(j)) => {
-                let j = ctx.finite(&key("fill_fraction"), *j)?;
-                if !(j > 0.0 && j < 1.0) {
-                    return Err(
-                        ctx.err(key("fill_fraction"), format!("must lie in (0, 1), got {j}"))
-                    );
-                }
-                let phi = match solid_fraction {
-                    None => DEFAULT_SOLID_FRACTION,
-                    Some(phi) => {
-                        let phi = ctx.finite(&key("solid_fraction"), *phi)?;
-                        // π/√18: no packing of equal spheres is denser.
-                        let densest = std::f64::consts::PI / 18f64.sqrt();
-                        if !(phi > 0.0 && phi <= densest) {
-                            return Err(ctx.err(
-                                key("solid_fraction"),
-                                format!("must lie in (0, {densest:.4}] (π/√18, the densest packing of spheres), got {phi}"),
-                            ));
-                        }
-                        phi
-                    }
-                };
-                let v = space.volume();
-                let vp = mean_volume(rmin, rmax);
-                let n = (j * v * phi / vp).round();
-                if n < 1.0 {
-                    return Err(ctx.err(
-                        key("fill_fraction"),
-                        format!("{j} of the region ({v:.4e} m³) holds less than one particle"),
-                    ));
-                }
-                notes.push(format!(
-                    "particles[{k}]: {n} particles fill {j} of the region's {v:.6e} m³ at solid \
-                     fraction {phi}: N = J·V·φ / v̄ with v̄ = {vp:.6e} m³"
-                ));
-                n as usize
-            }
-            (Some(_), Some(_)) => {
-                return Err(ctx.err(key("count"), "give count or fill_fraction, not both"))
-            }
-            (None, None) => {
-                return Err(ctx.err(
-                    key("count"),
-                    "missing: give count (particles) or fill_fraction (of the region's volume)",
-                ))
-            }
-        };
+        let count = insertion_count(
+            ctx,
+            k,
+            (*count, *fill_fraction, *solid_fraction),
+            &space,
+            (rmin, rmax),
+            &mut notes,
+        )?;
         if let Some(st) = s {
-            ctx.positive(
-                &key("settle.kinetic_energy_per_particle"),
-                st.kinetic_energy_per_particle,
-            )?;
-            ctx.positive(&key("settle.max_time"), st.max_time)?;
-            check_settle_stop(ctx, &key("settle"), st)?;
+            check_settle(ctx, &key("settle"), st)?;
             settle = Some(st.clone());
         }
         next_id = next_id.max(spheres.iter().map(|s| s.id + 1).max().unwrap_or(1));
@@ -235,6 +178,89 @@ pub fn initial_spheres(
     }
     spheres.sort_by_key(|s| s.id);
     Ok((spheres, settle, notes))
+}
+
+/// How many particles insertion `k` places: its `count`, or the number that fill its
+/// `fill_fraction` of the region at the solid fraction (with a note saying how it was found).
+fn insertion_count(
+    ctx: &Ctx,
+    k: usize,
+    (count, fill_fraction, solid_fraction): (Option<usize>, Option<f64>, Option<f64>),
+    space: &Space,
+    (rmin, rmax): (f64, f64),
+    notes: &mut Vec<String>,
+) -> Result<usize> {
+    let key = |s: &str| format!("particles[{k}].{s}");
+    match (count, fill_fraction) {
+        (Some(n), None) => {
+            if solid_fraction.is_some() {
+                return Err(ctx.err(
+                    key("solid_fraction"),
+                    "only used with fill_fraction (this insertion gives a count)",
+                ));
+            }
+            if n == 0 {
+                return Err(ctx.err(key("count"), "must be ≥ 1"));
+            }
+            Ok(n)
+        }
+        (None, Some(j)) => {
+            let j = ctx.finite(&key("fill_fraction"), j)?;
+            if !(j > 0.0 && j < 1.0) {
+                return Err(ctx.err(key("fill_fraction"), format!("must lie in (0, 1), got {j}")));
+            }
+            let phi = match solid_fraction {
+                None => DEFAULT_SOLID_FRACTION,
+                Some(phi) => checked_solid_fraction(ctx, &key("solid_fraction"), phi)?,
+            };
+            let v = space.volume();
+            let vp = mean_volume(rmin, rmax);
+            let n = (j * v * phi / vp).round();
+            if n < 1.0 {
+                return Err(ctx.err(
+                    key("fill_fraction"),
+                    format!("{j} of the region ({v:.4e} m³) holds less than one particle"),
+                ));
+            }
+            notes.push(format!(
+                "particles[{k}]: {n} particles fill {j} of the region's {v:.6e} m³ at solid \
+                 fraction {phi}: N = J·V·φ / v̄ with v̄ = {vp:.6e} m³"
+            ));
+            Ok(n as usize)
+        }
+        (Some(_), Some(_)) => Err(ctx.err(key("count"), "give count or fill_fraction, not both")),
+        (None, None) => Err(ctx.err(
+            key("count"),
+            "missing: give count (particles) or fill_fraction (of the region's volume)",
+        )),
+    }
+}
+
+/// A settled charge's solid fraction φ: finite, in (0, π/√18].
+fn checked_solid_fraction(ctx: &Ctx, key: &str, phi: f64) -> Result<f64> {
+    let phi = ctx.finite(key, phi)?;
+    // π/√18: no packing of equal spheres is denser.
+    let densest = std::f64::consts::PI / 18f64.sqrt();
+    if !(phi > 0.0 && phi <= densest) {
+        return Err(ctx.err(
+            key,
+            format!(
+                "must lie in (0, {densest:.4}] (π/√18, the densest packing of spheres), got {phi}"
+            ),
+        ));
+    }
+    Ok(phi)
+}
+
+/// The settling request (`key`: the insertion's `settle`): its energy and time positive, and
+/// its opt-in stop criteria.
+fn check_settle(ctx: &Ctx, key: &str, st: &Settle) -> Result<()> {
+    ctx.positive(
+        &format!("{key}.kinetic_energy_per_particle"),
+        st.kinetic_energy_per_particle,
+    )?;
+    ctx.positive(&format!("{key}.max_time"), st.max_time)?;
+    check_settle_stop(ctx, key, st)
 }
 
 /// The opt-in settling criteria: `max_speed` positive; `height_change` and `height_window`
@@ -454,6 +480,73 @@ impl Space<'_> {
     }
 }
 
+/// The spheres placed so far, binned in cubic cells two largest radii wide, so that a sphere
+/// can overlap only those in the 27 cells around its own.
+struct PlacedGrid {
+    /// The cells' edge, m.
+    cell: f64,
+    /// The centre and radius of each sphere, by cell.
+    spheres: HashMap<Cell, Vec<([f64; 3], f64)>>,
+}
+
+impl PlacedGrid {
+    /// An empty grid of cells `cell` wide.
+    fn new(cell: f64) -> PlacedGrid {
+        PlacedGrid {
+            cell,
+            spheres: HashMap::new(),
+        }
+    }
+
+    /// The cell holding point p.
+    fn cell_of(&self, p: &[f64; 3]) -> Cell {
+        (
+            (p[0] / self.cell).floor() as i64,
+            (p[1] / self.cell).floor() as i64,
+            (p[2] / self.cell).floor() as i64,
+        )
+    }
+
+    /// Adds a sphere of radius r at p.
+    fn add(&mut self, p: [f64; 3], r: f64) {
+        self.spheres
+            .entry(self.cell_of(&p))
+            .or_default()
+            .push((p, r));
+    }
+
+    /// Whether a sphere of radius r at p would overlap a placed one.
+    fn overlaps(&self, p: &[f64; 3], r: f64) -> bool {
+        let (cx, cy, cz) = self.cell_of(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = self.spheres.get(&(cx + dx, cy + dy, cz + dz)) {
+                        for (q, rq) in list {
+                            let d2 = (p[0] - q[0]).powi(2)
+                                + (p[1] - q[1]).powi(2)
+                                + (p[2] - q[2]).powi(2);
+                            if d2 < (r + rq) * (r + rq) {
+                                return true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Whether a sphere of radius r at p touches a wall (`contacts`: scratch space).
+fn touches_wall(walls: &[WallBody], p: &[f64; 3], r: f64, contacts: &mut Vec<WallContact>) -> bool {
+    let c = Vec3::new(p[0], p[1], p[2]);
+    walls.iter().any(|w| {
+        w.contacts_brute(0.0, &c, r, contacts);
+        !contacts.is_empty()
+    })
+}
+
 /// Random sequential addition; `Err(placed)` when the region is too full.
 fn insert(
     count: usize,
@@ -466,19 +559,9 @@ fn insert(
 ) -> std::result::Result<Vec<([f64; 3], f64)>, usize> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let global_rmax = existing.iter().map(|s| s.radius).fold(rmax, f64::max);
-    let cell = 2.0 * global_rmax;
-    let key = |p: &[f64; 3]| {
-        (
-            (p[0] / cell).floor() as i64,
-            (p[1] / cell).floor() as i64,
-            (p[2] / cell).floor() as i64,
-        )
-    };
-    let mut grid: HashMap<Cell, Vec<([f64; 3], f64)>> = HashMap::new();
+    let mut grid = PlacedGrid::new(2.0 * global_rmax);
     for s in existing {
-        grid.entry(key(&s.position))
-            .or_default()
-            .push((s.position, s.radius));
+        grid.add(s.position, s.radius);
     }
     // The count is the user's (a fuzzed 2⁶³ − 1 overflowed the allocation): reserve no more than
     // a region can plausibly take; one that fills up ends the loop below with Err.
@@ -498,39 +581,13 @@ fn insert(
                 rng.gen_range(lo[1] + r..=(hi[1] - r).max(lo[1] + r)),
                 rng.gen_range(lo[2] + r..=(hi[2] - r).max(lo[2] + r)),
             ];
-            if !space.holds(&p, r) {
+            if !space.holds(&p, r)
+                || grid.overlaps(&p, r)
+                || touches_wall(walls, &p, r, &mut contacts)
+            {
                 continue;
             }
-            let (cx, cy, cz) = key(&p);
-            let mut free = true;
-            'cells: for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        if let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
-                            for (q, rq) in list {
-                                let d2 = (p[0] - q[0]).powi(2)
-                                    + (p[1] - q[1]).powi(2)
-                                    + (p[2] - q[2]).powi(2);
-                                if d2 < (r + rq) * (r + rq) {
-                                    free = false;
-                                    break 'cells;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            if !free {
-                continue;
-            }
-            let c = Vec3::new(p[0], p[1], p[2]);
-            if walls.iter().any(|w| {
-                w.contacts_brute(0.0, &c, r, &mut contacts);
-                !contacts.is_empty()
-            }) {
-                continue;
-            }
-            grid.entry(key(&p)).or_default().push((p, r));
+            grid.add(p, r);
             out.push((p, r));
             done = true;
             break;

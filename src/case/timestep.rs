@@ -4,7 +4,7 @@
 //! (docs/verification.md §2).
 
 use super::check::Ctx;
-use super::resolve::PairTable;
+use super::resolve::{PairParams, PairTable};
 use super::schema::{CaseFile, LawKind};
 use super::{InitialSphere, MaterialModel};
 use crate::error::Result;
@@ -61,6 +61,35 @@ pub fn choose(
     walls: &[WallBody],
     pairs: &PairTable,
 ) -> Result<TimestepReport> {
+    let bounds = particle_bounds(materials, spheres);
+    let v_hertz = hertz_impact_speed(f, spheres, walls, bounds.vmax);
+    let (t_c, controlling) = shortest_collision(f, materials, pairs, &bounds, v_hertz);
+    let rayleigh = shortest_rayleigh_time(f, materials, &bounds);
+    let dt = step(ctx, f, t_c)?;
+    let report = TimestepReport {
+        dt,
+        collision_time: t_c,
+        controlling,
+        rayleigh_time: rayleigh,
+        hertz_speed: (f.contact.law == LawKind::Hertz).then_some(v_hertz),
+    };
+    check_step(ctx, f, &report)?;
+    Ok(report)
+}
+
+/// What bounds each material's contacts: its lightest and smallest particle (infinite for a
+/// material no particle has), and the fastest surface speed of any particle.
+struct ParticleBounds {
+    /// Mass of each material's lightest particle, kg.
+    lightest: Vec<f64>,
+    /// Radius of each material's smallest particle, m.
+    smallest: Vec<f64>,
+    /// The largest |v| + |ω| r over the particles, m/s.
+    vmax: f64,
+}
+
+/// The lightest and smallest particle of each material, and the fastest particle's speed.
+fn particle_bounds(materials: &[MaterialModel], spheres: &[InitialSphere]) -> ParticleBounds {
     let n = materials.len();
     // The lightest and smallest particle of each material bound its contacts.
     let mut lightest = vec![f64::INFINITY; n];
@@ -74,6 +103,20 @@ pub fn choose(
         let w = (s.spin[0].powi(2) + s.spin[1].powi(2) + s.spin[2].powi(2)).sqrt() * s.radius;
         vmax = vmax.max(v + w);
     }
+    ParticleBounds {
+        lightest,
+        smallest,
+        vmax,
+    }
+}
+
+/// The impact speed the Hertz collision time is evaluated at.
+fn hertz_impact_speed(
+    f: &CaseFile,
+    spheres: &[InitialSphere],
+    walls: &[WallBody],
+    vmax: f64,
+) -> f64 {
     // Hertz: t_c falls slowly with speed (v^-1/5); take twice the fastest particle (a head-on
     // pair), a fall through the particles' height span, and the walls' surface speed.
     let g = f.simulation.gravity;
@@ -92,10 +135,21 @@ pub fn choose(
         .iter()
         .map(|w| w.max_surface_speed(spheres))
         .fold(0.0, f64::max);
-    let v_hertz = (2.0 * vmax).max(fall).max(vmax + wall_speed).max(1e-3);
+    (2.0 * vmax).max(fall).max(vmax + wall_speed).max(1e-3)
+}
 
+/// The smallest collision time over every pair that can touch, and the pair that gives it
+/// (infinite, "no contact pair", without one).
+fn shortest_collision(
+    f: &CaseFile,
+    materials: &[MaterialModel],
+    pairs: &PairTable,
+    bounds: &ParticleBounds,
+    v_hertz: f64,
+) -> (f64, String) {
+    let n = materials.len();
+    let lightest = &bounds.lightest;
     let mut best = (f64::INFINITY, String::from("no contact pair"));
-    let mut rayleigh: Option<f64> = None;
     for a in 0..n {
         if !lightest[a].is_finite() {
             continue;
@@ -114,25 +168,9 @@ pub fn choose(
                 if !present {
                     continue;
                 }
-                let other = if kind == "particles" {
-                    Some(lightest[b])
-                } else {
-                    None
-                };
-                let m_eff = cv::reduced_mass(lightest[a], other);
-                let tc = match (f.contact.law, p.linear, p.hertz) {
-                    (LawKind::Linear, Some(l), _) => {
-                        cv::linear_collision_time(l.k_n, l.eta_n, m_eff)
-                    }
-                    (LawKind::Hertz, _, Some(h)) => {
-                        let r_eff = if kind == "particles" {
-                            smallest[a] * smallest[b] / (smallest[a] + smallest[b])
-                        } else {
-                            smallest[a]
-                        };
-                        cv::hertz_collision_time(m_eff, r_eff, h.e_star, v_hertz)
-                    }
-                    _ => continue,
+                let Some(tc) = collision_time(f.contact.law, p, &kind, a, b, bounds, v_hertz)
+                else {
+                    continue;
                 };
                 if tc < best.0 {
                     best = (
@@ -142,20 +180,71 @@ pub fn choose(
                 }
             }
         }
-        if f.contact.law == LawKind::Hertz {
-            let m = &materials[a];
-            let tr = cv::rayleigh_time(
-                smallest[a],
-                m.density,
-                m.youngs_modulus.unwrap_or(1.0),
-                m.poisson_ratio.unwrap_or(0.0),
-            );
-            rayleigh = Some(rayleigh.map_or(tr, |x: f64| x.min(tr)));
-        }
     }
-    let (t_c, controlling) = best;
-    let dt = match (f.simulation.dt, f.simulation.dt_fraction) {
-        (Some(dt), _) => dt,
+    best
+}
+
+/// The collision time of the lightest (and, for Hertz, smallest) particles of materials a and
+/// b, or of a against a wall (`kind` "wall"); `None` when the pair has no parameters of the law.
+fn collision_time(
+    law: LawKind,
+    p: &PairParams,
+    kind: &str,
+    a: usize,
+    b: usize,
+    bounds: &ParticleBounds,
+    v_hertz: f64,
+) -> Option<f64> {
+    let (lightest, smallest) = (&bounds.lightest, &bounds.smallest);
+    let other = if kind == "particles" {
+        Some(lightest[b])
+    } else {
+        None
+    };
+    let m_eff = cv::reduced_mass(lightest[a], other);
+    match (law, p.linear, p.hertz) {
+        (LawKind::Linear, Some(l), _) => Some(cv::linear_collision_time(l.k_n, l.eta_n, m_eff)),
+        (LawKind::Hertz, _, Some(h)) => {
+            let r_eff = if kind == "particles" {
+                smallest[a] * smallest[b] / (smallest[a] + smallest[b])
+            } else {
+                smallest[a]
+            };
+            Some(cv::hertz_collision_time(m_eff, r_eff, h.e_star, v_hertz))
+        }
+        _ => None,
+    }
+}
+
+/// The smallest Rayleigh time over the materials particles have (Hertz only).
+fn shortest_rayleigh_time(
+    f: &CaseFile,
+    materials: &[MaterialModel],
+    bounds: &ParticleBounds,
+) -> Option<f64> {
+    let mut rayleigh: Option<f64> = None;
+    if f.contact.law != LawKind::Hertz {
+        return rayleigh;
+    }
+    for (a, m) in materials.iter().enumerate() {
+        if !bounds.lightest[a].is_finite() {
+            continue;
+        }
+        let tr = cv::rayleigh_time(
+            bounds.smallest[a],
+            m.density,
+            m.youngs_modulus.unwrap_or(1.0),
+            m.poisson_ratio.unwrap_or(0.0),
+        );
+        rayleigh = Some(rayleigh.map_or(tr, |x: f64| x.min(tr)));
+    }
+    rayleigh
+}
+
+/// The step the case gives: dt in seconds, or dt_fraction of the collision time t_c.
+fn step(ctx: &Ctx, f: &CaseFile, t_c: f64) -> Result<f64> {
+    match (f.simulation.dt, f.simulation.dt_fraction) {
+        (Some(dt), _) => Ok(dt),
         (None, Some(fr)) => {
             if !t_c.is_finite() {
                 return Err(ctx.err(
@@ -163,22 +252,18 @@ pub fn choose(
                     "no contact pair has a finite collision time: give dt in seconds",
                 ));
             }
-            fr * t_c
+            Ok(fr * t_c)
         }
-        (None, None) => {
-            return Err(ctx.err(
-                "simulation.dt",
-                "missing: give dt (s) or dt_fraction (of the collision time)",
-            ))
-        }
-    };
-    let report = TimestepReport {
-        dt,
-        collision_time: t_c,
-        controlling,
-        rayleigh_time: rayleigh,
-        hertz_speed: (f.contact.law == LawKind::Hertz).then_some(v_hertz),
-    };
+        (None, None) => Err(ctx.err(
+            "simulation.dt",
+            "missing: give dt (s) or dt_fraction (of the collision time)",
+        )),
+    }
+}
+
+/// The step must be finite and positive, and at most t_c/10 unless the case allows more.
+fn check_step(ctx: &Ctx, f: &CaseFile, report: &TimestepReport) -> Result<()> {
+    let (dt, t_c) = (report.dt, report.collision_time);
     // Name the key the user wrote: the step comes from dt or from dt_fraction.
     let dt_key = if f.simulation.dt.is_some() {
         "simulation.dt"
@@ -205,5 +290,5 @@ pub fn choose(
             ),
         ));
     }
-    Ok(report)
+    Ok(())
 }
