@@ -124,6 +124,102 @@ fn to_u32(n: usize) -> Result<u32, MeshError> {
     u32::try_from(n).map_err(|_| MeshError::TooLarge { count: n })
 }
 
+/// Checks a triangle soup before welding: not empty, countable in 32 bits, every coordinate
+/// finite and no triangle of zero area.
+fn check_soup(tris: &[[Vec3; 3]]) -> Result<(), MeshError> {
+    if tris.is_empty() {
+        return Err(MeshError::Empty);
+    }
+    to_u32(tris.len())?;
+    for (t, tri) in tris.iter().enumerate() {
+        for (corner, p) in tri.iter().enumerate() {
+            if !p.iter().all(|x| x.is_finite()) {
+                return Err(MeshError::NonFiniteVertex {
+                    triangle: t,
+                    corner,
+                });
+            }
+        }
+    }
+    // Reject zero-area input triangles before welding so the error names
+    // the real culprit, and so a zero bounding box cannot reach the grid.
+    for (t, tri) in tris.iter().enumerate() {
+        if is_degenerate(&tri[0], &tri[1], &tri[2]) {
+            return Err(MeshError::DegenerateTriangle { triangle: t });
+        }
+    }
+    Ok(())
+}
+
+/// Welds corners closer than [`WELD_REL_TOL`] × the bounding-box diagonal into one vertex: the
+/// welded vertices, and each triangle's corners as indices into them, in input order.
+fn weld(tris: &[[Vec3; 3]]) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), MeshError> {
+    let (lo, hi) = bbox(tris.iter().flatten());
+    let tol = WELD_REL_TOL * (hi - lo).norm();
+    // A non-degenerate triangle exists, so the diagonal and `tol` are > 0.
+    // Cells of size `tol` mean any vertex within `tol` lies in one of the
+    // 27 cells around the query point.
+    let tol2 = tol * tol;
+    let mut grid: HashMap<CellKey, Vec<u32>> = HashMap::new();
+    let mut vertices: Vec<Vec3> = Vec::new();
+    let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len());
+    for (t, tri) in tris.iter().enumerate() {
+        let mut ids = [0u32; 3];
+        for (k, p) in tri.iter().enumerate() {
+            let key = cell_key(p, tol);
+            ids[k] = match weld_target(&grid, &vertices, key, p, tol2) {
+                Some(vi) => vi,
+                None => {
+                    let vi = to_u32(vertices.len())?;
+                    vertices.push(*p);
+                    grid.entry(key).or_default().push(vi);
+                    vi
+                }
+            };
+        }
+        if ids[0] == ids[1] || ids[1] == ids[2] || ids[2] == ids[0] {
+            // Two corners closer than the weld tolerance: a sliver that
+            // would otherwise become a zero-area triangle in the mesh.
+            return Err(MeshError::DegenerateTriangle { triangle: t });
+        }
+        triangles.push(ids);
+    }
+    Ok((vertices, triangles))
+}
+
+/// The vertex that corner `p` (in welding cell `key`) is welded onto: the first earlier vertex
+/// within the weld tolerance (`tol2` its square) in the 27 cells around `key`, if any.
+fn weld_target(
+    grid: &HashMap<CellKey, Vec<u32>>,
+    vertices: &[Vec3],
+    key: CellKey,
+    p: &Vec3,
+    tol2: f64,
+) -> Option<u32> {
+    // Greedy welding onto the first earlier vertex within `tol`:
+    // deterministic, and the nearest match is irrelevant at this
+    // tolerance.
+    for dx in -1..=1i64 {
+        for dy in -1..=1i64 {
+            for dz in -1..=1i64 {
+                let nk = (
+                    key.0.saturating_add(dx),
+                    key.1.saturating_add(dy),
+                    key.2.saturating_add(dz),
+                );
+                if let Some(list) = grid.get(&nk) {
+                    for &vi in list {
+                        if (vertices[vi as usize] - p).norm_squared() <= tol2 {
+                            return Some(vi);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
 impl TriMesh {
     /// Builds a mesh from a triangle soup (for example the output of
     /// [`super::stl::read_stl`]).
@@ -138,82 +234,14 @@ impl TriMesh {
     /// zero-area triangle (also after welding), [`MeshError::TooLarge`] beyond
     /// 32-bit indices.
     pub fn from_triangles(tris: &[[Vec3; 3]]) -> Result<TriMesh, MeshError> {
-        if tris.is_empty() {
-            return Err(MeshError::Empty);
-        }
-        to_u32(tris.len())?;
-        for (t, tri) in tris.iter().enumerate() {
-            for (corner, p) in tri.iter().enumerate() {
-                if !p.iter().all(|x| x.is_finite()) {
-                    return Err(MeshError::NonFiniteVertex {
-                        triangle: t,
-                        corner,
-                    });
-                }
-            }
-        }
-        // Reject zero-area input triangles before welding so the error names
-        // the real culprit, and so a zero bounding box cannot reach the grid.
-        for (t, tri) in tris.iter().enumerate() {
-            if is_degenerate(&tri[0], &tri[1], &tri[2]) {
-                return Err(MeshError::DegenerateTriangle { triangle: t });
-            }
-        }
+        check_soup(tris)?;
+        let (vertices, triangles) = weld(tris)?;
+        TriMesh::with_topology(vertices, triangles)
+    }
 
-        let (lo, hi) = bbox(tris.iter().flatten());
-        let tol = WELD_REL_TOL * (hi - lo).norm();
-        // A non-degenerate triangle exists, so the diagonal and `tol` are > 0.
-        // Cells of size `tol` mean any vertex within `tol` lies in one of the
-        // 27 cells around the query point.
-        let tol2 = tol * tol;
-        let mut grid: HashMap<CellKey, Vec<u32>> = HashMap::new();
-        let mut vertices: Vec<Vec3> = Vec::new();
-        let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(tris.len());
-        for (t, tri) in tris.iter().enumerate() {
-            let mut ids = [0u32; 3];
-            for (k, p) in tri.iter().enumerate() {
-                let key = cell_key(p, tol);
-                let mut found: Option<u32> = None;
-                // Greedy welding onto the first earlier vertex within `tol`:
-                // deterministic, and the nearest match is irrelevant at this
-                // tolerance.
-                'search: for dx in -1..=1i64 {
-                    for dy in -1..=1i64 {
-                        for dz in -1..=1i64 {
-                            let nk = (
-                                key.0.saturating_add(dx),
-                                key.1.saturating_add(dy),
-                                key.2.saturating_add(dz),
-                            );
-                            if let Some(list) = grid.get(&nk) {
-                                for &vi in list {
-                                    if (vertices[vi as usize] - p).norm_squared() <= tol2 {
-                                        found = Some(vi);
-                                        break 'search;
-                                    }
-                                }
-                            }
-                        }
-                    }
-                }
-                ids[k] = match found {
-                    Some(vi) => vi,
-                    None => {
-                        let vi = to_u32(vertices.len())?;
-                        vertices.push(*p);
-                        grid.entry(key).or_default().push(vi);
-                        vi
-                    }
-                };
-            }
-            if ids[0] == ids[1] || ids[1] == ids[2] || ids[2] == ids[0] {
-                // Two corners closer than the weld tolerance: a sliver that
-                // would otherwise become a zero-area triangle in the mesh.
-                return Err(MeshError::DegenerateTriangle { triangle: t });
-            }
-            triangles.push(ids);
-        }
-
+    /// The mesh of welded `vertices` and `triangles` with its edges, edge and vertex adjacency
+    /// and unit face normals.
+    fn with_topology(vertices: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Result<TriMesh, MeshError> {
         let mut edge_map: HashMap<(u32, u32), u32> = HashMap::new();
         let mut edges: Vec<[u32; 2]> = Vec::new();
         let mut edge_triangles: Vec<Vec<u32>> = Vec::new();
@@ -221,7 +249,7 @@ impl TriMesh {
         let mut vertex_triangles: Vec<Vec<u32>> = vec![Vec::new(); vertices.len()];
         let mut normals: Vec<Vec3> = Vec::with_capacity(triangles.len());
         for (t, tri) in triangles.iter().enumerate() {
-            // `t` fits in u32: checked at the top.
+            // `t` fits in u32: the triangle count was checked by `check_soup`.
             let tid = t as u32;
             let mut te = [0u32; 3];
             for k in 0..3 {
@@ -593,6 +621,38 @@ pub struct TriangleGrid {
     cell_tris: Vec<u32>,
 }
 
+/// The cell size and the number of cells along each axis for a grid over a box of `extent`:
+/// the requested `cell`, enlarged to keep within the caps on cells per axis and in total.
+fn grid_cells(extent: &Vec3, cell: f64) -> (f64, [usize; 3]) {
+    let max_extent = extent.max();
+
+    let mut h = if cell.is_finite() && cell > 0.0 {
+        cell
+    } else {
+        max_extent
+    };
+    h = h.max(max_extent / GRID_MAX_CELLS_PER_AXIS as f64);
+    let mut dims = [0usize; 3];
+    loop {
+        for (d, e) in dims.iter_mut().zip(extent.iter()) {
+            // Finite, positive, bounded by the per-axis cap (+1 for
+            // rounding), so the cast is exact.
+            *d = ((e / h).ceil() as usize).clamp(1, GRID_MAX_CELLS_PER_AXIS);
+        }
+        let total = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
+        if total <= GRID_MAX_CELLS_TOTAL {
+            break;
+        }
+        h *= 1.25;
+    }
+    // The clamp to the cap can leave a cell range shorter than the extent
+    // if `h` was rounded down; recompute `h` so that the grid covers it.
+    for (d, e) in dims.iter().zip(extent.iter()) {
+        h = h.max(e / *d as f64);
+    }
+    (h, dims)
+}
+
 impl TriangleGrid {
     /// Bins every triangle of `mesh` into each cell its bounding box overlaps.
     ///
@@ -618,33 +678,7 @@ impl TriangleGrid {
         let margin = 1e-6 * diag.max(f64::MIN_POSITIVE);
         let origin = lo - Vec3::repeat(margin);
         let extent = (hi - lo) + Vec3::repeat(2.0 * margin);
-        let max_extent = extent.max();
-
-        let mut h = if cell.is_finite() && cell > 0.0 {
-            cell
-        } else {
-            max_extent
-        };
-        h = h.max(max_extent / GRID_MAX_CELLS_PER_AXIS as f64);
-        let mut dims = [0usize; 3];
-        loop {
-            for (d, e) in dims.iter_mut().zip(extent.iter()) {
-                // Finite, positive, bounded by the per-axis cap (+1 for
-                // rounding), so the cast is exact.
-                *d = ((e / h).ceil() as usize).clamp(1, GRID_MAX_CELLS_PER_AXIS);
-            }
-            let total = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
-            if total <= GRID_MAX_CELLS_TOTAL {
-                break;
-            }
-            h *= 1.25;
-        }
-        // The clamp to the cap can leave a cell range shorter than the extent
-        // if `h` was rounded down; recompute `h` so that the grid covers it.
-        for (d, e) in dims.iter().zip(extent.iter()) {
-            h = h.max(e / *d as f64);
-        }
-
+        let (h, dims) = grid_cells(&extent, cell);
         let mut grid = TriangleGrid {
             origin,
             cell: h,
@@ -652,6 +686,15 @@ impl TriangleGrid {
             cell_start: Vec::new(),
             cell_tris: Vec::new(),
         };
+        grid.bin_triangles(mesh);
+        grid
+    }
+
+    /// Lists every triangle of `mesh` in each cell its bounding box (slightly widened) overlaps,
+    /// as compressed rows.
+    fn bin_triangles(&mut self, mesh: &TriMesh) {
+        let h = self.cell;
+        let dims = self.dims;
         let ncells = dims[0] * dims[1] * dims[2];
 
         // Two passes (count, then fill) build compressed rows without a Vec
@@ -669,11 +712,11 @@ impl TriangleGrid {
                 // a query box containing that point always finds the cell.
                 let scale = tlo.amax().max(thi.amax());
                 let pad = Vec3::repeat(1e-9 * h + 8.0 * f64::EPSILON * scale);
-                grid.cell_range(&(tlo - pad), &(thi + pad))
+                self.cell_range(&(tlo - pad), &(thi + pad))
             })
             .collect();
         for r in ranges.iter().flatten() {
-            grid.for_each_cell(r, |c| counts[c + 1] += 1);
+            self.for_each_cell(r, |c| counts[c + 1] += 1);
         }
         for c in 0..ncells {
             counts[c + 1] += counts[c];
@@ -682,15 +725,14 @@ impl TriangleGrid {
         let mut cell_tris = vec![0u32; counts[ncells]];
         for (t, r) in ranges.iter().enumerate() {
             let Some(r) = r else { continue };
-            grid.for_each_cell(r, |c| {
+            self.for_each_cell(r, |c| {
                 // `t` fits in u32: TriMesh indices are u32.
                 cell_tris[fill[c]] = t as u32;
                 fill[c] += 1;
             });
         }
-        grid.cell_start = counts;
-        grid.cell_tris = cell_tris;
-        grid
+        self.cell_start = counts;
+        self.cell_tris = cell_tris;
     }
 
     /// The cell size actually used (at least the requested one).

@@ -100,6 +100,18 @@ fn closest_on_degenerate(p: &Vec3, corners: [&Vec3; 3], tol: f64) -> (Vec3, TriF
     }
 }
 
+/// The distance within which a closest point is snapped onto an edge or a vertex of a
+/// triangle (`corners`, longest edge `lmax`) for the point `p`.
+#[inline]
+fn snap_tolerance(p: &Vec3, corners: [&Vec3; 3], lmax: f64) -> f64 {
+    let [a, b, c] = corners;
+    // The second term covers meshes far from the origin (or points far from
+    // the triangle), where the rounding of the differences `p - a` etc.
+    // exceeds the size-relative term.
+    let scale = p.amax().max(a.amax()).max(b.amax()).max(c.amax());
+    SNAP_REL_TOL * lmax + SNAP_ABS_ULPS * f64::EPSILON * scale
+}
+
 /// Closest point on triangle `abc` to point `p`, with the feature it lies on.
 ///
 /// This is the Voronoi-region method of Ericson, *Real-Time Collision
@@ -129,11 +141,7 @@ pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> (Vec
     let len_bc = bc.norm();
     let len_ca = ac.norm();
     let lmax = len_ab.max(len_bc).max(len_ca);
-    // The second term covers meshes far from the origin (or points far from
-    // the triangle), where the rounding of the differences `p - a` etc.
-    // exceeds the size-relative term.
-    let scale = p.amax().max(a.amax()).max(b.amax()).max(c.amax());
-    let tol = SNAP_REL_TOL * lmax + SNAP_ABS_ULPS * f64::EPSILON * scale;
+    let tol = snap_tolerance(p, corners, lmax);
 
     // Twice the area; the barycentric denominators below are its square.
     let area2 = ab.cross(&ac).norm();
@@ -200,6 +208,21 @@ pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> (Vec
     let dist_bc = u * area2 / len_bc;
     let dist_ca = v * area2 / len_ca;
     let near = [dist_ab <= tol, dist_bc <= tol, dist_ca <= tol];
+    snap_face_point(p, corners, q, near, tol)
+}
+
+/// Classifies the projection `q` of `p` inside the face by which edges it lies within `tol`
+/// of (`near`, for edges ab, bc, ca): the face itself, the vertex two near edges share, or the
+/// point on the one near edge.
+#[inline]
+fn snap_face_point(
+    p: &Vec3,
+    corners: [&Vec3; 3],
+    q: Vec3,
+    near: [bool; 3],
+    tol: f64,
+) -> (Vec3, TriFeature) {
+    let [a, b, c] = corners;
     match near {
         [false, false, false] => (q, TriFeature::Face),
         // Near two edges: the vertex they share.
