@@ -4,7 +4,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use super::schema::{
-    Analysis, CaseFile, CylinderSide, LawKind, Motion, Wall, WallShape, CASE_VERSION,
+    Analysis, CaseFile, CylinderSide, LawKind, MillSurfaces, Motion, Wall, WallShape, CASE_VERSION,
 };
 use super::{InitialSphere, MaterialModel};
 use crate::error::{Error, Result};
@@ -323,14 +323,18 @@ fn wall_geometry(
         WallShape::Bin { .. } => generated(ctx, k, Shape::Bin(bin(ctx, k, w)?), d)?,
         WallShape::Funnel { .. } => generated(ctx, k, Shape::Funnel(funnel(ctx, k, w)?), d)?,
         WallShape::Plate { .. } => generated(ctx, k, Shape::Plate(plate(ctx, k, w)?), d)?,
-        WallShape::Mill { .. } => {
+        WallShape::Mill { surfaces, .. } => {
             let mill = mill(ctx, k, w, d, gravity)?;
             let turning = WallMotion::Rotate {
                 origin: mill.centre,
                 axis: mill.axis,
                 omega: mill.omega,
             };
-            return Ok((generated(ctx, k, Shape::Mill(mill), d)?, Some(turning)));
+            let geometry = match surfaces {
+                MillSurfaces::Mesh => generated(ctx, k, Shape::Mill(mill), d)?,
+                MillSurfaces::Exact => WallGeometry::drum(&mill),
+            };
+            return Ok((geometry, Some(turning)));
         }
     };
     Ok((geometry, None))
@@ -481,6 +485,7 @@ fn mill(ctx: &Ctx, k: usize, w: &Wall, d: Option<f64>, gravity: Vec3) -> Result<
         lifters,
         lifter_radius,
         critical_fraction,
+        ..
     } = &w.shape
     else {
         unreachable!("mill() is called for mill walls only");

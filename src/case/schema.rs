@@ -421,7 +421,22 @@ pub enum WallShape {
         lifter_radius: Option<f64>,
         /// The speed as a fraction of critical, > 0.
         critical_fraction: f64,
+        /// What the drum's surfaces are (default `mesh`).
+        #[serde(default)]
+        surfaces: MillSurfaces,
     },
+}
+
+/// What a mill's surfaces are made of.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MillSurfaces {
+    /// Triangles (`geometry::shapes::mill`), the wall LIGGGHTS and YADE take.
+    #[default]
+    Mesh,
+    /// The shell, each lifter and each end wall as its exact cylinder or plane, each a contact
+    /// of its own: the walls LAMMPS' regions express (docs/case-reference.md, "mill").
+    Exact,
 }
 
 fn one() -> f64 {

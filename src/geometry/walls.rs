@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, MeshError, TriMesh, TriangleGrid};
-use super::shapes::Shape;
+use super::shapes::{Mill, Shape};
 use super::Vec3;
 use crate::particles::InitialSphere;
 
@@ -44,6 +44,17 @@ pub enum WallGeometry {
         /// Where its triangles came from.
         source: MeshSource,
     },
+    /// A mill's drum as its exact surfaces (`surfaces = "exact"`): the shell (the inside of a
+    /// cylinder), each lifter (the outside of a cylinder) and each end wall (a plane), each a
+    /// contact of its own, keyed by its index in `parts`. Where two surfaces meet (a lifter's
+    /// foot on the shell, the shell's rim on an end wall) a sphere touches both, as it touches
+    /// two faces of a mesh at a concave edge.
+    Drum {
+        /// The shell, the lifters and the end walls, in that order: planes and cylinders.
+        parts: Arc<[WallGeometry]>,
+        /// The mill they bound (always [`Shape::Mill`]).
+        shape: Shape,
+    },
 }
 
 /// Where a mesh wall's triangles came from.
@@ -72,6 +83,103 @@ impl WallGeometry {
             grid: Arc::new(grid),
             source,
         })
+    }
+
+    /// A mill's drum as exact surfaces: the shell, a cylinder of radius R about the axis; each
+    /// lifter, a cylinder of radius r_l whose axis is at R_c = √(R² − r_l²) (its half inside
+    /// the shell is the lifter's half circle, its other half lies beyond the shell); and the end
+    /// walls at ±L/2, facing each other.
+    pub fn drum(mill: &Mill) -> WallGeometry {
+        let f = mill.frame();
+        let half = 0.5 * mill.length;
+        let mut parts = vec![WallGeometry::Cylinder {
+            point: mill.centre,
+            axis: f.w,
+            radius: 0.5 * mill.diameter,
+            inner: true,
+        }];
+        parts.extend(
+            mill.lifter_centres()
+                .into_iter()
+                .map(|c| WallGeometry::Cylinder {
+                    point: f.at(c[0], c[1], 0.0),
+                    axis: f.w,
+                    radius: mill.lifter_radius,
+                    inner: false,
+                }),
+        );
+        if mill.end_walls {
+            parts.push(WallGeometry::Plane {
+                point: f.at(0.0, 0.0, -half),
+                normal: f.w,
+            });
+            parts.push(WallGeometry::Plane {
+                point: f.at(0.0, 0.0, half),
+                normal: -f.w,
+            });
+        }
+        WallGeometry::Drum {
+            parts: parts.into(),
+            shape: Shape::Mill(mill.clone()),
+        }
+    }
+
+    /// Whether a centre `c` (body frame) lies within `reach` of a plane or cylinder; `None`
+    /// for the other geometries.
+    fn primitive_within(&self, c: &Vec3, reach: f64) -> Option<bool> {
+        match self {
+            WallGeometry::Plane { point, normal } => Some((c - point).dot(normal) < reach),
+            WallGeometry::Cylinder {
+                point,
+                axis,
+                radius,
+                inner,
+            } => {
+                let d = c - point;
+                let rho = (d - axis * axis.dot(&d)).norm();
+                Some(if *inner {
+                    radius - rho < reach
+                } else {
+                    rho - radius < reach
+                })
+            }
+            _ => None,
+        }
+    }
+
+    /// The contact of a sphere (centre `c` in the body frame) with a plane or a cylinder: the
+    /// point on the surface, the unit normal from the centre towards it (both body frame) and
+    /// the overlap. `None` out of contact, and for the other geometries.
+    fn primitive_contact(&self, c: &Vec3, radius: f64) -> Option<(Vec3, Vec3, f64)> {
+        match self {
+            WallGeometry::Plane { point, normal } => {
+                let dist = (c - point).dot(normal);
+                (dist < radius).then(|| (c - normal * dist, -normal, radius - dist))
+            }
+            WallGeometry::Cylinder {
+                point,
+                axis,
+                radius: rc,
+                inner,
+            } => {
+                let d = c - point;
+                let radial = d - axis * axis.dot(&d);
+                let rho = radial.norm();
+                if rho <= 0.0 {
+                    // On the axis: no defined normal (only reachable for an outer cylinder, which
+                    // the sphere then overlaps deeply; the run's overlap guard reports it).
+                    return None;
+                }
+                let u = radial / rho;
+                let (dist, n_body) = if *inner {
+                    (rc - rho, u)
+                } else {
+                    (rho - rc, -u)
+                };
+                (dist < radius).then(|| (c - radial + u * *rc, n_body, radius - dist))
+            }
+            _ => None,
+        }
     }
 }
 
@@ -199,8 +307,16 @@ impl WallBody {
                 source: MeshSource::Generated { shape, .. },
                 ..
             } => Some(shape),
+            WallGeometry::Drum { shape, .. } => Some(shape),
             _ => None,
         }
+    }
+
+    /// Whether a particle that slides off one feature of this wall onto its neighbour keeps
+    /// its spring (a mesh's faces, edges and vertices are one surface); a drum's surfaces are
+    /// each a contact of their own.
+    pub fn carries_springs_across_features(&self) -> bool {
+        matches!(self.geometry, WallGeometry::Mesh { .. })
     }
 
     /// World point → body frame at time t.
@@ -288,25 +404,14 @@ impl WallBody {
         triangles.clear();
         let c = self.to_body(t, centre);
         match &self.geometry {
-            WallGeometry::Plane { point, normal } => (c - point).dot(normal) < reach,
-            WallGeometry::Cylinder {
-                point,
-                axis,
-                radius,
-                inner,
-            } => {
-                let d = c - point;
-                let rho = (d - axis * axis.dot(&d)).norm();
-                if *inner {
-                    radius - rho < reach
-                } else {
-                    rho - radius < reach
-                }
-            }
             WallGeometry::Mesh { mesh, grid, .. } => {
                 grid.query(mesh, &c, reach, triangles);
                 !triangles.is_empty()
             }
+            WallGeometry::Drum { parts, .. } => parts
+                .iter()
+                .any(|p| p.primitive_within(&c, reach) == Some(true)),
+            primitive => primitive.primitive_within(&c, reach) == Some(true),
         }
     }
 
@@ -324,48 +429,6 @@ impl WallBody {
         out.clear();
         let c = self.to_body(t, centre);
         match &self.geometry {
-            WallGeometry::Plane { point, normal } => {
-                let dist = (c - point).dot(normal);
-                if dist < radius {
-                    let p = c - normal * dist;
-                    out.push(WallContact {
-                        point: self.to_world(t, &p),
-                        normal: -self.direction_to_world(t, normal),
-                        overlap: radius - dist,
-                        key: 0,
-                    });
-                }
-            }
-            WallGeometry::Cylinder {
-                point,
-                axis,
-                radius: rc,
-                inner,
-            } => {
-                let d = c - point;
-                let radial = d - axis * axis.dot(&d);
-                let rho = radial.norm();
-                if rho <= 0.0 {
-                    // On the axis: no defined normal (only reachable for an outer cylinder, which
-                    // the sphere then overlaps deeply; the run's overlap guard reports it).
-                    return;
-                }
-                let u = radial / rho;
-                let (dist, n_body) = if *inner {
-                    (rc - rho, u)
-                } else {
-                    (rho - rc, -u)
-                };
-                if dist < radius {
-                    let p = c - radial + u * *rc;
-                    out.push(WallContact {
-                        point: self.to_world(t, &p),
-                        normal: self.direction_to_world(t, &n_body),
-                        overlap: radius - dist,
-                        key: 0,
-                    });
-                }
-            }
             WallGeometry::Mesh { mesh, .. } => {
                 sphere_mesh_contacts(mesh, &c, radius, triangles, scratch);
                 for m in scratch.iter() {
@@ -377,6 +440,33 @@ impl WallBody {
                     });
                 }
             }
+            WallGeometry::Drum { parts, .. } => {
+                for (k, part) in parts.iter().enumerate() {
+                    if let Some(hit) = part.primitive_contact(&c, radius) {
+                        out.push(self.world_contact(t, hit, k as u64));
+                    }
+                }
+            }
+            primitive => {
+                if let Some(hit) = primitive.primitive_contact(&c, radius) {
+                    out.push(self.world_contact(t, hit, 0));
+                }
+            }
+        }
+    }
+
+    /// A contact found in the body frame (point, normal, overlap), taken to the world at t.
+    fn world_contact(
+        &self,
+        t: f64,
+        (point, normal, overlap): (Vec3, Vec3, f64),
+        key: u64,
+    ) -> WallContact {
+        WallContact {
+            point: self.to_world(t, &point),
+            normal: self.direction_to_world(t, &normal),
+            overlap,
+            key,
         }
     }
 
@@ -404,6 +494,8 @@ impl WallBody {
     pub fn surface_triangles(&self, t: f64, centre: &Vec3, extent: f64) -> Vec<[Vec3; 3]> {
         let body: Vec<[Vec3; 3]> = match &self.geometry {
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
+            // Drawn as the mesh a `surfaces = "mesh"` mill would have.
+            WallGeometry::Drum { shape, .. } => shape.tessellate(None).triangles,
             WallGeometry::Plane { point, normal } => {
                 let a = if normal.x.abs() < 0.9 {
                     Vec3::x()
@@ -458,6 +550,7 @@ impl WallBody {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn plane(motion: WallMotion) -> WallBody {
         WallBody::new(
@@ -513,5 +606,89 @@ mod tests {
         assert!((back - p).norm() < 1e-15);
         let v = w.surface_velocity(&Vec3::new(2.0, 0.0, 0.0));
         assert!((v - Vec3::new(0.0, 2.0, 0.0)).norm() < 1e-15);
+    }
+
+    /// mill_quick's drum (D = 0.15 m, L = 0.04 m, 6 lifters of 10 mm) as exact surfaces.
+    fn drum() -> WallBody {
+        let mill = Mill::new(
+            Vec3::zeros(),
+            Vec3::y(),
+            0.15,
+            0.04,
+            true,
+            6,
+            0.01,
+            0.75,
+            Vec3::new(0.0, 0.0, -9.81),
+            0.008,
+        )
+        .unwrap();
+        let motion = WallMotion::Rotate {
+            origin: Vec3::zeros(),
+            axis: Vec3::y(),
+            omega: mill.omega,
+        };
+        WallBody::new("mill".into(), 0, WallGeometry::drum(&mill), motion)
+    }
+
+    #[test]
+    fn a_drum_is_its_shell_lifters_and_end_walls() {
+        let w = drum();
+        let WallGeometry::Drum { parts, .. } = &w.geometry else {
+            unreachable!()
+        };
+        assert_eq!(parts.len(), 1 + 6 + 2);
+        let mut out = Vec::new();
+        // Against the shell between two lifters (at 30°, halfway from lifter 0 to lifter 1;
+        // the frame's u is x and v = y × x = −z), 1 mm inside its circle.
+        let (s, c) = (PI / 6.0).sin_cos();
+        let at = |rho: f64, y: f64| Vec3::new(rho * c, y, -rho * s);
+        w.contacts_brute(0.0, &at(0.075 - 0.003, 0.0), 0.004, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].key, 0);
+        assert!((out[0].overlap - 0.001).abs() < 1e-15);
+        assert!((out[0].normal - at(1.0, 0.0)).norm() < 1e-15);
+        // In the corner of the shell and an end wall: two contacts.
+        w.contacts_brute(0.0, &at(0.075 - 0.003, 0.017), 0.004, &mut out);
+        let keys: Vec<u64> = out.iter().map(|c| c.key).collect();
+        assert_eq!(keys, [0, 8]);
+        assert!((out[1].overlap - 0.001).abs() < 1e-15);
+        // On lifter 0's crest (on u, its axis at R_c), turned with the drum by a quarter turn.
+        let rc = (0.075f64.powi(2) - 0.01f64.powi(2)).sqrt();
+        let crest = Vec3::new(rc - 0.01 - 0.003, 0.0, 0.0);
+        let t = 0.5 * PI / drum_omega(&w);
+        let p = w.to_world(t, &crest);
+        w.contacts_brute(t, &p, 0.004, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].key, 1);
+        assert!((out[0].overlap - 0.001).abs() < 1e-15);
+        assert!((out[0].normal - w.direction_to_world(t, &Vec3::x())).norm() < 1e-15);
+        // The drum's free space is the mill's: a sphere the mill says fits touches nothing.
+        let WallGeometry::Drum {
+            shape: Shape::Mill(m),
+            ..
+        } = &w.geometry
+        else {
+            unreachable!()
+        };
+        for k in 0..400 {
+            let a = 0.05 * k as f64;
+            let q = at(0.03 + 0.04 * (0.37 * k as f64).sin().abs(), 0.015 * a.cos());
+            let q = Vec3::new(
+                q.x * a.cos() - q.z * a.sin(),
+                q.y,
+                q.x * a.sin() + q.z * a.cos(),
+            );
+            w.contacts_brute(0.0, &q, 0.004, &mut out);
+            assert_eq!(m.contains(&q, 0.004), out.is_empty(), "at {q:?}: {out:?}");
+        }
+        assert!(!w.carries_springs_across_features());
+    }
+
+    fn drum_omega(w: &WallBody) -> f64 {
+        match w.motion {
+            WallMotion::Rotate { omega, .. } => omega,
+            _ => unreachable!(),
+        }
     }
 }

@@ -207,15 +207,8 @@ pub fn discharge_spec(case: &Case, traj: &Trajectory) -> Option<Result<Discharge
 
 /// The drum of a case with a generated mill: `None` when it has none.
 pub fn mill_spec(case: &Case) -> Option<MillSpec> {
-    case.walls.iter().find_map(|w| match &w.geometry {
-        WallGeometry::Mesh {
-            source:
-                MeshSource::Generated {
-                    shape: Shape::Mill(m),
-                    ..
-                },
-            ..
-        } => {
+    case.walls.iter().find_map(|w| match w.shape() {
+        Some(Shape::Mill(m)) => {
             let (origin, omega) = match &w.motion {
                 WallMotion::Rotate {
                     origin,

@@ -33,6 +33,7 @@ mod injection_strings;
 mod lammps_bed;
 mod lammps_chung_ooi;
 mod lammps_impacts;
+mod lammps_mill;
 mod lammps_regions;
 mod liggghts_chung_ooi;
 mod liggghts_drum_hopper;

@@ -5,6 +5,7 @@
 
 use crate::case::{Case, Integrator};
 use crate::error::Error;
+use crate::geometry::walls::WallGeometry;
 use crate::physics::contact::{CoulombLimit, LeverArm};
 
 /// One feature of a case an engine cannot express.
@@ -70,6 +71,9 @@ pub struct Capabilities {
     pub settle: Support,
     /// A case without particles.
     pub no_particles: Support,
+    /// A mill's exact surfaces (`surfaces = "exact"`: cylinders and planes turning about the
+    /// drum's axis).
+    pub exact_drum: Support,
     /// The lowest Hertz restitution the engine takes (exclusive) and the rule that says so.
     pub hertz_restitution_above: Option<(f64, &'static str)>,
 }
@@ -103,6 +107,13 @@ pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {
         ),
         (case.settle.is_some(), "particles.settle", caps.settle),
         (case.spheres.is_empty(), "particles", caps.no_particles),
+        (
+            case.walls
+                .iter()
+                .any(|w| matches!(w.geometry, WallGeometry::Drum { .. })),
+            "wall.shape.surfaces",
+            caps.exact_drum,
+        ),
     ];
     let mut out: Vec<Unsupported> = asked
         .into_iter()

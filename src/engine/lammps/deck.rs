@@ -33,6 +33,7 @@ use crate::engine::external::Unsupported;
 use crate::engine::liggghts::deck::{self as lig, axis_index, comment, Layout, LOADS};
 use crate::error::Result;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
+use crate::geometry::Vec3;
 use crate::physics::contact::LeverArm;
 use crate::physics::conversions::hertz_beta;
 
@@ -447,24 +448,37 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
             fields.extend(std::iter::repeat_n("0".to_string(), 9));
             continue;
         }
-        let style = wall_style(w).expect("refusals leave only walls LAMMPS writes");
+        let surfaces = match &w.geometry {
+            WallGeometry::Drum { parts, .. } => drum_regions(&mut d, k, w, parts),
+            _ => vec![(
+                "wall/gran".to_string(),
+                wall_style(w).expect("refusals leave only walls LAMMPS writes"),
+            )],
+        };
+        let origin = lig::torque_point(w);
         let mut sums = Vec::new();
         for (t, &m) in layout.type_material.iter().enumerate() {
             let Some(p) = case.pairs.wall(m, w.material) else {
                 continue;
             };
-            let id = format!("w{k}_{}", t + 1);
             derivation(&mut d, &format!("type {} against it", t + 1), p);
-            // contacts: per particle 1 if touching, the force on it (2-4), its nearest point on
-            // the wall (5-7) and its radius (8).
-            out!(
-                d,
-                "fix {id} t{} wall/gran granular {} {style} contacts",
-                t + 1,
-                coefficients(case, p)?
-            );
-            d.push_str(&load_lines(&id, case.file.contact.wall_lever()));
-            sums.push(id);
+            for (j, (fix, style)) in surfaces.iter().enumerate() {
+                let id = if surfaces.len() == 1 {
+                    format!("w{k}_{}", t + 1)
+                } else {
+                    format!("w{k}_{j}_{}", t + 1)
+                };
+                // contacts: per particle 1 if touching, the force on it (2-4), its nearest point
+                // on the wall (5-7) and its radius (8).
+                out!(
+                    d,
+                    "fix {id} t{} {fix} granular {} {style} contacts",
+                    t + 1,
+                    coefficients(case, p)?
+                );
+                d.push_str(&load_lines(&id, case.file.contact.wall_lever(), &origin));
+                sums.push(id);
+            }
         }
         // The force on the wall is minus the sum of its forces on the particles; the torques
         // are already of −f.
@@ -479,7 +493,12 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
             out!(d, "variable L{k}_{i} equal {sign}({sum})");
             fields.push(format!("$(v_L{k}_{i}:%.17g)"));
         }
-        fields.extend(["0", "0", "0"].map(str::to_string));
+        // The torque point as the reader takes it (0 written as LIGGGHTS' deck writes it).
+        fields.extend(
+            origin
+                .iter()
+                .map(|&x| if x == 0.0 { "0".to_string() } else { num(x) }),
+        );
     }
     lig::gravity(&mut d, case);
     out!(
@@ -505,14 +524,68 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
     Ok(d)
 }
 
+/// The regions of a drum wall (`surfaces = "exact"`), each turning with the drum about its
+/// axis through its centre (`rotate`, at the angle ω·time): the shell as the inside of an
+/// infinite `cylinder`, each lifter as the outside of one, each end wall as a `plane` whose
+/// normal points into the drum. The fix style and the `region` argument of each, in the order
+/// of the drum's parts. LAMMPS takes a turning region's surface as at rest in the evaluation
+/// before the first step (`Region::set_velocity` gives ω = 0 at step 0), native as turning:
+/// the two agree from the first step on (docs/engines.md, "Region walls").
+fn drum_regions(
+    d: &mut String,
+    k: usize,
+    w: &WallBody,
+    parts: &[WallGeometry],
+) -> Vec<(String, String)> {
+    let WallMotion::Rotate {
+        origin,
+        axis,
+        omega,
+    } = &w.motion
+    else {
+        unreachable!("a drum turns about its axis");
+    };
+    let a = axis_index(axis).expect("refusals leave only drums along x, y or z");
+    let others: Vec<usize> = (0..3).filter(|&j| j != a).collect();
+    let v3 = |v: &Vec3| format!("{} {} {}", num(v.x), num(v.y), num(v.z));
+    out!(d, "variable w{k}_theta equal {}*time", num(*omega));
+    let turn = format!("rotate v_w{k}_theta {} {}", v3(origin), v3(axis));
+    let mut out = Vec::new();
+    for (j, part) in parts.iter().enumerate() {
+        let id = format!("w{k}_r{j}");
+        let shape = match part {
+            WallGeometry::Cylinder {
+                point,
+                radius,
+                inner,
+                ..
+            } => format!(
+                "cylinder {} {} {} {} INF INF side {}",
+                ["x", "y", "z"][a],
+                num(point[others[0]]),
+                num(point[others[1]]),
+                num(*radius),
+                if *inner { "in" } else { "out" }
+            ),
+            WallGeometry::Plane { point, normal } => {
+                format!("plane {} {} side in", v3(point), v3(normal))
+            }
+            _ => unreachable!("a drum's parts are cylinders and planes"),
+        };
+        out!(d, "region {id} {shape} {turn}");
+        out.push(("wall/gran/region".to_string(), format!("region {id}")));
+    }
+    out
+}
+
 /// The per-atom variables and the compute that give one wall fix's load: with s the
 /// particle's nearest point on the wall (columns 5–7 of `contacts`, r in column 8) and
 /// d = |s − x| = r − δ, the contact point at the case's wall lever arm c_i from the centre,
 /// where native takes a wall's torque (src/engine/native/wall_contacts.rs), is
 /// c = x + k (s − x) with k = c_i/d: (r + d)/(2d) for r − δ/2, r/d for r. τ = c × (−f). The
 /// compute `ID_sum` holds Σf (1–3) and Στ (4–6). A particle not touching has f = 0 and s = 0:
-/// the 1e-300 keeps its d from 0.
-fn load_lines(id: &str, lever: LeverArm) -> String {
+/// the 1e-300 keeps its d from 0. The torque is about `origin` (c less it, where it is not 0).
+fn load_lines(id: &str, lever: LeverArm, origin: &Vec3) -> String {
     let mut d = String::new();
     let xyz = ["x", "y", "z"];
     let s = |j: usize| format!("f_{id}[{}]", j + 5);
@@ -534,7 +607,16 @@ fn load_lines(id: &str, lever: LeverArm) -> String {
         }
     }
     for (j, x) in xyz.iter().enumerate() {
-        out!(d, "variable {id}_c{x} atom {x}+v_{id}_k*({}-{x})", s(j));
+        let less = if origin[j] == 0.0 {
+            String::new()
+        } else {
+            format!("-({})", num(origin[j]))
+        };
+        out!(
+            d,
+            "variable {id}_c{x} atom {x}+v_{id}_k*({}-{x}){less}",
+            s(j)
+        );
     }
     for (j, (a, b)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
         out!(

@@ -34,6 +34,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "demx's settling stage in the deck: `demx run --engine lammps` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
     ),
     no_particles: Support::Refused("a case without particles"),
+    exact_drum: Support::Expressed,
     hertz_restitution_above: None,
 };
 
@@ -67,7 +68,9 @@ fn walls(case: &Case) -> Vec<Unsupported> {
             // deck at all.
             continue;
         }
-        if let Some(shape) = w.shape() {
+        if let WallGeometry::Drum { .. } = &w.geometry {
+            out.extend(drum(case, w));
+        } else if let Some(shape) = w.shape() {
             out.push(refuse(generated_shape(&w.name, shape)));
         } else if matches!(w.geometry, WallGeometry::Mesh { .. }) {
             out.push(refuse(format!(
@@ -100,6 +103,29 @@ fn walls(case: &Case) -> Vec<Unsupported> {
     out
 }
 
+/// What LAMMPS cannot write of a drum with exact surfaces: an axis off x, y and z (its
+/// `cylinder` regions are axis-aligned), and a Hertz contact (its region walls put the
+/// surface's curvature into R*, native takes every wall as flat).
+fn drum(case: &Case, w: &crate::geometry::walls::WallBody) -> Option<Unsupported> {
+    let refuse = |what: String| Some(Unsupported::new(ENGINE, "wall", &what));
+    let WallMotion::Rotate { axis, .. } = &w.motion else {
+        unreachable!("a drum turns about its axis");
+    };
+    if crate::engine::liggghts::deck::axis_index(axis).is_none() {
+        return refuse(format!(
+            "the drum {:?} about an axis off x, y and z (LAMMPS' cylinder regions are axis-aligned)",
+            w.name
+        ));
+    }
+    if case.law == LawKind::Hertz {
+        return refuse(format!(
+            "a Hertz contact on the drum {:?} (its region walls put the surface's curvature into R*, native takes the wall as flat)",
+            w.name
+        ));
+    }
+    None
+}
+
 /// Why a generated shape has no LAMMPS wall: each would be a composition of regions, and what
 /// LAMMPS 2021 does with those was measured (docs/engines.md, "LAMMPS", "Region walls").
 fn generated_shape(name: &str, shape: &Shape) -> String {
@@ -121,8 +147,8 @@ fn generated_shape(name: &str, shape: &Shape) -> String {
         ),
         Shape::Mill(_) => (
             "mill",
-            "a turning drum with lifters would be one moving region per shell, lifter and end \
-             wall (LAMMPS cannot move a union region); not written yet",
+            "its triangle mesh has no LAMMPS wall; `surfaces = \"exact\"` gives the drum as its \
+             exact shell, lifters and end walls, which LAMMPS writes as turning regions",
         ),
     };
     format!("the generated {kind} {name:?}: {why}")

@@ -26,6 +26,9 @@ pub(super) struct EdgeCarry<'a> {
     pub wall: u32,
     /// The particle's contacts with that wall now.
     pub now: &'a [WallContact],
+    /// Whether the wall's features are one surface, so that a spring may move between them
+    /// ([`crate::geometry::walls::WallBody::carries_springs_across_features`]).
+    pub across_features: bool,
 }
 
 impl EdgeCarry<'_> {
@@ -45,7 +48,7 @@ impl EdgeCarry<'_> {
     /// The one spring left behind on a feature the particle no longer touches, when the
     /// particle touches the wall at one feature only.
     fn moved_across(&self) -> Option<[f64; 3]> {
-        if self.now.len() != 1 {
+        if !self.across_features || self.now.len() != 1 {
             return None;
         }
         let mut left = self
@@ -89,6 +92,7 @@ mod tests {
             before: &before,
             wall: 0,
             now: &now,
+            across_features: true,
         };
         assert_eq!(carry.spring(8), [2.0, 0.0, 0.0]);
     }
@@ -102,8 +106,23 @@ mod tests {
             before: &before,
             wall: 0,
             now: &now,
+            across_features: true,
         };
         assert_eq!(carry.spring(9), [1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn separate_surfaces_keep_their_springs_apart() {
+        // A drum's shell (0) last step, one of its lifters (1) now: a new contact.
+        let before = [spring(0, 0, 1.0)];
+        let now = [touching(1)];
+        let carry = EdgeCarry {
+            before: &before,
+            wall: 0,
+            now: &now,
+            across_features: false,
+        };
+        assert_eq!(carry.spring(1), [0.0; 3]);
     }
 
     #[test]
@@ -115,6 +134,7 @@ mod tests {
             before: &before,
             wall: 0,
             now: &now,
+            across_features: true,
         };
         assert_eq!(two.spring(9), [0.0; 3]);
         // Two contacts now (a face and a feature beyond it): neither takes a stranger's spring.
@@ -124,6 +144,7 @@ mod tests {
             before: &before,
             wall: 0,
             now: &now,
+            across_features: true,
         };
         assert_eq!(both.spring(9), [0.0; 3]);
         // A spring on another wall never carries.
@@ -133,6 +154,7 @@ mod tests {
             before: &before,
             wall: 0,
             now: &now,
+            across_features: true,
         };
         assert_eq!(other.spring(9), [0.0; 3]);
     }

@@ -438,6 +438,7 @@ impl<L: PairLaw> WallCtx<'_, L> {
                 before: &hist[..],
                 wall: cand.wall,
                 now: &s.found,
+                across_features: wall.carries_springs_across_features(),
             };
             let mut sums = Sums {
                 f: &mut *f,

@@ -408,6 +408,7 @@ fn wall_facets(case: &Case, k: usize, ws: &mut WallSection) -> (&'static str, Ve
             ));
             ("stl", mesh.to_triangles())
         }
+        WallGeometry::Drum { .. } => unreachable!("YADE's capability table refuses a drum"),
     }
 }
 
@@ -651,6 +652,7 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
             WallGeometry::Plane { .. } => continue,
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
             WallGeometry::Cylinder { .. } => w.surface_triangles(0.0, &centre, extent),
+            WallGeometry::Drum { .. } => unreachable!("YADE's capability table refuses a drum"),
         };
         // Edges by their end points' exact coordinates, in a sorted map so that the edge named
         // (and so the generated script) is the same on every run.
