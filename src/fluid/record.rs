@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::bed::{self, BedSample, RampAnalysis};
-use super::coupling::GasPhase;
+use super::coupling::{GasPhase, GasStats};
 use super::picture::bed_picture;
 use super::spout::{self, SpoutMetrics, SpoutRegions, SpoutSample};
 use crate::case::Case;
@@ -172,6 +172,23 @@ impl<'a> GasRecorder<'a> {
         time: f64,
         last: bool,
     ) -> Result<()> {
+        self.open_spout(gas)?;
+        if step.is_multiple_of(self.series_every) || last {
+            self.record_row(gas, particles, time)?;
+        }
+        let snap_due = match self.snapshot_every {
+            Some(k) => step.is_multiple_of(k),
+            None => step == 0,
+        };
+        if self.vtk && (snap_due || last) && self.last_snapshot != Some(step) {
+            self.snapshot(gas, particles, step, time)?;
+        }
+        Ok(())
+    }
+
+    /// Under a jet, and once: places the spout and annulus regions on the grid and opens
+    /// `series/spout.csv`.
+    fn open_spout(&mut self, gas: &GasPhase) -> Result<()> {
         let s = &gas.solver;
         if self.spout.is_none() {
             if let Some((width, jet)) = gas.jet() {
@@ -180,224 +197,302 @@ impl<'a> GasRecorder<'a> {
                 self.spout = Some((SpoutRegions::new(&s.grid, width, jet), w, Vec::new()));
             }
         }
-        if step.is_multiple_of(self.series_every) || last {
-            let dp = s.pressure_drop();
-            let eps = s.eps.iter().sum::<f64>() / s.eps.len() as f64;
-            let u = gas.inlet_velocity();
-            let rows: Vec<f64> = (0..s.grid.n[2]).map(|k| s.row_voidage(k)).collect();
-            let ergun = bed::column_pressure_drop(
-                &rows,
-                s.grid.h[2],
-                u,
-                gas.inlet_rate(time),
-                self.bed.diameter,
-                s.rho,
-                s.mu,
-            );
-            self.series
-                .row(&[
-                    time,
-                    u,
-                    dp,
-                    ergun,
-                    gas.particle_force[2]
-                        / (s.grid.h[0] * s.grid.h[1] * (s.grid.n[0] * s.grid.n[1]) as f64),
-                    s.momentum_flux_difference(),
-                    eps,
-                    s.last.iterations as f64,
-                    s.last.residual,
-                    gas.stats.steps as f64,
-                ])
-                .map_err(|e| Error::Run(format!("writing series/gas.csv: {e}")))?;
-            let line: Vec<f64> = std::iter::once(time).chain(rows.iter().copied()).collect();
-            self.voidage
-                .row(&line)
-                .map_err(|e| Error::Run(format!("writing series/gas_voidage.csv: {e}")))?;
-            self.rows.push(BedSample {
+        Ok(())
+    }
+
+    /// One row of the series: `series/gas.csv`, the row voidages in `series/gas_voidage.csv`,
+    /// the bed sample kept for the metrics, and under a jet the spout's row and sample.
+    fn record_row(&mut self, gas: &GasPhase, particles: &Particles, time: f64) -> Result<()> {
+        let s = &gas.solver;
+        let dp = s.pressure_drop();
+        let eps = s.eps.iter().sum::<f64>() / s.eps.len() as f64;
+        let u = gas.inlet_velocity();
+        let rows: Vec<f64> = (0..s.grid.n[2]).map(|k| s.row_voidage(k)).collect();
+        let ergun = bed::column_pressure_drop(
+            &rows,
+            s.grid.h[2],
+            u,
+            gas.inlet_rate(time),
+            self.bed.diameter,
+            s.rho,
+            s.mu,
+        );
+        self.series
+            .row(&[
                 time,
-                velocity: u,
-                pressure_drop: dp,
+                u,
+                dp,
                 ergun,
-            });
-            self.row_voidage.push(rows);
-            if let Some((regions, w, samples)) = &mut self.spout {
-                let sample = regions.sample(time, s, particles);
-                w.row(&sample.row())
-                    .map_err(|e| Error::Run(format!("writing series/spout.csv: {e}")))?;
-                samples.push(sample);
-            }
+                gas.particle_force[2]
+                    / (s.grid.h[0] * s.grid.h[1] * (s.grid.n[0] * s.grid.n[1]) as f64),
+                s.momentum_flux_difference(),
+                eps,
+                s.last.iterations as f64,
+                s.last.residual,
+                gas.stats.steps as f64,
+            ])
+            .map_err(|e| Error::Run(format!("writing series/gas.csv: {e}")))?;
+        let line: Vec<f64> = std::iter::once(time).chain(rows.iter().copied()).collect();
+        self.voidage
+            .row(&line)
+            .map_err(|e| Error::Run(format!("writing series/gas_voidage.csv: {e}")))?;
+        self.rows.push(BedSample {
+            time,
+            velocity: u,
+            pressure_drop: dp,
+            ergun,
+        });
+        self.row_voidage.push(rows);
+        if let Some((regions, w, samples)) = &mut self.spout {
+            let sample = regions.sample(time, s, particles);
+            w.row(&sample.row())
+                .map_err(|e| Error::Run(format!("writing series/spout.csv: {e}")))?;
+            samples.push(sample);
         }
-        let snap_due = match self.snapshot_every {
-            Some(k) => step.is_multiple_of(k),
-            None => step == 0,
-        };
-        if self.vtk && (snap_due || last) && self.last_snapshot != Some(step) {
-            let rel = format!("gas_{step:09}.vti");
-            let p = self.folder.path(&format!("vtk/{rel}"))?;
-            write_atomic(&p, |w| write_vti(w, gas)).map_err(io(p))?;
-            self.pvd.push((time, rel));
-            self.last_snapshot = Some(step);
-            if self.spout.is_some() {
-                let path = self.folder.path(&format!("plots/spout_{step:09}.png"))?;
-                let title = format!("t = {time:.2} s (red rising, blue falling)");
-                bed_picture(&path, &title, s, particles, 1.0).map_err(io(path))?;
-            }
+        Ok(())
+    }
+
+    /// One snapshot: the gas fields as `vtk/gas_STEP.vti` (listed for the collection), and under
+    /// a jet the bed's picture `plots/spout_STEP.png`.
+    fn snapshot(
+        &mut self,
+        gas: &GasPhase,
+        particles: &Particles,
+        step: u64,
+        time: f64,
+    ) -> Result<()> {
+        let s = &gas.solver;
+        let rel = format!("gas_{step:09}.vti");
+        let p = self.folder.path(&format!("vtk/{rel}"))?;
+        write_atomic(&p, |w| write_vti(w, gas)).map_err(io(p))?;
+        self.pvd.push((time, rel));
+        self.last_snapshot = Some(step);
+        if self.spout.is_some() {
+            let path = self.folder.path(&format!("plots/spout_{step:09}.png"))?;
+            let title = format!("t = {time:.2} s (red rising, blue falling)");
+            bed_picture(&path, &title, s, particles, 1.0).map_err(io(path))?;
         }
         Ok(())
     }
 
     /// Closes the series, writes the collection and the charts, and returns the gas metrics.
     pub fn finish(self, gas: &GasPhase) -> Result<GasMetrics> {
-        self.series
+        let GasRecorder {
+            folder,
+            vtk,
+            series,
+            voidage,
+            pvd,
+            rows,
+            row_voidage,
+            ramp_end,
+            bed: b,
+            spout,
+            ..
+        } = self;
+        series
             .finish()
             .map_err(|e| Error::Run(format!("series/gas.csv: {e}")))?;
-        self.voidage
+        voidage
             .finish()
             .map_err(|e| Error::Run(format!("series/gas_voidage.csv: {e}")))?;
-        let spout = match self.spout {
-            Some((_, w, samples)) => {
-                w.finish()
-                    .map_err(|e| Error::Run(format!("series/spout.csv: {e}")))?;
-                let dp: Vec<f64> = self.rows.iter().map(|r| r.pressure_drop).collect();
-                spout::metrics(&samples, &dp, self.bed.weight_per_area)
-            }
-            None => None,
-        };
+        let spout = close_spout(spout, &rows, b.weight_per_area)?;
         if let Some(m) = &spout {
-            self.folder.log(&format!(
-                "spout over {:.2}–{:.2} s: open {:.0} % of the time; bed {:.4} m, spout {:.4} m, \
-                 fountain {:.4} m; particles rise at {:.3} m/s in the spout and move at {:+.3} m/s \
-                 in the annulus; ΔP {:.1} Pa = {:.3} W/A",
-                m.window_s[0],
-                m.window_s[1],
-                100.0 * m.open_fraction,
-                m.bed_height,
-                m.spout_height,
-                m.fountain_height,
-                m.spout_velocity,
-                m.annulus_velocity,
-                m.pressure_drop,
-                m.pressure_drop_over_weight
-            ));
+            log_spout(folder, m);
         }
-        if self.vtk && !self.pvd.is_empty() {
-            let p = self.folder.path("vtk/gas.pvd")?;
-            write_pvd(&p, &self.pvd).map_err(io(p))?;
+        if vtk && !pvd.is_empty() {
+            let p = folder.path("vtk/gas.pvd")?;
+            write_pvd(&p, &pvd).map_err(io(p))?;
         }
-        let s = &gas.solver;
-        let b = self.bed;
-        let packed_bed = self.ramp_end.and_then(|end| {
-            let u_wy = bed::wen_yu_umf(b.diameter, b.particle_density, s.rho, s.mu, b.gravity);
-            let h = s.grid.h[2];
-            let rows = &self.row_voidage;
-            bed::analyse_ramp(&self.rows, end, b.weight_per_area, u_wy, |i| {
-                bed::ergun_umf(&rows[i], h, b.diameter, s.rho, s.mu, b.weight_per_area)
-            })
-        });
-        let p = self.folder.path("plots/pressure_drop.png")?;
-        let pts: Vec<(f64, f64)> = self
-            .rows
-            .iter()
-            .map(|r| (r.time, r.pressure_drop))
-            .collect();
-        let span = (
-            self.rows.first().map_or(0.0, |r| r.time),
-            self.rows.last().map_or(0.0, |r| r.time),
-        );
-        line_chart(
-            &p,
-            "Bed pressure drop",
-            "time (s)",
-            "pressure drop (Pa)",
-            &[
-                Series::line("ΔP (inlet − outlet)", pts),
-                Series::line(
-                    "bed weight per area",
-                    vec![(span.0, b.weight_per_area), (span.1, b.weight_per_area)],
-                ),
-            ],
-        )
-        .map_err(io(p))?;
-        if let Some(end) = self.ramp_end {
-            let p = self.folder.path("plots/pressure_drop_vs_velocity.png")?;
-            let ramp: Vec<&BedSample> = self.rows.iter().filter(|r| r.time <= end).collect();
-            let pts: Vec<(f64, f64)> = ramp.iter().map(|r| (r.velocity, r.pressure_drop)).collect();
-            let umax = ramp.iter().map(|r| r.velocity).fold(0.0, f64::max);
-            // Ergun at the simulated voidage, as far as the bed stays packed (1.2 W/A).
-            let ergun: Vec<(f64, f64)> = ramp
-                .iter()
-                .filter(|r| r.ergun <= 1.2 * b.weight_per_area)
-                .map(|r| (r.velocity, r.ergun))
-                .collect();
-            let mut series = vec![
-                Series::line("Ergun (1952) at the simulated voidage", ergun),
-                Series::line(
-                    "bed weight per area",
-                    vec![(0.0, b.weight_per_area), (umax, b.weight_per_area)],
-                ),
-                Series::points("ΔP, demx", pts),
-            ];
-            if let Some(a) = &packed_bed {
-                let y = 1.1 * b.weight_per_area;
-                series.push(Series::line(
-                    format!("U_mf from the break {:.3} m/s", a.u_mf_break),
-                    vec![(a.u_mf_break, 0.0), (a.u_mf_break, y)],
-                ));
-                series.push(Series::line(
-                    format!("U_mf Wen–Yu {:.3} m/s", a.u_mf_wen_yu),
-                    vec![(a.u_mf_wen_yu, 0.0), (a.u_mf_wen_yu, y)],
-                ));
-            }
-            line_chart(
-                &p,
-                "Pressure drop against superficial velocity",
-                "superficial velocity (m/s)",
-                "pressure drop (Pa)",
-                &series,
-            )
-            .map_err(io(p))?;
+        let packed_bed =
+            ramp_end.and_then(|end| analyse_packed_bed(&rows, &row_voidage, end, &b, gas));
+        pressure_drop_chart(folder, &rows, b.weight_per_area)?;
+        if let Some(end) = ramp_end {
+            ramp_chart(folder, &rows, end, b.weight_per_area, packed_bed.as_ref())?;
         }
         if let Some(a) = &packed_bed {
-            self.folder.log(&format!(
-                "packed bed: U_mf {:.4} m/s from the break (Wen–Yu {:.4}, Ergun at the simulated \
-                 voidage {:.4}); plateau {:.2} Pa against W/A {:.2} Pa ({:+.2} %); Ergun within \
-                 {:.2} % over 0.25–0.9 U_mf",
-                a.u_mf_break,
-                a.u_mf_wen_yu,
-                a.u_mf_ergun,
-                a.plateau_pressure_drop,
-                a.weight_per_area,
-                100.0 * a.plateau_error,
-                100.0 * a.max_ergun_deviation
-            ));
+            log_packed_bed(folder, a);
         }
-        let st = gas.stats;
-        self.folder.log(&format!(
-            "gas: {} advances, {} steps, {} pressure iterations ({:.1} per step, at most {}), \
-             largest residual {:.2e}, {} unconverged; {:.3} s wall",
-            st.advances,
-            st.steps,
-            st.iterations,
-            st.iterations as f64 / st.steps.max(1) as f64,
-            st.max_iterations,
-            st.max_residual,
-            st.unconverged,
-            st.wall_time
-        ));
-        let n = self.rows.len().max(1) as f64;
+        log_gas_stats(folder, gas.stats);
+        let n = rows.len().max(1) as f64;
         Ok(GasMetrics {
             bed: b,
-            mean_pressure_drop: self.rows.iter().map(|r| r.pressure_drop).sum::<f64>() / n,
+            mean_pressure_drop: rows.iter().map(|r| r.pressure_drop).sum::<f64>() / n,
             series: GasSeries {
-                time: self.rows.iter().map(|r| r.time).collect(),
-                inlet_velocity: self.rows.iter().map(|r| r.velocity).collect(),
-                pressure_drop: self.rows.iter().map(|r| r.pressure_drop).collect(),
-                ergun_pressure_drop: self.rows.iter().map(|r| r.ergun).collect(),
+                time: rows.iter().map(|r| r.time).collect(),
+                inlet_velocity: rows.iter().map(|r| r.velocity).collect(),
+                pressure_drop: rows.iter().map(|r| r.pressure_drop).collect(),
+                ergun_pressure_drop: rows.iter().map(|r| r.ergun).collect(),
             },
             packed_bed,
             spout,
         })
     }
+}
+
+/// Under a jet: closes `series/spout.csv` and reads the spout's metrics from its samples and
+/// the bed's pressure drops.
+fn close_spout(
+    spout: Option<(SpoutRegions, SeriesWriter, Vec<SpoutSample>)>,
+    rows: &[BedSample],
+    weight_per_area: f64,
+) -> Result<Option<SpoutMetrics>> {
+    Ok(match spout {
+        Some((_, w, samples)) => {
+            w.finish()
+                .map_err(|e| Error::Run(format!("series/spout.csv: {e}")))?;
+            let dp: Vec<f64> = rows.iter().map(|r| r.pressure_drop).collect();
+            spout::metrics(&samples, &dp, weight_per_area)
+        }
+        None => None,
+    })
+}
+
+/// The run log's line on the spout.
+fn log_spout(folder: &RunFolder, m: &SpoutMetrics) {
+    folder.log(&format!(
+        "spout over {:.2}–{:.2} s: open {:.0} % of the time; bed {:.4} m, spout {:.4} m, \
+         fountain {:.4} m; particles rise at {:.3} m/s in the spout and move at {:+.3} m/s \
+         in the annulus; ΔP {:.1} Pa = {:.3} W/A",
+        m.window_s[0],
+        m.window_s[1],
+        100.0 * m.open_fraction,
+        m.bed_height,
+        m.spout_height,
+        m.fountain_height,
+        m.spout_velocity,
+        m.annulus_velocity,
+        m.pressure_drop,
+        m.pressure_drop_over_weight
+    ));
+}
+
+/// A ramp's packed and fluidised branches, against Wen–Yu's U_mf and Ergun's at each sample's
+/// row voidages.
+fn analyse_packed_bed(
+    rows: &[BedSample],
+    row_voidage: &[Vec<f64>],
+    end: f64,
+    b: &BedProperties,
+    gas: &GasPhase,
+) -> Option<RampAnalysis> {
+    let s = &gas.solver;
+    let u_wy = bed::wen_yu_umf(b.diameter, b.particle_density, s.rho, s.mu, b.gravity);
+    let h = s.grid.h[2];
+    bed::analyse_ramp(rows, end, b.weight_per_area, u_wy, |i| {
+        bed::ergun_umf(
+            &row_voidage[i],
+            h,
+            b.diameter,
+            s.rho,
+            s.mu,
+            b.weight_per_area,
+        )
+    })
+}
+
+/// `plots/pressure_drop.png`: the bed's pressure drop against time, with its weight per area.
+fn pressure_drop_chart(folder: &RunFolder, rows: &[BedSample], weight_per_area: f64) -> Result<()> {
+    let p = folder.path("plots/pressure_drop.png")?;
+    let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.time, r.pressure_drop)).collect();
+    let span = (
+        rows.first().map_or(0.0, |r| r.time),
+        rows.last().map_or(0.0, |r| r.time),
+    );
+    line_chart(
+        &p,
+        "Bed pressure drop",
+        "time (s)",
+        "pressure drop (Pa)",
+        &[
+            Series::line("ΔP (inlet − outlet)", pts),
+            Series::line(
+                "bed weight per area",
+                vec![(span.0, weight_per_area), (span.1, weight_per_area)],
+            ),
+        ],
+    )
+    .map_err(io(p))
+}
+
+/// `plots/pressure_drop_vs_velocity.png`: the ramp's pressure drop against the superficial
+/// velocity, with Ergun's, the bed's weight per area and the U_mf of the packed-bed analysis.
+fn ramp_chart(
+    folder: &RunFolder,
+    rows: &[BedSample],
+    end: f64,
+    weight_per_area: f64,
+    packed_bed: Option<&RampAnalysis>,
+) -> Result<()> {
+    let p = folder.path("plots/pressure_drop_vs_velocity.png")?;
+    let ramp: Vec<&BedSample> = rows.iter().filter(|r| r.time <= end).collect();
+    let pts: Vec<(f64, f64)> = ramp.iter().map(|r| (r.velocity, r.pressure_drop)).collect();
+    let umax = ramp.iter().map(|r| r.velocity).fold(0.0, f64::max);
+    // Ergun at the simulated voidage, as far as the bed stays packed (1.2 W/A).
+    let ergun: Vec<(f64, f64)> = ramp
+        .iter()
+        .filter(|r| r.ergun <= 1.2 * weight_per_area)
+        .map(|r| (r.velocity, r.ergun))
+        .collect();
+    let mut series = vec![
+        Series::line("Ergun (1952) at the simulated voidage", ergun),
+        Series::line(
+            "bed weight per area",
+            vec![(0.0, weight_per_area), (umax, weight_per_area)],
+        ),
+        Series::points("ΔP, demx", pts),
+    ];
+    if let Some(a) = packed_bed {
+        let y = 1.1 * weight_per_area;
+        series.push(Series::line(
+            format!("U_mf from the break {:.3} m/s", a.u_mf_break),
+            vec![(a.u_mf_break, 0.0), (a.u_mf_break, y)],
+        ));
+        series.push(Series::line(
+            format!("U_mf Wen–Yu {:.3} m/s", a.u_mf_wen_yu),
+            vec![(a.u_mf_wen_yu, 0.0), (a.u_mf_wen_yu, y)],
+        ));
+    }
+    line_chart(
+        &p,
+        "Pressure drop against superficial velocity",
+        "superficial velocity (m/s)",
+        "pressure drop (Pa)",
+        &series,
+    )
+    .map_err(io(p))
+}
+
+/// The run log's line on the packed bed.
+fn log_packed_bed(folder: &RunFolder, a: &RampAnalysis) {
+    folder.log(&format!(
+        "packed bed: U_mf {:.4} m/s from the break (Wen–Yu {:.4}, Ergun at the simulated \
+         voidage {:.4}); plateau {:.2} Pa against W/A {:.2} Pa ({:+.2} %); Ergun within \
+         {:.2} % over 0.25–0.9 U_mf",
+        a.u_mf_break,
+        a.u_mf_wen_yu,
+        a.u_mf_ergun,
+        a.plateau_pressure_drop,
+        a.weight_per_area,
+        100.0 * a.plateau_error,
+        100.0 * a.max_ergun_deviation
+    ));
+}
+
+/// The run log's line on the gas's counters and timers.
+fn log_gas_stats(folder: &RunFolder, st: GasStats) {
+    folder.log(&format!(
+        "gas: {} advances, {} steps, {} pressure iterations ({:.1} per step, at most {}), \
+         largest residual {:.2e}, {} unconverged; {:.3} s wall",
+        st.advances,
+        st.steps,
+        st.iterations,
+        st.iterations as f64 / st.steps.max(1) as f64,
+        st.max_iterations,
+        st.max_residual,
+        st.unconverged,
+        st.wall_time
+    ));
 }
 
 /// The gas fields as VTK ImageData (ASCII), one value per cell.

@@ -276,24 +276,41 @@ fn write_string(g: &hdf5::Group, name: &str, text: &str) -> Result<(), SnapshotE
 fn write_to(tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
     let e = h5err(tmp);
     let file = hdf5::File::create(tmp).map_err(&e)?;
+    write_root(&file, tmp, c)?;
+    write_particles(&file, tmp, &c.sim)?;
+    write_springs(&file, tmp, &c.sim)?;
+    write_guard(&file, tmp, &c.guard)?;
+    write_recorder(&file, tmp, c)?;
+    file.close().map_err(&e)
+}
+
+/// The root attributes: format, version, the clock, the case and the engine's scalars.
+fn write_root(file: &hdf5::Group, tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
+    let e = h5err(tmp);
     let sim = &c.sim;
     let n = sim.particles.id.len();
-    write_string(&file, "format", FORMAT)?;
-    write_attr(&file, "version", &VERSION).map_err(&e)?;
-    write_attr(&file, "step", &sim.step).map_err(&e)?;
-    write_attr(&file, "time", &sim.time).map_err(&e)?;
-    write_attr(&file, "dt", &c.dt).map_err(&e)?;
-    write_attr(&file, "count", &(n as u64)).map_err(&e)?;
-    write_string(&file, "case_path", &c.case_path)?;
-    write_string(&file, "case_text", &c.case_text)?;
-    write_string(&file, "case_fingerprint", &fingerprint(&c.case_text))?;
-    write_attr(&file, "forces_ready", &u8::from(sim.forces_ready)).map_err(&e)?;
-    write_attr(&file, "neighbour_builds", &sim.neighbour_builds).map_err(&e)?;
-    write_attr(&file, "time_at_build", &sim.time_at_build).map_err(&e)?;
+    write_string(file, "format", FORMAT)?;
+    write_attr(file, "version", &VERSION).map_err(&e)?;
+    write_attr(file, "step", &sim.step).map_err(&e)?;
+    write_attr(file, "time", &sim.time).map_err(&e)?;
+    write_attr(file, "dt", &c.dt).map_err(&e)?;
+    write_attr(file, "count", &(n as u64)).map_err(&e)?;
+    write_string(file, "case_path", &c.case_path)?;
+    write_string(file, "case_text", &c.case_text)?;
+    write_string(file, "case_fingerprint", &fingerprint(&c.case_text))?;
+    write_attr(file, "forces_ready", &u8::from(sim.forces_ready)).map_err(&e)?;
+    write_attr(file, "neighbour_builds", &sim.neighbour_builds).map_err(&e)?;
+    write_attr(file, "time_at_build", &sim.time_at_build).map_err(&e)?;
     if let Some(d) = sim.dissipation {
-        write_attr(&file, "dissipation", &d).map_err(&e)?;
+        write_attr(file, "dissipation", &d).map_err(&e)?;
     }
+    Ok(())
+}
 
+/// `/particles/`: every per-particle column, and where each particle was at the last build.
+fn write_particles(file: &hdf5::Group, tmp: &Path, sim: &SimState) -> Result<(), SnapshotError> {
+    let e = h5err(tmp);
+    let n = sim.particles.id.len();
     let g = file.create_group("particles").map_err(&e)?;
     let p = &sim.particles;
     write_column(&g, "id", &[n], &p.id).map_err(&e)?;
@@ -316,7 +333,12 @@ fn write_to(tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
     ] {
         write_column(&g, name, &[n, 3], v.as_flattened()).map_err(&e)?;
     }
+    Ok(())
+}
 
+/// `/springs/`: the tangential springs of the touching pairs and particle–wall contacts.
+fn write_springs(file: &hdf5::Group, tmp: &Path, sim: &SimState) -> Result<(), SnapshotError> {
+    let e = h5err(tmp);
     let g = file.create_group("springs").map_err(&e)?;
     let np = sim.pair_springs.len();
     let ids: Vec<u64> = sim.pair_springs.iter().flat_map(|s| s.ids).collect();
@@ -331,16 +353,23 @@ fn write_to(tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
     write_column(&g, "wall_index", &[nw], &walls).map_err(&e)?;
     write_column(&g, "wall_feature", &[nw], &col(|s| s.feature)).map_err(&e)?;
     let shear: Vec<f64> = w.iter().flat_map(|s| s.shear).collect();
-    write_column(&g, "wall_shear", &[nw, 3], &shear).map_err(&e)?;
+    write_column(&g, "wall_shear", &[nw, 3], &shear).map_err(&e)
+}
 
+/// `/guard/`: the run guards' energies and domain.
+fn write_guard(file: &hdf5::Group, tmp: &Path, s: &GuardState) -> Result<(), SnapshotError> {
+    let e = h5err(tmp);
     let g = file.create_group("guard").map_err(&e)?;
-    let s = &c.guard;
     write_attr(&g, "initial_energy", &s.initial_energy).map_err(&e)?;
     write_attr(&g, "potential0", &s.potential0).map_err(&e)?;
     write_attr(&g, "max_released", &s.max_released).map_err(&e)?;
     write_attr(&g, "wall_work", &s.wall_work).map_err(&e)?;
-    write_column(&g, "domain", &[2, 3], s.domain.as_flattened()).map_err(&e)?;
+    write_column(&g, "domain", &[2, 3], s.domain.as_flattened()).map_err(&e)
+}
 
+/// `/recorder/`: the snapshots written so far and how far each time series had been written.
+fn write_recorder(file: &hdf5::Group, tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
+    let e = h5err(tmp);
     let g = file.create_group("recorder").map_err(&e)?;
     let ns = c.snapshots.len();
     let steps: Vec<u64> = c.snapshots.iter().map(|s| s.0).collect();
@@ -354,7 +383,7 @@ fn write_to(tmp: &Path, c: &Checkpoint) -> Result<(), SnapshotError> {
         write_attr(&h, "bytes", &s.bytes).map_err(&e)?;
         write_attr(&h, "rows", &s.rows).map_err(&e)?;
     }
-    file.close().map_err(&e)
+    Ok(())
 }
 
 /// Reads a checkpoint written by [`write_checkpoint`], checking its format, version, and the
@@ -373,92 +402,10 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
         file.group(name)
             .map_err(|_| format_err(path, format!("missing group `/{name}`")))
     };
-
-    let g = group("particles")?;
-    let v3 = |name: &str| read_column::<f64>(path, &g, name, &[n, 3]).map(triples);
-    let v1 = |name: &str| read_column::<f64>(path, &g, name, &[n]);
-    let particles = Particles {
-        id: read_column(path, &g, "id", &[n])?,
-        material: read_column(path, &g, "material", &[n])?,
-        radius: v1("radius")?,
-        mass: v1("mass")?,
-        inv_mass: v1("inv_mass")?,
-        inv_inertia: v1("inv_inertia")?,
-        pos: v3("position")?,
-        vel: v3("velocity")?,
-        omega: v3("spin")?,
-        force: v3("force")?,
-        torque: v3("torque")?,
-    };
-    let position_at_build = v3("position_at_build")?;
-
-    let g = group("springs")?;
-    let rows = |name: &str| -> Result<usize, SnapshotError> {
-        let ds = g
-            .dataset(name)
-            .map_err(|_| format_err(path, format!("missing dataset `/springs/{name}`")))?;
-        Ok(ds.shape().first().copied().unwrap_or(0))
-    };
-    let np = rows("pair_ids")?;
-    let ids: Vec<u64> = read_column(path, &g, "pair_ids", &[np, 2])?;
-    let shear = triples(read_column(path, &g, "pair_shear", &[np, 3])?);
-    let pair_springs = ids
-        .chunks_exact(2)
-        .zip(shear)
-        .map(|(i, s)| PairSpring {
-            ids: [i[0], i[1]],
-            shear: s,
-        })
-        .collect();
-    let nw = rows("wall_particle")?;
-    let wp: Vec<u64> = read_column(path, &g, "wall_particle", &[nw])?;
-    let wi: Vec<u32> = read_column(path, &g, "wall_index", &[nw])?;
-    let wf: Vec<u64> = read_column(path, &g, "wall_feature", &[nw])?;
-    let ws = triples(read_column(path, &g, "wall_shear", &[nw, 3])?);
-    let wall_springs = (0..nw)
-        .map(|k| WallSpring {
-            id: wp[k],
-            wall: wi[k],
-            feature: wf[k],
-            shear: ws[k],
-        })
-        .collect();
-
-    let g = group("guard")?;
-    let gn = g.attr_names().map_err(&e)?;
-    let d: Vec<f64> = read_column(path, &g, "domain", &[2, 3])?;
-    let guard = GuardState {
-        domain: [[d[0], d[1], d[2]], [d[3], d[4], d[5]]],
-        initial_energy: read_attr(path, &g, &gn, "initial_energy")?,
-        potential0: read_attr(path, &g, &gn, "potential0")?,
-        max_released: read_attr(path, &g, &gn, "max_released")?,
-        wall_work: read_attr(path, &g, &gn, "wall_work")?,
-    };
-
-    let g = group("recorder")?;
-    let ns = g
-        .dataset("snapshot_step")
-        .map_err(|_| format_err(path, "missing dataset `/recorder/snapshot_step`"))?
-        .shape()
-        .first()
-        .copied()
-        .unwrap_or(0);
-    let steps: Vec<u64> = read_column(path, &g, "snapshot_step", &[ns])?;
-    let times: Vec<f64> = read_column(path, &g, "snapshot_time", &[ns])?;
-    let sg = g
-        .group("series")
-        .map_err(|_| format_err(path, "missing group `/recorder/series`"))?;
-    let mut series = Vec::new();
-    for name in sg.member_names().map_err(&e)? {
-        let h = sg.group(&name).map_err(&e)?;
-        let hn = h.attr_names().map_err(&e)?;
-        series.push(SeriesProgress {
-            partial: read_string_attr(path, &h, "partial")?,
-            bytes: read_attr(path, &h, &hn, "bytes")?,
-            rows: read_attr(path, &h, &hn, "rows")?,
-            name,
-        });
-    }
+    let (particles, position_at_build) = read_particles(path, &group("particles")?, n)?;
+    let (pair_springs, wall_springs) = read_springs(path, &group("springs")?)?;
+    let guard = read_guard(path, &group("guard")?)?;
+    let (series, snapshots) = read_recorder(path, &group("recorder")?)?;
 
     let forces_ready: u8 = read_attr(path, &file, &names, "forces_ready")?;
     let sim = SimState {
@@ -484,8 +431,116 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
         sim,
         guard,
         series,
-        snapshots: steps.into_iter().zip(times).collect(),
+        snapshots,
     })
+}
+
+/// `/particles/`: the `n` particles, and where each was when the neighbour list was last built.
+fn read_particles(
+    path: &Path,
+    g: &hdf5::Group,
+    n: usize,
+) -> Result<(Particles, Vec<[f64; 3]>), SnapshotError> {
+    let v3 = |name: &str| read_column::<f64>(path, g, name, &[n, 3]).map(triples);
+    let v1 = |name: &str| read_column::<f64>(path, g, name, &[n]);
+    let particles = Particles {
+        id: read_column(path, g, "id", &[n])?,
+        material: read_column(path, g, "material", &[n])?,
+        radius: v1("radius")?,
+        mass: v1("mass")?,
+        inv_mass: v1("inv_mass")?,
+        inv_inertia: v1("inv_inertia")?,
+        pos: v3("position")?,
+        vel: v3("velocity")?,
+        omega: v3("spin")?,
+        force: v3("force")?,
+        torque: v3("torque")?,
+    };
+    let position_at_build = v3("position_at_build")?;
+    Ok((particles, position_at_build))
+}
+
+/// `/springs/`: the pair springs and the wall springs, each as many as its first dataset's rows.
+fn read_springs(
+    path: &Path,
+    g: &hdf5::Group,
+) -> Result<(Vec<PairSpring>, Vec<WallSpring>), SnapshotError> {
+    let rows = |name: &str| -> Result<usize, SnapshotError> {
+        let ds = g
+            .dataset(name)
+            .map_err(|_| format_err(path, format!("missing dataset `/springs/{name}`")))?;
+        Ok(ds.shape().first().copied().unwrap_or(0))
+    };
+    let np = rows("pair_ids")?;
+    let ids: Vec<u64> = read_column(path, g, "pair_ids", &[np, 2])?;
+    let shear = triples(read_column(path, g, "pair_shear", &[np, 3])?);
+    let pair_springs = ids
+        .chunks_exact(2)
+        .zip(shear)
+        .map(|(i, s)| PairSpring {
+            ids: [i[0], i[1]],
+            shear: s,
+        })
+        .collect();
+    let nw = rows("wall_particle")?;
+    let wp: Vec<u64> = read_column(path, g, "wall_particle", &[nw])?;
+    let wi: Vec<u32> = read_column(path, g, "wall_index", &[nw])?;
+    let wf: Vec<u64> = read_column(path, g, "wall_feature", &[nw])?;
+    let ws = triples(read_column(path, g, "wall_shear", &[nw, 3])?);
+    let wall_springs = (0..nw)
+        .map(|k| WallSpring {
+            id: wp[k],
+            wall: wi[k],
+            feature: wf[k],
+            shear: ws[k],
+        })
+        .collect();
+    Ok((pair_springs, wall_springs))
+}
+
+/// `/guard/`: the run guards' state.
+fn read_guard(path: &Path, g: &hdf5::Group) -> Result<GuardState, SnapshotError> {
+    let gn = g.attr_names().map_err(h5err(path))?;
+    let d: Vec<f64> = read_column(path, g, "domain", &[2, 3])?;
+    Ok(GuardState {
+        domain: [[d[0], d[1], d[2]], [d[3], d[4], d[5]]],
+        initial_energy: read_attr(path, g, &gn, "initial_energy")?,
+        potential0: read_attr(path, g, &gn, "potential0")?,
+        max_released: read_attr(path, g, &gn, "max_released")?,
+        wall_work: read_attr(path, g, &gn, "wall_work")?,
+    })
+}
+
+/// The time series' progress and the snapshots written so far.
+type RecorderState = (Vec<SeriesProgress>, Vec<(u64, f64)>);
+
+/// `/recorder/`: how far each time series had been written, and the snapshots written so far.
+fn read_recorder(path: &Path, g: &hdf5::Group) -> Result<RecorderState, SnapshotError> {
+    let e = h5err(path);
+    let ns = g
+        .dataset("snapshot_step")
+        .map_err(|_| format_err(path, "missing dataset `/recorder/snapshot_step`"))?
+        .shape()
+        .first()
+        .copied()
+        .unwrap_or(0);
+    let steps: Vec<u64> = read_column(path, g, "snapshot_step", &[ns])?;
+    let times: Vec<f64> = read_column(path, g, "snapshot_time", &[ns])?;
+    let sg = g
+        .group("series")
+        .map_err(|_| format_err(path, "missing group `/recorder/series`"))?;
+    let mut series = Vec::new();
+    for name in sg.member_names().map_err(&e)? {
+        let h = sg.group(&name).map_err(&e)?;
+        let hn = h.attr_names().map_err(&e)?;
+        series.push(SeriesProgress {
+            partial: read_string_attr(path, &h, "partial")?,
+            bytes: read_attr(path, &h, &hn, "bytes")?,
+            rows: read_attr(path, &h, &hn, "rows")?,
+            name,
+        });
+    }
+    Ok((series, steps.into_iter().zip(times).collect()))
 }
 
 #[cfg(test)]
