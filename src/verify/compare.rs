@@ -15,11 +15,11 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::engines::Engine;
-use super::execute::{Outcome, Runs};
+use super::execute::{Outcome, Runs, Variant};
 use super::measure::{lookup, lookup_map, Missing};
 use super::references;
 use super::stats::{self, Equivalence, MeanSe};
-use super::suite::{Check, Margin, Reference, Suite, Tolerance};
+use super::suite::{Check, Entry, Margin, Reference, Suite, Tolerance};
 
 /// The verdict of one comparison.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -380,56 +380,12 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                 else {
                     continue;
                 };
-                let reference_label = check.reference.label();
-                // The reference: (per-seed values, how it was obtained) or why there is none.
-                let common: Result<(Vec<(usize, f64)>, String), NoValues> = match &check.reference {
-                    Reference::Analytic(a) => references::evaluate(a, &first.case)
-                        .map(|(v, how)| (vec![(0, v)], how))
-                        .map_err(|r| (Status::NotComparable, r)),
-                    Reference::Value(v) => Ok((vec![(0, *v)], check.source.clone())),
-                    Reference::Engine(e) => values_of(runs, k, point, *e, &check.metric)
-                        .map(|v| (v, String::new()))
-                        .map_err(|(s, r)| (s, format!("reference {}: {r}", e.name()))),
-                    // Per engine, below.
-                    Reference::Metric(_) => Ok((Vec::new(), String::new())),
-                };
+                let common = reference_values(runs, k, point, check, first);
                 for &engine in &entry.engines {
                     if check.reference == Reference::Engine(engine) {
                         continue;
                     }
-                    let mut c = Comparison {
-                        name: format!(
-                            "{}{} {}: {} vs {}",
-                            entry.name,
-                            if first.label.is_empty() {
-                                String::new()
-                            } else {
-                                format!("[{}]", first.label)
-                            },
-                            check.metric,
-                            engine.name(),
-                            reference_label
-                        ),
-                        entry: entry.name.clone(),
-                        variant: first.label.clone(),
-                        sweep_value: first.sweep_value,
-                        metric: check.metric.clone(),
-                        engine: engine.name().to_string(),
-                        reference: reference_label.clone(),
-                        values: BTreeMap::new(),
-                        ensembles: BTreeMap::new(),
-                        samples: BTreeMap::new(),
-                        equivalence: None,
-                        difference: None,
-                        tolerance: AppliedTolerance {
-                            kind: check.tolerance.kind(),
-                            value: check.tolerance.value(),
-                            allowed: None,
-                            source: check.source.clone(),
-                        },
-                        status: Status::Fail,
-                        reason: String::new(),
-                    };
+                    let mut c = new_comparison(entry, first, check, engine);
                     if let Reference::Engine(r) = &check.reference {
                         if let Some(m) = compare_maps(runs, k, point, engine, *r, check, &c) {
                             out.push(m);
@@ -443,22 +399,7 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
                         _ => common.clone(),
                     };
                     let mine = values_of(runs, k, point, engine, &check.metric);
-                    for (label, v) in [
-                        (engine.name().to_string(), mine.as_ref().ok()),
-                        (
-                            reference_label.clone(),
-                            reference.as_ref().ok().map(|r| &r.0),
-                        ),
-                    ] {
-                        if let Some(v) = v {
-                            let m = stats::mean_se(&just_values(v));
-                            c.values.insert(label.clone(), Some(m.mean));
-                            if entry.seeds.is_some() && v.len() > 1 {
-                                c.ensembles.insert(label.clone(), m);
-                                c.samples.insert(label, v.clone());
-                            }
-                        }
-                    }
+                    record_means(&mut c, entry.seeds.is_some(), &mine, &reference);
                     match (&mine, &reference) {
                         (Err((s, r)), _) | (_, Err((s, r))) => {
                             c.status = *s;
@@ -474,6 +415,95 @@ pub fn compare(suite: &Suite, runs: &Runs) -> Vec<Comparison> {
         }
     }
     out
+}
+
+/// A reference's per-seed values and how they were obtained, or why there are none.
+type ReferenceValues = Result<(Vec<(usize, f64)>, String), NoValues>;
+
+/// The reference of a check at sweep point `point` of entry `k` (whose first variant is
+/// `first`), the same for every engine; a metric reference is each engine's own, so it is
+/// empty here.
+fn reference_values(
+    runs: &Runs,
+    k: usize,
+    point: usize,
+    check: &Check,
+    first: &Variant,
+) -> ReferenceValues {
+    // The reference: (per-seed values, how it was obtained) or why there is none.
+    match &check.reference {
+        Reference::Analytic(a) => references::evaluate(a, &first.case)
+            .map(|(v, how)| (vec![(0, v)], how))
+            .map_err(|r| (Status::NotComparable, r)),
+        Reference::Value(v) => Ok((vec![(0, *v)], check.source.clone())),
+        Reference::Engine(e) => values_of(runs, k, point, *e, &check.metric)
+            .map(|v| (v, String::new()))
+            .map_err(|(s, r)| (s, format!("reference {}: {r}", e.name()))),
+        // Per engine, in `compare`.
+        Reference::Metric(_) => Ok((Vec::new(), String::new())),
+    }
+}
+
+/// The comparison of `engine` under a check at the sweep point of variant `first`, before any
+/// value is in: failing, with no reason yet.
+fn new_comparison(entry: &Entry, first: &Variant, check: &Check, engine: Engine) -> Comparison {
+    let reference_label = check.reference.label();
+    Comparison {
+        name: format!(
+            "{}{} {}: {} vs {}",
+            entry.name,
+            if first.label.is_empty() {
+                String::new()
+            } else {
+                format!("[{}]", first.label)
+            },
+            check.metric,
+            engine.name(),
+            reference_label
+        ),
+        entry: entry.name.clone(),
+        variant: first.label.clone(),
+        sweep_value: first.sweep_value,
+        metric: check.metric.clone(),
+        engine: engine.name().to_string(),
+        reference: reference_label.clone(),
+        values: BTreeMap::new(),
+        ensembles: BTreeMap::new(),
+        samples: BTreeMap::new(),
+        equivalence: None,
+        difference: None,
+        tolerance: AppliedTolerance {
+            kind: check.tolerance.kind(),
+            value: check.tolerance.value(),
+            allowed: None,
+            source: check.source.clone(),
+        },
+        status: Status::Fail,
+        reason: String::new(),
+    }
+}
+
+/// The engine's and the reference's mean over the seeds, where each has values; over several
+/// seeds of a seeded entry, also the mean's standard error and the per-seed samples.
+fn record_means(
+    c: &mut Comparison,
+    seeded: bool,
+    mine: &Result<Vec<(usize, f64)>, NoValues>,
+    reference: &ReferenceValues,
+) {
+    for (label, v) in [
+        (c.engine.clone(), mine.as_ref().ok()),
+        (c.reference.clone(), reference.as_ref().ok().map(|r| &r.0)),
+    ] {
+        if let Some(v) = v {
+            let m = stats::mean_se(&just_values(v));
+            c.values.insert(label.clone(), Some(m.mean));
+            if seeded && v.len() > 1 {
+                c.ensembles.insert(label.clone(), m);
+                c.samples.insert(label, v.clone());
+            }
+        }
+    }
 }
 
 /// The verdict of a check with both sides' values.

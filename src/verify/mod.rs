@@ -91,7 +91,26 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
         suite.path.display(),
         suite.file.entries.len()
     ));
-    let mut plan = execute::Plan::initial(&suite);
+    let runs = run_rounds(&suite, opts, &excluded, jobs, &say)?;
+    let comparisons = compare::compare(&suite, &runs);
+    let wall = t0.elapsed().as_secs_f64();
+    write_reports(opts, &suite, &availability, &runs, &comparisons, wall)?;
+    Ok(Verdict {
+        comparisons,
+        out: opts.out.clone(),
+    })
+}
+
+/// Runs the suite's rounds: the first seed of every entry, then the rest of the initial plan,
+/// then more seeds while an entry's equivalence test stays inconclusive.
+fn run_rounds(
+    suite: &Suite,
+    opts: &Options,
+    excluded: &[(Engine, String)],
+    jobs: usize,
+    say: &(dyn Fn(&str) + Sync),
+) -> Result<execute::Runs> {
+    let mut plan = execute::Plan::initial(suite);
     let mut runs = execute::Runs {
         variants: Vec::new(),
         outcomes: Vec::new(),
@@ -99,86 +118,105 @@ pub fn verify(suite_path: &Path, opts: &Options) -> Result<Verdict> {
     let mut round = 1;
     while !plan.is_empty() {
         let more = execute::run_all(
-            &suite,
+            suite,
             &opts.out,
             &plan,
-            &excluded,
+            excluded,
             jobs,
             opts.time_limit,
-            &say,
+            say,
         )?;
         runs.extend(more);
         plan = if round == 1 {
-            execute::rest_of_initial(&suite, &runs)
+            execute::rest_of_initial(suite, &runs)
         } else {
-            execute::more_seeds(&suite, &runs, &compare::compare(&suite, &runs))
+            execute::more_seeds(suite, &runs, &compare::compare(suite, &runs))
         };
         round += 1;
-        for (k, (seeds, engines)) in plan.entries.iter().enumerate() {
-            if round == 2 {
-                let entry = &suite.file.entries[k];
-                for en in entry.engines.iter().filter(|en| !engines.contains(en)) {
-                    if entry.seeds.as_ref().is_some_and(|s| s.initial.is_some()) {
-                        say(&format!(
-                            "{}: {}'s first packing is not comparable (or failed): not run on more",
-                            entry.name,
-                            en.name()
-                        ));
-                    }
+        say_plan(suite, &runs, &plan, round, say);
+    }
+    Ok(runs)
+}
+
+/// Says what round `round`'s plan does: in round 2, the engines not run on more packings
+/// because their first was not comparable; later, the inconclusive entries given more seeds.
+fn say_plan(
+    suite: &Suite,
+    runs: &execute::Runs,
+    plan: &execute::Plan,
+    round: usize,
+    say: &(dyn Fn(&str) + Sync),
+) {
+    for (k, (seeds, engines)) in plan.entries.iter().enumerate() {
+        if round == 2 {
+            let entry = &suite.file.entries[k];
+            for en in entry.engines.iter().filter(|en| !engines.contains(en)) {
+                if entry.seeds.as_ref().is_some_and(|s| s.initial.is_some()) {
+                    say(&format!(
+                        "{}: {}'s first packing is not comparable (or failed): not run on more",
+                        entry.name,
+                        en.name()
+                    ));
                 }
-            } else if !seeds.is_empty() {
-                let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
-                say(&format!(
-                    "round {round}: {} is inconclusive after {} seed(s); adding {} in {}",
-                    suite.file.entries[k].name,
-                    runs.seeds_of(k).len(),
-                    seeds.len(),
-                    names.join(", ")
-                ));
             }
+        } else if !seeds.is_empty() {
+            let names: Vec<&str> = engines.iter().map(|e| e.name()).collect();
+            say(&format!(
+                "round {round}: {} is inconclusive after {} seed(s); adding {} in {}",
+                suite.file.entries[k].name,
+                runs.seeds_of(k).len(),
+                seeds.len(),
+                names.join(", ")
+            ));
         }
     }
-    let comparisons = compare::compare(&suite, &runs);
-    let wall = t0.elapsed().as_secs_f64();
-    let curve = |k: usize, n: usize| reference_curve(&suite, k, n);
-    let mut figures = report_plots::ensemble_figures(&opts.out, &suite, &comparisons)?;
+}
+
+/// Draws the figures and writes the reports (`summary.json`, `junit.xml`, `report.md`,
+/// `report.html`) into `opts.out`.
+fn write_reports(
+    opts: &Options,
+    suite: &Suite,
+    availability: &[(Engine, std::result::Result<(), String>)],
+    runs: &execute::Runs,
+    comparisons: &[Comparison],
+    wall: f64,
+) -> Result<()> {
+    let curve = |k: usize, n: usize| reference_curve(suite, k, n);
+    let mut figures = report_plots::ensemble_figures(&opts.out, suite, comparisons)?;
     figures.extend(report_plots::write_plots(
         &opts.out,
-        &suite,
-        &comparisons,
+        suite,
+        comparisons,
         &curve,
     )?);
-    figures.extend(report_plots::bulk_figures(&opts.out, &suite, &runs)?);
+    figures.extend(report_plots::bulk_figures(&opts.out, suite, runs)?);
     report::write_summary(
         &opts.out.join("summary.json"),
-        &suite,
-        &availability,
-        &comparisons,
+        suite,
+        availability,
+        comparisons,
         wall,
     )?;
-    report::write_junit(&opts.out.join("junit.xml"), &suite, &comparisons)?;
+    report::write_junit(&opts.out.join("junit.xml"), suite, comparisons)?;
     report::write_markdown(
         &opts.out.join("report.md"),
-        &suite,
-        &availability,
-        &runs,
-        &comparisons,
+        suite,
+        availability,
+        runs,
+        comparisons,
         &figures,
         wall,
     )?;
     report_html::write_html(
         &opts.out.join("report.html"),
-        &suite,
-        &availability,
-        &runs,
-        &comparisons,
+        suite,
+        availability,
+        runs,
+        comparisons,
         &figures,
         wall,
-    )?;
-    Ok(Verdict {
-        comparisons,
-        out: opts.out.clone(),
-    })
+    )
 }
 
 /// Each engine's availability for the report (`Err` with the reason where it does not run),

@@ -284,73 +284,9 @@ pub fn write_markdown(
         );
     }
     for (k, e) in suite.file.entries.iter().enumerate() {
-        let _ = write!(s, "\n## {}\n\nCase `{}`", e.name, e.case);
-        if let Some(sw) = &e.sweep {
-            let _ = write!(s, ", swept over `{}`", sw.key);
-        }
-        if let Some(sd) = &e.seeds {
-            let _ = write!(
-                s,
-                ", repeated over packings (`{}`, {} run of at most {}); values are means over them",
-                sd.key,
-                runs.seeds_of(k).len(),
-                sd.values.len()
-            );
-        }
-        s.push_str(".\n");
-        let rows: Vec<Vec<String>> = comparisons
-            .iter()
-            .filter(|c| c.entry == e.name)
-            .map(comparison_row)
-            .collect();
-        let _ = write!(s, "\n{}", markdown_table(&COMPARISON_COLUMNS, &rows));
-        let ensembles = ensemble_rows(comparisons.iter().filter(|c| c.entry == e.name));
-        if !ensembles.is_empty() {
-            let _ = write!(
-                s,
-                "\n{ENSEMBLE_INTRO}:\n\n{}",
-                markdown_table(&ENSEMBLE_COLUMNS, &ensembles)
-            );
-        }
-        let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
-        let _ = writeln!(s, "\nTolerances: {}.", cell(&sources.join("; ")));
-        for f in figures.iter().filter(|f| f.entry == e.name) {
-            if let [(_, rel)] = &f.panels[..] {
-                let _ = writeln!(s, "\n![{}]({rel})", cell(&f.caption));
-                continue;
-            }
-            let _ = writeln!(s, "\n{}:\n", cell(&f.caption));
-            let labels: Vec<String> = f.panels.iter().map(|(l, _)| cell(l)).collect();
-            let pictures: Vec<String> = f
-                .panels
-                .iter()
-                .map(|(l, rel)| format!("![{}]({rel})", cell(l)))
-                .collect();
-            let _ = writeln!(
-                s,
-                "| {} |\n|{}\n| {} |",
-                labels.join(" | "),
-                "---|".repeat(labels.len()),
-                pictures.join(" | ")
-            );
-        }
-        let times: Vec<String> = run_times(suite, runs, k)
-            .into_iter()
-            .map(|(label, t)| {
-                let t: Vec<String> = t
-                    .iter()
-                    .map(|(eng, secs)| format!("{eng} {secs:.1} s"))
-                    .collect();
-                if label.is_empty() {
-                    t.join(", ")
-                } else {
-                    format!("{label}: {}", t.join(", "))
-                }
-            })
-            .collect();
-        if !times.is_empty() {
-            let _ = writeln!(s, "\nRun times (wall clock): {}.", times.join("; "));
-        }
+        markdown_entry(&mut s, suite, runs, comparisons, k);
+        markdown_figures(&mut s, figures.iter().filter(|f| f.entry == e.name));
+        markdown_run_times(&mut s, suite, runs, k);
         for v in sweep_points(runs, k) {
             let _ = writeln!(
                 s,
@@ -361,6 +297,94 @@ pub fn write_markdown(
         }
     }
     write_text(path, &s)
+}
+
+/// Entry `k`'s section of `report.md` up to its figures: the heading, what the entry runs, its
+/// comparison and ensemble tables, and where its tolerances come from.
+fn markdown_entry(
+    s: &mut String,
+    suite: &Suite,
+    runs: &Runs,
+    comparisons: &[Comparison],
+    k: usize,
+) {
+    let e = &suite.file.entries[k];
+    let _ = write!(s, "\n## {}\n\nCase `{}`", e.name, e.case);
+    if let Some(sw) = &e.sweep {
+        let _ = write!(s, ", swept over `{}`", sw.key);
+    }
+    if let Some(sd) = &e.seeds {
+        let _ = write!(
+            s,
+            ", repeated over packings (`{}`, {} run of at most {}); values are means over them",
+            sd.key,
+            runs.seeds_of(k).len(),
+            sd.values.len()
+        );
+    }
+    s.push_str(".\n");
+    let rows: Vec<Vec<String>> = comparisons
+        .iter()
+        .filter(|c| c.entry == e.name)
+        .map(comparison_row)
+        .collect();
+    let _ = write!(s, "\n{}", markdown_table(&COMPARISON_COLUMNS, &rows));
+    let ensembles = ensemble_rows(comparisons.iter().filter(|c| c.entry == e.name));
+    if !ensembles.is_empty() {
+        let _ = write!(
+            s,
+            "\n{ENSEMBLE_INTRO}:\n\n{}",
+            markdown_table(&ENSEMBLE_COLUMNS, &ensembles)
+        );
+    }
+    let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
+    let _ = writeln!(s, "\nTolerances: {}.", cell(&sources.join("; ")));
+}
+
+/// An entry's figures in `report.md`: a single picture as an image, several side by side as a
+/// table of pictures under their labels.
+fn markdown_figures<'a>(s: &mut String, figures: impl Iterator<Item = &'a Figure>) {
+    for f in figures {
+        if let [(_, rel)] = &f.panels[..] {
+            let _ = writeln!(s, "\n![{}]({rel})", cell(&f.caption));
+            continue;
+        }
+        let _ = writeln!(s, "\n{}:\n", cell(&f.caption));
+        let labels: Vec<String> = f.panels.iter().map(|(l, _)| cell(l)).collect();
+        let pictures: Vec<String> = f
+            .panels
+            .iter()
+            .map(|(l, rel)| format!("![{}]({rel})", cell(l)))
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} |\n|{}\n| {} |",
+            labels.join(" | "),
+            "---|".repeat(labels.len()),
+            pictures.join(" | ")
+        );
+    }
+}
+
+/// Entry `k`'s run times in `report.md`: each engine's wall clock, per sweep point and seed.
+fn markdown_run_times(s: &mut String, suite: &Suite, runs: &Runs, k: usize) {
+    let times: Vec<String> = run_times(suite, runs, k)
+        .into_iter()
+        .map(|(label, t)| {
+            let t: Vec<String> = t
+                .iter()
+                .map(|(eng, secs)| format!("{eng} {secs:.1} s"))
+                .collect();
+            if label.is_empty() {
+                t.join(", ")
+            } else {
+                format!("{label}: {}", t.join(", "))
+            }
+        })
+        .collect();
+    if !times.is_empty() {
+        let _ = writeln!(s, "\nRun times (wall clock): {}.", times.join("; "));
+    }
 }
 
 /// The columns of an entry's comparison table.

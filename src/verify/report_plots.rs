@@ -4,12 +4,12 @@
 //! tolerance band, the ensemble intervals, the discharge curves and the mill's power. Each is
 //! returned as a [`Figure`], which `report.md` links and `report.html` embeds.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::compare::Comparison;
 use super::engines::Engine;
-use super::execute::{Outcome, Runs};
-use super::suite::Suite;
+use super::execute::{Outcome, Runs, Variant};
+use super::suite::{Check, Entry, Suite};
 use super::units;
 use crate::error::{Error, Result};
 use crate::plot::{bar_chart, engine_colour, line_chart, Series};
@@ -82,99 +82,10 @@ pub fn write_plots(
                 .iter()
                 .filter(|c| c.entry == e.name && c.metric == check.metric)
                 .collect();
-            let reference_label = check.reference.label();
-            let mut series = Vec::new();
-            let mut labels: Vec<String> = e.engines.iter().map(|x| x.name().to_string()).collect();
-            labels.retain(|l| l != &reference_label);
-            let points_of = |label: &str| -> Vec<(f64, f64)> {
-                let mut seen = Vec::new();
-                for c in &cs {
-                    if let (Some(x), Some(Some(y))) = (c.sweep_value, c.values.get(label)) {
-                        if !seen.iter().any(|(a, _): &(f64, f64)| *a == x) {
-                            seen.push((x, *y));
-                        }
-                    }
-                }
-                seen.sort_by(|a, b| a.0.total_cmp(&b.0));
-                seen
-            };
-            let reference_points = points_of(&reference_label);
-            let dense = curve(k, n);
-            if !dense.is_empty() {
-                series.push(
-                    Series::line(reference_label.clone(), dense)
-                        .coloured(engine_colour(&reference_label)),
-                );
-            } else if !reference_points.is_empty() {
-                series.push(
-                    Series::line(reference_label.clone(), reference_points.clone())
-                        .coloured(engine_colour(&reference_label)),
-                );
-            }
-            let mut differences = Vec::new();
-            let mut band = Vec::new();
-            for l in &labels {
-                let p = points_of(l);
-                if p.is_empty() {
-                    continue;
-                }
-                let d: Vec<(f64, f64)> = p
-                    .iter()
-                    .filter_map(|(x, y)| {
-                        let r = reference_points.iter().find(|(a, _)| a == x)?.1;
-                        Some((*x, y - r))
-                    })
-                    .collect();
-                if !d.is_empty() {
-                    differences.push(Series::points(l.clone(), d).coloured(engine_colour(l)));
-                }
-                series.push(Series::points(l.clone(), p).coloured(engine_colour(l)));
-            }
-            for c in &cs {
-                if let (Some(x), Some(a)) = (c.sweep_value, c.tolerance.allowed) {
-                    band.push((x, a));
-                }
-            }
-            if series.is_empty() {
+            let Some(charts) = sweep_charts(e, check, &cs, curve(k, n)) else {
                 continue;
-            }
-            band.sort_by(|a, b| a.0.total_cmp(&b.0));
-            band.dedup_by(|a, b| a.0 == b.0);
+            };
             let x_label = sweep.label.clone().unwrap_or_else(|| sweep.key.clone());
-            let stem = format!(
-                "plots/{}_{}_vs_{}",
-                file_stem(&e.name),
-                file_stem(&check.metric),
-                file_stem(&reference_label)
-            );
-            let mut charts = vec![(
-                format!("{stem}.png"),
-                format!("{}: {} against {reference_label}", e.name, check.metric),
-                units::axis(&check.metric),
-                series,
-            )];
-            if !differences.is_empty() {
-                let band_colour = engine_colour("reference");
-                let mut d = vec![
-                    Series::line("+tolerance", band.clone())
-                        .coloured(band_colour)
-                        .dashed(),
-                    Series::line("−tolerance", band.iter().map(|(x, a)| (*x, -a)).collect())
-                        .coloured(band_colour)
-                        .dashed(),
-                ];
-                d.extend(differences);
-                let unit = match units::of(&check.metric) {
-                    Some(u) if u != "dimensionless" => format!(", {u}"),
-                    _ => String::new(),
-                };
-                charts.push((
-                    format!("{stem}_difference.png"),
-                    format!("{}: {} − {reference_label}", e.name, check.metric),
-                    format!("difference from {reference_label}{unit}"),
-                    d,
-                ));
-            }
             for (rel, title, y_label, series) in charts {
                 draw_line_chart(out, &rel, &title, &x_label, &y_label, &series)?;
                 written.push(Figure::single(&e.name, title, rel));
@@ -182,6 +93,136 @@ pub fn write_plots(
         }
     }
     Ok(written)
+}
+
+/// One line chart to draw: its file (relative to the output folder), title, y-axis label and
+/// series.
+type Chart = (String, String, String, Vec<Series>);
+
+/// The points of engine (or reference) `label` in a check's comparisons: (sweep value, metric),
+/// the first comparison's at each sweep value, by sweep value.
+fn sweep_points(cs: &[&Comparison], label: &str) -> Vec<(f64, f64)> {
+    let mut seen = Vec::new();
+    for c in cs {
+        if let (Some(x), Some(Some(y))) = (c.sweep_value, c.values.get(label)) {
+            if !seen.iter().any(|(a, _): &(f64, f64)| *a == x) {
+                seen.push((x, *y));
+            }
+        }
+    }
+    seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    seen
+}
+
+/// The charts of one check of a swept entry, from its comparisons `cs`: the metric against the
+/// sweep, each engine's points with the reference as a line (`dense` where it could be computed,
+/// else the reference's points), and where the engines meet the reference's sweep values, their
+/// differences from it. `None` when there is nothing to draw.
+fn sweep_charts(
+    e: &Entry,
+    check: &Check,
+    cs: &[&Comparison],
+    dense: Vec<(f64, f64)>,
+) -> Option<Vec<Chart>> {
+    let reference_label = check.reference.label();
+    let mut series = Vec::new();
+    let mut labels: Vec<String> = e.engines.iter().map(|x| x.name().to_string()).collect();
+    labels.retain(|l| l != &reference_label);
+    let reference_points = sweep_points(cs, &reference_label);
+    if !dense.is_empty() {
+        series.push(
+            Series::line(reference_label.clone(), dense).coloured(engine_colour(&reference_label)),
+        );
+    } else if !reference_points.is_empty() {
+        series.push(
+            Series::line(reference_label.clone(), reference_points.clone())
+                .coloured(engine_colour(&reference_label)),
+        );
+    }
+    let mut differences = Vec::new();
+    let mut band = Vec::new();
+    for l in &labels {
+        let p = sweep_points(cs, l);
+        if p.is_empty() {
+            continue;
+        }
+        let d: Vec<(f64, f64)> = p
+            .iter()
+            .filter_map(|(x, y)| {
+                let r = reference_points.iter().find(|(a, _)| a == x)?.1;
+                Some((*x, y - r))
+            })
+            .collect();
+        if !d.is_empty() {
+            differences.push(Series::points(l.clone(), d).coloured(engine_colour(l)));
+        }
+        series.push(Series::points(l.clone(), p).coloured(engine_colour(l)));
+    }
+    for c in cs {
+        if let (Some(x), Some(a)) = (c.sweep_value, c.tolerance.allowed) {
+            band.push((x, a));
+        }
+    }
+    if series.is_empty() {
+        return None;
+    }
+    band.sort_by(|a, b| a.0.total_cmp(&b.0));
+    band.dedup_by(|a, b| a.0 == b.0);
+    let stem = format!(
+        "plots/{}_{}_vs_{}",
+        file_stem(&e.name),
+        file_stem(&check.metric),
+        file_stem(&reference_label)
+    );
+    let mut charts = vec![(
+        format!("{stem}.png"),
+        format!("{}: {} against {reference_label}", e.name, check.metric),
+        units::axis(&check.metric),
+        series,
+    )];
+    if !differences.is_empty() {
+        charts.push(difference_chart(
+            &stem,
+            e,
+            check,
+            &reference_label,
+            &band,
+            differences,
+        ));
+    }
+    Some(charts)
+}
+
+/// The chart of each engine's difference from the reference over the sweep, between the dashed
+/// ± tolerance lines of `band` (`STEM_difference.png`).
+fn difference_chart(
+    stem: &str,
+    e: &Entry,
+    check: &Check,
+    reference_label: &str,
+    band: &[(f64, f64)],
+    differences: Vec<Series>,
+) -> Chart {
+    let band_colour = engine_colour("reference");
+    let mut d = vec![
+        Series::line("+tolerance", band.to_vec())
+            .coloured(band_colour)
+            .dashed(),
+        Series::line("−tolerance", band.iter().map(|(x, a)| (*x, -a)).collect())
+            .coloured(band_colour)
+            .dashed(),
+    ];
+    d.extend(differences);
+    let unit = match units::of(&check.metric) {
+        Some(u) if u != "dimensionless" => format!(", {u}"),
+        _ => String::new(),
+    };
+    (
+        format!("{stem}_difference.png"),
+        format!("{}: {} − {reference_label}", e.name, check.metric),
+        format!("difference from {reference_label}{unit}"),
+        d,
+    )
 }
 
 /// Beverloo's C and k for the reference line of a discharge plot (docs/verification.md §4: C ≈
@@ -207,118 +248,155 @@ fn read_curve(path: &Path) -> Option<Vec<(f64, f64)>> {
 pub fn bulk_figures(out: &Path, suite: &Suite, runs: &Runs) -> Result<Vec<Figure>> {
     let mut figures = Vec::new();
     for (k, e) in suite.file.entries.iter().enumerate() {
-        let mut curves = Vec::new();
-        let mut powers = Vec::new();
-        let mut maps = Vec::new();
-        let mut beverloo: Option<(f64, f64)> = None;
-        for (v, outcomes) in runs.variants.iter().zip(&runs.outcomes) {
-            if v.entry != k {
-                continue;
-            }
-            for (engine, o) in outcomes {
-                let Outcome::Done { metrics, .. } = o else {
-                    continue;
-                };
-                let dir = v.dir.join(engine.name());
-                if metrics.get("hopper").is_some() {
-                    if let Some(c) = read_curve(&dir.join("discharge.csv")) {
-                        curves.push((engine.name(), c));
-                    }
-                    if *engine == Engine::Native && beverloo.is_none() {
-                        let rho = metrics["hopper"]["bulk_density"].as_f64();
-                        let orifice = v.case.walls.iter().find_map(|w| match &w.geometry {
-                            crate::geometry::walls::WallGeometry::Mesh {
-                                source:
-                                    crate::geometry::walls::MeshSource::Generated {
-                                        shape: crate::geometry::shapes::Shape::Bin(b),
-                                        ..
-                                    },
-                                ..
-                            } => Some(b.orifice_width),
-                            _ => None,
-                        });
-                        let d = v
-                            .case
-                            .spheres
-                            .iter()
-                            .map(|s| 2.0 * s.radius)
-                            .fold(0.0, f64::max);
-                        let g = v.case.gravity;
-                        let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-                        if let (Some(rho), Some(d0)) = (rho, orifice) {
-                            let w = BEVERLOO_C
-                                * rho
-                                * g.sqrt()
-                                * (d0 - BEVERLOO_K * d).max(0.0).powf(2.5);
-                            beverloo = Some((w, v.case.steps as f64 * v.case.dt));
-                        }
-                    }
-                }
-                if let Some(p) = metrics
-                    .get("mill")
-                    .and_then(|m| m.get("power_w"))
-                    .and_then(|p| p.as_f64())
-                {
-                    powers.push((engine.name(), p));
-                    if dir.join("occupancy.png").is_file() {
-                        if let Ok(rel) = dir.strip_prefix(out) {
-                            maps.push((engine.name(), rel.join("occupancy.png")));
-                        }
-                    }
-                }
-            }
+        let b = bulk_runs(out, runs, k);
+        if !b.curves.is_empty() {
+            figures.push(discharge_figure(out, &e.name, &b.curves, b.beverloo)?);
         }
-        if !curves.is_empty() {
-            let mut series = discharge_series(&curves);
-            if let Some((w, t)) = beverloo {
-                series.push(
-                    Series::line(
-                        format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
-                        (0..=10)
-                            .map(|i| {
-                                let x = t * i as f64 / 10.0;
-                                (x, w * x)
-                            })
-                            .collect(),
-                    )
-                    .coloured(engine_colour("reference"))
-                    .dashed(),
-                );
-            }
-            let rel = format!("plots/{}_hopper.discharged_mass.png", file_stem(&e.name));
-            let title = format!("{}: discharged mass", e.name);
-            draw_line_chart(
-                out,
-                &rel,
-                &title,
-                "time since opening, s",
-                "discharged mass, kg",
-                &series,
-            )?;
-            figures.push(Figure::single(&e.name, title, rel));
-        }
-        if !maps.is_empty() {
+        if !b.maps.is_empty() {
             figures.push(Figure {
                 entry: e.name.clone(),
                 caption: format!("{}: time-averaged solid fraction of each run", e.name),
-                panels: maps
+                panels: b
+                    .maps
                     .iter()
                     .map(|(name, rel)| (name.to_string(), rel.display().to_string()))
                     .collect(),
             });
         }
-        if !powers.is_empty() {
-            let rel = format!("plots/{}_mill.power_w.png", file_stem(&e.name));
-            let path = out.join(&rel);
-            std::fs::create_dir_all(path.parent().unwrap_or(out))
-                .map_err(|err| Error::io(out, err))?;
-            let title = format!("{}: drive power τω", e.name);
-            bar_chart(&path, &title, "power, W", "W", &powers)
-                .map_err(|err| Error::io(&path, err))?;
-            figures.push(Figure::single(&e.name, title, rel));
+        if !b.powers.is_empty() {
+            figures.push(power_figure(out, &e.name, &b.powers)?);
         }
     }
     Ok(figures)
+}
+
+/// What the runs of one bulk entry give to plot.
+#[derive(Default)]
+struct BulkRuns {
+    /// Each hopper run's discharge curve (time, s; discharged mass, kg), by engine.
+    curves: Vec<(&'static str, Vec<(f64, f64)>)>,
+    /// Each mill run's drive power, W, by engine.
+    powers: Vec<(&'static str, f64)>,
+    /// Each mill run's occupancy map (relative to the output folder), by engine.
+    maps: Vec<(&'static str, PathBuf)>,
+    /// The Beverloo line of the first native hopper run: its mass rate (kg/s) and the run's
+    /// duration (s).
+    beverloo: Option<(f64, f64)>,
+}
+
+/// The discharge curves, mill powers and occupancy maps of entry `k`'s runs that are done, and
+/// the Beverloo line of its first native hopper run.
+fn bulk_runs(out: &Path, runs: &Runs, k: usize) -> BulkRuns {
+    let mut b = BulkRuns::default();
+    for (v, outcomes) in runs.variants.iter().zip(&runs.outcomes) {
+        if v.entry != k {
+            continue;
+        }
+        for (engine, o) in outcomes {
+            let Outcome::Done { metrics, .. } = o else {
+                continue;
+            };
+            let dir = v.dir.join(engine.name());
+            if metrics.get("hopper").is_some() {
+                if let Some(c) = read_curve(&dir.join("discharge.csv")) {
+                    b.curves.push((engine.name(), c));
+                }
+                if *engine == Engine::Native && b.beverloo.is_none() {
+                    b.beverloo = beverloo_line(v, metrics);
+                }
+            }
+            if let Some(p) = metrics
+                .get("mill")
+                .and_then(|m| m.get("power_w"))
+                .and_then(|p| p.as_f64())
+            {
+                b.powers.push((engine.name(), p));
+                if dir.join("occupancy.png").is_file() {
+                    if let Ok(rel) = dir.strip_prefix(out) {
+                        b.maps.push((engine.name(), rel.join("occupancy.png")));
+                    }
+                }
+            }
+        }
+    }
+    b
+}
+
+/// Beverloo's mass rate (kg/s) for a hopper run's measured bulk density, its bin's orifice and
+/// its largest particle, with the run's duration (s); `None` without a bulk density or a bin.
+fn beverloo_line(v: &Variant, metrics: &serde_json::Value) -> Option<(f64, f64)> {
+    let rho = metrics["hopper"]["bulk_density"].as_f64();
+    let orifice = v.case.walls.iter().find_map(|w| match &w.geometry {
+        crate::geometry::walls::WallGeometry::Mesh {
+            source:
+                crate::geometry::walls::MeshSource::Generated {
+                    shape: crate::geometry::shapes::Shape::Bin(b),
+                    ..
+                },
+            ..
+        } => Some(b.orifice_width),
+        _ => None,
+    });
+    let d = v
+        .case
+        .spheres
+        .iter()
+        .map(|s| 2.0 * s.radius)
+        .fold(0.0, f64::max);
+    let g = v.case.gravity;
+    let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    let (Some(rho), Some(d0)) = (rho, orifice) else {
+        return None;
+    };
+    let w = BEVERLOO_C * rho * g.sqrt() * (d0 - BEVERLOO_K * d).max(0.0).powf(2.5);
+    Some((w, v.case.steps as f64 * v.case.dt))
+}
+
+/// The discharged mass against time of every engine and seed, with the Beverloo line
+/// (`plots/ENTRY_hopper.discharged_mass.png`).
+fn discharge_figure(
+    out: &Path,
+    entry: &str,
+    curves: &[(&'static str, Vec<(f64, f64)>)],
+    beverloo: Option<(f64, f64)>,
+) -> Result<Figure> {
+    let mut series = discharge_series(curves);
+    if let Some((w, t)) = beverloo {
+        series.push(
+            Series::line(
+                format!("Beverloo, C = {BEVERLOO_C}, k = {BEVERLOO_K}, measured ρ_b"),
+                (0..=10)
+                    .map(|i| {
+                        let x = t * i as f64 / 10.0;
+                        (x, w * x)
+                    })
+                    .collect(),
+            )
+            .coloured(engine_colour("reference"))
+            .dashed(),
+        );
+    }
+    let rel = format!("plots/{}_hopper.discharged_mass.png", file_stem(entry));
+    let title = format!("{entry}: discharged mass");
+    draw_line_chart(
+        out,
+        &rel,
+        &title,
+        "time since opening, s",
+        "discharged mass, kg",
+        &series,
+    )?;
+    Ok(Figure::single(entry, title, rel))
+}
+
+/// The mill's drive power of every engine as bars (`plots/ENTRY_mill.power_w.png`).
+fn power_figure(out: &Path, entry: &str, powers: &[(&'static str, f64)]) -> Result<Figure> {
+    let rel = format!("plots/{}_mill.power_w.png", file_stem(entry));
+    let path = out.join(&rel);
+    std::fs::create_dir_all(path.parent().unwrap_or(out)).map_err(|err| Error::io(out, err))?;
+    let title = format!("{entry}: drive power τω");
+    bar_chart(&path, &title, "power, W", "W", powers).map_err(|err| Error::io(&path, err))?;
+    Ok(Figure::single(entry, title, rel))
 }
 
 /// The discharge curves of every engine and seed: each seed a thin line in its engine's colour,

@@ -203,123 +203,154 @@ impl Suite {
             .join(&entry.case)
     }
 
+    /// An input error at `key` of the suite file.
+    fn err(&self, key: String, msg: String) -> Error {
+        Error::input(&self.path, key, msg)
+    }
+
+    /// Checks the suite's version and every entry.
     fn check(&self) -> Result<()> {
-        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
         if self.file.version != 1 {
-            return Err(err(
+            return Err(self.err(
                 "version".into(),
                 format!("unsupported version {}, expected 1", self.file.version),
             ));
         }
         if self.file.entries.is_empty() {
-            return Err(err("entry".into(), "the suite has no entries".into()));
+            return Err(self.err("entry".into(), "the suite has no entries".into()));
         }
         let mut names = HashSet::new();
         for (k, e) in self.file.entries.iter().enumerate() {
-            let key = |s: &str| format!("entry[{k}].{s}");
-            if e.name.is_empty()
-                || !e
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-            {
+            self.check_entry(k, e, &mut names)?;
+        }
+        Ok(())
+    }
+
+    /// Entry `k`: its name (unique among `names`, the entries before it), its case file, its
+    /// engines, its sweep and seeds, and its checks.
+    fn check_entry(&self, k: usize, e: &Entry, names: &mut HashSet<String>) -> Result<()> {
+        let err = |key: String, msg: String| self.err(key, msg);
+        let key = |s: &str| format!("entry[{k}].{s}");
+        if e.name.is_empty()
+            || !e
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(err(
+                key("name"),
+                format!("{:?}: use letters, digits, '-' and '_'", e.name),
+            ));
+        }
+        if !names.insert(e.name.clone()) {
+            return Err(err(key("name"), format!("{:?} is used twice", e.name)));
+        }
+        if !self.case_path(e).is_file() {
+            return Err(err(
+                key("case"),
+                format!("{} does not exist", self.case_path(e).display()),
+            ));
+        }
+        if e.engines.is_empty() {
+            return Err(err(key("engines"), "names no engine".into()));
+        }
+        for (name, s) in [("sweep", &e.sweep), ("seeds", &e.seeds)] {
+            if let Some(s) = s {
+                self.check_sweep(k, name, s)?;
+            }
+        }
+        if e.checks.is_empty() {
+            return Err(err(key("check"), "the entry compares nothing".into()));
+        }
+        for (c, ch) in e.checks.iter().enumerate() {
+            self.check_comparison(k, c, e, ch)?;
+        }
+        Ok(())
+    }
+
+    /// Entry `k`'s `sweep` or `seeds` (`name`): some values, an `initial` count (seeds only)
+    /// within them, and a dotted key.
+    fn check_sweep(&self, k: usize, name: &str, s: &Sweep) -> Result<()> {
+        let err = |key: String, msg: String| self.err(key, msg);
+        let key = |s: &str| format!("entry[{k}].{s}");
+        if s.values.is_empty() {
+            return Err(err(key(&format!("{name}.values")), "is empty".into()));
+        }
+        if let Some(i) = s.initial {
+            if name == "sweep" {
                 return Err(err(
-                    key("name"),
-                    format!("{:?}: use letters, digits, '-' and '_'", e.name),
+                    key("sweep.initial"),
+                    "only seeds grow while a test is inconclusive".into(),
                 ));
             }
-            if !names.insert(e.name.clone()) {
-                return Err(err(key("name"), format!("{:?} is used twice", e.name)));
-            }
-            if !self.case_path(e).is_file() {
+            if i < 2 || i > s.values.len() {
                 return Err(err(
-                    key("case"),
-                    format!("{} does not exist", self.case_path(e).display()),
+                    key("seeds.initial"),
+                    format!(
+                        "must be between 2 and the {} seeds given, got {i}",
+                        s.values.len()
+                    ),
                 ));
             }
-            if e.engines.is_empty() {
-                return Err(err(key("engines"), "names no engine".into()));
+        }
+        if s.key.split('.').any(str::is_empty) {
+            return Err(err(
+                key(&format!("{name}.key")),
+                format!("{:?} is not a dotted path", s.key),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Check `c` of entry `k`: a reference engine that runs the entry or a known analytic
+    /// reference, a positive tolerance (an equivalence test: between two engines, over seeds),
+    /// and where the tolerance comes from.
+    fn check_comparison(&self, k: usize, c: usize, e: &Entry, ch: &Check) -> Result<()> {
+        let err = |key: String, msg: String| self.err(key, msg);
+        let key = |s: &str| format!("entry[{k}].check[{c}].{s}");
+        if let Reference::Engine(r) = &ch.reference {
+            if !e.engines.contains(r) {
+                return Err(err(
+                    key("reference"),
+                    format!("engine {} does not run this entry", r.name()),
+                ));
             }
-            for (name, s) in [("sweep", &e.sweep), ("seeds", &e.seeds)] {
-                if let Some(s) = s {
-                    if s.values.is_empty() {
-                        return Err(err(key(&format!("{name}.values")), "is empty".into()));
-                    }
-                    if let Some(i) = s.initial {
-                        if name == "sweep" {
-                            return Err(err(
-                                key("sweep.initial"),
-                                "only seeds grow while a test is inconclusive".into(),
-                            ));
-                        }
-                        if i < 2 || i > s.values.len() {
-                            return Err(err(
-                                key("seeds.initial"),
-                                format!(
-                                    "must be between 2 and the {} seeds given, got {i}",
-                                    s.values.len()
-                                ),
-                            ));
-                        }
-                    }
-                    if s.key.split('.').any(str::is_empty) {
-                        return Err(err(
-                            key(&format!("{name}.key")),
-                            format!("{:?} is not a dotted path", s.key),
-                        ));
-                    }
-                }
+        }
+        if let Reference::Analytic(a) = &ch.reference {
+            if !super::references::NAMES.contains(&a.as_str()) {
+                return Err(err(
+                    key("reference"),
+                    format!(
+                        "unknown analytic reference {a:?} (known: {})",
+                        super::references::NAMES.join(", ")
+                    ),
+                ));
             }
-            if e.checks.is_empty() {
-                return Err(err(key("check"), "the entry compares nothing".into()));
+        }
+        let t = ch.tolerance.value();
+        if !(t.is_finite() && t > 0.0) {
+            return Err(err(key("tolerance"), format!("must be > 0, got {t}")));
+        }
+        if let Tolerance::Equivalence(_) = ch.tolerance {
+            if e.seeds.as_ref().is_none_or(|s| s.values.len() < 2) {
+                return Err(err(
+                    key("tolerance"),
+                    "an equivalence test needs `seeds` with at least two values".into(),
+                ));
             }
-            for (c, ch) in e.checks.iter().enumerate() {
-                let key = |s: &str| format!("entry[{k}].check[{c}].{s}");
-                if let Reference::Engine(r) = &ch.reference {
-                    if !e.engines.contains(r) {
-                        return Err(err(
-                            key("reference"),
-                            format!("engine {} does not run this entry", r.name()),
-                        ));
-                    }
-                }
-                if let Reference::Analytic(a) = &ch.reference {
-                    if !super::references::NAMES.contains(&a.as_str()) {
-                        return Err(err(
-                            key("reference"),
-                            format!(
-                                "unknown analytic reference {a:?} (known: {})",
-                                super::references::NAMES.join(", ")
-                            ),
-                        ));
-                    }
-                }
-                let t = ch.tolerance.value();
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(err(key("tolerance"), format!("must be > 0, got {t}")));
-                }
-                if let Tolerance::Equivalence(_) = ch.tolerance {
-                    if e.seeds.as_ref().is_none_or(|s| s.values.len() < 2) {
-                        return Err(err(
-                            key("tolerance"),
-                            "an equivalence test needs `seeds` with at least two values".into(),
-                        ));
-                    }
-                    if !matches!(ch.reference, Reference::Engine(_)) {
-                        return Err(err(
-                            key("tolerance"),
-                            "an equivalence test compares two engines: give reference = { engine = … }"
-                                .into(),
-                        ));
-                    }
-                }
-                if ch.source.trim().is_empty() {
-                    return Err(err(
-                        key("source"),
-                        "say where the tolerance comes from".into(),
-                    ));
-                }
+            if !matches!(ch.reference, Reference::Engine(_)) {
+                return Err(err(
+                    key("tolerance"),
+                    "an equivalence test compares two engines: give reference = { engine = … }"
+                        .into(),
+                ));
             }
+        }
+        if ch.source.trim().is_empty() {
+            return Err(err(
+                key("source"),
+                "say where the tolerance comes from".into(),
+            ));
         }
         Ok(())
     }
