@@ -10,6 +10,7 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::io::atomic::{commit, temporary_path};
@@ -287,6 +288,32 @@ fn draw(
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(to_io)?;
+    draw_mesh(&mut chart, x_label, y_label, (x0, x1), (y0, y1))?;
+    draw_series(&mut chart, series, &data)?;
+    chart
+        .configure_series_labels()
+        .position(emptiest_corner(&all, (x0, x1), (y0, y1)))
+        .label_font(("sans-serif", 17))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(to_io)?;
+    root.present().map_err(to_io)?;
+    Ok(())
+}
+
+/// A chart of [`line_chart`]: f64 axes on a PNG.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The axes' grid, ticks (with the digits the ranges `x` and `y` need) and labels.
+fn draw_mesh(
+    chart: &mut Chart,
+    x_label: &str,
+    y_label: &str,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> io::Result<()> {
     let (x_tick, y_tick) = (|v: &f64| tick(*v, x1 - x0), |v: &f64| tick(*v, y1 - y0));
     chart
         .configure_mesh()
@@ -298,8 +325,12 @@ fn draw(
         .label_style(("sans-serif", 16))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
-        .map_err(to_io)?;
+        .map_err(to_io)
+}
 
+/// Draws every series over its finite points `data`: the lines first, then the markers, each
+/// in the legend unless its label is empty.
+fn draw_series(chart: &mut Chart, series: &[Series], data: &[Vec<(f64, f64)>]) -> io::Result<()> {
     let order = series
         .iter()
         .enumerate()
@@ -346,15 +377,6 @@ fn draw(
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .position(emptiest_corner(&all, (x0, x1), (y0, y1)))
-        .label_font(("sans-serif", 17))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(to_io)?;
-    root.present().map_err(to_io)?;
     Ok(())
 }
 

@@ -102,45 +102,15 @@ pub fn measure(probe: &Probe, target: &Target) -> Result<ImpactMetrics, String> 
         return Err(format!("probe {} has only {} samples", probe.id, s.len()));
     }
     let r = probe.radius;
-    // Gap and contact normal (from the probe towards the target) at every sample.
-    let geometry = |k: usize| -> (f64, Vec3, Vec3) {
-        let c = v3(s[k].position);
-        match target {
-            Target::Wall(w) => {
-                let reach = 4.0 * r;
-                let mut out = Vec::new();
-                w.contacts_brute(s[k].time, &c, reach, &mut out);
-                match out.iter().max_by(|a, b| a.overlap.total_cmp(&b.overlap)) {
-                    Some(ct) => (
-                        reach - ct.overlap - r,
-                        ct.normal,
-                        w.surface_velocity(&ct.point),
-                    ),
-                    None => (f64::INFINITY, Vec3::zeros(), Vec3::zeros()),
-                }
-            }
-            Target::Particle(o) => {
-                let d = v3(o.samples[k].position) - c;
-                let dist = d.norm();
-                (dist - r - o.radius, d / dist, v3(o.samples[k].velocity))
-            }
-        }
-    };
     if let Target::Particle(o) = target {
         if o.samples.len() != s.len() {
             return Err("the two probes have different numbers of samples".into());
         }
     }
-    let gaps: Vec<(f64, Vec3, Vec3)> = (0..s.len()).map(geometry).collect();
-    let Some(k_in) = (1..s.len()).find(|&k| gaps[k].0 < 0.0 && gaps[k - 1].0 >= 0.0) else {
-        return Err(format!("probe {} never comes into contact", probe.id));
-    };
-    let Some(k_out) = (k_in + 1..s.len()).find(|&k| gaps[k].0 >= 0.0) else {
-        return Err(format!(
-            "probe {} is still in contact at the end of the run",
-            probe.id
-        ));
-    };
+    let gaps: Vec<(f64, Vec3, Vec3)> = (0..s.len())
+        .map(|k| contact_geometry(probe, target, k))
+        .collect();
+    let (k_in, k_out) = contact_window(probe, &gaps)?;
     let cross_time = |k: usize| {
         let (g0, g1) = (gaps[k - 1].0, gaps[k].0);
         let (t0, t1) = (s[k - 1].time, s[k].time);
@@ -178,13 +148,7 @@ pub fn measure(probe: &Probe, target: &Target) -> Result<ImpactMetrics, String> 
     let (w_ob, r_ob) = other_spin(before);
     let cp_b = vb + (v3(s[before].spin) * r + w_ob * r_ob).cross(&n);
     let cp_t_b = cp_b - n * cp_b.dot(&n);
-    let (tangent, t_dir) = if vt_b.norm() > 1e-12 * vb.norm() {
-        (Tangent::CentreVelocity, vt_b / vt_b.norm())
-    } else if cp_t_b.norm() > 1e-12 * cp_b.norm() {
-        (Tangent::ContactPointSlip, cp_t_b / cp_t_b.norm())
-    } else {
-        (Tangent::Undefined, Vec3::zeros())
-    };
+    let (tangent, t_dir) = tangent_direction(vb, vt_b, cp_b, cp_t_b);
     let along = tangent != Tangent::Undefined;
     let restitution_tangential =
         (tangent == Tangent::CentreVelocity).then(|| vt_a.dot(&t_dir) / vt_b.dot(&t_dir));
@@ -203,6 +167,63 @@ pub fn measure(probe: &Probe, target: &Target) -> Result<ImpactMetrics, String> 
         impact_speed_normal: vn_b,
         impact_speed_tangential: vt_b.norm(),
     })
+}
+
+/// The gap (m), the contact normal (from the probe towards the target) and the target's
+/// velocity where it is touched (m/s), at sample `k` of `probe`.
+fn contact_geometry(probe: &Probe, target: &Target, k: usize) -> (f64, Vec3, Vec3) {
+    let s = &probe.samples;
+    let r = probe.radius;
+    let c = v3(s[k].position);
+    match target {
+        Target::Wall(w) => {
+            let reach = 4.0 * r;
+            let mut out = Vec::new();
+            w.contacts_brute(s[k].time, &c, reach, &mut out);
+            match out.iter().max_by(|a, b| a.overlap.total_cmp(&b.overlap)) {
+                Some(ct) => (
+                    reach - ct.overlap - r,
+                    ct.normal,
+                    w.surface_velocity(&ct.point),
+                ),
+                None => (f64::INFINITY, Vec3::zeros(), Vec3::zeros()),
+            }
+        }
+        Target::Particle(o) => {
+            let d = v3(o.samples[k].position) - c;
+            let dist = d.norm();
+            (dist - r - o.radius, d / dist, v3(o.samples[k].velocity))
+        }
+    }
+}
+
+/// The first contact in the samples' `gaps`: the first sample in contact and the first after it
+/// apart again.
+fn contact_window(probe: &Probe, gaps: &[(f64, Vec3, Vec3)]) -> Result<(usize, usize), String> {
+    let n = gaps.len();
+    let Some(k_in) = (1..n).find(|&k| gaps[k].0 < 0.0 && gaps[k - 1].0 >= 0.0) else {
+        return Err(format!("probe {} never comes into contact", probe.id));
+    };
+    let Some(k_out) = (k_in + 1..n).find(|&k| gaps[k].0 >= 0.0) else {
+        return Err(format!(
+            "probe {} is still in contact at the end of the run",
+            probe.id
+        ));
+    };
+    Ok((k_in, k_out))
+}
+
+/// The direction the tangential restitution and the rebound angle are measured along: the
+/// incoming centre velocity's tangential part `vt_b` (of `vb`), or where the centre comes in
+/// straight, the contact point's slip `cp_t_b` (of `cp_b`); undefined when neither has one.
+fn tangent_direction(vb: Vec3, vt_b: Vec3, cp_b: Vec3, cp_t_b: Vec3) -> (Tangent, Vec3) {
+    if vt_b.norm() > 1e-12 * vb.norm() {
+        (Tangent::CentreVelocity, vt_b / vt_b.norm())
+    } else if cp_t_b.norm() > 1e-12 * cp_b.norm() {
+        (Tangent::ContactPointSlip, cp_t_b / cp_t_b.norm())
+    } else {
+        (Tangent::Undefined, Vec3::zeros())
+    }
 }
 
 /// Measures the impact the case's `[analysis]` describes.

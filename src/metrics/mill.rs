@@ -456,13 +456,50 @@ pub fn charge_profile(
     profile.toe_deg = Some(toe_deg);
     profile.shoulder_deg = Some(shoulder_deg);
 
+    let Some(SurfaceFrame { chord, mid, u, n }) = surface_frame(occ, toe, shoulder) else {
+        return Ok(profile);
+    };
+    let half = 0.5 * surface_span * chord;
+    let points = surface_points(occ, threshold, half, mid, u, n);
+    if points.len() < 3 {
+        return Ok(profile);
+    }
+    let Some(line) = fit_line(&points) else {
+        return Ok(profile);
+    };
+    let dir = (u.0 + line.slope * n.0, u.1 + line.slope * n.1);
+    profile.repose_deg = Some(dir.1.atan2(dir.0).to_degrees());
+    let end = |s: f64| {
+        let t = line.at(s);
+        (mid.0 + s * u.0 + t * n.0, mid.1 + s * u.1 + t * n.1)
+    };
+    profile.surface = Some([end(points[0].0), end(points[points.len() - 1].0)]);
+    Ok(profile)
+}
+
+/// The frame the free surface is sought in: the chord between the toe and the shoulder on the
+/// shell.
+struct SurfaceFrame {
+    /// The chord's length, m.
+    chord: f64,
+    /// Its middle, m.
+    mid: (f64, f64),
+    /// Its direction, from the toe to the shoulder.
+    u: (f64, f64),
+    /// The unit normal pointing away from the charge.
+    n: (f64, f64),
+}
+
+/// The [`SurfaceFrame`] of the toe and shoulder angles (radians); `None` for a chord shorter
+/// than a cell.
+fn surface_frame(occ: &Occupancy, toe: f64, shoulder: f64) -> Option<SurfaceFrame> {
     let r = occ.radius;
     let on_shell = |a: f64| (r * a.cos(), r * a.sin());
     let (tx, ty) = on_shell(toe);
     let (sx, sy) = on_shell(shoulder);
     let chord = (sx - tx).hypot(sy - ty);
     if chord < occ.cell_size {
-        return Ok(profile);
+        return None;
     }
     let u = ((sx - tx) / chord, (sy - ty) / chord);
     let mid = (0.5 * (tx + sx), 0.5 * (ty + sy));
@@ -473,7 +510,22 @@ pub fn charge_profile(
     if n.0 * (inside.0 - mid.0) + n.1 * (inside.1 - mid.1) > 0.0 {
         n = (-n.0, -n.1);
     }
-    let half = 0.5 * surface_span * chord;
+    Some(SurfaceFrame { chord, mid, u, n })
+}
+
+/// The free surface's points (s, τ) in the frame (`mid`, `u`, `n`): at stations s over
+/// [−half, half] along the chord, walking in from the shell on the empty side along the normal,
+/// where the solid fraction first reaches `threshold` (interpolated between steps). A station
+/// whose line meets charge at the shell has none.
+fn surface_points(
+    occ: &Occupancy,
+    threshold: f64,
+    half: f64,
+    mid: (f64, f64),
+    u: (f64, f64),
+    n: (f64, f64),
+) -> Vec<(f64, f64)> {
+    let r = occ.radius;
     let stations = ((2.0 * half / (0.5 * occ.cell_size)).floor() as usize).max(2);
     let step = 0.25 * occ.cell_size;
     let mut points = Vec::new();
@@ -504,20 +556,7 @@ pub fn charge_profile(
             (tau, prev) = (next, f);
         }
     }
-    if points.len() < 3 {
-        return Ok(profile);
-    }
-    let Some(line) = fit_line(&points) else {
-        return Ok(profile);
-    };
-    let dir = (u.0 + line.slope * n.0, u.1 + line.slope * n.1);
-    profile.repose_deg = Some(dir.1.atan2(dir.0).to_degrees());
-    let end = |s: f64| {
-        let t = line.at(s);
-        (mid.0 + s * u.0 + t * n.0, mid.1 + s * u.1 + t * n.1)
-    };
-    profile.surface = Some([end(points[0].0), end(points[points.len() - 1].0)]);
-    Ok(profile)
+    points
 }
 
 /// The mill metrics of one run, as `metrics.json` names them.

@@ -223,6 +223,15 @@ fn summary(
         })
         .collect();
     s.push_str(&table(&["engine", "status"], &rows));
+    entry_counts(&mut s, suite, comparisons);
+    not_passed(&mut s, comparisons);
+    s.push_str("</section>\n");
+    s
+}
+
+/// The summary's table of each entry's comparisons by status, the entries with the worst
+/// status first, each linked to its section.
+fn entry_counts(s: &mut String, suite: &Suite, comparisons: &[Comparison]) {
     let statuses = [
         Status::Fail,
         Status::Inconclusive,
@@ -271,6 +280,11 @@ fn summary(
         s.push_str("</tr>\n");
     }
     s.push_str("</tbody>\n</table>\n");
+}
+
+/// The summary's table of every comparison that did not pass, the most urgent first, each
+/// linked to its entry; nothing when all passed.
+fn not_passed(s: &mut String, comparisons: &[Comparison]) {
     let mut open: Vec<&Comparison> = comparisons
         .iter()
         .filter(|c| c.status != Status::Pass)
@@ -293,8 +307,6 @@ fn summary(
         }
         s.push_str("</tbody>\n</table>\n");
     }
-    s.push_str("</section>\n");
-    s
 }
 
 /// `report.html`: `figures` are read from under the folder `path` is in and embedded.
@@ -319,66 +331,88 @@ pub fn write_html(
     }
     s.push_str("</header>\n<main>\n");
     s.push_str(&summary(suite, engines, comparisons, wall_time_s));
-    for (k, e) in suite.file.entries.iter().enumerate() {
-        let _ = write!(
-            s,
-            "<section id=\"{}\">\n<h2>{}</h2>\n<p>Case <code>{}</code>",
-            escape(&anchor(&e.name)),
-            escape(&e.name),
-            escape(&e.case)
-        );
-        if let Some(sw) = &e.sweep {
-            let _ = write!(s, ", swept over <code>{}</code>", escape(&sw.key));
-        }
-        if let Some(sd) = &e.seeds {
-            let _ = write!(
-                s,
-                ", repeated over packings (<code>{}</code>, {} run of at most {}); values are means over them",
-                escape(&sd.key),
-                runs.seeds_of(k).len(),
-                sd.values.len()
-            );
-        }
-        s.push_str(".</p>\n");
-        let mine: Vec<&Comparison> = comparisons.iter().filter(|c| c.entry == e.name).collect();
-        s.push_str(&comparison_table(&mine));
-        let ensembles = ensemble_rows(mine.iter().copied());
-        if !ensembles.is_empty() {
-            let rows: Vec<(Option<&str>, Vec<String>)> =
-                ensembles.into_iter().map(|r| (None, r)).collect();
-            let _ = writeln!(s, "<p>{}:</p>", escape(ENSEMBLE_INTRO));
-            s.push_str(&table(&ENSEMBLE_COLUMNS, &rows));
-        }
-        let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
-        let _ = writeln!(s, "<p>Tolerances: {}.</p>", escape(&sources.join("; ")));
-        for f in figures.iter().filter(|f| f.entry == e.name) {
-            s.push_str(&figure(out, f));
-        }
-        let times = run_times(suite, runs, k);
-        if !times.is_empty() {
-            let rows: Vec<(Option<&str>, Vec<String>)> = times
-                .into_iter()
-                .map(|(label, t)| {
-                    let t: Vec<String> = t
-                        .iter()
-                        .map(|(eng, secs)| format!("{eng} {secs:.1} s"))
-                        .collect();
-                    // Classed so that a comparison of two reports can leave wall-clock
-                    // times out.
-                    (Some("wall-clock"), vec![label, t.join(", ")])
-                })
-                .collect();
-            s.push_str("<p>Run times (wall clock):</p>\n");
-            s.push_str(&table(&["run", "engines"], &rows));
-        }
-        for v in sweep_points(runs, k) {
-            s.push_str(&parameters(&parameters_title(v), &told::told(&v.case)));
-        }
-        s.push_str("</section>\n");
+    for k in 0..suite.file.entries.len() {
+        entry_section(&mut s, out, suite, runs, comparisons, figures, k);
     }
     s.push_str("</main>\n</body>\n</html>\n");
     write_atomic(path, |f| std::io::Write::write_all(f, s.as_bytes()))
         .map_err(|e| Error::io(path, e))
+}
+
+/// Entry `k`'s section of the page: what it runs, its comparison and ensemble tables, where its
+/// tolerances come from, its figures (embedded from under `out`), its run times and the
+/// parameters of each sweep point.
+fn entry_section(
+    s: &mut String,
+    out: &Path,
+    suite: &Suite,
+    runs: &Runs,
+    comparisons: &[Comparison],
+    figures: &[Figure],
+    k: usize,
+) {
+    let e = &suite.file.entries[k];
+    let _ = write!(
+        s,
+        "<section id=\"{}\">\n<h2>{}</h2>\n<p>Case <code>{}</code>",
+        escape(&anchor(&e.name)),
+        escape(&e.name),
+        escape(&e.case)
+    );
+    if let Some(sw) = &e.sweep {
+        let _ = write!(s, ", swept over <code>{}</code>", escape(&sw.key));
+    }
+    if let Some(sd) = &e.seeds {
+        let _ = write!(
+            s,
+            ", repeated over packings (<code>{}</code>, {} run of at most {}); values are means over them",
+            escape(&sd.key),
+            runs.seeds_of(k).len(),
+            sd.values.len()
+        );
+    }
+    s.push_str(".</p>\n");
+    let mine: Vec<&Comparison> = comparisons.iter().filter(|c| c.entry == e.name).collect();
+    s.push_str(&comparison_table(&mine));
+    let ensembles = ensemble_rows(mine.iter().copied());
+    if !ensembles.is_empty() {
+        let rows: Vec<(Option<&str>, Vec<String>)> =
+            ensembles.into_iter().map(|r| (None, r)).collect();
+        let _ = writeln!(s, "<p>{}:</p>", escape(ENSEMBLE_INTRO));
+        s.push_str(&table(&ENSEMBLE_COLUMNS, &rows));
+    }
+    let sources: Vec<&str> = e.checks.iter().map(|c| c.source.as_str()).collect();
+    let _ = writeln!(s, "<p>Tolerances: {}.</p>", escape(&sources.join("; ")));
+    for f in figures.iter().filter(|f| f.entry == e.name) {
+        s.push_str(&figure(out, f));
+    }
+    run_times_table(s, suite, runs, k);
+    for v in sweep_points(runs, k) {
+        s.push_str(&parameters(&parameters_title(v), &told::told(&v.case)));
+    }
+    s.push_str("</section>\n");
+}
+
+/// Entry `k`'s run times: each engine's wall clock, per sweep point and seed; nothing when no
+/// run finished.
+fn run_times_table(s: &mut String, suite: &Suite, runs: &Runs, k: usize) {
+    let times = run_times(suite, runs, k);
+    if !times.is_empty() {
+        let rows: Vec<(Option<&str>, Vec<String>)> = times
+            .into_iter()
+            .map(|(label, t)| {
+                let t: Vec<String> = t
+                    .iter()
+                    .map(|(eng, secs)| format!("{eng} {secs:.1} s"))
+                    .collect();
+                // Classed so that a comparison of two reports can leave wall-clock
+                // times out.
+                (Some("wall-clock"), vec![label, t.join(", ")])
+            })
+            .collect();
+        s.push_str("<p>Run times (wall clock):</p>\n");
+        s.push_str(&table(&["run", "engines"], &rows));
+    }
 }
 
 #[cfg(test)]

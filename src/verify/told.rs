@@ -66,7 +66,41 @@ fn number(v: Option<f64>) -> String {
 /// Gathers the block for `case`.
 pub fn told(case: &Case) -> Told {
     let step = format!("{}; skin = {:e} m", case.timestep.describe(), case.skin);
-    let contact = toml::to_string(&case.file.contact)
+    let contact = contact_section(case);
+    let pairs = pair_rows(case);
+    let liggghts = crate::engine::liggghts::deck::generate(case)
+        .map(|d| {
+            deck_lines(
+                &d.files[0].1,
+                &["pair_style", "timestep", "neighbor"],
+                &["property/global", "wall/gran"],
+            )
+        })
+        .map_err(|e| e.to_string());
+    let lammps = crate::engine::lammps::deck::generate(case)
+        .map(|d| {
+            deck_lines(
+                &d.files[0].1,
+                &["pair_style", "pair_coeff", "timestep", "neighbor"],
+                &["wall/gran"],
+            )
+        })
+        .map_err(|e| e.to_string());
+    let (yade, yade_notes) = yade_materials(case);
+    Told {
+        step,
+        contact,
+        pairs,
+        liggghts,
+        yade,
+        yade_notes,
+        lammps,
+    }
+}
+
+/// The case's `[contact]` section as TOML, with what its `attraction` means.
+fn contact_section(case: &Case) -> String {
+    toml::to_string(&case.file.contact)
         .map(|t| {
             let attraction = if case.attraction {
                 "the normal force may turn attractive"
@@ -78,7 +112,12 @@ pub fn told(case: &Case) -> Told {
                 case.attraction
             )
         })
-        .unwrap_or_else(|e| format!("(the contact section cannot be written: {e})"));
+        .unwrap_or_else(|e| format!("(the contact section cannot be written: {e})"))
+}
+
+/// One [`PAIR_COLUMNS`] row per particle pair (each unordered pair once) and per particle–wall
+/// pair of materials the case has parameters for.
+fn pair_rows(case: &Case) -> Vec<Vec<String>> {
     let mut pairs = Vec::new();
     let n = case.materials.len();
     for (kind, table) in [
@@ -113,25 +152,13 @@ pub fn told(case: &Case) -> Told {
             }
         }
     }
-    let liggghts = crate::engine::liggghts::deck::generate(case)
-        .map(|d| {
-            deck_lines(
-                &d.files[0].1,
-                &["pair_style", "timestep", "neighbor"],
-                &["property/global", "wall/gran"],
-            )
-        })
-        .map_err(|e| e.to_string());
-    let lammps = crate::engine::lammps::deck::generate(case)
-        .map(|d| {
-            deck_lines(
-                &d.files[0].1,
-                &["pair_style", "pair_coeff", "timestep", "neighbor"],
-                &["wall/gran"],
-            )
-        })
-        .map_err(|e| e.to_string());
-    let (yade, yade_notes) = match crate::engine::yade::script::generate(case) {
+    pairs
+}
+
+/// YADE's materials (pretty JSON from the script's case.json) and its caveats and
+/// not-comparable notes, or why YADE cannot run the case.
+fn yade_materials(case: &Case) -> (Result<String, String>, Vec<String>) {
+    match crate::engine::yade::script::generate(case) {
         Ok(sc) => {
             let materials = sc
                 .files
@@ -146,15 +173,6 @@ pub fn told(case: &Case) -> Told {
             (Ok(materials), notes.collect())
         }
         Err(e) => (Err(e.to_string()), Vec::new()),
-    };
-    Told {
-        step,
-        contact,
-        pairs,
-        liggghts,
-        yade,
-        yade_notes,
-        lammps,
     }
 }
 
