@@ -448,57 +448,7 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
             fields.extend(std::iter::repeat_n("0".to_string(), 9));
             continue;
         }
-        let surfaces = match &w.geometry {
-            WallGeometry::Drum { parts, .. } => drum_regions(&mut d, k, w, parts),
-            _ => vec![(
-                "wall/gran".to_string(),
-                wall_style(w).expect("refusals leave only walls LAMMPS writes"),
-            )],
-        };
-        let origin = lig::torque_point(w);
-        let mut sums = Vec::new();
-        for (t, &m) in layout.type_material.iter().enumerate() {
-            let Some(p) = case.pairs.wall(m, w.material) else {
-                continue;
-            };
-            derivation(&mut d, &format!("type {} against it", t + 1), p);
-            for (j, (fix, style)) in surfaces.iter().enumerate() {
-                let id = if surfaces.len() == 1 {
-                    format!("w{k}_{}", t + 1)
-                } else {
-                    format!("w{k}_{j}_{}", t + 1)
-                };
-                // contacts: per particle 1 if touching, the force on it (2-4), its nearest point
-                // on the wall (5-7) and its radius (8).
-                out!(
-                    d,
-                    "fix {id} t{} {fix} granular {} {style} contacts",
-                    t + 1,
-                    coefficients(case, p)?
-                );
-                d.push_str(&load_lines(&id, case.file.contact.wall_lever(), &origin));
-                sums.push(id);
-            }
-        }
-        // The force on the wall is minus the sum of its forces on the particles; the torques
-        // are already of −f.
-        for i in 1..=6 {
-            let terms: Vec<String> = sums.iter().map(|id| format!("c_{id}_sum[{i}]")).collect();
-            let sum = if terms.is_empty() {
-                "0".to_string()
-            } else {
-                terms.join("+")
-            };
-            let sign = if i <= 3 { "-" } else { "" };
-            out!(d, "variable L{k}_{i} equal {sign}({sum})");
-            fields.push(format!("$(v_L{k}_{i}:%.17g)"));
-        }
-        // The torque point as the reader takes it (0 written as LIGGGHTS' deck writes it).
-        fields.extend(
-            origin
-                .iter()
-                .map(|&x| if x == 0.0 { "0".to_string() } else { num(x) }),
-        );
+        fields.extend(wall_fixes(&mut d, case, layout, k, w)?);
     }
     lig::gravity(&mut d, case);
     out!(
@@ -522,6 +472,71 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
     );
     out!(d, "");
     Ok(d)
+}
+
+/// Wall `k`'s fixes (per particle type and surface: one `fix wall/gran`, or a drum's
+/// `wall/gran/region` per region) and the variables of its load; its nine fields of the
+/// [`LOADS`] line.
+fn wall_fixes(
+    d: &mut String,
+    case: &Case,
+    layout: &Layout,
+    k: usize,
+    w: &WallBody,
+) -> std::result::Result<Vec<String>, Unsupported> {
+    let mut fields = Vec::new();
+    let surfaces = match &w.geometry {
+        WallGeometry::Drum { parts, .. } => drum_regions(d, k, w, parts),
+        _ => vec![(
+            "wall/gran".to_string(),
+            wall_style(w).expect("refusals leave only walls LAMMPS writes"),
+        )],
+    };
+    let origin = lig::torque_point(w);
+    let mut sums = Vec::new();
+    for (t, &m) in layout.type_material.iter().enumerate() {
+        let Some(p) = case.pairs.wall(m, w.material) else {
+            continue;
+        };
+        derivation(d, &format!("type {} against it", t + 1), p);
+        for (j, (fix, style)) in surfaces.iter().enumerate() {
+            let id = if surfaces.len() == 1 {
+                format!("w{k}_{}", t + 1)
+            } else {
+                format!("w{k}_{j}_{}", t + 1)
+            };
+            // contacts: per particle 1 if touching, the force on it (2-4), its nearest point
+            // on the wall (5-7) and its radius (8).
+            out!(
+                d,
+                "fix {id} t{} {fix} granular {} {style} contacts",
+                t + 1,
+                coefficients(case, p)?
+            );
+            d.push_str(&load_lines(&id, case.file.contact.wall_lever(), &origin));
+            sums.push(id);
+        }
+    }
+    // The force on the wall is minus the sum of its forces on the particles; the torques
+    // are already of −f.
+    for i in 1..=6 {
+        let terms: Vec<String> = sums.iter().map(|id| format!("c_{id}_sum[{i}]")).collect();
+        let sum = if terms.is_empty() {
+            "0".to_string()
+        } else {
+            terms.join("+")
+        };
+        let sign = if i <= 3 { "-" } else { "" };
+        out!(d, "variable L{k}_{i} equal {sign}({sum})");
+        fields.push(format!("$(v_L{k}_{i}:%.17g)"));
+    }
+    // The torque point as the reader takes it (0 written as LIGGGHTS' deck writes it).
+    fields.extend(
+        origin
+            .iter()
+            .map(|&x| if x == 0.0 { "0".to_string() } else { num(x) }),
+    );
+    Ok(fields)
 }
 
 /// The regions of a drum wall (`surfaces = "exact"`), each turning with the drum about its
