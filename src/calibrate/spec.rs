@@ -226,7 +226,6 @@ fn value_at<'a>(doc: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
 /// common ones, and `impact`, `hopper`, `mill` or `gas` when the case measures them.
 fn metric_heads(case: &crate::case::Case) -> Vec<&'static str> {
     use crate::geometry::shapes::Shape;
-    use crate::geometry::walls::{MeshSource, WallGeometry};
     let mut heads = vec![
         "engine",
         "case",
@@ -240,18 +239,12 @@ fn metric_heads(case: &crate::case::Case) -> Vec<&'static str> {
         heads.push("impact");
     }
     for w in &case.walls {
-        if let WallGeometry::Mesh {
-            source: MeshSource::Generated { shape, .. },
-            ..
-        } = &w.geometry
-        {
-            match shape {
-                Shape::Bin(_) | Shape::Funnel(_) if !heads.contains(&"hopper") => {
-                    heads.push("hopper")
-                }
-                Shape::Mill(_) if !heads.contains(&"mill") => heads.push("mill"),
-                _ => {}
+        match w.shape() {
+            Some(Shape::Bin(_) | Shape::Funnel(_)) if !heads.contains(&"hopper") => {
+                heads.push("hopper")
             }
+            Some(Shape::Mill(_)) if !heads.contains(&"mill") => heads.push("mill"),
+            _ => {}
         }
     }
     if case.file.gas.is_some() {

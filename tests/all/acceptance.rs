@@ -28,7 +28,7 @@ const EXPECTED: [(&str, usize, usize); 4] = [
     ("native", 31, 0),
     ("liggghts", 49, 0),
     ("yade", 35, 10),
-    ("lammps", 42, 19),
+    ("lammps", 44, 19),
 ];
 
 #[test]

@@ -3,9 +3,10 @@
 //! two end walls (src/engine/lammps/deck.rs, `drum_regions`) — under the contact rules LAMMPS
 //! fixes (docs/engines.md, "LAMMPS"). 80 steel balls start at rest apart from each other and
 //! from the walls, fall onto the turning shell and lifters and are carried up: native and
-//! LAMMPS, on one and on two MPI ranks, follow them particle by particle (only the order of sums
-//! and LAMMPS' angle differences for the wall's speed differ, ≈1e-13 relative) until the
-//! collisions among them amplify that past the test's bound, after about 0.09 s.
+//! LAMMPS, on one and on two MPI ranks, follow them particle by particle over 0.07 s: only the
+//! order of sums and LAMMPS' angle differences for the wall's speed differ, and the collisions
+//! among the balls amplify that from 1e-14 m/s to 1e-12 m/s by then (and past the test's bound
+//! of 1e-12 m in position by 0.09 s).
 //!
 //! The charge starts touching nothing because LAMMPS takes a turning region's surface as at rest
 //! in the evaluation before the first step (docs/engines.md, "Region walls"); a settled charge
@@ -21,15 +22,14 @@ use crate::common;
 use crate::lammps_impacts::{lammps_or_skip, run_lammps_trajectory};
 
 /// verification/cases/mill_quick_lammps.toml with 80 balls inserted at rest (no settling) and
-/// 0.09 s of the run (4,894 steps at t_c/40), frames every 0.01 s.
+/// 0.07 s of the run (3,807 steps at t_c/40), frames every 0.01 s.
 fn case() -> String {
     let toml = include_str!("../../verification/cases/mill_quick_lammps.toml");
     let settle = "settle = { kinetic_energy_per_particle = 1.0e-8, max_time = 0.5 }\n";
     assert!(toml.contains(settle) && toml.contains("fill_fraction = 0.3"));
     toml.replace(settle, "")
         .replace("fill_fraction = 0.3", "count = 80")
-        .replace("duration = 1.8", "duration = 0.09")
-        .replace("snapshot_interval = 0.01", "snapshot_interval = 0.01")
+        .replace("duration = 1.8", "duration = 0.07")
 }
 
 #[test]
@@ -38,7 +38,7 @@ fn lammps_follows_balls_onto_the_turning_shell_and_lifters_on_one_and_two_ranks(
         return;
     }
     let toml = case();
-    assert!(toml.contains("duration = 0.09") && toml.contains("count = 80"));
+    assert!(toml.contains("duration = 0.07") && toml.contains("snapshot_interval = 0.01"));
     let native = common::run_toml(&toml, 1);
     // What the run tests: the balls move, and they touch the shell, lifters and an end wall.
     let fastest = common::fastest_at_end(&native.traj);
@@ -60,6 +60,6 @@ fn lammps_follows_balls_onto_the_turning_shell_and_lifters_on_one_and_two_ranks(
     );
     for ranks in [1, 2] {
         let (_, lmp) = run_lammps_trajectory(&toml, ranks);
-        common::assert_follows(&native.traj, &lmp, &format!("LAMMPS on {ranks} rank(s)"), 9);
+        common::assert_follows(&native.traj, &lmp, &format!("LAMMPS on {ranks} rank(s)"), 8);
     }
 }

@@ -12,6 +12,7 @@ mod yade_common;
 // their names, and this one's sorts first so that it runs beside all the others instead of
 // alone at the end.
 mod acceptance;
+mod architecture;
 mod bad_input;
 mod calibrate_fit;
 mod calibrate_translate;
