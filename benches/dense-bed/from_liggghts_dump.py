@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Turn the settled bed of ../shared/bench/dense-bed (data/bed_N.dump: id x y z radius vx vy vz)
-into a demx packing file (id,radius,x,y,z,vx,vy,vz,wx,wy,wz), so demx starts from the same particles.
+"""Turn a LIGGGHTS dump of a settled bed (id x y z radius vx vy vz) into a demx packing file
+(id,radius,x,y,z,vx,vy,vz,wx,wy,wz), so that demx starts from the same particles: the
+packing.csv that benches/dense-bed/dense_bed.toml loads (docs/performance.md).
 
 usage: from_liggghts_dump.py bed_20000.dump packing.csv
 """

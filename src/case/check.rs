@@ -4,7 +4,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use super::schema::{
-    Analysis, CaseFile, CylinderSide, LawKind, MillSurfaces, Motion, Wall, WallShape, CASE_VERSION,
+    Analysis, CaseFile, CylinderSide, LawKind, Motion, ShapeSurfaces, Wall, WallShape, CASE_VERSION,
 };
 use super::{InitialSphere, MaterialModel};
 use crate::error::{Error, Result};
@@ -320,7 +320,19 @@ fn wall_geometry(
             scale,
             translate,
         } => mesh_file(ctx, k, file, *scale, *translate)?,
-        WallShape::Bin { .. } => generated(ctx, k, Shape::Bin(bin(ctx, k, w)?), d)?,
+        WallShape::Bin { surfaces, .. } => {
+            let bin = bin(ctx, k, w)?;
+            match surfaces {
+                ShapeSurfaces::Mesh => generated(ctx, k, Shape::Bin(bin), d)?,
+                ShapeSurfaces::Exact => WallGeometry::bin(&bin).ok_or_else(|| {
+                    ctx.err(
+                        key("shape.surfaces"),
+                        "\"exact\" is written for a circular section with a circular orifice \
+                         only: use surfaces = \"mesh\"",
+                    )
+                })?,
+            }
+        }
         WallShape::Funnel { .. } => generated(ctx, k, Shape::Funnel(funnel(ctx, k, w)?), d)?,
         WallShape::Plate { .. } => generated(ctx, k, Shape::Plate(plate(ctx, k, w)?), d)?,
         WallShape::Mill { surfaces, .. } => {
@@ -331,8 +343,8 @@ fn wall_geometry(
                 omega: mill.omega,
             };
             let geometry = match surfaces {
-                MillSurfaces::Mesh => generated(ctx, k, Shape::Mill(mill), d)?,
-                MillSurfaces::Exact => WallGeometry::drum(&mill),
+                ShapeSurfaces::Mesh => generated(ctx, k, Shape::Mill(mill), d)?,
+                ShapeSurfaces::Exact => WallGeometry::drum(&mill),
             };
             return Ok((geometry, Some(turning)));
         }
@@ -355,6 +367,7 @@ fn bin(ctx: &Ctx, k: usize, w: &Wall) -> Result<Bin> {
         height,
         orifice,
         orifice_width,
+        ..
     } = &w.shape
     else {
         unreachable!("bin() is called for bin walls only");

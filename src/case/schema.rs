@@ -371,6 +371,10 @@ pub enum WallShape {
         orifice: Outline,
         /// Diameter or side of the orifice, m.
         orifice_width: f64,
+        /// What the bin's surfaces are (default `mesh`; `exact` for a circular section and
+        /// orifice only).
+        #[serde(default)]
+        surfaces: ShapeSurfaces,
     },
     /// A conical funnel about +z, open at both ends (generated; `geometry::shapes::funnel`).
     Funnel {
@@ -423,19 +427,20 @@ pub enum WallShape {
         critical_fraction: f64,
         /// What the drum's surfaces are (default `mesh`).
         #[serde(default)]
-        surfaces: MillSurfaces,
+        surfaces: ShapeSurfaces,
     },
 }
 
-/// What a mill's surfaces are made of.
+/// What a generated mill's or bin's surfaces are made of.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
-pub enum MillSurfaces {
-    /// Triangles (`geometry::shapes::mill`), the wall LIGGGHTS and YADE take.
+pub enum ShapeSurfaces {
+    /// Triangles (`geometry::shapes`), the walls LIGGGHTS and YADE take.
     #[default]
     Mesh,
-    /// The shell, each lifter and each end wall as its exact cylinder or plane, each a contact
-    /// of its own: the walls LAMMPS' regions express (docs/case-reference.md, "mill").
+    /// Each surface exact (a drum's shell, lifters and end walls; a bin's side wall and floor
+    /// with its rim), each a contact of its own: the walls LAMMPS' regions express
+    /// (`geometry::surfaces`, docs/case-reference.md).
     Exact,
 }
 

@@ -6,6 +6,7 @@
 pub mod mesh;
 pub mod shapes;
 pub mod stl;
+pub mod surfaces;
 pub mod triangle;
 pub mod walls;
 

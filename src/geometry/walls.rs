@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::mesh::{sphere_mesh_contacts, Feature, MeshContact, MeshError, TriMesh, TriangleGrid};
-use super::shapes::{Mill, Shape};
+use super::shapes::{Bin, Mill, Outline, Shape};
+use super::surfaces::{Hit, Surface};
 use super::Vec3;
 use crate::particles::InitialSphere;
 
@@ -44,15 +45,14 @@ pub enum WallGeometry {
         /// Where its triangles came from.
         source: MeshSource,
     },
-    /// A mill's drum as its exact surfaces (`surfaces = "exact"`): the shell (the inside of a
-    /// cylinder), each lifter (the outside of a cylinder) and each end wall (a plane), each a
-    /// contact of its own, keyed by its index in `parts`. Where two surfaces meet (a lifter's
-    /// foot on the shell, the shell's rim on an end wall) a sphere touches both, as it touches
-    /// two faces of a mesh at a concave edge.
-    Drum {
-        /// The shell, the lifters and the end walls, in that order: planes and cylinders.
-        parts: Arc<[WallGeometry]>,
-        /// The mill they bound (always [`Shape::Mill`]).
+    /// A generated shape as its exact surfaces (`surfaces = "exact"`; src/geometry/surfaces.rs):
+    /// each a contact of its own, keyed by its index in `parts`. Where two surfaces meet (a
+    /// lifter's foot on a drum's shell, a bin's wall on its floor) a sphere touches both, as it
+    /// touches two faces of a mesh at a concave edge.
+    Exact {
+        /// The surfaces: a mill's shell, lifters and end walls; a bin's side wall and floor.
+        parts: Arc<[Surface]>,
+        /// The shape they bound.
         shape: Shape,
     },
 }
@@ -92,7 +92,7 @@ impl WallGeometry {
     pub fn drum(mill: &Mill) -> WallGeometry {
         let f = mill.frame();
         let half = 0.5 * mill.length;
-        let mut parts = vec![WallGeometry::Cylinder {
+        let mut parts = vec![Surface::Cylinder {
             point: mill.centre,
             axis: f.w,
             radius: 0.5 * mill.diameter,
@@ -101,7 +101,7 @@ impl WallGeometry {
         parts.extend(
             mill.lifter_centres()
                 .into_iter()
-                .map(|c| WallGeometry::Cylinder {
+                .map(|c| Surface::Cylinder {
                     point: f.at(c[0], c[1], 0.0),
                     axis: f.w,
                     radius: mill.lifter_radius,
@@ -109,75 +109,65 @@ impl WallGeometry {
                 }),
         );
         if mill.end_walls {
-            parts.push(WallGeometry::Plane {
+            parts.push(Surface::Plane {
                 point: f.at(0.0, 0.0, -half),
                 normal: f.w,
             });
-            parts.push(WallGeometry::Plane {
+            parts.push(Surface::Plane {
                 point: f.at(0.0, 0.0, half),
                 normal: -f.w,
             });
         }
-        WallGeometry::Drum {
+        WallGeometry::Exact {
             parts: parts.into(),
             shape: Shape::Mill(mill.clone()),
         }
     }
 
-    /// Whether a centre `c` (body frame) lies within `reach` of a plane or cylinder; `None`
-    /// for the other geometries.
-    fn primitive_within(&self, c: &Vec3, reach: f64) -> Option<bool> {
-        match self {
-            WallGeometry::Plane { point, normal } => Some((c - point).dot(normal) < reach),
+    /// A cylindrical bin with a circular orifice as exact surfaces: its side wall, the inside of
+    /// a cylinder of the bin's radius from the floor to its height, and its floor, the ring
+    /// between the orifice's radius and the bin's. `None` for a square section or orifice (no
+    /// exact surfaces are written for them).
+    pub fn bin(bin: &Bin) -> Option<WallGeometry> {
+        if bin.section != Outline::Circle || bin.orifice != Outline::Circle {
+            return None;
+        }
+        let parts = vec![
+            Surface::Band {
+                point: bin.floor,
+                axis: Vec3::z(),
+                radius: 0.5 * bin.width,
+                height: bin.height,
+            },
+            Surface::Annulus {
+                point: bin.floor,
+                normal: Vec3::z(),
+                inner: 0.5 * bin.orifice_width,
+                outer: 0.5 * bin.width,
+            },
+        ];
+        Some(WallGeometry::Exact {
+            parts: parts.into(),
+            shape: Shape::Bin(bin.clone()),
+        })
+    }
+
+    /// A plane or cylinder wall as the surface it is; `None` for the other geometries.
+    #[inline]
+    fn as_surface(&self) -> Option<Surface> {
+        match *self {
+            WallGeometry::Plane { point, normal } => Some(Surface::Plane { point, normal }),
             WallGeometry::Cylinder {
                 point,
                 axis,
                 radius,
                 inner,
-            } => {
-                let d = c - point;
-                let rho = (d - axis * axis.dot(&d)).norm();
-                Some(if *inner {
-                    radius - rho < reach
-                } else {
-                    rho - radius < reach
-                })
-            }
-            _ => None,
-        }
-    }
-
-    /// The contact of a sphere (centre `c` in the body frame) with a plane or a cylinder: the
-    /// point on the surface, the unit normal from the centre towards it (both body frame) and
-    /// the overlap. `None` out of contact, and for the other geometries.
-    fn primitive_contact(&self, c: &Vec3, radius: f64) -> Option<(Vec3, Vec3, f64)> {
-        match self {
-            WallGeometry::Plane { point, normal } => {
-                let dist = (c - point).dot(normal);
-                (dist < radius).then(|| (c - normal * dist, -normal, radius - dist))
-            }
-            WallGeometry::Cylinder {
+            } => Some(Surface::Cylinder {
                 point,
                 axis,
-                radius: rc,
+                radius,
                 inner,
-            } => {
-                let d = c - point;
-                let radial = d - axis * axis.dot(&d);
-                let rho = radial.norm();
-                if rho <= 0.0 {
-                    // On the axis: no defined normal (only reachable for an outer cylinder, which
-                    // the sphere then overlaps deeply; the run's overlap guard reports it).
-                    return None;
-                }
-                let u = radial / rho;
-                let (dist, n_body) = if *inner {
-                    (rc - rho, u)
-                } else {
-                    (rho - rc, -u)
-                };
-                (dist < radius).then(|| (c - radial + u * *rc, n_body, radius - dist))
-            }
+            }),
             _ => None,
         }
     }
@@ -307,14 +297,14 @@ impl WallBody {
                 source: MeshSource::Generated { shape, .. },
                 ..
             } => Some(shape),
-            WallGeometry::Drum { shape, .. } => Some(shape),
+            WallGeometry::Exact { shape, .. } => Some(shape),
             _ => None,
         }
     }
 
     /// Whether a particle that slides off one feature of this wall onto its neighbour keeps
-    /// its spring (a mesh's faces, edges and vertices are one surface); a drum's surfaces are
-    /// each a contact of their own.
+    /// its spring (a mesh's faces, edges and vertices are one surface); exact surfaces are each
+    /// a contact of their own.
     pub fn carries_springs_across_features(&self) -> bool {
         matches!(self.geometry, WallGeometry::Mesh { .. })
     }
@@ -408,10 +398,8 @@ impl WallBody {
                 grid.query(mesh, &c, reach, triangles);
                 !triangles.is_empty()
             }
-            WallGeometry::Drum { parts, .. } => parts
-                .iter()
-                .any(|p| p.primitive_within(&c, reach) == Some(true)),
-            primitive => primitive.primitive_within(&c, reach) == Some(true),
+            WallGeometry::Exact { parts, .. } => parts.iter().any(|p| p.within(&c, reach)),
+            primitive => primitive.as_surface().is_some_and(|s| s.within(&c, reach)),
         }
     }
 
@@ -440,15 +428,15 @@ impl WallBody {
                     });
                 }
             }
-            WallGeometry::Drum { parts, .. } => {
+            WallGeometry::Exact { parts, .. } => {
                 for (k, part) in parts.iter().enumerate() {
-                    if let Some(hit) = part.primitive_contact(&c, radius) {
+                    if let Some(hit) = part.contact(&c, radius) {
                         out.push(self.world_contact(t, hit, k as u64));
                     }
                 }
             }
             primitive => {
-                if let Some(hit) = primitive.primitive_contact(&c, radius) {
+                if let Some(hit) = primitive.as_surface().and_then(|s| s.contact(&c, radius)) {
                     out.push(self.world_contact(t, hit, 0));
                 }
             }
@@ -456,12 +444,7 @@ impl WallBody {
     }
 
     /// A contact found in the body frame (point, normal, overlap), taken to the world at t.
-    fn world_contact(
-        &self,
-        t: f64,
-        (point, normal, overlap): (Vec3, Vec3, f64),
-        key: u64,
-    ) -> WallContact {
+    fn world_contact(&self, t: f64, (point, normal, overlap): Hit, key: u64) -> WallContact {
         WallContact {
             point: self.to_world(t, &point),
             normal: self.direction_to_world(t, &normal),
@@ -494,8 +477,8 @@ impl WallBody {
     pub fn surface_triangles(&self, t: f64, centre: &Vec3, extent: f64) -> Vec<[Vec3; 3]> {
         let body: Vec<[Vec3; 3]> = match &self.geometry {
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
-            // Drawn as the mesh a `surfaces = "mesh"` mill would have.
-            WallGeometry::Drum { shape, .. } => shape.tessellate(None).triangles,
+            // Drawn as the mesh of `surfaces = "mesh"`.
+            WallGeometry::Exact { shape, .. } => shape.tessellate(None).triangles,
             WallGeometry::Plane { point, normal } => {
                 let a = if normal.x.abs() < 0.9 {
                     Vec3::x()
@@ -634,7 +617,7 @@ mod tests {
     #[test]
     fn a_drum_is_its_shell_lifters_and_end_walls() {
         let w = drum();
-        let WallGeometry::Drum { parts, .. } = &w.geometry else {
+        let WallGeometry::Exact { parts, .. } = &w.geometry else {
             unreachable!()
         };
         assert_eq!(parts.len(), 1 + 6 + 2);
@@ -664,7 +647,7 @@ mod tests {
         assert!((out[0].overlap - 0.001).abs() < 1e-15);
         assert!((out[0].normal - w.direction_to_world(t, &Vec3::x())).norm() < 1e-15);
         // The drum's free space is the mill's: a sphere the mill says fits touches nothing.
-        let WallGeometry::Drum {
+        let WallGeometry::Exact {
             shape: Shape::Mill(m),
             ..
         } = &w.geometry

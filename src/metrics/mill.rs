@@ -426,7 +426,8 @@ pub fn charge_profile(
     let fraction = |v: f64| v > 0.0 && v <= 1.0;
     if !fraction(charge_threshold) || charge_threshold == 1.0 || !fraction(surface_span) {
         return Err(format!(
-            "charge threshold {charge_threshold} and surface span {surface_span} must lie in (0, 1)"
+            "the charge threshold ({charge_threshold}) must lie in (0, 1) and the surface span \
+             ({surface_span}) in (0, 1]"
         ));
     }
     let bed = occ

@@ -14,7 +14,7 @@ use serde_json::json;
 
 use crate::case::Case;
 use crate::geometry::shapes::Shape;
-use crate::geometry::walls::{MeshSource, WallGeometry, WallMotion};
+use crate::geometry::walls::WallMotion;
 use crate::metrics::hopper::{self, DischargeSpec, Region, STEADY_WINDOW};
 use crate::metrics::mill::{self, MillSpec, ProfileOptions};
 use crate::metrics::{impact, plots};
@@ -137,11 +137,8 @@ fn densities(case: &Case) -> Vec<f64> {
 
 /// The discharge of a case with a generated bin or funnel: `None` when it has neither.
 pub fn discharge_spec(case: &Case, traj: &Trajectory) -> Option<Result<DischargeSpec, String>> {
-    let shape = case.walls.iter().find_map(|w| match &w.geometry {
-        WallGeometry::Mesh {
-            source: MeshSource::Generated { shape, .. },
-            ..
-        } if matches!(shape, Shape::Bin(_) | Shape::Funnel(_)) => Some(shape.clone()),
+    let shape = case.walls.iter().find_map(|w| match w.shape() {
+        Some(shape @ (Shape::Bin(_) | Shape::Funnel(_))) => Some(shape.clone()),
         _ => None,
     })?;
     let up = up(case);

@@ -326,15 +326,8 @@ fn bulk_runs(out: &Path, runs: &Runs, k: usize) -> BulkRuns {
 /// its largest particle, with the run's duration (s); `None` without a bulk density or a bin.
 fn beverloo_line(v: &Variant, metrics: &serde_json::Value) -> Option<(f64, f64)> {
     let rho = metrics["hopper"]["bulk_density"].as_f64();
-    let orifice = v.case.walls.iter().find_map(|w| match &w.geometry {
-        crate::geometry::walls::WallGeometry::Mesh {
-            source:
-                crate::geometry::walls::MeshSource::Generated {
-                    shape: crate::geometry::shapes::Shape::Bin(b),
-                    ..
-                },
-            ..
-        } => Some(b.orifice_width),
+    let orifice = v.case.walls.iter().find_map(|w| match w.shape() {
+        Some(crate::geometry::shapes::Shape::Bin(b)) => Some(b.orifice_width),
         _ => None,
     });
     let d = v

@@ -25,10 +25,10 @@ fn root() -> &'static Path {
 /// LAMMPS' are the mesh walls (faces, vertex, edge, the oblique facet, the hopper and the mill)
 /// it has no wall for.
 const EXPECTED: [(&str, usize, usize); 4] = [
-    ("native", 31, 0),
+    ("native", 32, 0),
     ("liggghts", 49, 0),
     ("yade", 35, 10),
-    ("lammps", 44, 19),
+    ("lammps", 46, 19),
 ];
 
 #[test]

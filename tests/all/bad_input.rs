@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The corpus must not shrink below this.
-const MIN_CASES: usize = 106;
+const MIN_CASES: usize = 107;
 
 /// Cases the corpus must keep (each pins a check someone asked for).
 const REQUIRED: &[&str] = &[

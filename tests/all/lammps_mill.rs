@@ -44,7 +44,7 @@ fn lammps_follows_balls_onto_the_turning_shell_and_lifters_on_one_and_two_ranks(
     let fastest = common::fastest_at_end(&native.traj);
     assert!(fastest > 0.1, "the balls do not move: {fastest} m/s");
     let drum = &native.case.walls[0];
-    assert!(matches!(drum.geometry, WallGeometry::Drum { .. }));
+    assert!(matches!(drum.geometry, WallGeometry::Exact { .. }));
     let mut touched = BTreeSet::new();
     let mut found = Vec::new();
     for f in &native.traj.frames {

@@ -33,6 +33,7 @@ mod hopper;
 mod injection_strings;
 mod lammps_bed;
 mod lammps_chung_ooi;
+mod lammps_hopper;
 mod lammps_impacts;
 mod lammps_mill;
 mod lammps_regions;

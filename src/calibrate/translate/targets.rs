@@ -227,8 +227,14 @@ fn check_header(ctx: &Ctx, file: &TargetsFile) -> Result<()> {
     if file.laws.is_empty() {
         return Err(ctx.err("laws", "must name at least one law: \"linear\", \"hertz\""));
     }
-    if file.laws.len() == 2 && file.laws[0] == file.laws[1] {
-        return Err(ctx.err("laws", "names the same law twice"));
+    if let Some(k) = (1..file.laws.len()).find(|&k| file.laws[..k].contains(&file.laws[k])) {
+        return Err(ctx.err(
+            "laws",
+            format!(
+                "names the same law twice (entry {} repeats an earlier one)",
+                k + 1
+            ),
+        ));
     }
     Ok(())
 }

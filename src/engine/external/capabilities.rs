@@ -71,8 +71,8 @@ pub struct Capabilities {
     pub settle: Support,
     /// A case without particles.
     pub no_particles: Support,
-    /// A mill's exact surfaces (`surfaces = "exact"`: cylinders and planes turning about the
-    /// drum's axis).
+    /// A generated shape's exact surfaces (`surfaces = "exact"`: a mill's cylinders and planes
+    /// turning about its axis, a bin's side wall and floor).
     pub exact_drum: Support,
     /// The lowest Hertz restitution the engine takes (exclusive) and the rule that says so.
     pub hertz_restitution_above: Option<(f64, &'static str)>,
@@ -110,7 +110,7 @@ pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {
         (
             case.walls
                 .iter()
-                .any(|w| matches!(w.geometry, WallGeometry::Drum { .. })),
+                .any(|w| matches!(w.geometry, WallGeometry::Exact { .. })),
             "wall.shape.surfaces",
             caps.exact_drum,
         ),

@@ -32,6 +32,7 @@ use crate::case::{Case, LawKind, PairParams};
 use crate::engine::external::Unsupported;
 use crate::engine::liggghts::deck::{self as lig, axis_index, comment, Layout, LOADS};
 use crate::error::Result;
+use crate::geometry::surfaces::Surface;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
 use crate::physics::contact::LeverArm;
@@ -486,7 +487,7 @@ fn wall_fixes(
 ) -> std::result::Result<Vec<String>, Unsupported> {
     let mut fields = Vec::new();
     let surfaces = match &w.geometry {
-        WallGeometry::Drum { parts, .. } => drum_regions(d, k, w, parts),
+        WallGeometry::Exact { parts, .. } => exact_regions(d, k, w, parts),
         _ => vec![(
             "wall/gran".to_string(),
             wall_style(w).expect("refusals leave only walls LAMMPS writes"),
@@ -539,58 +540,118 @@ fn wall_fixes(
     Ok(fields)
 }
 
-/// The regions of a drum wall (`surfaces = "exact"`), each turning with the drum about its
-/// axis through its centre (`rotate`, at the angle ω·time): the shell as the inside of an
-/// infinite `cylinder`, each lifter as the outside of one, each end wall as a `plane` whose
-/// normal points into the drum. The fix style and the `region` argument of each, in the order
-/// of the drum's parts. LAMMPS takes a turning region's surface as at rest in the evaluation
-/// before the first step (`Region::set_velocity` gives ω = 0 at step 0), native as turning:
-/// the two agree from the first step on (docs/engines.md, "Region walls").
-fn drum_regions(
+/// The regions of a wall of exact surfaces (`surfaces = "exact"`), one per surface, in the
+/// order of its parts; the fix style and the `region` argument of each.
+///
+/// - A mill's drum turns with its regions (`rotate`, at the angle ω·time about its axis through
+///   its centre): the shell the inside of an infinite `cylinder`, each lifter the outside of
+///   one, each end wall a `plane` whose normal points into the drum. LAMMPS takes a turning
+///   region's surface as at rest in the evaluation before the first step
+///   (`Region::set_velocity` gives ω = 0 at step 0), native as turning: the two agree from the
+///   first step on (docs/engines.md, "Region walls that turn").
+/// - A bin's side wall is the inside of a `cylinder` from the floor to its height with both ends
+///   open; its floor the lateral surface of a `cone` from the orifice's rim (at the floor) to the
+///   wall's radius, [`FLOOR_RISE`] higher, both ends open: a region keeps its own edges, so the
+///   rim is an edge as native's (docs/engines.md, "Region walls at edges").
+fn exact_regions(
     d: &mut String,
     k: usize,
     w: &WallBody,
-    parts: &[WallGeometry],
+    parts: &[Surface],
 ) -> Vec<(String, String)> {
-    let WallMotion::Rotate {
-        origin,
-        axis,
-        omega,
-    } = &w.motion
-    else {
-        unreachable!("a drum turns about its axis");
-    };
-    let a = axis_index(axis).expect("refusals leave only drums along x, y or z");
-    let others: Vec<usize> = (0..3).filter(|&j| j != a).collect();
     let v3 = |v: &Vec3| format!("{} {} {}", num(v.x), num(v.y), num(v.z));
-    out!(d, "variable w{k}_theta equal {}*time", num(*omega));
-    let turn = format!("rotate v_w{k}_theta {} {}", v3(origin), v3(axis));
+    let turn = match &w.motion {
+        WallMotion::Rotate {
+            origin,
+            axis,
+            omega,
+        } => {
+            out!(d, "variable w{k}_theta equal {}*time", num(*omega));
+            format!(" rotate v_w{k}_theta {} {}", v3(origin), v3(axis))
+        }
+        _ => String::new(),
+    };
     let mut out = Vec::new();
     for (j, part) in parts.iter().enumerate() {
         let id = format!("w{k}_r{j}");
-        let shape = match part {
-            WallGeometry::Cylinder {
-                point,
-                radius,
-                inner,
-                ..
-            } => format!(
-                "cylinder {} {} {} {} INF INF side {}",
-                ["x", "y", "z"][a],
-                num(point[others[0]]),
-                num(point[others[1]]),
-                num(*radius),
-                if *inner { "in" } else { "out" }
-            ),
-            WallGeometry::Plane { point, normal } => {
-                format!("plane {} {} side in", v3(point), v3(normal))
-            }
-            _ => unreachable!("a drum's parts are cylinders and planes"),
-        };
-        out!(d, "region {id} {shape} {turn}");
+        out!(d, "region {id} {}{turn}", region_shape(part));
         out.push(("wall/gran/region".to_string(), format!("region {id}")));
     }
     out
+}
+
+/// How far a bin's floor rises from the orifice's rim to the wall in its `cone` region, m: a
+/// cone needs a height, and 1e-15 m tilts the floor by about 1e-13 rad, which moves a contact's
+/// overlap by 1e-15 m (1e-10 of the hopper's 1e-5 m overlaps).
+pub const FLOOR_RISE: f64 = 1e-15;
+
+/// The region of one exact surface (the refusals leave only axis-aligned ones).
+fn region_shape(part: &Surface) -> String {
+    let along = |axis: &Vec3| axis_index(axis).expect("refusals leave only axis-aligned surfaces");
+    let across = |a: usize, p: &Vec3| {
+        let o: Vec<usize> = (0..3).filter(|&j| j != a).collect();
+        format!("{} {}", num(p[o[0]]), num(p[o[1]]))
+    };
+    let name = |a: usize| ["x", "y", "z"][a];
+    match part {
+        Surface::Cylinder {
+            point,
+            axis,
+            radius,
+            inner,
+        } => {
+            let a = along(axis);
+            format!(
+                "cylinder {} {} {} INF INF side {}",
+                name(a),
+                across(a, point),
+                num(*radius),
+                if *inner { "in" } else { "out" }
+            )
+        }
+        Surface::Plane { point, normal } => format!(
+            "plane {} {} {} {} {} {} side in",
+            num(point.x),
+            num(point.y),
+            num(point.z),
+            num(normal.x),
+            num(normal.y),
+            num(normal.z)
+        ),
+        Surface::Band {
+            point,
+            axis,
+            radius,
+            height,
+        } => {
+            let a = along(axis);
+            format!(
+                "cylinder {} {} {} {} {} side in open 1 open 2",
+                name(a),
+                across(a, point),
+                num(*radius),
+                num(point[a]),
+                num(point[a] + height)
+            )
+        }
+        Surface::Annulus {
+            point,
+            normal,
+            inner,
+            outer,
+        } => {
+            let a = along(normal);
+            format!(
+                "cone {} {} {} {} {} {} side out open 1 open 2",
+                name(a),
+                across(a, point),
+                num(*inner),
+                num(*outer),
+                num(point[a]),
+                num(point[a] + FLOOR_RISE)
+            )
+        }
+    }
 }
 
 /// The per-atom variables and the compute that give one wall fix's load: with s the

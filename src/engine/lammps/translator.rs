@@ -68,8 +68,8 @@ fn walls(case: &Case) -> Vec<Unsupported> {
             // deck at all.
             continue;
         }
-        if let WallGeometry::Drum { .. } = &w.geometry {
-            out.extend(drum(case, w));
+        if let WallGeometry::Exact { .. } = &w.geometry {
+            out.extend(exact(case, w));
         } else if let Some(shape) = w.shape() {
             out.push(refuse(generated_shape(&w.name, shape)));
         } else if matches!(w.geometry, WallGeometry::Mesh { .. }) {
@@ -103,23 +103,48 @@ fn walls(case: &Case) -> Vec<Unsupported> {
     out
 }
 
-/// What LAMMPS cannot write of a drum with exact surfaces: an axis off x, y and z (its
-/// `cylinder` regions are axis-aligned), and a Hertz contact (its region walls put the
-/// surface's curvature into R*, native takes every wall as flat).
-fn drum(case: &Case, w: &crate::geometry::walls::WallBody) -> Option<Unsupported> {
+/// What LAMMPS cannot write of a wall of exact surfaces: a surface or a turning axis off x, y
+/// and z (its `cylinder`, `cone` and rotation regions are written axis-aligned), a bin floor so
+/// far from the origin that its cone's rise of `FLOOR_RISE` is lost to rounding, and a Hertz
+/// contact (its region walls put the surface's curvature into R*, native takes every wall as
+/// flat).
+fn exact(case: &Case, w: &crate::geometry::walls::WallBody) -> Option<Unsupported> {
+    use crate::engine::liggghts::deck::axis_index;
+    use crate::geometry::surfaces::Surface;
     let refuse = |what: String| Some(Unsupported::new(ENGINE, "wall", &what));
-    let WallMotion::Rotate { axis, .. } = &w.motion else {
-        unreachable!("a drum turns about its axis");
+    let WallGeometry::Exact { parts, .. } = &w.geometry else {
+        return None;
     };
-    if crate::engine::liggghts::deck::axis_index(axis).is_none() {
+    let turning_off_axis =
+        matches!(&w.motion, WallMotion::Rotate { axis, .. } if axis_index(axis).is_none());
+    let off_axis = parts.iter().any(|p| match p {
+        Surface::Cylinder { axis, .. } | Surface::Band { axis, .. } => axis_index(axis).is_none(),
+        Surface::Annulus { normal, .. } => axis_index(normal).is_none(),
+        Surface::Plane { .. } => false,
+    });
+    if turning_off_axis || off_axis {
         return refuse(format!(
-            "the drum {:?} about an axis off x, y and z (LAMMPS' cylinder regions are axis-aligned)",
+            "the wall {:?} of exact surfaces along an axis off x, y and z (LAMMPS' cylinder and cone regions are axis-aligned)",
             w.name
+        ));
+    }
+    let lost_rise = parts.iter().any(|p| match p {
+        Surface::Annulus { point, normal, .. } => {
+            let z = point[axis_index(normal).unwrap_or(2)];
+            z + deck::FLOOR_RISE == z
+        }
+        _ => false,
+    });
+    if lost_rise {
+        return refuse(format!(
+            "the bin {:?} with its floor so far from the origin that the floor's cone region, {} m high, rounds to flat (move the case nearer the origin)",
+            w.name,
+            deck::FLOOR_RISE
         ));
     }
     if case.law == LawKind::Hertz {
         return refuse(format!(
-            "a Hertz contact on the drum {:?} (its region walls put the surface's curvature into R*, native takes the wall as flat)",
+            "a Hertz contact on the exact surfaces of {:?} (its region walls put the surface's curvature into R*, native takes the wall as flat)",
             w.name
         ));
     }
@@ -132,7 +157,9 @@ fn generated_shape(name: &str, shape: &Shape) -> String {
     let (kind, why) = match shape {
         Shape::Bin(_) => (
             "bin",
-            "its floor with an orifice would be a region intersection, and LAMMPS' \
+            "as a mesh it has no LAMMPS wall (`surfaces = \"exact\"` writes a cylindrical bin with \
+             a circular orifice as regions); as an intersection of regions its floor with an orifice \
+             would lose its rim: LAMMPS' \
              intersections have no contact at the edge where their surfaces meet: a sphere \
              overhanging the orifice's rim falls through it and is then kicked sideways by the \
              throat (tests/all/lammps_regions.rs)",

@@ -32,7 +32,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     ),
     no_particles: Support::Refused("a case without particles"),
     exact_drum: Support::Refused(
-        "a mill's exact surfaces (its turning walls are triangle meshes): use surfaces = \"mesh\"",
+        "a generated shape's exact surfaces (its generated walls are triangle meshes): use surfaces = \"mesh\"",
     ),
     hertz_restitution_above: Some((0.05, "model hertz needs 0.05 < e ≤ 1")),
 };

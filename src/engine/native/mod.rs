@@ -213,15 +213,22 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
 fn fall_time(case: &Case) -> f64 {
     // Particles inserted at rest start below any threshold: do not stop before they have had
     // the time to fall through the packing's height.
-    let g = case.gravity;
-    let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    // The packing's height along −g: for gravity along −z the unit vector is exactly
+    // (−0, −0, 1), so the heights are the z coordinates themselves.
+    let gv = case.gravity;
+    let g = (gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]).sqrt();
+    if g == 0.0 {
+        return 0.0;
+    }
+    let up = gv.map(|c| -c / g);
+    let height = |p: &[f64; 3]| p[0] * up[0] + p[1] * up[1] + p[2] * up[2];
     let (lo, hi) = case
         .spheres
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-            (a.min(s.position[2]), b.max(s.position[2]))
+            (a.min(height(&s.position)), b.max(height(&s.position)))
         });
-    if g > 0.0 && hi > lo {
+    if hi > lo {
         (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
     } else {
         0.0
@@ -742,4 +749,31 @@ fn record_gas(rec: &mut Option<GasRecorder>, sim: &Simulation, last: bool) -> Re
         r.record(g, &sim.particles, sim.step, sim.time, last)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two glass spheres 20 mm apart along x at one height, under gravity `g`.
+    fn pair_under(g: &str) -> Case {
+        let toml = include_str!("../../../verification/cases/impact_plane_linear.toml")
+            .replace("gravity = [0.0, 0.0, 0.0]", &format!("gravity = {g}"))
+            .replace(
+                "spheres = [{ id = 1, radius = 0.005, position = [0.0, 0.0, 0.0055], velocity = [0.0, 0.0, -1.0] }]",
+                "spheres = [{ id = 1, radius = 0.005, position = [0.01, 0.0, 0.0055] }, { id = 2, radius = 0.005, position = [0.03, 0.0, 0.0055] }]",
+            )
+            .replace("materials = [\"glass\", \"steel\"]", "materials = [\"glass\", \"steel\"]\nkn = 1.0e4\nrestitution = 0.5\nfriction = 0.0\n\n[[interaction]]\nmaterials = [\"glass\", \"glass\"]");
+        Case::from_str(std::path::Path::new("pair.toml"), &toml).unwrap()
+    }
+
+    #[test]
+    fn settling_falls_through_the_packings_height_along_gravity() {
+        // Side by side under gravity along −z: no height to fall through.
+        assert_eq!(fall_time(&pair_under("[0.0, 0.0, -9.81]")), 0.0);
+        // The same spheres under gravity along −x stand 20 mm apart in height.
+        let c = pair_under("[-9.81, 0.0, 0.0]");
+        let expected = (2.0 * 0.02f64 / 9.81).sqrt() + c.timestep.collision_time;
+        assert!((fall_time(&c) - expected).abs() < 1e-15 * expected);
+    }
 }

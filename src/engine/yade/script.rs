@@ -408,7 +408,9 @@ fn wall_facets(case: &Case, k: usize, ws: &mut WallSection) -> (&'static str, Ve
             ));
             ("stl", mesh.to_triangles())
         }
-        WallGeometry::Drum { .. } => unreachable!("YADE's capability table refuses a drum"),
+        WallGeometry::Exact { .. } => {
+            unreachable!("YADE's capability table refuses exact surfaces")
+        }
     }
 }
 
@@ -652,7 +654,9 @@ fn shared_edge_hits(case: &Case) -> Vec<String> {
             WallGeometry::Plane { .. } => continue,
             WallGeometry::Mesh { mesh, .. } => mesh.to_triangles(),
             WallGeometry::Cylinder { .. } => w.surface_triangles(0.0, &centre, extent),
-            WallGeometry::Drum { .. } => unreachable!("YADE's capability table refuses a drum"),
+            WallGeometry::Exact { .. } => {
+                unreachable!("YADE's capability table refuses exact surfaces")
+            }
         };
         // Edges by their end points' exact coordinates, in a sorted map so that the edge named
         // (and so the generated script) is the same on every run.
