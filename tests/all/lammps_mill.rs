@@ -1,6 +1,6 @@
 //! Issue 20, the mill in LAMMPS: mill_quick's drum with exact surfaces (`surfaces = "exact"`),
 //! which LAMMPS writes as nine region walls turning with the drum — the shell, six lifters and
-//! two end walls (src/engine/lammps/deck.rs, `drum_regions`) — under the contact rules LAMMPS
+//! two end walls (src/engine/lammps/deck.rs, `exact_regions`) — under the contact rules LAMMPS
 //! fixes (docs/engines.md, "LAMMPS"). 80 steel balls start at rest apart from each other and
 //! from the walls, fall onto the turning shell and lifters and are carried up: native and
 //! LAMMPS, on one and on two MPI ranks, follow them particle by particle over 0.07 s: only the
@@ -9,7 +9,7 @@
 //! of 1e-12 m in position by 0.09 s).
 //!
 //! The charge starts touching nothing because LAMMPS takes a turning region's surface as at rest
-//! in the evaluation before the first step (docs/engines.md, "Region walls"); a settled charge
+//! in the evaluation before the first step (docs/engines.md, "Region walls that turn"); a settled charge
 //! parts from native there, by about 1e-4 of the wall load, and the quick suite's ensemble
 //! compares those runs instead (verification/quick.toml, entry "mill_lammps").
 

@@ -73,7 +73,7 @@ pub struct Capabilities {
     pub no_particles: Support,
     /// A generated shape's exact surfaces (`surfaces = "exact"`: a mill's cylinders and planes
     /// turning about its axis, a bin's side wall and floor).
-    pub exact_drum: Support,
+    pub exact_surfaces: Support,
     /// The lowest Hertz restitution the engine takes (exclusive) and the rule that says so.
     pub hertz_restitution_above: Option<(f64, &'static str)>,
 }
@@ -112,7 +112,7 @@ pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {
                 .iter()
                 .any(|w| matches!(w.geometry, WallGeometry::Exact { .. })),
             "wall.shape.surfaces",
-            caps.exact_drum,
+            caps.exact_surfaces,
         ),
     ];
     let mut out: Vec<Unsupported> = asked

@@ -34,7 +34,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "demx's settling stage in the deck: `demx run --engine lammps` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
     ),
     no_particles: Support::Refused("a case without particles"),
-    exact_drum: Support::Expressed,
+    exact_surfaces: Support::Expressed,
     hertz_restitution_above: None,
 };
 
@@ -151,8 +151,9 @@ fn exact(case: &Case, w: &crate::geometry::walls::WallBody) -> Option<Unsupporte
     None
 }
 
-/// Why a generated shape has no LAMMPS wall: each would be a composition of regions, and what
-/// LAMMPS 2021 does with those was measured (docs/engines.md, "LAMMPS", "Region walls").
+/// Why a generated shape made of triangles has no LAMMPS wall (a bin's and a mill's exact
+/// surfaces have: [`exact`]); as compositions of regions, what LAMMPS 2021 does with those was
+/// measured (docs/engines.md, "LAMMPS": "Region walls at edges").
 fn generated_shape(name: &str, shape: &Shape) -> String {
     let (kind, why) = match shape {
         Shape::Bin(_) => (
