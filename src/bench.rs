@@ -33,6 +33,9 @@ pub struct Options {
     pub out: PathBuf,
     /// Skip LIGGGHTS, YADE and LAMMPS.
     pub native_only: bool,
+    /// Rounds: every engine configuration once per round, the rounds one after another, so
+    /// that a change of the machine's load falls on all of them alike.
+    pub repeat: usize,
 }
 
 /// One timed run.
@@ -52,8 +55,10 @@ pub struct Timing {
     pub loop_s: Option<f64>,
     /// Particle-steps per second.
     pub particle_steps_per_s: Option<f64>,
-    /// Ratio to native on one thread.
+    /// Ratio to native on one thread in the same round.
     pub ratio_to_native_1: Option<f64>,
+    /// The round (0-based).
+    pub round: usize,
     /// One-minute load average just before the run.
     pub load_before: f64,
     /// Why there is no figure (engine missing, run failed).
@@ -126,15 +131,22 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
     for path in &opts.cases {
         all.extend(bench_case(opts, path)?);
     }
+    let summary = summarise(&all);
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
+        "rounds": opts.repeat,
         "timings": all,
+        "summary": summary,
     }))
     .map_err(|e| Error::Run(e.to_string()))?;
     let p = opts.out.join("bench.json");
     write_atomic(&p, |f| std::io::Write::write_all(f, json.as_bytes()))
         .map_err(|e| Error::io(&p, e))?;
-    let table = table(&all);
+    let mut table = table(&all);
+    if opts.repeat > 1 {
+        table.push('\n');
+        table.push_str(&summary_table(&summary));
+    }
     let p = opts.out.join("bench.md");
     write_atomic(&p, |f| std::io::Write::write_all(f, table.as_bytes()))
         .map_err(|e| Error::io(&p, e))?;
@@ -156,7 +168,6 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
         .map_err(|e| Error::Run(e.to_string()))?;
     let case = pool.install(|| native::settle(&case, &settle))?;
     drop(settle);
-    let mut timings: Vec<Timing> = Vec::new();
     let configs: Vec<(&str, usize)> = if opts.native_only {
         vec![("native", 1), ("native", 2)]
     } else {
@@ -170,20 +181,127 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
             ("lammps", 2),
         ]
     };
-    for (engine, k) in configs {
-        timings.push(time_engine(&case, &name, &base, engine, k)?);
+    let mut timings: Vec<Timing> = Vec::new();
+    for round in 0..opts.repeat.max(1) {
+        let mut this: Vec<Timing> = Vec::new();
+        for &(engine, k) in &configs {
+            let mut t = time_engine(&case, &name, &base, engine, k)?;
+            t.round = round;
+            this.push(t);
+        }
+        set_ratios(&mut this);
+        timings.extend(this);
     }
-    let reference = timings
+    Ok(timings)
+}
+
+/// Each timing's ratio to native on one thread among `round`'s timings.
+fn set_ratios(round: &mut [Timing]) {
+    let reference = round
         .iter()
         .find(|t| t.engine == "native" && t.parallel == 1)
         .and_then(|t| t.particle_steps_per_s);
-    for t in &mut timings {
+    for t in round {
         t.ratio_to_native_1 = match (t.particle_steps_per_s, reference) {
             (Some(s), Some(r)) => Some(s / r),
             _ => None,
         };
     }
-    Ok(timings)
+}
+
+/// One engine configuration over the rounds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// The case.
+    pub case: String,
+    /// The engine.
+    pub engine: String,
+    /// Threads or ranks.
+    pub parallel: usize,
+    /// Rounds with a figure.
+    pub rounds: usize,
+    /// Median particle-steps per second.
+    pub median: Option<f64>,
+    /// The smallest and largest.
+    pub range: Option<(f64, f64)>,
+    /// The median of the rounds' ratios to native on one thread.
+    pub median_ratio: Option<f64>,
+}
+
+/// The median of some numbers (the mean of the middle two for an even count).
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
+}
+
+/// The timings of each case and engine configuration over the rounds, in the order first run.
+pub fn summarise(timings: &[Timing]) -> Vec<Summary> {
+    let mut out: Vec<Summary> = Vec::new();
+    for t in timings {
+        let same =
+            |s: &Timing| s.case == t.case && s.engine == t.engine && s.parallel == t.parallel;
+        if out
+            .iter()
+            .any(|s| s.case == t.case && s.engine == t.engine && s.parallel == t.parallel)
+        {
+            continue;
+        }
+        let speeds: Vec<f64> = timings
+            .iter()
+            .filter(|s| same(s))
+            .filter_map(|s| s.particle_steps_per_s)
+            .collect();
+        let ratios: Vec<f64> = timings
+            .iter()
+            .filter(|s| same(s))
+            .filter_map(|s| s.ratio_to_native_1)
+            .collect();
+        let range = speeds
+            .iter()
+            .copied()
+            .reduce(f64::min)
+            .zip(speeds.iter().copied().reduce(f64::max));
+        out.push(Summary {
+            case: t.case.clone(),
+            engine: t.engine.clone(),
+            parallel: t.parallel,
+            rounds: speeds.len(),
+            median: median(speeds),
+            range,
+            median_ratio: median(ratios),
+        });
+    }
+    out
+}
+
+/// The Markdown table of the medians over the rounds.
+pub fn summary_table(summary: &[Summary]) -> String {
+    let mut s = String::from(
+        "| case | engine | threads/ranks | rounds | median M particle-steps/s | range | median × native (1 thread) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for m in summary {
+        let f = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{:.3}", v / 1e6));
+        let range = m.range.map_or("—".to_string(), |(lo, hi)| {
+            format!("{:.3}–{:.3}", lo / 1e6, hi / 1e6)
+        });
+        let ratio = m
+            .median_ratio
+            .map_or("—".to_string(), |r| format!("{r:.2}"));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {range} | {ratio} |\n",
+            m.case,
+            m.engine,
+            m.parallel,
+            m.rounds,
+            f(m.median)
+        ));
+    }
+    s
 }
 
 /// One engine on `k` threads or ranks, run into `base/ENGINE-k`: its speed in particle-steps
@@ -217,6 +335,7 @@ fn time_engine(case: &Case, name: &str, base: &Path, engine: &str, k: usize) -> 
         loop_s,
         particle_steps_per_s: speed,
         ratio_to_native_1: None,
+        round: 0,
         load_before,
         note,
     })
@@ -281,4 +400,57 @@ pub fn table(timings: &[Timing]) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timing(engine: &str, parallel: usize, round: usize, speed: Option<f64>) -> Timing {
+        Timing {
+            case: "bed".into(),
+            engine: engine.into(),
+            parallel,
+            particles: 1000,
+            steps: 10,
+            loop_s: speed.map(|s| 1e4 / s),
+            particle_steps_per_s: speed,
+            ratio_to_native_1: None,
+            round,
+            load_before: 1.0,
+            note: String::new(),
+        }
+    }
+
+    #[test]
+    fn the_summary_takes_medians_over_rounds_and_ratios_within_each() {
+        let mut all = Vec::new();
+        // Native 10, 8, 12 M; LIGGGHTS 4, 4, 3 M: ratios 0.4, 0.5, 0.25 within the rounds.
+        for (round, (n, l)) in [(10.0, 4.0), (8.0, 4.0), (12.0, 3.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let mut this = vec![
+                timing("native", 1, round, Some(n * 1e6)),
+                timing("liggghts", 1, round, Some(l * 1e6)),
+                timing("yade", 1, round, None),
+            ];
+            set_ratios(&mut this);
+            all.extend(this);
+        }
+        let s = summarise(&all);
+        assert_eq!(s.len(), 3);
+        assert_eq!((s[0].median, s[0].range), (Some(10e6), Some((8e6, 12e6))));
+        assert_eq!(s[0].median_ratio, Some(1.0));
+        assert_eq!(s[1].median, Some(4e6));
+        assert_eq!(s[1].median_ratio, Some(0.4));
+        assert_eq!(
+            (s[2].rounds, s[2].median, s[2].median_ratio),
+            (0, None, None)
+        );
+        let table = summary_table(&s);
+        assert!(table.contains("| bed | native | 1 | 3 | 10.000 | 8.000–12.000 | 1.00 |"));
+        assert!(table.contains("| bed | yade | 1 | 0 | — | — | — |"));
+        assert_eq!(median(vec![3.0, 1.0, 2.0, 4.0]), Some(2.5));
+    }
 }

@@ -143,6 +143,10 @@ pub enum Command {
         /// Time the native engine only.
         #[arg(long)]
         native_only: bool,
+        /// Rounds: every engine configuration once per round, round after round; bench.md and
+        /// bench.json then add each configuration's median, range and median ratio to native.
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// Calibrate contact parameters.
     ///
@@ -310,7 +314,8 @@ pub fn execute(cmd: Command) -> Result<()> {
             steps,
             out,
             native_only,
-        } => bench_command(cases, particles, steps, out, native_only),
+            repeat,
+        } => bench_command(cases, particles, steps, out, native_only, repeat),
         Command::Calibrate {
             spec,
             from_targets,
@@ -495,14 +500,15 @@ fn bench_command(
     steps: u64,
     out: PathBuf,
     native_only: bool,
+    repeat: usize,
 ) -> Result<()> {
     let cases = if cases.is_empty() {
         vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)]
     } else {
         cases
     };
-    if steps == 0 || particles == Some(0) {
-        return Err(Error::usage("--steps/--particles", "must be ≥ 1"));
+    if steps == 0 || particles == Some(0) || repeat == 0 {
+        return Err(Error::usage("--steps/--particles/--repeat", "must be ≥ 1"));
     }
     crate::bench::run(&crate::bench::Options {
         cases,
@@ -510,6 +516,7 @@ fn bench_command(
         steps,
         out,
         native_only,
+        repeat,
     })?;
     Ok(())
 }
