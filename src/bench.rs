@@ -243,14 +243,11 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 pub fn summarise(timings: &[Timing]) -> Vec<Summary> {
     let mut out: Vec<Summary> = Vec::new();
     for t in timings {
-        let same =
-            |s: &Timing| s.case == t.case && s.engine == t.engine && s.parallel == t.parallel;
-        if out
-            .iter()
-            .any(|s| s.case == t.case && s.engine == t.engine && s.parallel == t.parallel)
-        {
+        let key = (&t.case, &t.engine, t.parallel);
+        if out.iter().any(|s| (&s.case, &s.engine, s.parallel) == key) {
             continue;
         }
+        let same = |s: &Timing| (&s.case, &s.engine, s.parallel) == key;
         let speeds: Vec<f64> = timings
             .iter()
             .filter(|s| same(s))

@@ -78,6 +78,12 @@ pub struct Capabilities {
     pub hertz_restitution_above: Option<(f64, &'static str)>,
 }
 
+/// The refusal of a generated shape's exact surfaces by an engine whose generated walls are
+/// meshes (LIGGGHTS, YADE).
+pub const EXACT_SURFACES_AS_MESH: Support = Support::Refused(
+    "a generated shape's exact surfaces (its generated walls are triangle meshes): use surfaces = \"mesh\"",
+);
+
 /// Every feature of `case` that the engine of `caps` cannot express, in a fixed order (the
 /// first is what `demx gen` reports).
 pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {

@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
 
-pub use capabilities::{expressible, Capabilities, Support, Unsupported};
+pub use capabilities::{expressible, Capabilities, Support, Unsupported, EXACT_SURFACES_AS_MESH};
 pub use run::{run, Outcome};
 
 /// The files one translation writes (a deck or a script with its data and STL files), all plain

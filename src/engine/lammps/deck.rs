@@ -30,7 +30,7 @@ use std::fmt::Write as _;
 
 use crate::case::{Case, LawKind, PairParams};
 use crate::engine::external::Unsupported;
-use crate::engine::liggghts::deck::{self as lig, axis_index, comment, Layout, LOADS};
+use crate::engine::liggghts::deck::{self as lig, axis_index, comment, num, Layout, LOADS};
 use crate::error::Result;
 use crate::geometry::surfaces::Surface;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
@@ -56,12 +56,6 @@ pub struct Deck {
 
 /// Writes one line into a deck section (`writeln!` into a String cannot fail).
 macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
-
-/// Full precision: the shortest text that reads back as the same `f64`, which LAMMPS' numeric
-/// parser (`strtod`) reads exactly.
-fn num(x: f64) -> String {
-    format!("{x:e}")
-}
 
 /// The layout of a case in LAMMPS: LIGGGHTS' layout without the wall types (a LAMMPS wall is
 /// a fix, not atoms; particle types come first in LIGGGHTS' layout, so their numbers agree).
@@ -559,7 +553,6 @@ fn exact_regions(
     w: &WallBody,
     parts: &[Surface],
 ) -> Vec<(String, String)> {
-    let v3 = |v: &Vec3| format!("{} {} {}", num(v.x), num(v.y), num(v.z));
     let turn = match &w.motion {
         WallMotion::Rotate {
             origin,
@@ -567,7 +560,7 @@ fn exact_regions(
             omega,
         } => {
             out!(d, "variable w{k}_theta equal {}*time", num(*omega));
-            format!(" rotate v_w{k}_theta {} {}", v3(origin), v3(axis))
+            format!(" rotate v_w{k}_theta {} {}", xyz(origin), xyz(axis))
         }
         _ => String::new(),
     };
@@ -578,6 +571,11 @@ fn exact_regions(
         out.push(("wall/gran/region".to_string(), format!("region {id}")));
     }
     out
+}
+
+/// A vector as three full-precision numbers.
+fn xyz(v: &Vec3) -> String {
+    format!("{} {} {}", num(v.x), num(v.y), num(v.z))
 }
 
 /// How far a bin's floor rises from the orifice's rim to the wall in its `cone` region, m: a
@@ -609,15 +607,7 @@ fn region_shape(part: &Surface) -> String {
                 if *inner { "in" } else { "out" }
             )
         }
-        Surface::Plane { point, normal } => format!(
-            "plane {} {} {} {} {} {} side in",
-            num(point.x),
-            num(point.y),
-            num(point.z),
-            num(normal.x),
-            num(normal.y),
-            num(normal.z)
-        ),
+        Surface::Plane { point, normal } => format!("plane {} {} side in", xyz(point), xyz(normal)),
         Surface::Band {
             point,
             axis,

@@ -150,8 +150,8 @@ pub fn comment(s: &str) -> String {
 }
 
 /// Full precision: the shortest text that reads back as the same `f64` (Rust's `{:e}`), which
-/// LIGGGHTS' `atof` parses.
-fn num(x: f64) -> String {
+/// LIGGGHTS' `atof` and LAMMPS' `strtod` parse exactly.
+pub fn num(x: f64) -> String {
     format!("{x:e}")
 }
 

@@ -31,9 +31,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "demx's settling stage in the deck: `demx run --engine liggghts` settles natively first; for a deck, save the packing with `demx pack` and load it with kind = \"file\"",
     ),
     no_particles: Support::Refused("a case without particles"),
-    exact_surfaces: Support::Refused(
-        "a generated shape's exact surfaces (its generated walls are triangle meshes): use surfaces = \"mesh\"",
-    ),
+    exact_surfaces: external::EXACT_SURFACES_AS_MESH,
     hertz_restitution_above: Some((0.05, "model hertz needs 0.05 < e ≤ 1")),
 };
 

@@ -36,9 +36,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
         "demx's settling stage in the script: `demx run --engine yade` settles natively first; for a script, save the packing with `demx pack` and load it with kind = \"file\"",
     ),
     no_particles: Support::Refused("a case without particles"),
-    exact_surfaces: Support::Refused(
-        "a generated shape's exact surfaces (its generated walls are triangle meshes): use surfaces = \"mesh\"",
-    ),
+    exact_surfaces: external::EXACT_SURFACES_AS_MESH,
     hertz_restitution_above: None,
 };
 
