@@ -182,6 +182,19 @@ pub fn check_file(ctx: &Ctx, f: &CaseFile) -> Result<()> {
     if f.materials.is_empty() {
         return Err(ctx.err("material", "a case needs at least one [[material]]"));
     }
+    if f.contact.law == super::LawKind::Linear
+        && f.contact.tangential_model() != crate::physics::contact::TangentialKind::History
+    {
+        return Err(ctx.err(
+            "contact.tangential.model",
+            format!(
+                "`{}` is a tangential model of the Hertz law (its stiffness 8G*a needs a contact \
+                 radius); the linear law has its constant spring kt: use law = \"hertz\" or drop \
+                 `tangential`",
+                f.contact.tangential_model().name()
+            ),
+        ));
+    }
     if let Some(g) = &f.gas {
         gas(ctx, g, s.gravity)?;
     }

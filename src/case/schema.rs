@@ -111,9 +111,27 @@ pub struct Contact {
     /// same as `lever_arm`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_lever_arm: Option<crate::physics::contact::LeverArm>,
+    /// The Hertz law's tangential model, `{ model = "…" }`: `history` (LIGGGHTS'; the default),
+    /// `mindlin_rescale`, `mindlin_rescale_force` or `mindlin_deresiewicz`
+    /// (docs/case-reference.md; src/physics/contact/laws.rs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangential: Option<Tangential>,
+}
+
+/// The tangential model of a contact law.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct Tangential {
+    /// The model's name.
+    pub model: crate::physics::contact::TangentialKind,
 }
 
 impl Contact {
+    /// The tangential model (`history` unless the case names another).
+    pub fn tangential_model(&self) -> crate::physics::contact::TangentialKind {
+        self.tangential.map(|t| t.model).unwrap_or_default()
+    }
+
     /// The lever arm of a particle–wall contact.
     pub fn wall_lever(&self) -> crate::physics::contact::LeverArm {
         self.wall_lever_arm.unwrap_or(self.lever_arm)

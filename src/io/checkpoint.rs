@@ -40,6 +40,7 @@ use super::snapshot::{
     check_format, format_err, h5err, read_attr, read_column, read_string_attr, triples, write_attr,
     write_column, SnapshotError,
 };
+use crate::physics::contact::{History, MAX_HISTORY};
 
 /// Value of the root `format` attribute.
 pub const FORMAT: &str = "demx-checkpoint";
@@ -54,8 +55,8 @@ pub const KEEP: usize = 2;
 pub struct PairSpring {
     /// The pair (row particle first).
     pub ids: [u64; 2],
-    /// The spring, m.
-    pub shear: [f64; 3],
+    /// The tangential history (the spring, m, for the total springs), the law's reals first.
+    pub shear: crate::physics::contact::History,
 }
 
 /// The tangential spring of a particle–wall contact.
@@ -67,8 +68,8 @@ pub struct WallSpring {
     pub wall: u32,
     /// The wall feature touched (a mesh's face, edge or vertex key; 0 for a plane or cylinder).
     pub feature: u64,
-    /// The spring, m.
-    pub shear: [f64; 3],
+    /// The tangential history, as [`PairSpring::shear`].
+    pub shear: crate::physics::contact::History,
 }
 
 /// The run guards' state.
@@ -118,6 +119,8 @@ pub struct SimState {
     pub neighbour_builds: u64,
     /// Time of the last build, s.
     pub time_at_build: f64,
+    /// The reals of tangential history each contact keeps (the law's; 3 for a spring).
+    pub history: usize,
     /// Springs of touching particle pairs.
     pub pair_springs: Vec<PairSpring>,
     /// Springs of touching particle–wall contacts, in the engine's order.
@@ -341,10 +344,15 @@ fn write_springs(file: &hdf5::Group, tmp: &Path, sim: &SimState) -> Result<(), S
     let e = h5err(tmp);
     let g = file.create_group("springs").map_err(&e)?;
     let np = sim.pair_springs.len();
+    let w = sim.history;
     let ids: Vec<u64> = sim.pair_springs.iter().flat_map(|s| s.ids).collect();
-    let shear: Vec<f64> = sim.pair_springs.iter().flat_map(|s| s.shear).collect();
+    let shear: Vec<f64> = sim
+        .pair_springs
+        .iter()
+        .flat_map(|s| s.shear[..w].to_vec())
+        .collect();
     write_column(&g, "pair_ids", &[np, 2], &ids).map_err(&e)?;
-    write_column(&g, "pair_shear", &[np, 3], &shear).map_err(&e)?;
+    write_column(&g, "pair_shear", &[np, w], &shear).map_err(&e)?;
     let w = &sim.wall_springs;
     let nw = w.len();
     let col = |f: fn(&WallSpring) -> u64| w.iter().map(f).collect::<Vec<u64>>();
@@ -352,8 +360,11 @@ fn write_springs(file: &hdf5::Group, tmp: &Path, sim: &SimState) -> Result<(), S
     let walls: Vec<u32> = w.iter().map(|s| s.wall).collect();
     write_column(&g, "wall_index", &[nw], &walls).map_err(&e)?;
     write_column(&g, "wall_feature", &[nw], &col(|s| s.feature)).map_err(&e)?;
-    let shear: Vec<f64> = w.iter().flat_map(|s| s.shear).collect();
-    write_column(&g, "wall_shear", &[nw, 3], &shear).map_err(&e)
+    let shear: Vec<f64> = w
+        .iter()
+        .flat_map(|s| s.shear[..sim.history].to_vec())
+        .collect();
+    write_column(&g, "wall_shear", &[nw, sim.history], &shear).map_err(&e)
 }
 
 /// `/guard/`: the run guards' energies and domain.
@@ -403,7 +414,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
             .map_err(|_| format_err(path, format!("missing group `/{name}`")))
     };
     let (particles, position_at_build) = read_particles(path, &group("particles")?, n)?;
-    let (pair_springs, wall_springs) = read_springs(path, &group("springs")?)?;
+    let (history, pair_springs, wall_springs) = read_springs(path, &group("springs")?)?;
     let guard = read_guard(path, &group("guard")?)?;
     let (series, snapshots) = read_recorder(path, &group("recorder")?)?;
 
@@ -421,6 +432,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, SnapshotError> {
         },
         neighbour_builds: read_attr(path, &file, &names, "neighbour_builds")?,
         time_at_build: read_attr(path, &file, &names, "time_at_build")?,
+        history,
         pair_springs,
         wall_springs,
     };
@@ -460,20 +472,39 @@ fn read_particles(
     Ok((particles, position_at_build))
 }
 
-/// `/springs/`: the pair springs and the wall springs, each as many as its first dataset's rows.
+/// `/springs/`: the width of each contact's tangential history (the pair histories' columns),
+/// the pair histories and the wall histories, each as many as its first dataset's rows.
 fn read_springs(
     path: &Path,
     g: &hdf5::Group,
-) -> Result<(Vec<PairSpring>, Vec<WallSpring>), SnapshotError> {
-    let rows = |name: &str| -> Result<usize, SnapshotError> {
+) -> Result<(usize, Vec<PairSpring>, Vec<WallSpring>), SnapshotError> {
+    let shape = |name: &str| -> Result<Vec<usize>, SnapshotError> {
         let ds = g
             .dataset(name)
             .map_err(|_| format_err(path, format!("missing dataset `/springs/{name}`")))?;
-        Ok(ds.shape().first().copied().unwrap_or(0))
+        Ok(ds.shape())
     };
-    let np = rows("pair_ids")?;
+    let np = shape("pair_ids")?.first().copied().unwrap_or(0);
+    let w = shape("pair_shear")?.get(1).copied().unwrap_or(0);
+    if !(1..=MAX_HISTORY).contains(&w) {
+        return Err(format_err(
+            path,
+            format!(
+                "`/springs/pair_shear` has {w} columns: a history keeps 1 to {MAX_HISTORY} reals"
+            ),
+        ));
+    }
+    let rows = |flat: Vec<f64>| -> Vec<History> {
+        flat.chunks_exact(w)
+            .map(|c| {
+                let mut h = [0.0; MAX_HISTORY];
+                h[..w].copy_from_slice(c);
+                h
+            })
+            .collect()
+    };
     let ids: Vec<u64> = read_column(path, g, "pair_ids", &[np, 2])?;
-    let shear = triples(read_column(path, g, "pair_shear", &[np, 3])?);
+    let shear = rows(read_column(path, g, "pair_shear", &[np, w])?);
     let pair_springs = ids
         .chunks_exact(2)
         .zip(shear)
@@ -482,11 +513,11 @@ fn read_springs(
             shear: s,
         })
         .collect();
-    let nw = rows("wall_particle")?;
+    let nw = shape("wall_particle")?.first().copied().unwrap_or(0);
     let wp: Vec<u64> = read_column(path, g, "wall_particle", &[nw])?;
     let wi: Vec<u32> = read_column(path, g, "wall_index", &[nw])?;
     let wf: Vec<u64> = read_column(path, g, "wall_feature", &[nw])?;
-    let ws = triples(read_column(path, g, "wall_shear", &[nw, 3])?);
+    let ws = rows(read_column(path, g, "wall_shear", &[nw, w])?);
     let wall_springs = (0..nw)
         .map(|k| WallSpring {
             id: wp[k],
@@ -495,7 +526,7 @@ fn read_springs(
             shear: ws[k],
         })
         .collect();
-    Ok((pair_springs, wall_springs))
+    Ok((w, pair_springs, wall_springs))
 }
 
 /// `/guard/`: the run guards' state.
@@ -547,6 +578,12 @@ fn read_recorder(path: &Path, g: &hdf5::Group) -> Result<RecorderState, Snapshot
 mod tests {
     use super::*;
 
+    fn padded(h: &[f64]) -> crate::physics::contact::History {
+        let mut out = [0.0; crate::physics::contact::MAX_HISTORY];
+        out[..h.len()].copy_from_slice(h);
+        out
+    }
+
     fn sample() -> Checkpoint {
         Checkpoint {
             dt: 1e-5,
@@ -573,15 +610,16 @@ mod tests {
                 dissipation: Some(0.25),
                 neighbour_builds: 17,
                 time_at_build: 0.01,
+                history: 4,
                 pair_springs: vec![PairSpring {
                     ids: [7, 3],
-                    shear: [1e-7, -2e-7, 0.0],
+                    shear: padded(&[1e-7, -2e-7, 0.0, 3e-4]),
                 }],
                 wall_springs: vec![WallSpring {
                     id: 3,
                     wall: 2,
                     feature: (1 << 32) | 5,
-                    shear: [0.0, 1e-8, 2e-8],
+                    shear: padded(&[0.0, 1e-8, 2e-8, 1e-4]),
                 }],
             },
             guard: GuardState {

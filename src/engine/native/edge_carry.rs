@@ -5,6 +5,7 @@
 //! across a mesh edge (docs/design.md, "Walls": one physical surface gives one contact).
 
 use crate::geometry::walls::WallContact;
+use crate::physics::contact::{History, MAX_HISTORY};
 
 /// The tangential spring of one particle–wall contact, by wall and feature.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,8 +14,8 @@ pub(super) struct WallHistory {
     pub wall: u32,
     /// The feature touched ([`WallContact::key`]).
     pub key: u64,
-    /// The spring, m.
-    pub shear: [f64; 3],
+    /// The tangential history (the spring, m, for the total springs).
+    pub shear: History,
 }
 
 /// The springs one particle had on its walls at the last step, asked for the spring of each
@@ -36,18 +37,19 @@ impl EdgeCarry<'_> {
     /// when the particle touches this wall at one feature only and had exactly one spring on
     /// the wall at a feature it no longer touches, that spring (the contact moved to a
     /// neighbouring feature); else none (a new contact).
-    pub fn spring(&self, key: u64) -> [f64; 3] {
+    pub fn spring(&self, key: u64) -> History {
         let own = self
             .before
             .iter()
             .find(|h| h.wall == self.wall && h.key == key)
             .map(|h| h.shear);
-        own.or_else(|| self.moved_across()).unwrap_or([0.0; 3])
+        own.or_else(|| self.moved_across())
+            .unwrap_or([0.0; MAX_HISTORY])
     }
 
     /// The one spring left behind on a feature the particle no longer touches, when the
     /// particle touches the wall at one feature only.
-    fn moved_across(&self) -> Option<[f64; 3]> {
+    fn moved_across(&self) -> Option<History> {
         if !self.across_features || self.now.len() != 1 {
             return None;
         }
@@ -80,8 +82,15 @@ mod tests {
         WallHistory {
             wall,
             key,
-            shear: [x, 0.0, 0.0],
+            shear: first(x),
         }
+    }
+
+    /// A history whose first real is `x`.
+    fn first(x: f64) -> History {
+        let mut h = [0.0; MAX_HISTORY];
+        h[0] = x;
+        h
     }
 
     #[test]
@@ -94,7 +103,7 @@ mod tests {
             now: &now,
             across_features: true,
         };
-        assert_eq!(carry.spring(8), [2.0, 0.0, 0.0]);
+        assert_eq!(carry.spring(8), first(2.0));
     }
 
     #[test]
@@ -108,7 +117,7 @@ mod tests {
             now: &now,
             across_features: true,
         };
-        assert_eq!(carry.spring(9), [1.0, 0.0, 0.0]);
+        assert_eq!(carry.spring(9), first(1.0));
     }
 
     #[test]
@@ -122,7 +131,7 @@ mod tests {
             now: &now,
             across_features: false,
         };
-        assert_eq!(carry.spring(1), [0.0; 3]);
+        assert_eq!(carry.spring(1), first(0.0));
     }
 
     #[test]
@@ -136,7 +145,7 @@ mod tests {
             now: &now,
             across_features: true,
         };
-        assert_eq!(two.spring(9), [0.0; 3]);
+        assert_eq!(two.spring(9), first(0.0));
         // Two contacts now (a face and a feature beyond it): neither takes a stranger's spring.
         let before = [spring(0, 7, 1.0)];
         let now = [touching(9), touching(10)];
@@ -146,7 +155,7 @@ mod tests {
             now: &now,
             across_features: true,
         };
-        assert_eq!(both.spring(9), [0.0; 3]);
+        assert_eq!(both.spring(9), first(0.0));
         // A spring on another wall never carries.
         let before = [spring(1, 7, 1.0)];
         let now = [touching(9)];
@@ -156,6 +165,6 @@ mod tests {
             now: &now,
             across_features: true,
         };
-        assert_eq!(other.spring(9), [0.0; 3]);
+        assert_eq!(other.spring(9), first(0.0));
     }
 }

@@ -6,8 +6,14 @@ use crate::case::{Case, LawKind, PairParams};
 use crate::physics::contact::coulomb::{
     CoulombRule, SpringLimit, TotalLessDashpotLimit, TotalLimit,
 };
-use crate::physics::contact::laws::{self, HertzLaw, LinearLaw};
-use crate::physics::contact::{BadParameter, Coefficients, ContactLaw, CoulombLimit, LeverArm};
+use crate::physics::contact::laws::{
+    self, HertzLaw, HertzMdLaw, HertzRescaleForceLaw, HertzRescaleLaw, LinearLaw,
+};
+use crate::physics::contact::tangential_md::MindlinDeresiewicz;
+use crate::physics::contact::tangential_rescale::{RescaledForce, RescaledSpring};
+use crate::physics::contact::{
+    BadParameter, Coefficients, ContactLaw, CoulombLimit, LeverArm, TangentialKind,
+};
 use crate::physics::real::{dot, Lanes, PerLane};
 
 /// A law as the pair and wall passes use it: for one contact, and for [`Lanes`] side by side.
@@ -36,14 +42,6 @@ impl<L: PairLaw> Tables<L> {
         case: &Case,
         law: impl Fn(&PairParams) -> Result<L, BadParameter>,
     ) -> Result<Tables<L>, String> {
-        // The pair and wall stores keep one spring, three reals, per contact: a law whose parts
-        // declare more history needs them widened first.
-        const {
-            assert!(
-                <L as ContactLaw<f64>>::HISTORY == 3,
-                "the contact stores keep three reals of history per contact"
-            )
-        };
         let table = |pairs: &[Option<PairParams>]| -> Result<Vec<L>, String> {
             pairs
                 .iter()
@@ -58,32 +56,65 @@ impl<L: PairLaw> Tables<L> {
     }
 }
 
-/// The case's law and Coulomb rule, with the tables of its pairs: one arm per composition.
+/// The case's law, tangential model and Coulomb rule, with the tables of its pairs: one arm per
+/// composition.
 #[derive(Clone, Debug)]
 pub(super) enum Laws {
     LinearTotal(Tables<LinearLaw<TotalLimit>>),
     LinearSpring(Tables<LinearLaw<SpringLimit>>),
+    LinearLessDashpot(Tables<LinearLaw<TotalLessDashpotLimit>>),
     HertzTotal(Tables<HertzLaw<TotalLimit>>),
     HertzSpring(Tables<HertzLaw<SpringLimit>>),
-    LinearLessDashpot(Tables<LinearLaw<TotalLessDashpotLimit>>),
     HertzLessDashpot(Tables<HertzLaw<TotalLessDashpotLimit>>),
+    RescaleTotal(Tables<HertzRescaleLaw<TotalLimit>>),
+    RescaleSpring(Tables<HertzRescaleLaw<SpringLimit>>),
+    RescaleLessDashpot(Tables<HertzRescaleLaw<TotalLessDashpotLimit>>),
+    RescaleForceTotal(Tables<HertzRescaleForceLaw<TotalLimit>>),
+    RescaleForceSpring(Tables<HertzRescaleForceLaw<SpringLimit>>),
+    RescaleForceLessDashpot(Tables<HertzRescaleForceLaw<TotalLessDashpotLimit>>),
+    MdTotal(Tables<HertzMdLaw<TotalLimit>>),
+    MdSpring(Tables<HertzMdLaw<SpringLimit>>),
+    MdLessDashpot(Tables<HertzMdLaw<TotalLessDashpotLimit>>),
 }
 
 /// Runs `$body` with `$t` bound to the [`Tables`] of the case's law: the one place the
 /// compositions are listed, each arm compiling `$body` for its law.
 macro_rules! with_law {
-    ($laws:expr, $t:ident => $body:expr) => {
+    ($laws:expr, $t:ident => $body:expr) => {{
+        use $crate::engine::native::law::Laws as L;
         match $laws {
-            $crate::engine::native::law::Laws::LinearTotal($t) => $body,
-            $crate::engine::native::law::Laws::LinearSpring($t) => $body,
-            $crate::engine::native::law::Laws::HertzTotal($t) => $body,
-            $crate::engine::native::law::Laws::HertzSpring($t) => $body,
-            $crate::engine::native::law::Laws::LinearLessDashpot($t) => $body,
-            $crate::engine::native::law::Laws::HertzLessDashpot($t) => $body,
+            L::LinearTotal($t) => $body,
+            L::LinearSpring($t) => $body,
+            L::LinearLessDashpot($t) => $body,
+            L::HertzTotal($t) => $body,
+            L::HertzSpring($t) => $body,
+            L::HertzLessDashpot($t) => $body,
+            L::RescaleTotal($t) => $body,
+            L::RescaleSpring($t) => $body,
+            L::RescaleLessDashpot($t) => $body,
+            L::RescaleForceTotal($t) => $body,
+            L::RescaleForceSpring($t) => $body,
+            L::RescaleForceLessDashpot($t) => $body,
+            L::MdTotal($t) => $body,
+            L::MdSpring($t) => $body,
+            L::MdLessDashpot($t) => $body,
+        }
+    }};
+}
+pub(super) use with_law;
+
+/// One arm of [`Laws`] per Coulomb rule for a law built by `$build::<R>`.
+macro_rules! by_rule {
+    ($case:expr, $coulomb:expr, $build:ident, $total:ident, $spring:ident, $less:ident) => {
+        match $coulomb {
+            CoulombLimit::Total => Laws::$total(Tables::of($case, $build::<TotalLimit>)?),
+            CoulombLimit::Spring => Laws::$spring(Tables::of($case, $build::<SpringLimit>)?),
+            CoulombLimit::TotalLessDashpot => {
+                Laws::$less(Tables::of($case, $build::<TotalLessDashpotLimit>)?)
+            }
         }
     };
 }
-pub(super) use with_law;
 
 impl Laws {
     /// The case's law for every pair; an error names the parameter a part refuses (the case's
@@ -93,26 +124,90 @@ impl Laws {
             let l = p.linear.as_ref().ok_or_else(|| missing("linear"))?;
             laws::linear(l, p.mu)
         }
+        fn hertz_params(
+            p: &PairParams,
+        ) -> Result<&crate::physics::contact::HertzParams, BadParameter> {
+            p.hertz.as_ref().ok_or_else(|| missing("hertz"))
+        }
         fn hertz<R: CoulombRule>(p: &PairParams) -> Result<HertzLaw<R>, BadParameter> {
-            let h = p.hertz.as_ref().ok_or_else(|| missing("hertz"))?;
-            laws::hertz(h, p.mu)
+            laws::hertz(hertz_params(p)?, p.mu)
+        }
+        fn rescale<R: CoulombRule>(p: &PairParams) -> Result<HertzRescaleLaw<R>, BadParameter> {
+            laws::hertz_with(hertz_params(p)?, p.mu, RescaledSpring::new)
+        }
+        fn rescale_force<R: CoulombRule>(
+            p: &PairParams,
+        ) -> Result<HertzRescaleForceLaw<R>, BadParameter> {
+            laws::hertz_with(hertz_params(p)?, p.mu, RescaledForce::new)
+        }
+        fn md<R: CoulombRule>(p: &PairParams) -> Result<HertzMdLaw<R>, BadParameter> {
+            laws::hertz_with(hertz_params(p)?, p.mu, MindlinDeresiewicz::new)
         }
         let coulomb = case.file.contact.coulomb_limit;
-        Ok(match (case.law, coulomb) {
-            (LawKind::Linear, CoulombLimit::Total) => Laws::LinearTotal(Tables::of(case, linear)?),
-            (LawKind::Linear, CoulombLimit::Spring) => {
-                Laws::LinearSpring(Tables::of(case, linear)?)
+        Ok(match (case.law, case.file.contact.tangential_model()) {
+            (LawKind::Linear, _) => {
+                by_rule!(
+                    case,
+                    coulomb,
+                    linear,
+                    LinearTotal,
+                    LinearSpring,
+                    LinearLessDashpot
+                )
             }
-            (LawKind::Hertz, CoulombLimit::Total) => Laws::HertzTotal(Tables::of(case, hertz)?),
-            (LawKind::Hertz, CoulombLimit::Spring) => Laws::HertzSpring(Tables::of(case, hertz)?),
-            (LawKind::Linear, CoulombLimit::TotalLessDashpot) => {
-                Laws::LinearLessDashpot(Tables::of(case, linear)?)
+            (LawKind::Hertz, TangentialKind::History) => {
+                by_rule!(
+                    case,
+                    coulomb,
+                    hertz,
+                    HertzTotal,
+                    HertzSpring,
+                    HertzLessDashpot
+                )
             }
-            (LawKind::Hertz, CoulombLimit::TotalLessDashpot) => {
-                Laws::HertzLessDashpot(Tables::of(case, hertz)?)
+            (LawKind::Hertz, TangentialKind::MindlinRescale) => {
+                by_rule!(
+                    case,
+                    coulomb,
+                    rescale,
+                    RescaleTotal,
+                    RescaleSpring,
+                    RescaleLessDashpot
+                )
+            }
+            (LawKind::Hertz, TangentialKind::MindlinRescaleForce) => by_rule!(
+                case,
+                coulomb,
+                rescale_force,
+                RescaleForceTotal,
+                RescaleForceSpring,
+                RescaleForceLessDashpot
+            ),
+            (LawKind::Hertz, TangentialKind::MindlinDeresiewicz) => {
+                by_rule!(case, coulomb, md, MdTotal, MdSpring, MdLessDashpot)
             }
         })
     }
+
+    /// The reals of history the law keeps per contact ([`ContactLaw::HISTORY`]).
+    pub fn history(&self) -> usize {
+        with_law!(self, t => history_of(t))
+    }
+
+    /// How the law sees a history from the other body ([`ContactLaw::swapped`]).
+    pub fn swap(&self) -> fn(&mut [f64]) {
+        with_law!(self, t => swap_of(t))
+    }
+}
+
+/// [`Laws::history`] for the law of `_tables`.
+fn history_of<L: PairLaw>(_tables: &Tables<L>) -> usize {
+    <L as ContactLaw<f64>>::HISTORY
+}
+
+/// [`Laws::swap`] for the law of `_tables`.
+fn swap_of<L: PairLaw>(_tables: &Tables<L>) -> fn(&mut [f64]) {
+    <L as ContactLaw<f64>>::swapped
 }
 
 /// The case's contact law and the settings every contact shares.
@@ -127,6 +222,10 @@ pub(super) struct LawState {
     pub wall_lever: Levers,
     /// Materials of the case (the tables are n × n).
     pub n_materials: usize,
+    /// The reals of history the law keeps per contact ([`ContactLaw::HISTORY`]).
+    pub history: usize,
+    /// The history seen from the other body ([`ContactLaw::swapped`]).
+    pub swap: fn(&mut [f64]),
 }
 
 impl LawState {
@@ -135,6 +234,8 @@ impl LawState {
         // The case's checks (src/case/resolve.rs) refuse whatever a law's parts would.
         let laws = Laws::of(case).unwrap_or_else(|e| panic!("a checked case has a bad law: {e}"));
         LawState {
+            history: laws.history(),
+            swap: laws.swap(),
             laws,
             attraction: case.attraction,
             lever: lever(case.file.contact.lever_arm),
@@ -175,7 +276,8 @@ fn missing(law: &str) -> BadParameter {
 /// The rate at which one contact dissipates energy, W: the power the contact force takes out of
 /// the relative motion, less what goes into its springs. Normal: (F_n − F_elastic)·δ̇ (the dashpot,
 /// or the spring energy lost while the force is clipped at zero); tangential: −F_t·v_t less the
-/// change of the spring energy ½k_t|ξ|² over the step (the dashpot while sticking, Coulomb sliding
+/// change of the energy the tangential history holds over the step, `stored` before and after
+/// ([`ContactLaw::stored`]: ½k_t|ξ|² for a spring; the dashpot while sticking, Coulomb sliding
 /// when the spring is reset). At steady state in a mill their sum over all contacts balances the
 /// drive power τω (docs/verification.md §5), a check that the contact bookkeeping loses nothing.
 #[inline(always)]
@@ -186,14 +288,13 @@ pub(super) fn dissipation_rate(
     c: &Coefficients,
     n: &[f64; 3],
     v_rel: &[f64; 3],
-    shear_before: &[f64; 3],
-    shear_after: &[f64; 3],
+    stored: [f64; 2],
     dt: f64,
 ) -> f64 {
     let v_n = dot(v_rel, n);
     // −F·v_rel over the contact: the normal part of F on i is −F_n n, so −F·v_rel = F_n v_n − F_t·v_t.
     let work = -dot(f, v_rel);
-    let spring = 0.5 * c.k_t * (dot(shear_after, shear_after) - dot(shear_before, shear_before));
+    let spring = stored[1] - stored[0];
     debug_assert!(f_n.is_finite());
     work - c.elastic * v_n - spring / dt
 }

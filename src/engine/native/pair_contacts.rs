@@ -16,10 +16,11 @@ use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
 use super::sim::{worse, Worst};
 use crate::io::checkpoint::PairSpring;
 use crate::particles::Particles;
+use crate::physics::contact::{Coefficients, ContactLaw, History};
 use crate::physics::real::{add_to, dot, sub};
 
-/// The springs of touching pairs, by particle index (i < j), as a rebuild carries them.
-pub(super) type Carried = Vec<(u32, u32, [f64; 3])>;
+/// The histories of touching pairs, by particle index (i < j), as a rebuild carries them.
+pub(super) type Carried = Vec<(u32, u32, History)>;
 
 /// What the pair stage saw: the contacts, their dissipation rate (measuring steps) and the
 /// largest overlap beyond the guard's limit.
@@ -30,12 +31,15 @@ pub(super) struct PairOutcome {
 }
 
 /// The listed pairs and their contact state.
-#[derive(Default)]
 pub(super) struct PairContacts {
     /// The neighbour list (a half list in compressed rows, [`PairList`]).
     pub list: PairList,
-    /// The tangential spring of each listed pair.
-    shear: Vec<[f64; 3]>,
+    /// The tangential history of each listed pair, [`PairContacts::width`] reals each.
+    shear: Vec<f64>,
+    /// The law's reals of history per contact ([`ContactLaw::HISTORY`]).
+    width: usize,
+    /// The history seen from the other particle ([`ContactLaw::swapped`]).
+    swap: fn(&mut [f64]),
     /// 1 where the pair touched at the last evaluation.
     touch: Vec<u8>,
     /// For each pair whose partner j lies in another pair block than the row, numbered in pair
@@ -45,8 +49,28 @@ pub(super) struct PairContacts {
 }
 
 impl PairContacts {
-    /// The springs of touching pairs in a new numbering of the particles (`new_of_old`), i < j
-    /// (swapping the pair flips the spring's sign).
+    /// No pairs yet, for a law that keeps `width` reals of history per contact and sees them
+    /// from the other particle by `swap`.
+    pub fn new(width: usize, swap: fn(&mut [f64])) -> PairContacts {
+        PairContacts {
+            list: PairList::default(),
+            shear: Vec::new(),
+            width,
+            swap,
+            touch: Vec::new(),
+            share: Vec::new(),
+        }
+    }
+
+    /// Pair `q`'s history in a fixed slot.
+    fn history(&self, q: usize) -> History {
+        let mut h = [0.0; crate::physics::contact::MAX_HISTORY];
+        h[..self.width].copy_from_slice(&self.shear[q * self.width..(q + 1) * self.width]);
+        h
+    }
+
+    /// The histories of touching pairs in a new numbering of the particles (`new_of_old`),
+    /// i < j (swapping the pair reverses the history's vectors).
     pub fn carried(&self, new_of_old: &[u32]) -> Carried {
         let list = &self.list;
         let mut carried = Vec::new();
@@ -56,11 +80,12 @@ impl PairContacts {
                     continue;
                 }
                 let (a, b) = (new_of_old[i], new_of_old[list.j[p] as usize]);
-                let s = self.shear[p];
+                let mut s = self.history(p);
                 if a < b {
                     carried.push((a, b, s));
                 } else {
-                    carried.push((b, a, [-s[0], -s[1], -s[2]]));
+                    (self.swap)(&mut s[..self.width]);
+                    carried.push((b, a, s));
                 }
             }
         }
@@ -71,13 +96,14 @@ impl PairContacts {
     /// (one the new list does not hold has come apart beyond the skin).
     pub fn reset(&mut self, list: PairList, carried: Carried) {
         let m = list.len();
-        self.shear = vec![[0.0; 3]; m];
+        self.shear = vec![0.0; m * self.width];
         self.touch = vec![0; m];
         self.share = vec![[[0.0; 3]; 2]; list.rev_pair.len()];
         self.list = list;
         for (a, b, s) in carried {
             if let Some(q) = self.list.find(a as usize, b) {
-                self.shear[q] = s;
+                let w = self.width;
+                self.shear[q * w..(q + 1) * w].copy_from_slice(&s[..w]);
                 self.touch[q] = 1;
             }
         }
@@ -92,7 +118,7 @@ impl PairContacts {
                 if self.touch[q] != 0 {
                     springs.push(PairSpring {
                         ids: [id[i], id[list.j[q] as usize]],
-                        shear: self.shear[q],
+                        shear: self.history(q),
                     });
                 }
             }
@@ -159,8 +185,10 @@ impl PairContacts {
             measuring,
             limit,
         };
+        debug_assert_eq!(self.width, <L as ContactLaw<f64>>::HISTORY);
         let jobs = split_jobs(
             &self.list,
+            self.width,
             &mut self.shear,
             &mut self.touch,
             &mut self.share,
@@ -268,7 +296,8 @@ impl PairContacts {
                 let r_eff = p.radius[i] * p.radius[j] / rs;
                 let m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
                 let c = law.coefficients(overlap, r_eff, m_eff);
-                e += stored_energy::<L>(c.elastic, c.k_t, overlap, &self.shear[q]);
+                let w = self.width;
+                e += stored_energy(law, &c, overlap, &self.shear[q * w..(q + 1) * w]);
             }
         }
         e
@@ -276,10 +305,11 @@ impl PairContacts {
 
     /// Puts a checkpoint's spring on the listed pair of particles `a` and `b` (internal
     /// indices); false when the list holds no such pair.
-    pub fn restore_spring(&mut self, a: usize, b: u32, shear: [f64; 3]) -> bool {
+    pub fn restore_spring(&mut self, a: usize, b: u32, shear: &History) -> bool {
         match self.list.find(a, b) {
             Some(slot) => {
-                self.shear[slot] = shear;
+                let w = self.width;
+                self.shear[slot * w..(slot + 1) * w].copy_from_slice(&shear[..w]);
                 self.touch[slot] = 1;
                 true
             }
@@ -288,21 +318,22 @@ impl PairContacts {
     }
 }
 
-/// The elastic energy of one contact, J: the normal spring's share of F_el δ and the tangential
-/// spring's ½ k_t |ξ|².
+/// The elastic energy of one contact, J: the normal spring's share of F_el δ and what the
+/// tangential history holds ([`ContactLaw::stored`]; ½ k_t |ξ|² for a spring).
 pub(super) fn stored_energy<L: PairLaw>(
-    elastic: f64,
-    k_t: f64,
+    law: &L,
+    c: &Coefficients,
     overlap: f64,
-    shear: &[f64; 3],
+    history: &[f64],
 ) -> f64 {
-    L::ENERGY_SHARE * elastic * overlap + 0.5 * k_t * dot(shear, shear)
+    <L as ContactLaw<f64>>::ENERGY_SHARE * c.elastic * overlap + law.stored(c, history)
 }
 
 /// The per-pair and per-particle outputs split into the pair blocks' disjoint ranges.
 fn split_jobs<'a>(
     list: &PairList,
-    shear: &'a mut [[f64; 3]],
+    width: usize,
+    shear: &'a mut [f64],
     touch: &'a mut [u8],
     share: &'a mut [Share],
     force: &'a mut [[f64; 3]],
@@ -318,7 +349,7 @@ fn split_jobs<'a>(
         let lo = b * block;
         let hi = ((b + 1) * block).min(n);
         let pairs = (list.row_start[hi] - list.row_start[lo]) as usize;
-        let (s, rest) = std::mem::take(&mut shear).split_at_mut(pairs);
+        let (s, rest) = std::mem::take(&mut shear).split_at_mut(pairs * width);
         shear = rest;
         let (to, rest) = std::mem::take(&mut touch).split_at_mut(pairs);
         touch = rest;

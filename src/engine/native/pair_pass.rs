@@ -15,7 +15,7 @@
 use super::law::{dissipation_rate, PairLaw};
 use super::neighbor::PairList;
 use super::sim::{worse, Touching, Worst};
-use crate::physics::contact::{ContactLaw, Forces, Touch};
+use crate::physics::contact::{ContactLaw, Forces, Touch, MAX_HISTORY};
 use crate::physics::real::{add_to, cross, dot, sub, Lanes, PerLane, Real, LANES};
 
 /// The force and torque a pair gives its partner j, N and N·m.
@@ -44,12 +44,13 @@ pub(super) struct PairPass<'a, L> {
     pub limit: f64,
 }
 
-/// One block of rows `lo..hi` of the pair pass, with its pairs' springs, the shares of its
-/// crossing pairs (in pair order) and its particles' forces and torques.
+/// One block of rows `lo..hi` of the pair pass, with its pairs' histories (the law's
+/// [`ContactLaw::HISTORY`] reals each, side by side), the shares of its crossing pairs (in pair
+/// order) and its particles' forces and torques.
 pub(super) struct PairJob<'a> {
     pub lo: usize,
     pub hi: usize,
-    pub shear: &'a mut [[f64; 3]],
+    pub shear: &'a mut [f64],
     pub touch: &'a mut [u8],
     pub share: &'a mut [Share],
     pub force: &'a mut [[f64; 3]],
@@ -142,7 +143,7 @@ struct Outcome<T> {
 fn pair_contact<T: Real, L: ContactLaw<T>>(
     a: &Approach<T>,
     law: &L,
-    shear: &mut [T; 3],
+    shear: &mut [T],
     levers: (T, T),
     dt: T,
     attraction: bool,
@@ -223,7 +224,11 @@ fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
         // The row's slices, all of the row's length, indexed together (cheaper than zipping).
         let js = &list.j[q0..q1];
         let len = js.len();
-        let (shear, touch) = (&mut shear[p0..p1][..len], &mut touch[p0..p1][..len]);
+        let w = <L as ContactLaw<f64>>::HISTORY;
+        let (shear, touch) = (
+            &mut shear[p0 * w..p1 * w][..len * w],
+            &mut touch[p0..p1][..len],
+        );
         scalar_row(ctx, i, js, shear, touch, &mut out);
     }
     (out.contacts, out.power, out.worst)
@@ -244,13 +249,13 @@ struct ScalarBlock<'a> {
     worst: Worst,
 }
 
-/// The contacts of row i (partners `js`, with their springs and touch flags) for [`scalar`].
+/// The contacts of row i (partners `js`, with their histories and touch flags) for [`scalar`].
 #[inline(always)]
 fn scalar_row<L: PairLaw>(
     ctx: &PairPass<L>,
     i: usize,
     js: &[u32],
-    shear: &mut [[f64; 3]],
+    shear: &mut [f64],
     touch: &mut [u8],
     out: &mut ScalarBlock,
 ) {
@@ -263,9 +268,10 @@ fn scalar_row<L: PairLaw>(
     let row_law = &ctx.pp[material[i] as usize * ctx.nm..(material[i] as usize + 1) * ctx.nm];
     let mut fi = [0.0; 3];
     let mut ti = [0.0; 3];
+    let w = <L as ContactLaw<f64>>::HISTORY;
     for k in 0..js.len() {
         let j = js[k] as usize;
-        let (shear, touch) = (&mut shear[k], &mut touch[k]);
+        let (shear, touch) = (&mut shear[k * w..(k + 1) * w], &mut touch[k]);
         // j > i ≥ lo: the pair crosses the block exactly when j ≥ hi; its share slot is the
         // next one of the block's.
         let crossing = j >= out.hi;
@@ -300,7 +306,8 @@ fn scalar_row<L: PairLaw>(
             wi: omega[i],
             wj: omega[j],
         };
-        let before = *shear;
+        let mut before = [0.0; MAX_HISTORY];
+        before[..w].copy_from_slice(shear);
         let levers = (ctx.lever.torque, ctx.lever.slip);
         let o = pair_contact(&approach, law, shear, levers, dt, ctx.attraction);
         let overlap = o.touch.overlap;
@@ -313,7 +320,8 @@ fn scalar_row<L: PairLaw>(
         }
         let (fo, t) = (&o.forces, &o.touch);
         if ctx.measuring {
-            out.power += dissipation_rate(&fo.f, fo.f_n, &fo.c, &t.n, &t.v_rel, &before, shear, dt);
+            let stored = [law.stored(&fo.c, &before[..w]), law.stored(&fo.c, shear)];
+            out.power += dissipation_rate(&fo.f, fo.f_n, &fo.c, &t.n, &t.v_rel, stored, dt);
         }
         add_pair(fo, o.ci, o.cj, j, slot, [&mut fi, &mut ti], out);
     }
@@ -362,15 +370,10 @@ fn add_pair(
 /// caller: the gather adds every pair's share without testing). Returns, on a measuring step,
 /// the energy the spring held, J, lost now ([`ContactLaw::released`]).
 #[inline(always)]
-fn ended<L: PairLaw>(
-    law: &L,
-    shear: &mut [f64; 3],
-    touch: &mut u8,
-    measuring: bool,
-) -> Option<f64> {
+fn ended<L: PairLaw>(law: &L, shear: &mut [f64], touch: &mut u8, measuring: bool) -> Option<f64> {
     let lost = if measuring { law.released(shear) } else { None };
     *touch = 0;
-    *shear = [0.0; 3];
+    shear.fill(0.0);
     lost
 }
 
@@ -401,12 +404,12 @@ struct Near {
     rj: [f64; LANES],
 }
 
-/// What [`LANES`] computed contacts give, lane by lane: the spring after the step, the force on
-/// i, the torques c_i n × F_t on i and c_j n × F_t on j, and whether the overlap passed the
-/// guard's limit.
+/// What [`LANES`] computed contacts give, lane by lane: the history after the step (the law's
+/// [`ContactLaw::HISTORY`] reals), the force on i, the torques c_i n × F_t on i and c_j n × F_t
+/// on j, and whether the overlap passed the guard's limit.
 #[derive(Clone, Copy, Default)]
 struct Given {
-    shear: [[f64; LANES]; 3],
+    shear: [[f64; LANES]; MAX_HISTORY],
     f: [[f64; LANES]; 3],
     ti: [[f64; LANES]; 3],
     tj: [[f64; LANES]; 3],
@@ -506,7 +509,11 @@ fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
                 ));
                 worst = worse(worst, here);
             }
-            shear[at.pair as usize] = [g.shear[0][l], g.shear[1][l], g.shear[2][l]];
+            let w = <L as ContactLaw<f64>>::HISTORY;
+            let at_pair = at.pair as usize * w;
+            for (x, lanes) in shear[at_pair..at_pair + w].iter_mut().zip(&g.shear) {
+                *x = lanes[l];
+            }
             add_to(&mut sum.f, &[g.f[0][l], g.f[1][l], g.f[2][l]]);
             add_to(&mut sum.t, &[g.ti[0][l], g.ti[1][l], g.ti[2][l]]);
             let fj = [-g.f[0][l], -g.f[1][l], -g.f[2][l]];
@@ -530,7 +537,7 @@ fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
 #[inline(always)]
 fn compute_found<L: PairLaw>(
     ctx: &PairPass<L>,
-    shear: &[[f64; 3]],
+    shear: &[f64],
     m: usize,
     found: &mut [Found; BATCH],
     near: &[Near; BATCH / LANES],
@@ -558,13 +565,13 @@ fn compute_found<L: PairLaw>(
 /// contacts found and whether pairs remain.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn find<L>(
+fn find<L: PairLaw>(
     ctx: &PairPass<L>,
     lo: usize,
     hi: usize,
     cursor: &mut Cursor,
     touch: &mut [u8],
-    shear: &mut [[f64; 3]],
+    shear: &mut [f64],
     share: &mut [Share],
     found: &mut [Found; BATCH],
     near: &mut [Near; BATCH / LANES],
@@ -606,9 +613,10 @@ fn find<L>(
             let ended = touch[pair] > now;
             touch[pair] = now;
             if ended {
-                // A contact that just ended: forget its spring and its share for j (the gather
+                // A contact that just ended: forget its history and its share for j (the gather
                 // adds every pair's share without testing).
-                shear[pair] = [0.0; 3];
+                let w = <L as ContactLaw<f64>>::HISTORY;
+                shear[pair * w..(pair + 1) * w].fill(0.0);
                 if crossing {
                     share[slot as usize] = [[0.0; 3]; 2];
                 }
@@ -660,7 +668,7 @@ fn gather_law<L: PerLane>(pp: &[L], q: [usize; LANES]) -> L::Lanes {
 #[inline(always)]
 fn compute<L: PairLaw>(
     ctx: &PairPass<L>,
-    shear: &[[f64; 3]],
+    shear: &[f64],
     found: &[Found],
     near: &[Near],
     given: &mut [Given],
@@ -709,8 +717,20 @@ fn compute<L: PairLaw>(
         };
         let q = std::array::from_fn(|l| material[i[l]] as usize * nm + material[j[l]] as usize);
         let law = gather_law(pp, q);
-        let mut spring = gather3(shear, at.map(|c| c.pair as usize));
-        let o = pair_contact(&approach, &law, &mut spring, levers, dt, ctx.attraction);
+        let w = <L as ContactLaw<f64>>::HISTORY;
+        let pairs = at.map(|c| c.pair as usize * w);
+        let mut spring = [Lanes::splat(0.0); MAX_HISTORY];
+        for (k, lanes) in spring[..w].iter_mut().enumerate() {
+            *lanes = Lanes(pairs.map(|p| shear[p + k]));
+        }
+        let o = pair_contact(
+            &approach,
+            &law,
+            &mut spring[..w],
+            levers,
+            dt,
+            ctx.attraction,
+        );
         let rmin = Lanes(std::array::from_fn(|l| ri.0[l].min(rj.0[l])));
         let (mut ti, mut tj) = (
             o.forces.nft.map(|x| o.ci * x),
@@ -721,14 +741,14 @@ fn compute<L: PairLaw>(
             tj = sub(&tj, &r);
         }
         let overlap = o.touch.overlap;
-        *out = Given {
-            shear: spring.map(|x| x.0),
-            f: o.forces.f.map(|x| x.0),
-            ti: ti.map(|x| x.0),
-            tj: tj.map(|x| x.0),
-            overlap: overlap.0,
-            rmin: rmin.0,
-            over: overlap.gt(limit * rmin),
-        };
+        for (given, lanes) in out.shear[..w].iter_mut().zip(&spring) {
+            *given = lanes.0;
+        }
+        out.f = o.forces.f.map(|x| x.0);
+        out.ti = ti.map(|x| x.0);
+        out.tj = tj.map(|x| x.0);
+        out.overlap = overlap.0;
+        out.rmin = rmin.0;
+        out.over = overlap.gt(limit * rmin);
     }
 }

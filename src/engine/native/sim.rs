@@ -184,6 +184,8 @@ pub struct Simulation {
 impl Simulation {
     /// A simulation at t = 0 of the case's initial state.
     pub fn new(case: &Case) -> Simulation {
+        let law = LawState::of(case);
+        let pairs = PairContacts::new(law.history, law.swap);
         Simulation {
             particles: Particles::new(
                 &case.spheres,
@@ -201,7 +203,7 @@ impl Simulation {
             overlap_limit: f64::INFINITY,
             domain: None,
             coupling: Box::new(crate::fluid::Dry),
-            law: LawState::of(case),
+            law,
             motion: Motion {
                 integrator: case.integrator,
                 gravity: case.gravity,
@@ -210,7 +212,7 @@ impl Simulation {
                 skin: case.skin,
                 ..Build::default()
             },
-            pairs: PairContacts::default(),
+            pairs,
             wall_contacts: WallContacts::new(case.walls.len()),
             measurement: Measurement::default(),
             alarm: None,
@@ -553,6 +555,7 @@ impl Simulation {
             dissipation: self.dissipation,
             neighbour_builds: self.counts.builds,
             time_at_build: self.build.time,
+            history: self.law.history,
             pair_springs: self.pairs.springs(&p.id),
             wall_springs: self.wall_contacts.springs(&p.id),
         }
@@ -564,6 +567,12 @@ impl Simulation {
     /// inputs, same order), and each spring goes back onto its pair. Errors say what does not
     /// fit the case.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
+        if s.history != self.law.history {
+            return Err(format!(
+                "its contacts keep {} reals of tangential history, the case's tangential model {}",
+                s.history, self.law.history
+            ));
+        }
         self.restore_particles(s)?;
         self.step = s.step;
         self.time = s.time;
@@ -588,7 +597,7 @@ impl Simulation {
         for sp in &s.pair_springs {
             let (a, b) = (index.get(&sp.ids[0]), index.get(&sp.ids[1]));
             let put = match (a, b) {
-                (Some(&a), Some(&b)) => self.pairs.restore_spring(a as usize, b, sp.shear),
+                (Some(&a), Some(&b)) => self.pairs.restore_spring(a as usize, b, &sp.shear),
                 _ => false,
             };
             if !put {

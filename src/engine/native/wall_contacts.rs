@@ -18,7 +18,7 @@ use crate::geometry::walls::{WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::io::checkpoint::WallSpring;
 use crate::particles::Particles;
-use crate::physics::contact::{ContactLaw, Forces, Touch};
+use crate::physics::contact::{ContactLaw, Forces, History, Touch, MAX_HISTORY};
 use crate::physics::real::{add_to, cross, sub};
 
 /// Particles near walls handled together in the wall pass (fixed, for determinism).
@@ -319,8 +319,9 @@ impl WallContacts {
                     let shear = self.history[slot]
                         .iter()
                         .find(|h| h.wall == cand.wall && h.key == c.key)
-                        .map_or([0.0; 3], |h| h.shear);
-                    e += stored_energy::<L>(k.elastic, k.k_t, c.overlap, &shear);
+                        .map_or([0.0; MAX_HISTORY], |h| h.shear);
+                    let w = <L as ContactLaw<f64>>::HISTORY;
+                    e += stored_energy(law, &k, c.overlap, &shear[..w]);
                 }
             }
         }
@@ -459,7 +460,7 @@ impl<L: PairLaw> WallCtx<'_, L> {
             for h in hist.iter() {
                 if !s.next.iter().any(|n| n.wall == h.wall && n.key == h.key) {
                     let law = &law_row[self.walls[h.wall as usize].material as usize];
-                    if let Some(e) = law.released(&h.shear) {
+                    if let Some(e) = law.released(&h.shear[..<L as ContactLaw<f64>>::HISTORY]) {
                         out.power += e / self.step.dt;
                     }
                 }
@@ -480,7 +481,7 @@ impl<L: PairLaw> WallCtx<'_, L> {
         w: u32,
         c: &WallContact,
         law: &L,
-        mut shear: [f64; 3],
+        mut shear: History,
         sums: &mut Sums,
         out: &mut WallBlock,
     ) {
@@ -496,12 +497,24 @@ impl<L: PairLaw> WallCtx<'_, L> {
         };
         let before = shear;
         let dt = self.step.dt;
-        let o = wall_contact(&approach, law, &mut shear, self.lever, dt, self.attraction);
+        let width = <L as ContactLaw<f64>>::HISTORY;
+        let o = wall_contact(
+            &approach,
+            law,
+            &mut shear[..width],
+            self.lever,
+            dt,
+            self.attraction,
+        );
         let (fo, nv, ci) = (&o.forces, o.touch.n, o.ci);
         let (fc, nft) = (fo.f, fo.nft);
         if self.measuring {
             let v_rel = &o.touch.v_rel;
-            out.power += dissipation_rate(&fc, fo.f_n, &fo.c, &nv, v_rel, &before, &shear, dt);
+            let stored = [
+                law.stored(&fo.c, &before[..width]),
+                law.stored(&fo.c, &shear[..width]),
+            ];
+            out.power += dissipation_rate(&fc, fo.f_n, &fo.c, &nv, v_rel, stored, dt);
             let e = fo.c.elastic;
             out.elastic
                 .push((i as u32, [-e * nv[0], -e * nv[1], -e * nv[2]]));
@@ -560,7 +573,7 @@ struct WallTouch {
 fn wall_contact<L: ContactLaw<f64>>(
     a: &WallApproach,
     law: &L,
-    shear: &mut [f64; 3],
+    shear: &mut [f64],
     lever: super::law::Levers,
     dt: f64,
     attraction: bool,

@@ -44,31 +44,50 @@ pub trait DampingModel<T: Real>: Copy {
 
 /// The tangential force and the history it keeps per contact.
 pub trait TangentialModel<T: Real>: Copy {
-    /// Reals of history per contact (the spring ξ: 3).
+    /// Reals of history per contact (the spring ξ: 3; at most [`super::MAX_HISTORY`]).
     const HISTORY: usize;
     /// Whether it needs the normal model's contact radius.
     const NEEDS_RADIUS: bool;
-    /// (k_t, 1/k_t or 0 where k_t = 0) at this contact.
+    /// (k_t, 1/k_t or 0 where k_t = 0) at this contact: the stiffness the dashpot is scaled with
+    /// (the no-slip stiffness of the Mindlin models).
     fn stiffness(&self, normal: &NormalPart<T>) -> (T, T);
-    /// The tangential force on i, advancing `history` by the slip `v_t` over `dt`, capped at
-    /// `limit` = μ|F_n| under the Coulomb rule `R`. By default the total spring with history of
-    /// [`super::tangential_history`]; a model with a loading history brings its own.
+    /// The tangential force on i, advancing `history` (its [`Self::HISTORY`] reals) by the slip
+    /// `v_t` over `dt` (0: kept as it is), capped at `limit` = μ|F_n| under the Coulomb rule
+    /// `R`. By default the total spring with history of [`super::tangential_history`]; a model
+    /// with a loading history brings its own.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn force<R: CoulombRule>(
         &self,
         c: &Coefficients<T>,
-        history: &mut [T; 3],
+        history: &mut [T],
         n: &[T; 3],
         v_t: &[T; 3],
         limit: T,
         dt: T,
     ) -> [T; 3] {
-        super::tangential_history::spring_force::<T, R>(c, history, n, v_t, limit, dt)
+        let spring: &mut [T; 3] = (&mut history[..3]).try_into().expect("three reals");
+        super::tangential_history::spring_force::<T, R>(c, spring, n, v_t, limit, dt)
     }
     /// The energy, J, the history holds when the contact ends (lost then), or `None` where it
     /// holds none at zero overlap (a stiffness that vanishes with the overlap).
-    fn released(&self, history: &[T; 3]) -> Option<T>;
+    fn released(&self, history: &[T]) -> Option<T>;
+    /// The elastic energy, J, the tangential history holds at this contact (coefficients `c`):
+    /// ½ k_t |ξ|² for a spring, ½ |T|²/k_t for a force history.
+    #[inline(always)]
+    fn stored(&self, c: &Coefficients<T>, history: &[T]) -> T {
+        T::splat(0.5)
+            * c.k_t
+            * (history[0] * history[0] + history[1] * history[1] + history[2] * history[2])
+    }
+    /// The history seen from the other body (the pair's order swapped): its vectors reversed,
+    /// its magnitudes kept. By default the spring, three reals.
+    #[inline(always)]
+    fn swapped(history: &mut [f64]) {
+        for x in &mut history[..3] {
+            *x = -*x;
+        }
+    }
 }
 
 /// Cohesion: a pull subtracted from the normal force after the clip (a slot: no model yet).
@@ -148,10 +167,15 @@ pub trait ContactLaw<T: Real>: Copy {
     const HISTORY: usize;
     /// The coefficients at one overlap (normal, tangential stiffness, damping, in that order).
     fn coefficients(&self, overlap: T, r_eff: T, m_eff: T) -> Coefficients<T>;
-    /// The forces of one contact, advancing its history by `dt` (0: kept as it is).
-    fn forces(&self, touch: &Touch<T>, history: &mut [T; 3], dt: T, attraction: bool) -> Forces<T>;
+    /// The forces of one contact, advancing its history (its [`Self::HISTORY`] reals) by `dt`
+    /// (0: kept as it is).
+    fn forces(&self, touch: &Touch<T>, history: &mut [T], dt: T, attraction: bool) -> Forces<T>;
     /// The energy the history holds when the contact ends ([`TangentialModel::released`]).
-    fn released(&self, history: &[T; 3]) -> Option<T>;
+    fn released(&self, history: &[T]) -> Option<T>;
+    /// The elastic energy the tangential history holds ([`TangentialModel::stored`]).
+    fn stored(&self, c: &Coefficients<T>, history: &[T]) -> T;
+    /// The history seen from the other body ([`TangentialModel::swapped`]).
+    fn swapped(history: &mut [f64]);
 }
 
 impl<T, N, D, Tg, R, Co, Ro> ContactLaw<T> for Law<N, D, Tg, Coulomb<R, T>, Co, Ro>
@@ -166,7 +190,11 @@ where
 {
     const SIZED: bool = N::SIZED || D::SIZED;
     const ENERGY_SHARE: f64 = N::ENERGY_SHARE;
-    const HISTORY: usize = Tg::HISTORY + Co::HISTORY + Ro::HISTORY;
+    const HISTORY: usize = {
+        let h = Tg::HISTORY + Co::HISTORY + Ro::HISTORY;
+        assert!(h <= super::MAX_HISTORY, "more history than MAX_HISTORY");
+        h
+    };
 
     #[inline(always)]
     fn coefficients(&self, overlap: T, r_eff: T, m_eff: T) -> Coefficients<T> {
@@ -185,13 +213,14 @@ where
             k_t,
             inv_k_t,
             gamma_t,
+            radius: normal.radius,
         }
     }
 
     /// The relative velocity split along the normal and in the tangent plane, the normal force,
     /// the Coulomb limit, the tangential force advancing the history, and the force on i.
     #[inline(always)]
-    fn forces(&self, touch: &Touch<T>, history: &mut [T; 3], dt: T, attraction: bool) -> Forces<T> {
+    fn forces(&self, touch: &Touch<T>, history: &mut [T], dt: T, attraction: bool) -> Forces<T> {
         let c = self.coefficients(touch.overlap, touch.r_eff, touch.m_eff);
         let (n, v_rel) = (&touch.n, &touch.v_rel);
         let v_n = dot(v_rel, n);
@@ -221,8 +250,18 @@ where
     }
 
     #[inline(always)]
-    fn released(&self, history: &[T; 3]) -> Option<T> {
+    fn released(&self, history: &[T]) -> Option<T> {
         self.tangential.released(history)
+    }
+
+    #[inline(always)]
+    fn stored(&self, c: &Coefficients<T>, history: &[T]) -> T {
+        self.tangential.stored(c, history)
+    }
+
+    #[inline(always)]
+    fn swapped(history: &mut [f64]) {
+        Tg::swapped(history)
     }
 }
 
@@ -288,6 +327,7 @@ mod tests {
             k_t: 0.0,
             inv_k_t: compliance(0.0),
             gamma_t: 0.0,
+            radius: 0.0,
         };
         assert_eq!(normal_force(&c, -1.0, true), -1.0);
         assert_eq!(normal_force(&c, -1.0, false), 0.0);

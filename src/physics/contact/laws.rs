@@ -5,9 +5,14 @@
 //! | `law`    | normal          | damping           | tangential        | cohesion, rolling |
 //! |----------|-----------------|-------------------|-------------------|-------------------|
 //! | `linear` | [`LinearNormal`] | [`ConstantDamping`] | [`LinearSpring`]  | none              |
-//! | `hertz`  | [`HertzNormal`] | [`HertzDamping`]  | [`MindlinSpring`] | none              |
+//! | `hertz`  | [`HertzNormal`] | [`HertzDamping`]  | by `tangential`   | none              |
 //!
-//! The Coulomb rule (`coulomb_limit`) is the type `R` of each.
+//! The Hertz law's tangential model is the case's `[contact] tangential` ([`TangentialKind`]):
+//! [`MindlinSpring`] (`history`, the default), [`RescaledSpring`] (`mindlin_rescale`),
+//! [`RescaledForce`] (`mindlin_rescale_force`) or [`MindlinDeresiewicz`]
+//! (`mindlin_deresiewicz`). The Coulomb rule (`coulomb_limit`) is the type `R` of each.
+//!
+//! [`TangentialKind`]: super::TangentialKind
 
 use super::cohesion::NoCohesion;
 use super::coulomb::{Coulomb, CoulombRule};
@@ -18,16 +23,30 @@ use super::normal_hertz::HertzNormal;
 use super::normal_linear::LinearNormal;
 use super::rolling::NoRolling;
 use super::tangential_linear::LinearSpring;
+use super::tangential_md::MindlinDeresiewicz;
 use super::tangential_mindlin::MindlinSpring;
+use super::tangential_rescale::{RescaledForce, RescaledSpring};
 use super::{BadParameter, HertzParams, LinearParams};
 
 /// The linear spring–dashpot law with a tangential spring and Coulomb limit (seed eqs. 1–6).
 pub type LinearLaw<R, T = f64> =
     Law<LinearNormal<T>, ConstantDamping<T>, LinearSpring<T>, Coulomb<R, T>, NoCohesion, NoRolling>;
 
+/// The Hertz law with LIGGGHTS' normal model and damping and the tangential model `Tg`.
+pub type HertzWith<Tg, R, T = f64> =
+    Law<HertzNormal<T>, HertzDamping<T>, Tg, Coulomb<R, T>, NoCohesion, NoRolling>;
+
 /// Hertz–Mindlin with LIGGGHTS' `model hertz tangential history` definitions.
-pub type HertzLaw<R, T = f64> =
-    Law<HertzNormal<T>, HertzDamping<T>, MindlinSpring<T>, Coulomb<R, T>, NoCohesion, NoRolling>;
+pub type HertzLaw<R, T = f64> = HertzWith<MindlinSpring<T>, R, T>;
+
+/// Hertz with LAMMPS' `mindlin_rescale`.
+pub type HertzRescaleLaw<R, T = f64> = HertzWith<RescaledSpring<T>, R, T>;
+
+/// Hertz with LAMMPS' `mindlin_rescale/force`.
+pub type HertzRescaleForceLaw<R, T = f64> = HertzWith<RescaledForce<T>, R, T>;
+
+/// Hertz with the Mindlin–Deresiewicz partial-slip model.
+pub type HertzMdLaw<R, T = f64> = HertzWith<MindlinDeresiewicz<T>, R, T>;
 
 /// The linear law of a pair with parameters `p` and friction `mu`.
 pub fn linear<R: CoulombRule>(p: &LinearParams, mu: f64) -> Result<LinearLaw<R>, BadParameter> {
@@ -41,16 +60,27 @@ pub fn linear<R: CoulombRule>(p: &LinearParams, mu: f64) -> Result<LinearLaw<R>,
     })
 }
 
-/// The Hertz law of a pair with parameters `p` and friction `mu`.
-pub fn hertz<R: CoulombRule>(p: &HertzParams, mu: f64) -> Result<HertzLaw<R>, BadParameter> {
+/// The Hertz law of a pair with parameters `p` and friction `mu`, its tangential model built
+/// from G* by `tangential`.
+pub fn hertz_with<Tg, R: CoulombRule>(
+    p: &HertzParams,
+    mu: f64,
+    tangential: impl Fn(f64) -> Result<Tg, BadParameter>,
+) -> Result<HertzWith<Tg, R>, BadParameter> {
     Ok(Law {
         normal: HertzNormal::new(p.e_star)?,
         damping: HertzDamping::new(p.beta)?,
-        tangential: MindlinSpring::new(p.g_star)?,
+        tangential: tangential(p.g_star)?,
         coulomb: Coulomb::new(mu)?,
         cohesion: NoCohesion,
         rolling: NoRolling,
     })
+}
+
+/// The Hertz law of a pair with parameters `p` and friction `mu` (LIGGGHTS' `tangential
+/// history`).
+pub fn hertz<R: CoulombRule>(p: &HertzParams, mu: f64) -> Result<HertzLaw<R>, BadParameter> {
+    hertz_with(p, mu, MindlinSpring::new)
 }
 
 #[cfg(test)]
@@ -91,7 +121,7 @@ mod tests {
             m_eff: 0.0,
         };
         let mut shear = [0.0; 3];
-        let out = law.forces(&touch, &mut shear, 1e-6, true);
+        let out = law.forces(&touch, &mut shear[..], 1e-6, true);
         let f_n = 1e4 * 1e-5 + 0.3 * 2.0;
         assert!((out.f_n - f_n).abs() < 1e-15);
         assert_eq!(out.f, [0.0, 0.0, f_n]);
@@ -120,8 +150,17 @@ mod tests {
     }
 
     #[test]
-    fn every_composition_keeps_three_reals_of_history() {
+    fn each_composition_keeps_its_tangential_models_history() {
         assert_eq!(<LinearLaw<TotalLimit> as ContactLaw<f64>>::HISTORY, 3);
         assert_eq!(<HertzLaw<SpringLimit> as ContactLaw<f64>>::HISTORY, 3);
+        assert_eq!(
+            <HertzRescaleLaw<SpringLimit> as ContactLaw<f64>>::HISTORY,
+            4
+        );
+        assert_eq!(
+            <HertzRescaleForceLaw<TotalLimit> as ContactLaw<f64>>::HISTORY,
+            4
+        );
+        assert_eq!(<HertzMdLaw<TotalLimit> as ContactLaw<f64>>::HISTORY, 10);
     }
 }

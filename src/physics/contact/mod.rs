@@ -22,7 +22,9 @@
 //! 4. the normal force F_n = F_el + γ_n v_n, clipped at zero unless the case allows attraction
 //!    ([`normal_force`]), then cohesion ([`cohesion`]: a slot, no model yet);
 //! 5. the Coulomb limit μ|F_n| and its rule ([`coulomb`]);
-//! 6. the tangential force, advancing the contact's history ([`tangential_history`]);
+//! 6. the tangential force, advancing the contact's history ([`tangential_history`] for the
+//!    total springs; [`tangential_rescale`] and [`tangential_md`], the Mindlin models with a
+//!    loading history, [`TangentialKind`]);
 //! 7. rolling resistance ([`rolling`]: a slot, no model yet).
 //!
 //! [`laws`] names the compositions a case chooses with `[contact] law`. A composition that
@@ -41,7 +43,9 @@ pub mod normal_linear;
 pub mod rolling;
 pub mod tangential_history;
 pub mod tangential_linear;
+pub mod tangential_md;
 pub mod tangential_mindlin;
+pub mod tangential_rescale;
 
 pub use law::{
     normal_force, CohesionModel, ContactLaw, DampingModel, Forces, Law, NormalModel, NormalPart,
@@ -60,6 +64,39 @@ pub enum LeverArm {
     /// The torque at r − δ/2, the slip velocity taken at r (LAMMPS 2021 `pair granular`;
     /// docs/engines.md, "LAMMPS").
     MidpointTorque,
+}
+
+/// The tangential model of a Hertz law (the case's `[contact] tangential = { model = "…" }`;
+/// docs/case-reference.md). Each is one file of this module with its equations and sources.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialKind {
+    /// LIGGGHTS' `tangential history`: the total spring at Mindlin's no-slip stiffness 8G*a
+    /// ([`tangential_mindlin`]). The default: the law every engine shares.
+    #[default]
+    History,
+    /// LAMMPS' `mindlin_rescale`: the same spring, its displacement scaled by a/a_prev while the
+    /// contact radius shrinks ([`tangential_rescale`]).
+    MindlinRescale,
+    /// LAMMPS' `mindlin_rescale/force` (Thornton et al. 2013, eq. 18): the incremental force
+    /// dT = −8G*a dδ_t, scaled by a/a_prev while the contact radius shrinks
+    /// ([`tangential_rescale`]).
+    MindlinRescaleForce,
+    /// Mindlin & Deresiewicz with partial slip: loading, unloading and reloading stiffnesses
+    /// 8G*aθ (Thornton 1991; Thornton & Yin 1991) ([`tangential_md`]).
+    MindlinDeresiewicz,
+}
+
+impl TangentialKind {
+    /// The case's name of the model.
+    pub fn name(self) -> &'static str {
+        match self {
+            TangentialKind::History => "history",
+            TangentialKind::MindlinRescale => "mindlin_rescale",
+            TangentialKind::MindlinRescaleForce => "mindlin_rescale_force",
+            TangentialKind::MindlinDeresiewicz => "mindlin_deresiewicz",
+        }
+    }
 }
 
 /// How the Coulomb limit caps the tangential force (the case's `coulomb_limit`; the rule types
@@ -99,7 +136,19 @@ pub struct Coefficients<T = f64> {
     pub inv_k_t: T,
     /// Tangential dashpot, N·s/m.
     pub gamma_t: T,
+    /// The contact radius a, m, where the normal model has one (Hertz: √(R*δ)); 0 otherwise. The
+    /// Mindlin models with a loading history scale their history by its change.
+    pub radius: T,
 }
+
+/// The most reals of history any tangential model keeps per contact
+/// ([`TangentialModel::HISTORY`]; [`tangential_md`]'s ten). A store that keeps each contact's
+/// history in one fixed slot (the wall contacts, a checkpoint's rows) holds this many.
+pub const MAX_HISTORY: usize = 10;
+
+/// One contact's history in a fixed slot of [`MAX_HISTORY`] reals: the law's
+/// [`TangentialModel::HISTORY`] first, the rest zero.
+pub type History = [f64; MAX_HISTORY];
 
 /// The linear law's parameters of one material pair as the case resolves them (all absolute,
 /// SI; src/case/resolve.rs). [`laws::linear`] checks them into its parts.

@@ -74,6 +74,7 @@ mod tests {
             k_t,
             inv_k_t: compliance(k_t),
             gamma_t,
+            radius: 0.0,
         }
     }
 

@@ -4,7 +4,7 @@
 
 use super::law::{NormalPart, TangentialModel};
 use super::{checked, compliance, BadParameter};
-use crate::physics::real::{dot, per_lane, Real};
+use crate::physics::real::{per_lane, Real};
 
 /// The tangential stiffness of one material pair.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -40,8 +40,12 @@ impl<T: Real> TangentialModel<T> for LinearSpring<T> {
 
     /// ½ k_t |ξ|²: the stiffness stays when the overlap ends.
     #[inline(always)]
-    fn released(&self, history: &[T; 3]) -> Option<T> {
-        Some(T::splat(0.5) * self.k_t * dot(history, history))
+    fn released(&self, history: &[T]) -> Option<T> {
+        Some(
+            T::splat(0.5)
+                * self.k_t
+                * (history[0] * history[0] + history[1] * history[1] + history[2] * history[2]),
+        )
     }
 }
 

@@ -40,7 +40,7 @@ impl<T: Real> TangentialModel<T> for MindlinSpring<T> {
 
     /// None: S_t vanishes with the overlap, and the spring's energy with it.
     #[inline(always)]
-    fn released(&self, _history: &[T; 3]) -> Option<T> {
+    fn released(&self, _history: &[T]) -> Option<T> {
         None
     }
 }
