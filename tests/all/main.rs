@@ -36,6 +36,7 @@ mod lammps_chung_ooi;
 mod lammps_hopper;
 mod lammps_impacts;
 mod lammps_mill;
+mod lammps_mindlin;
 mod lammps_regions;
 mod liggghts_chung_ooi;
 mod liggghts_drum_hopper;

@@ -6,7 +6,7 @@
 use crate::case::{Case, Integrator};
 use crate::error::Error;
 use crate::geometry::walls::WallGeometry;
-use crate::physics::contact::{CoulombLimit, LeverArm};
+use crate::physics::contact::{CoulombLimit, LeverArm, TangentialKind};
 
 /// One feature of a case an engine cannot express.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -74,6 +74,12 @@ pub struct Capabilities {
     /// A generated shape's exact surfaces (`surfaces = "exact"`: a mill's cylinders and planes
     /// turning about its axis, a bin's side wall and floor).
     pub exact_surfaces: Support,
+    /// LAMMPS' rescaled Mindlin models (`contact.tangential.model = "mindlin_rescale"` or
+    /// `"mindlin_rescale_force"`).
+    pub mindlin_rescale: Support,
+    /// The Mindlin–Deresiewicz partial-slip model (`contact.tangential.model =
+    /// "mindlin_deresiewicz"`).
+    pub mindlin_deresiewicz: Support,
     /// The lowest Hertz restitution the engine takes (exclusive) and the rule that says so.
     pub hertz_restitution_above: Option<(f64, &'static str)>,
 }
@@ -119,6 +125,19 @@ pub fn expressible(caps: &Capabilities, case: &Case) -> Vec<Unsupported> {
                 .any(|w| matches!(w.geometry, WallGeometry::Exact { .. })),
             "wall.shape.surfaces",
             caps.exact_surfaces,
+        ),
+        (
+            matches!(
+                case.file.contact.tangential_model(),
+                TangentialKind::MindlinRescale | TangentialKind::MindlinRescaleForce
+            ),
+            "contact.tangential.model",
+            caps.mindlin_rescale,
+        ),
+        (
+            case.file.contact.tangential_model() == TangentialKind::MindlinDeresiewicz,
+            "contact.tangential.model",
+            caps.mindlin_deresiewicz,
         ),
     ];
     let mut out: Vec<Unsupported> = asked

@@ -35,7 +35,7 @@ use crate::error::Result;
 use crate::geometry::surfaces::Surface;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
 use crate::geometry::Vec3;
-use crate::physics::contact::LeverArm;
+use crate::physics::contact::{LeverArm, TangentialKind};
 use crate::physics::conversions::hertz_beta;
 
 use super::CAPABILITIES;
@@ -174,8 +174,21 @@ pub fn coefficients(case: &Case, p: &PairParams) -> std::result::Result<String, 
             // An elastic pair (e = 1, β = 0) has no dashpot: a velocity dashpot of 0.
             let (damp, model) =
                 e_prime.map_or(("0".to_string(), "velocity"), |ep| (num(ep), "tsuji"));
+            // demx's tangential model by LAMMPS' name.
+            let tangential = match case.file.contact.tangential_model() {
+                TangentialKind::History => "mindlin",
+                TangentialKind::MindlinRescale => "mindlin_rescale",
+                TangentialKind::MindlinRescaleForce => "mindlin_rescale/force",
+                TangentialKind::MindlinDeresiewicz => {
+                    return Err(Unsupported::new(
+                        CAPABILITIES.engine,
+                        "contact.tangential.model",
+                        super::translator::NO_MINDLIN_DERESIEWICZ,
+                    ));
+                }
+            };
             Ok(format!(
-                "hertz/material {} {damp} 0 tangential mindlin {} {} {} damping {model}{limit}",
+                "hertz/material {} {damp} 0 tangential {tangential} {} {} {} damping {model}{limit}",
                 num(e_mod),
                 num(k_t),
                 num(x),

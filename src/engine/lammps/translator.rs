@@ -19,6 +19,9 @@ use super::deck::{self, Deck};
 /// The engine and version, as the reasons name it.
 const ENGINE: &str = "LAMMPS 29Sep2021";
 
+/// Why a LAMMPS deck cannot have demx's Mindlin–Deresiewicz model.
+pub(super) const NO_MINDLIN_DERESIEWICZ: &str = "a Mindlin–Deresiewicz partial-slip model (its tangential models are linear_history, mindlin and mindlin_rescale, each also as /force): use tangential = { model = \"mindlin_rescale_force\" }";
+
 /// What a LAMMPS deck can say (docs/engines.md, "LAMMPS", has the measurements behind each
 /// row). The Coulomb rule and the lever arm depend on the case's numbers: [`refusals`].
 pub const CAPABILITIES: Capabilities = Capabilities {
@@ -35,6 +38,8 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     ),
     no_particles: Support::Refused("a case without particles"),
     exact_surfaces: Support::Expressed,
+    mindlin_rescale: Support::Expressed,
+    mindlin_deresiewicz: Support::Refused(NO_MINDLIN_DERESIEWICZ),
     hertz_restitution_above: None,
 };
 

@@ -32,8 +32,15 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     ),
     no_particles: Support::Refused("a case without particles"),
     exact_surfaces: external::EXACT_SURFACES_AS_MESH,
+    mindlin_rescale: LOADING_HISTORY,
+    mindlin_deresiewicz: LOADING_HISTORY,
     hertz_restitution_above: Some((0.05, "model hertz needs 0.05 < e ≤ 1")),
 };
+
+/// The refusal of a tangential model with a loading history.
+const LOADING_HISTORY: Support = Support::Refused(
+    "a tangential model with a loading history (`model hertz` has one, `tangential history`: the total spring at 8G*a): use tangential = { model = \"history\" }",
+);
 
 /// The LIGGGHTS engine.
 pub struct Liggghts;

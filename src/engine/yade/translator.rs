@@ -37,8 +37,15 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     ),
     no_particles: Support::Refused("a case without particles"),
     exact_surfaces: external::EXACT_SURFACES_AS_MESH,
+    mindlin_rescale: LOADING_HISTORY,
+    mindlin_deresiewicz: LOADING_HISTORY,
     hertz_restitution_above: None,
 };
+
+/// The refusal of a tangential model with a loading history.
+const LOADING_HISTORY: Support = Support::Refused(
+    "a tangential model with a loading history (Law2_ScGeom_MindlinPhys_Mindlin's incremental spring is never rescaled, and Law2_ScGeom_MindlinPhys_MindlinDeresiewitz computes no shear force in 2023.02: its Coulomb block is compiled out): use tangential = { model = \"history\" }",
+);
 
 /// The YADE engine.
 pub struct Yade;
