@@ -45,6 +45,11 @@ pub struct ImpactMetrics {
     /// Spin after the impact about n × t, rad/s; `None` without a tangential direction (the
     /// spin itself is in `spin_after_vector`).
     pub spin_after: Option<f64>,
+    /// β = −v′_cp·t / v_cp·t, the tangential restitution of the contact point (Chung & Ooi's
+    /// test 6 β, docs/verification.md §1: −1 for a slip that goes on unchanged, 0 for one that
+    /// stops, 1 for one that reverses fully); `None` where the contact point comes in without
+    /// slip along t.
+    pub restitution_contact_point: Option<f64>,
     /// Spin vector after the impact, rad/s.
     pub spin_after_vector: [f64; 3],
     /// Where t comes from.
@@ -64,6 +69,9 @@ pub struct ImpactMetrics {
 /// Why the centre has no e_t.
 const NO_CENTRE_TANGENT: &str = "the centre has no incoming tangential velocity (v_t = 0): \
      e_t = v′_t/v_t is undefined";
+/// Why the contact point has no β.
+const NO_SLIP: &str = "the contact point has no incoming slip along t (v_cp·t = 0): \
+     β = −v′_cp·t/v_cp·t is undefined";
 /// Why the direction-dependent metrics have no number.
 const NO_TANGENT: &str = "neither the centre nor the contact point has an incoming tangential \
      velocity (a normal impact without spin): there is no tangential direction to sign it along";
@@ -71,7 +79,7 @@ const NO_TANGENT: &str = "neither the centre nor the contact point has an incomi
 impl ImpactMetrics {
     /// The metrics that are `None`, by their name in metrics.json, each with why.
     pub fn undefined(&self) -> Vec<(&'static str, &'static str)> {
-        match self.tangent {
+        let mut out = match self.tangent {
             Tangent::CentreVelocity => Vec::new(),
             Tangent::ContactPointSlip => vec![("restitution_tangential", NO_CENTRE_TANGENT)],
             Tangent::Undefined => vec![
@@ -79,7 +87,16 @@ impl ImpactMetrics {
                 ("rebound_angle_deg", NO_TANGENT),
                 ("spin_after", NO_TANGENT),
             ],
+        };
+        if self.restitution_contact_point.is_none() {
+            let why = if self.tangent == Tangent::Undefined {
+                NO_TANGENT
+            } else {
+                NO_SLIP
+            };
+            out.push(("restitution_contact_point", why));
         }
+        out
     }
 }
 
@@ -153,12 +170,16 @@ pub fn measure(probe: &Probe, target: &Target) -> Result<ImpactMetrics, String> 
     let restitution_tangential =
         (tangent == Tangent::CentreVelocity).then(|| vt_a.dot(&t_dir) / vt_b.dot(&t_dir));
     let rebound_angle_deg = along.then(|| v_cp.dot(&t_dir).atan2(-vn_a).to_degrees());
+    let slip_in = cp_t_b.dot(&t_dir);
+    let restitution_contact_point =
+        (along && slip_in.abs() > 1e-12 * cp_b.norm()).then(|| -v_cp.dot(&t_dir) / slip_in);
     let axis = n.cross(&t_dir);
     Ok(ImpactMetrics {
         restitution_normal: -vn_a / vn_b,
         restitution_tangential,
         rebound_angle_deg,
         spin_after: along.then(|| w_a.dot(&axis)),
+        restitution_contact_point,
         spin_after_vector: s[after].spin,
         tangent,
         contact_time,
@@ -315,6 +336,9 @@ mod tests {
         );
         // n × t = +z: the sphere leaves spinning at +10 rad/s about it.
         assert!((m.spin_after.unwrap() - 0.5 * w).abs() < 1e-12);
+        // The contact point came in slipping at R ω = 0.02 along t and leaves at 0.11.
+        let beta = m.restitution_contact_point.unwrap();
+        assert!((beta + 0.11 / 0.02).abs() < 1e-9, "{beta}");
         assert_eq!(
             m.undefined(),
             vec![("restitution_tangential", NO_CENTRE_TANGENT)]
@@ -329,14 +353,19 @@ mod tests {
         let m = measure(&one, &Target::Particle(&two)).unwrap();
         assert_eq!(m.tangent, Tangent::Undefined);
         assert_eq!(
-            (m.restitution_tangential, m.rebound_angle_deg, m.spin_after),
-            (None, None, None)
+            (
+                m.restitution_tangential,
+                m.rebound_angle_deg,
+                m.spin_after,
+                m.restitution_contact_point
+            ),
+            (None, None, None, None)
         );
         let json = serde_json::to_value(m).unwrap();
         for (key, _) in m.undefined() {
             assert!(json[key].is_null(), "{key}");
         }
-        assert_eq!(m.undefined().len(), 3);
+        assert_eq!(m.undefined().len(), 4);
     }
 
     /// An oblique impact keeps the centre's tangential direction, and every metric.
@@ -351,6 +380,8 @@ mod tests {
         assert!((m.restitution_tangential.unwrap() - 0.5).abs() < 1e-12);
         assert!((m.spin_after.unwrap() + 100.0).abs() < 1e-12);
         assert!(m.rebound_angle_deg.is_some());
+        // Slip 0.5 in; out 0.25 − R·100 = 0.15 the same way: β = −0.3.
+        assert!((m.restitution_contact_point.unwrap() + 0.3).abs() < 1e-12);
         assert!(m.undefined().is_empty());
     }
 }

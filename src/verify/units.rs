@@ -12,6 +12,7 @@ pub fn of(metric: &str) -> Option<&'static str> {
     let unit = match path {
         "impact.restitution_normal"
         | "impact.restitution_tangential"
+        | "impact.restitution_contact_point"
         | "hopper.discharge_r2"
         | "mill.froude"
         | "mill.bed_solid_fraction"
