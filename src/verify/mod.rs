@@ -4,9 +4,10 @@
 //!
 //! Pipeline: [`suite`] (what to run and compare) → [`execute`] (settle once, run every engine,
 //! in parallel) → [`measure`] (metrics.json of each run) → [`compare`] (values against
-//! [`references`] or other engines, with tolerances; ensembles by [`stats`], with more packings
-//! added while a test is inconclusive) → [`report_plots`] → [`report`] and [`report_html`]
-//! (with [`told`]: what each engine was told, and [`units`]: each metric's unit).
+//! [`references`] — closed forms and the [`published`] curves — or other engines, with
+//! tolerances; ensembles by [`stats`], with more packings added while a test is inconclusive)
+//! → [`report_plots`] → [`report`] and [`report_html`] (with [`told`]: what each engine was
+//! told, and [`units`]: each metric's unit).
 //!
 //! Verdicts fail closed: an engine that the suite runs and that is not installed stops the run
 //! (exit 1) unless the user excluded it by name (`--engines`, `--allow-missing`); the excluded
@@ -16,6 +17,7 @@ pub mod compare;
 pub mod engines;
 pub mod execute;
 pub mod measure;
+pub mod published;
 pub mod references;
 pub mod report;
 pub mod report_html;
