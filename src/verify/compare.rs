@@ -97,7 +97,7 @@ pub struct Comparison {
     pub metric: String,
     /// The engine compared.
     pub engine: String,
-    /// The reference's label (`analytic:restitution`, `native`, `value`).
+    /// The reference's label (`analytic:restitution`, `native`, `value`, `published:…`).
     pub reference: String,
     /// Values by engine and reference (means over seeds).
     pub values: BTreeMap<String, Option<f64>>,
@@ -433,6 +433,9 @@ fn reference_values(
     // The reference: (per-seed values, how it was obtained) or why there is none.
     match &check.reference {
         Reference::Analytic(a) => references::evaluate(a, &first.case)
+            .map(|(v, how)| (vec![(0, v)], how))
+            .map_err(|r| (Status::NotComparable, r)),
+        Reference::Published(p) => references::published(p, &first.case)
             .map(|(v, how)| (vec![(0, v)], how))
             .map_err(|r| (Status::NotComparable, r)),
         Reference::Value(v) => Ok((vec![(0, *v)], check.source.clone())),

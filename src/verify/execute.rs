@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use super::engines::{Engine, Refusal};
-use super::suite::{load_case_doc, number, read_case_doc, set_key, Suite};
+use super::suite::{load_case_doc, read_case_doc, set_key, Suite};
 use crate::case::Case;
 use crate::engine::native;
 use crate::error::{Error, Result};
@@ -20,7 +20,7 @@ pub struct Variant {
     pub entry: usize,
     /// Index of the sweep value (0 without a sweep).
     pub point: usize,
-    /// The sweep value, when the entry sweeps.
+    /// The sweep point's abscissa (its `at`, or the value where it is a number).
     pub sweep_value: Option<f64>,
     /// A label for reports (`target e = 0.5`), empty without a sweep.
     pub label: String,
@@ -163,15 +163,11 @@ pub fn variants(
                     continue;
                 }
                 let mut d = doc.clone();
-                let mut label = String::new();
                 for (what, sweep, v) in [("sweep", &e.sweep, value), ("seeds", &e.seeds, seed)] {
                     if let (Some(sw), Some(v)) = (sweep, v) {
                         set_key(&mut d, &sw.key, (*v).clone()).map_err(|m| {
                             Error::input(&suite.path, format!("entry[{k}].{what}.key"), m)
                         })?;
-                        if what == "sweep" {
-                            label = format!("{} = {v}", sw.label.as_deref().unwrap_or(&sw.key));
-                        }
                     }
                 }
                 let case = load_case_doc(&path, &d)?;
@@ -180,8 +176,8 @@ pub fn variants(
                     Variant {
                         entry: k,
                         point: p,
-                        sweep_value: value.and_then(number),
-                        label: label.clone(),
+                        sweep_value: e.sweep.as_ref().and_then(|s| s.abscissa(p)),
+                        label: e.sweep.as_ref().map_or(String::new(), |s| s.point_label(p)),
                         seed: s,
                         dir: variant_dir(out, &e.name, p, s),
                         case,

@@ -272,12 +272,16 @@ fn engine_availability(
 }
 
 /// An analytic reference of entry k's check n as a curve over the sweep's range (40 points),
-/// empty where it cannot be drawn (no numeric sweep, not analytic, no closed form).
+/// empty where it cannot be drawn (no numeric sweep, not analytic, no closed form, or a sweep
+/// plotted against its `at`, whose axis is not the key's).
 fn reference_curve(suite: &Suite, k: usize, n: usize) -> Vec<(f64, f64)> {
     let e = &suite.file.entries[k];
     let (Some(sweep), suite::Reference::Analytic(name)) = (&e.sweep, &e.checks[n].reference) else {
         return Vec::new();
     };
+    if sweep.at.is_some() {
+        return Vec::new();
+    }
     let xs: Vec<f64> = sweep.values.iter().filter_map(suite::number).collect();
     let (lo, hi) = xs
         .iter()

@@ -10,6 +10,8 @@
 //! engines = ["native", "liggghts", "yade"]
 //! # Optional: one run per value, the case's key set to it (a dotted path, numbers index arrays).
 //! sweep = { key = "interaction.0.restitution", values = [0.1, 0.5, 0.9], label = "target e" }
+//! # A sweep over values that are not numbers (a velocity vector) gives each its abscissa in
+//! # plots and labels: values = [[0.34, 0.0, -3.885], …], at = [5.0, …], label = "θ (°)".
 //! # Optional: repeat every run over several packings (the budget: at most these seeds). With
 //! # `initial`, the first `initial` seeds run, and more are added while an equivalence check is
 //! # inconclusive (see `Tolerance::Equivalence`).
@@ -19,7 +21,8 @@
 //! metric = "impact.restitution_normal"        # a number in the run's metrics.json; an array
 //!                                             # (mill.occupancy) against an engine compares maps
 //! reference = { analytic = "restitution" }    # or { engine = "native" }, { value = 0.55 },
-//!                                             # or { metric = "mill.power_w" } (same run)
+//!                                             # { metric = "mill.power_w" } (same run), or
+//!                                             # { published = "chung_ooi_test4_rebound_spin" }
 //! tolerance = { absolute = 1e-3 }             # or { relative = 0.01 }, or for seeds
 //!                                             # { equivalence = { relative = 0.05 } }
 //! source = "docs/verification.md §2: within 1e-3 at dt ≤ t_c/1000"
@@ -76,13 +79,39 @@ pub struct Entry {
 pub struct Sweep {
     /// Dotted path into the case file (`interaction.0.restitution`).
     pub key: String,
-    /// The values (numbers).
+    /// The values the key takes (numbers, or any TOML value: a velocity vector).
     pub values: Vec<toml::Value>,
+    /// Sweeps only: each value's abscissa in plots and report labels (as many as `values`), for
+    /// values that are not numbers or read better on another scale (a velocity vector as its
+    /// incidence angle). Default: the values themselves, where they are numbers.
+    pub at: Option<Vec<f64>>,
     /// Axis label in plots (default: the key).
     pub label: Option<String>,
     /// Seeds only: how many of `values` run first; the rest are added while an equivalence
     /// check stays inconclusive (default: all of them at once).
     pub initial: Option<usize>,
+}
+
+impl Sweep {
+    /// The abscissa of value `p` in plots: its `at`, or the value itself when it is a number.
+    pub fn abscissa(&self, p: usize) -> Option<f64> {
+        match &self.at {
+            Some(at) => at.get(p).copied(),
+            None => self.values.get(p).and_then(number),
+        }
+    }
+
+    /// Value `p`'s label in reports: `target e = 0.5`; with `at`, its abscissa (`θ (°) = 5`).
+    pub fn point_label(&self, p: usize) -> String {
+        let name = self.label.as_deref().unwrap_or(&self.key);
+        match (&self.at, self.values.get(p)) {
+            (Some(at), _) => at
+                .get(p)
+                .map_or_else(|| name.to_string(), |x| format!("{name} = {x}")),
+            (None, Some(v)) => format!("{name} = {v}"),
+            (None, None) => name.to_string(),
+        }
+    }
 }
 
 /// One metric compared with one reference.
@@ -111,6 +140,8 @@ pub enum Reference {
     Value(f64),
     /// Another metric of the same run (the mill's power against its dissipation rate).
     Metric(String),
+    /// A published curve, read at the case's own abscissa (see `published`).
+    Published(String),
 }
 
 impl Reference {
@@ -121,6 +152,7 @@ impl Reference {
             Reference::Engine(e) => e.name().to_string(),
             Reference::Value(_) => "value".to_string(),
             Reference::Metric(m) => m.clone(),
+            Reference::Published(p) => format!("published:{p}"),
         }
     }
 }
@@ -299,6 +331,37 @@ impl Suite {
                 format!("{:?} is not a dotted path", s.key),
             ));
         }
+        if let Some(at) = &s.at {
+            self.check_abscissae(k, name, at, s.values.len())?;
+        }
+        Ok(())
+    }
+
+    /// Entry `k`'s `sweep.at` (`name` is `sweep` or `seeds`): a sweep's, one finite abscissa
+    /// per value, no two alike (plots draw one point per abscissa).
+    fn check_abscissae(&self, k: usize, name: &str, at: &[f64], values: usize) -> Result<()> {
+        let key = format!("entry[{k}].{name}.at");
+        if name != "sweep" {
+            return Err(self.err(key, "only a sweep's values are plotted".into()));
+        }
+        if at.len() != values {
+            return Err(self.err(
+                key,
+                format!(
+                    "gives {} abscissae for {values} values: one per value",
+                    at.len()
+                ),
+            ));
+        }
+        if let Some(x) = at.iter().find(|x| !x.is_finite()) {
+            return Err(self.err(key, format!("{x} is not a finite number")));
+        }
+        if let Some((i, x)) = at.iter().enumerate().find(|(i, x)| at[..*i].contains(x)) {
+            return Err(self.err(
+                key,
+                format!("{x} appears twice (at {i}): each value needs its own abscissa"),
+            ));
+        }
         Ok(())
     }
 
@@ -327,6 +390,9 @@ impl Suite {
                 ));
             }
         }
+        if let Reference::Published(p) = &ch.reference {
+            check_published(p, &ch.metric).map_err(|m| err(key("reference"), m))?;
+        }
         let t = ch.tolerance.value();
         if !(t.is_finite() && t > 0.0) {
             return Err(err(key("tolerance"), format!("must be > 0, got {t}")));
@@ -354,6 +420,25 @@ impl Suite {
         }
         Ok(())
     }
+}
+
+/// A published reference: a known curve, compared as the metric its ordinate is.
+fn check_published(name: &str, metric: &str) -> std::result::Result<(), String> {
+    let Some(c) = super::published::curve(name) else {
+        return Err(format!(
+            "unknown published curve {name:?} (known: {})",
+            super::published::NAMES.join(", ")
+        ));
+    };
+    let expected = c.ordinate.metric();
+    if metric != expected {
+        return Err(format!(
+            "{name} is {}'s {}, compared as {expected}, not {metric}",
+            c.series,
+            c.ordinate.label()
+        ));
+    }
+    Ok(())
 }
 
 /// A number in a case or suite document (a float, or an integer).
@@ -410,6 +495,126 @@ pub fn set_key(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A suite of one entry over the committed Chung & Ooi test 4 case, `sweep` and `check` as
+    /// TOML, loaded from a temporary folder (kept alive by the returned guard).
+    fn test4_suite(sweep: &str, check: &str) -> (tempfile::TempDir, Result<Suite>) {
+        let dir = tempfile::tempdir().unwrap();
+        let case = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("verification/cases/chung_ooi_test4.toml")
+            .display()
+            .to_string();
+        let text = format!(
+            "version = 1\nname = \"t\"\n[[entry]]\nname = \"e\"\ncase = {case:?}\n\
+             engines = [\"native\"]\n{sweep}\n[[entry.check]]\n{check}\n\
+             tolerance = {{ relative = 0.025 }}\nsource = \"docs/verification.md §1\"\n"
+        );
+        let path = dir.path().join("suite.toml");
+        std::fs::write(&path, text).unwrap();
+        let suite = Suite::load(&path);
+        (dir, suite)
+    }
+
+    const SPIN_CHECK: &str =
+        "metric = \"impact.spin_after\"\nreference = { published = \"chung_ooi_test4_rebound_spin\" }";
+    const VELOCITIES: &str =
+        "values = [[0.339907397, 0.0, -3.885159323], [0.677227893, 0.0, -3.840750237]]";
+
+    /// A sweep over the sphere's velocity vector sets the whole vector in each variant's case,
+    /// and with `at` each point is plotted and labelled at its incidence angle.
+    #[test]
+    fn a_vector_sweep_runs_at_its_abscissae() {
+        let sweep = format!(
+            "sweep = {{ key = \"particles.0.spheres.0.velocity\", {VELOCITIES}, at = [5, 10.0], label = \"θ (°)\" }}"
+        );
+        let (dir, suite) = test4_suite(&sweep, SPIN_CHECK);
+        let suite = suite.unwrap();
+        let plan = super::super::execute::Plan::initial(&suite);
+        let variants = super::super::execute::variants(&suite, dir.path(), &plan).unwrap();
+        let got: Vec<(Option<f64>, &str, f64)> = variants
+            .iter()
+            .map(|(v, _)| {
+                (
+                    v.sweep_value,
+                    v.label.as_str(),
+                    v.case.spheres[0].velocity[0],
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (Some(5.0), "θ (°) = 5", 0.339907397),
+                (Some(10.0), "θ (°) = 10", 0.677227893)
+            ]
+        );
+        assert_eq!(
+            suite.file.entries[0].checks[0].reference.label(),
+            "published:chung_ooi_test4_rebound_spin"
+        );
+    }
+
+    /// Without `at`, a value that is not a number has no abscissa (it is not plotted) and is
+    /// labelled as TOML writes it; a number is its own abscissa.
+    #[test]
+    fn a_sweep_value_is_its_own_abscissa_only_when_a_number() {
+        let sweep = Sweep {
+            key: "particles.0.spheres.0.velocity".into(),
+            values: vec![
+                toml::Value::Array(vec![toml::Value::Float(0.5)]),
+                toml::Value::Float(2.0),
+            ],
+            at: None,
+            label: None,
+            initial: None,
+        };
+        assert_eq!((sweep.abscissa(0), sweep.abscissa(1)), (None, Some(2.0)));
+        assert_eq!(
+            sweep.point_label(0),
+            "particles.0.spheres.0.velocity = [0.5]"
+        );
+    }
+
+    #[test]
+    fn sweep_abscissae_are_one_per_value_and_distinct() {
+        for (at, says) in [
+            ("[5.0]", "gives 1 abscissae for 2 values"),
+            ("[5.0, 5.0]", "5 appears twice"),
+        ] {
+            let sweep = format!(
+                "sweep = {{ key = \"particles.0.spheres.0.velocity\", {VELOCITIES}, at = {at} }}"
+            );
+            let e = test4_suite(&sweep, SPIN_CHECK).1.unwrap_err().to_string();
+            assert!(e.contains("entry[0].sweep.at") && e.contains(says), "{e}");
+        }
+        let seeds =
+            "seeds = { key = \"particles.0.spheres.0.id\", values = [1, 2], at = [1.0, 2.0] }";
+        let e = test4_suite(seeds, SPIN_CHECK).1.unwrap_err().to_string();
+        assert!(e.contains("entry[0].seeds.at"), "{e}");
+    }
+
+    /// A published reference names a known curve and is compared as the metric its ordinate
+    /// is: the spin curve against e_t would compare rad/s with a ratio.
+    #[test]
+    fn published_references_are_known_curves_of_their_metric() {
+        let unknown =
+            "metric = \"impact.spin_after\"\nreference = { published = \"chung_ooi_test9\" }";
+        let e = test4_suite("", unknown).1.unwrap_err().to_string();
+        assert!(
+            e.contains("entry[0].check[0].reference")
+                && e.contains("unknown published curve \"chung_ooi_test9\"")
+                && e.contains("chung_ooi_test4_rebound_spin"),
+            "{e}"
+        );
+        let wrong = SPIN_CHECK.replace("impact.spin_after", "impact.restitution_tangential");
+        let e = test4_suite("", &wrong).1.unwrap_err().to_string();
+        assert!(
+            e.contains("entry[0].check[0].reference")
+                && e.contains("compared as impact.spin_after, not impact.restitution_tangential"),
+            "{e}"
+        );
+        assert!(test4_suite("", SPIN_CHECK).1.is_ok());
+    }
 
     #[test]
     fn set_key_walks_tables_and_arrays() {
