@@ -4,9 +4,10 @@
 //!
 //! Pipeline: [`suite`] (what to run and compare) → [`execute`] (settle once, run every engine,
 //! in parallel) → [`measure`] (metrics.json of each run) → [`compare`] (values against
-//! [`references`] or other engines, with tolerances; ensembles by [`stats`], with more packings
-//! added while a test is inconclusive) → [`report_plots`] → [`report`] and [`report_html`]
-//! (with [`told`]: what each engine was told, and [`units`]: each metric's unit).
+//! [`references`] — closed forms and the [`published`] curves — or other engines, with
+//! tolerances; ensembles by [`stats`], with more packings added while a test is inconclusive)
+//! → [`report_plots`] → [`report`] and [`report_html`] (with [`told`]: what each engine was
+//! told, and [`units`]: each metric's unit).
 //!
 //! Verdicts fail closed: an engine that the suite runs and that is not installed stops the run
 //! (exit 1) unless the user excluded it by name (`--engines`, `--allow-missing`); the excluded
@@ -16,6 +17,7 @@ pub mod compare;
 pub mod engines;
 pub mod execute;
 pub mod measure;
+pub mod published;
 pub mod references;
 pub mod report;
 pub mod report_html;
@@ -270,12 +272,16 @@ fn engine_availability(
 }
 
 /// An analytic reference of entry k's check n as a curve over the sweep's range (40 points),
-/// empty where it cannot be drawn (no numeric sweep, not analytic, no closed form).
+/// empty where it cannot be drawn (no numeric sweep, not analytic, no closed form, or a sweep
+/// plotted against its `at`, whose axis is not the key's).
 fn reference_curve(suite: &Suite, k: usize, n: usize) -> Vec<(f64, f64)> {
     let e = &suite.file.entries[k];
     let (Some(sweep), suite::Reference::Analytic(name)) = (&e.sweep, &e.checks[n].reference) else {
         return Vec::new();
     };
+    if sweep.at.is_some() {
+        return Vec::new();
+    }
     let xs: Vec<f64> = sweep.values.iter().filter_map(suite::number).collect();
     let (lo, hi) = xs
         .iter()
