@@ -87,6 +87,8 @@ pub fn hertz<R: CoulombRule>(p: &HertzParams, mu: f64) -> Result<HertzLaw<R>, Ba
 mod tests {
     use super::super::coulomb::{SpringLimit, TotalLimit};
     use super::super::law::{ContactLaw, Touch};
+    use super::super::tangential_md::MindlinDeresiewicz;
+    use super::super::tangential_rescale::{RescaledForce, RescaledSpring};
     use super::*;
     use crate::physics::conversions as cv;
 
@@ -161,6 +163,123 @@ mod tests {
             <HertzRescaleForceLaw<TotalLimit> as ContactLaw<f64>>::HISTORY,
             4
         );
-        assert_eq!(<HertzMdLaw<TotalLimit> as ContactLaw<f64>>::HISTORY, 10);
+        assert_eq!(<HertzMdLaw<TotalLimit> as ContactLaw<f64>>::HISTORY, 9);
+    }
+
+    /// The work a driver does on one elastic Hertz contact (e = 1: no dashpot) moved around a
+    /// closed loop of overlap δ and tangential displacement u, J: ∮ −F_t·du. Negative means the
+    /// contact gave back more than it was given: energy created. Forward, the loop loads u at
+    /// the small overlap δ₁, raises the overlap to δ₂ at that u, unloads u at δ₂ and lowers the
+    /// overlap back, `cycles` times, in 2000 steps per leg; `reverse` starts at δ₂ (Thornton,
+    /// Cummins & Cleary 2011's argument against a total spring whose stiffness changes during
+    /// the contact).
+    fn loop_work<Tg: Copy>(law: &HertzWith<Tg, TotalLimit>, cycles: usize, reverse: bool) -> f64
+    where
+        HertzWith<Tg, TotalLimit>: ContactLaw<f64>,
+    {
+        let (d1, d2, u1, steps) = (1e-6, 4e-6, 2e-7, 2000usize);
+        let dt = 1e-9;
+        let n = [0.0, 0.0, -1.0];
+        let mut h = [0.0; super::super::MAX_HISTORY];
+        let w = <HertzWith<Tg, TotalLimit> as ContactLaw<f64>>::HISTORY;
+        let mut work = 0.0;
+        let mut step = |overlap: f64, du: f64, h: &mut [f64], work: &mut f64| {
+            let touch = Touch {
+                n,
+                overlap,
+                v_rel: [du / dt, 0.0, 0.0],
+                r_eff: 1e-3,
+                m_eff: 1e-5,
+            };
+            let f = law.forces(&touch, &mut h[..w], dt, false).f;
+            *work -= f[0] * du;
+        };
+        let legs: [(f64, f64, f64, f64); 4] = if reverse {
+            [
+                (d2, d2, 0.0, u1),
+                (d2, d1, u1, u1),
+                (d1, d1, u1, 0.0),
+                (d1, d2, 0.0, 0.0),
+            ]
+        } else {
+            [
+                (d1, d1, 0.0, u1),
+                (d1, d2, u1, u1),
+                (d2, d2, u1, 0.0),
+                (d2, d1, 0.0, 0.0),
+            ]
+        };
+        for _ in 0..cycles {
+            for (a, b, u_from, u_to) in legs {
+                for k in 0..steps {
+                    let s = (k as f64 + 0.5) / steps as f64;
+                    step(
+                        a + (b - a) * s,
+                        (u_to - u_from) / steps as f64,
+                        &mut h,
+                        &mut work,
+                    );
+                }
+            }
+        }
+        work
+    }
+
+    #[test]
+    fn only_the_incremental_laws_create_no_energy_over_a_loading_unloading_loop() {
+        let p = HertzParams {
+            e_star: cv::effective_modulus(7e10, 0.3, 7e10, 0.3),
+            g_star: cv::effective_shear_modulus(7e10, 0.3, 7e10, 0.3),
+            beta: 0.0,
+        };
+        // The elastic energy the tangential spring holds at the loop's far corner, for scale.
+        let a2 = (1e-3f64 * 4e-6).sqrt();
+        let scale = 0.5 * 8.0 * p.g_star * a2 * 2e-7f64.powi(2);
+        for mu in [0.3, 10.0] {
+            let history = hertz::<TotalLimit>(&p, mu).unwrap();
+            let rescale = hertz_with::<_, TotalLimit>(&p, mu, RescaledSpring::new).unwrap();
+            let force = hertz_with::<_, TotalLimit>(&p, mu, RescaledForce::new).unwrap();
+            let md = hertz_with::<_, TotalLimit>(&p, mu, MindlinDeresiewicz::new).unwrap();
+            let works = [
+                (
+                    "history",
+                    loop_work(&history, 3, true),
+                    loop_work(&history, 3, false),
+                ),
+                (
+                    "mindlin_rescale",
+                    loop_work(&rescale, 3, true),
+                    loop_work(&rescale, 3, false),
+                ),
+                (
+                    "mindlin_rescale_force",
+                    loop_work(&force, 3, true),
+                    loop_work(&force, 3, false),
+                ),
+                (
+                    "mindlin_deresiewicz",
+                    loop_work(&md, 3, true),
+                    loop_work(&md, 3, false),
+                ),
+            ];
+            for (name, reverse, forward) in works {
+                println!(
+                    "μ = {mu}: {name}: driver's work {:.4e} / {:.4e} of the spring's energy",
+                    reverse / scale,
+                    forward / scale
+                );
+                // Round-off: 24 000 steps of ~1e-3 of the scale each.
+                let created = reverse.min(forward) < -1e-9 * scale;
+                // A spring of total displacement takes the stiffness of the moment: raising the
+                // overlap at a held displacement raises its force for nothing, and unloading
+                // gives that back. LAMMPS' rescale acts while the radius shrinks only, so it
+                // does the same; a force built in increments does not.
+                let total = matches!(name, "history" | "mindlin_rescale");
+                assert_eq!(
+                    created, total,
+                    "{name} at μ = {mu}: {reverse:e}, {forward:e}"
+                );
+            }
+        }
     }
 }

@@ -142,9 +142,9 @@ pub struct Coefficients<T = f64> {
 }
 
 /// The most reals of history any tangential model keeps per contact
-/// ([`TangentialModel::HISTORY`]; [`tangential_md`]'s ten). A store that keeps each contact's
+/// ([`TangentialModel::HISTORY`]; [`tangential_md`]'s nine). A store that keeps each contact's
 /// history in one fixed slot (the wall contacts, a checkpoint's rows) holds this many.
-pub const MAX_HISTORY: usize = 10;
+pub const MAX_HISTORY: usize = 9;
 
 /// One contact's history in a fixed slot of [`MAX_HISTORY`] reals: the law's
 /// [`TangentialModel::HISTORY`] first, the rest zero.

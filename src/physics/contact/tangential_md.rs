@@ -7,18 +7,24 @@
 //! with the tangential displacement δ_t at the stiffness k_t = 8G*a θ, where θ falls from 1 to
 //! 0 as the stick zone shrinks to nothing at T = μN:
 //!
-//! - loading (branch 0):   θ³ = 1 − (|T| + μΔN)/(μN);
-//! - unloading from the turning point T* (branch 1): θ³ = 1 − (T* − T + 2μΔN)/(2μN);
-//! - reloading from the turning point T** (branch 2): θ³ = 1 − (T − T** + 2μΔN)/(2μN);
+//! - loading (branch 0):   θ³ = 1 − |T|/(μN);
+//! - unloading from the turning point T* (branch 1): θ³ = 1 − (T* − T)/(2μN);
+//! - reloading from the turning point T** (branch 2): θ³ = 1 − (T − T**)/(2μN);
 //!
 //! T, T* and T** measured along the axis of the last turning point (Masing's rule: the
 //! unloading curve is the loading curve scaled by two, and a branch that reaches the curve it
-//! left rejoins it). Each step adds ΔT = 8G*aθ Δδ_t + (−1)^k μΔN (1 − θ) along that axis
-//! (Thornton 1991, eqs. 9–11; the second term, the stick zone's growth with the normal force,
-//! only while N grows, ΔN > 0). While the normal force falls the contact radius shrinks, and
-//! T, T* and T** are scaled by a/a_prev (Thornton, Cummins & Cleary 2013, Powder Technol.
-//! 233:30, eq. 18, the rescaling [`super::tangential_rescale`] applies to its force too): the
-//! correction those authors found the original rules for ΔN < 0 to need.
+//! left rejoins it). Each step adds ΔT = 8G*aθ Δδ_t along that axis, at the current N (Thornton
+//! 1991, eqs. 9–11, with μN of this step). While the normal force falls the contact radius
+//! shrinks, and T, T* and T** are scaled by a/a_prev (Thornton, Cummins & Cleary 2013, Powder
+//! Technol. 233:30, eq. 18; the rescale [`super::tangential_rescale`] applies to its force).
+//!
+//! Thornton's rules also add (−1)^k μΔN (1 − θ) to T while the normal force grows, the slip
+//! annulus's traction following μp. That term is left out: at a held tangential displacement it
+//! raises T for no work, and unloading gives it back at the higher stiffness, so the law would
+//! create energy over a loop (the energy test of src/physics/contact/laws.rs measures 1.4 times
+//! the spring's energy created per cycle with it). Without it the law dissipates over every
+//! loop, and Chung & Ooi's test 5 (FEM series) is closer: 2.3 % aggregate error against 3.8 %
+//! (docs/verification.md §1, "Micro-slip").
 //!
 //! In three dimensions the branches act along the turning point's axis (or T's, or the
 //! increment's where there is none yet); an increment across that axis adds at the branch's
@@ -30,9 +36,9 @@
 //! ([`super::damping_hertz`], LIGGGHTS' form), is added to T before the Coulomb test as for
 //! the total spring.
 //!
-//! History, ten reals: T (3), T* (3), T** (along T*'s axis), the branch, a_prev and μN_prev of
-//! the last step (0 before the first; a step with Δt = 0, the evaluation before the first step,
-//! records neither).
+//! History, nine reals: T (3), T* (3), T** (along T*'s axis), the branch and a_prev, the contact
+//! radius of the last step (0 before the first; a step with Δt = 0, the evaluation before the
+//! first step, does not record it).
 
 use super::coulomb::CoulombRule;
 use super::law::{NormalPart, TangentialModel};
@@ -63,7 +69,8 @@ const TURN_AT: usize = 3;
 const RETURN_AT: usize = 6;
 const BRANCH_AT: usize = 7;
 const RADIUS_AT: usize = 8;
-const LIMIT_AT: usize = 9;
+/// Reals of history.
+const REALS: usize = 9;
 
 /// The branch a contact is on.
 const LOADING: f64 = 0.0;
@@ -113,13 +120,7 @@ fn step<R: CoulombRule>(
         }
         h[RETURN_AT] *= f;
     }
-    // The growth of μN over the step, where it grows and there was a step before.
-    let grow = if h[LIMIT_AT] > 0.0 {
-        (limit - h[LIMIT_AT]).max(0.0)
-    } else {
-        0.0
-    };
-    advance(c.k_t, h, v_t, dt, limit, grow);
+    advance(c.k_t, h, v_t, dt, limit);
     let t = [h[T_AT], h[T_AT + 1], h[T_AT + 2]];
     let dashpot = [c.gamma_t * v_t[0], c.gamma_t * v_t[1], c.gamma_t * v_t[2]];
     let trial = [0, 1, 2].map(|k| R::trial(t[k], dashpot[k]));
@@ -149,14 +150,13 @@ fn step<R: CoulombRule>(
     }
     if dt > 0.0 {
         h[RADIUS_AT] = a;
-        h[LIMIT_AT] = limit;
     }
     f
 }
 
 /// Adds the step's increment to T (`h[0..3]`) on the branch it takes, at the no-slip stiffness
-/// `k0` = 8G*a scaled by θ, with `grow` = μΔN > 0 the cap's growth.
-fn advance(k0: f64, h: &mut [f64], v_t: &[f64; 3], dt: f64, limit: f64, grow: f64) {
+/// `k0` = 8G*a scaled by θ, under the cap `limit` = μN.
+fn advance(k0: f64, h: &mut [f64], v_t: &[f64; 3], dt: f64, limit: f64) {
     // The elastic force's increment opposes i's slip: ΔT = −k Δδ_t.
     let d = [-v_t[0] * dt, -v_t[1] * dt, -v_t[2] * dt];
     let size = |v: &[f64]| dot3(v, v).sqrt();
@@ -183,18 +183,18 @@ fn advance(k0: f64, h: &mut [f64], v_t: &[f64; 3], dt: f64, limit: f64, grow: f6
         }
         h[RETURN_AT] = 0.0;
         branch = UNLOADING;
-        return advance_on(k0, h, &d, limit, grow, branch);
+        return advance_on(k0, h, &d, limit, branch);
     }
     if s > 0.0 && branch == UNLOADING {
         h[RETURN_AT] = dot3(&h[T_AT..T_AT + 3], &axis);
         branch = RELOADING;
     }
-    advance_on(k0, h, &d, limit, grow, branch)
+    advance_on(k0, h, &d, limit, branch)
 }
 
 /// The increment `d` (of −δ_t) on `branch`, along the turning point's axis (or T's), and the
 /// branch's end where it meets the loading curve.
-fn advance_on(k0: f64, h: &mut [f64], d: &[f64; 3], limit: f64, grow: f64, branch: f64) {
+fn advance_on(k0: f64, h: &mut [f64], d: &[f64; 3], limit: f64, branch: f64) {
     let size = |v: &[f64]| dot3(v, v).sqrt();
     let turned = size(&h[TURN_AT..TURN_AT + 3]);
     let held = size(&h[T_AT..T_AT + 3]);
@@ -209,22 +209,19 @@ fn advance_on(k0: f64, h: &mut [f64], d: &[f64; 3], limit: f64, grow: f64, branc
         return;
     };
     let tau = dot3(&h[T_AT..T_AT + 3], &axis);
-    let (theta, sign) = if limit <= 0.0 {
-        (0.0, 0.0)
+    // No normal force, no stick zone: the Coulomb test then takes T to zero.
+    let theta = if limit <= 0.0 {
+        0.0
     } else if branch == UNLOADING {
-        (theta((turned - tau + 2.0 * grow) / (2.0 * limit)), -1.0)
+        theta((turned - tau) / (2.0 * limit))
     } else if branch == RELOADING {
-        (
-            theta((tau - h[RETURN_AT] + 2.0 * grow) / (2.0 * limit)),
-            1.0,
-        )
+        theta((tau - h[RETURN_AT]) / (2.0 * limit))
     } else {
-        (theta((held + grow) / limit), 1.0)
+        theta(held / limit)
     };
     let spring = k0 * theta;
-    let growth = sign * grow * (1.0 - theta);
     for k in 0..3 {
-        h[T_AT + k] += spring * d[k] + growth * axis[k];
+        h[T_AT + k] += spring * d[k];
     }
     let tau = dot3(&h[T_AT..T_AT + 3], &axis);
     // Masing: an unloading branch that reaches −T*, or a reloading one that reaches T*, is back
@@ -240,7 +237,7 @@ fn advance_on(k0: f64, h: &mut [f64], d: &[f64; 3], limit: f64, grow: f64, branc
 }
 
 impl TangentialModel<f64> for MindlinDeresiewicz<f64> {
-    const HISTORY: usize = 10;
+    const HISTORY: usize = REALS;
     const NEEDS_RADIUS: bool = true;
 
     #[inline(always)]
@@ -282,7 +279,7 @@ impl TangentialModel<f64> for MindlinDeresiewicz<f64> {
 /// Side by side: each lane through the scalar step (the branches make a lane-wise form no
 /// faster), so a lane's result is the scalar one bit for bit.
 impl TangentialModel<Lanes> for MindlinDeresiewicz<Lanes> {
-    const HISTORY: usize = 10;
+    const HISTORY: usize = REALS;
     const NEEDS_RADIUS: bool = true;
 
     #[inline(always)]
@@ -310,7 +307,7 @@ impl TangentialModel<Lanes> for MindlinDeresiewicz<Lanes> {
                 gamma_t: c.gamma_t.0[l],
                 radius: c.radius.0[l],
             };
-            let mut h = [0.0; 10];
+            let mut h = [0.0; REALS];
             for (x, lanes) in h.iter_mut().zip(history.iter()) {
                 *x = lanes.0[l];
             }
@@ -366,7 +363,7 @@ mod tests {
 
     /// T after displacing the contact monotonically by `delta` in `steps` steps at constant
     /// N (μN = `limit`), radius `a`.
-    fn load(h: &mut [f64; 10], a: f64, limit: f64, delta: f64, steps: usize) -> f64 {
+    fn load(h: &mut [f64; REALS], a: f64, limit: f64, delta: f64, steps: usize) -> f64 {
         let m = MindlinDeresiewicz::new(1e9).unwrap();
         let n = [0.0, 0.0, 1.0];
         let dt = 1e-6;
@@ -384,7 +381,7 @@ mod tests {
         // displacement 3μN/(16G*a); with G* = 1e9, a = 1e-4, μN = 10: δ_slip = 1.875e-5.
         let (a, limit) = (1e-4, 10.0);
         for delta in [2e-6, 8e-6, 1.5e-5, 1.8e-5] {
-            let mut h = [0.0; 10];
+            let mut h = [0.0; REALS];
             let t = -load(&mut h, a, limit, delta, 20_000);
             let exact = limit * (1.0 - (1.0 - 16e9 * a * delta / (3.0 * limit)).powf(1.5));
             assert!(
@@ -393,7 +390,7 @@ mod tests {
             );
         }
         // Past the slip displacement the contact slides at μN.
-        let mut h = [0.0; 10];
+        let mut h = [0.0; REALS];
         assert!((-load(&mut h, a, limit, 3e-5, 20_000) - limit).abs() < 1e-9);
     }
 
@@ -404,7 +401,7 @@ mod tests {
         let (a, limit) = (1e-4, 10.0);
         let d1 = 1.2e-5;
         let t1 = |d: f64| limit * (1.0 - (1.0 - 16e9 * a * d / (3.0 * limit)).powf(1.5));
-        let mut h = [0.0; 10];
+        let mut h = [0.0; REALS];
         let top = -load(&mut h, a, limit, d1, 20_000);
         assert!((top - t1(d1)).abs() < 2e-3 * top);
         // Half-way down: T* − T = 2 T(Δ/2), the unloading law.
@@ -419,7 +416,7 @@ mod tests {
     #[test]
     fn a_shrinking_contact_scales_the_force_and_its_turning_points() {
         let m = MindlinDeresiewicz::new(1e9).unwrap();
-        let mut h = [-2.0, 0.0, 0.0, -3.0, 0.0, 0.0, 0.5, UNLOADING, 2e-4, 10.0];
+        let mut h = [-2.0, 0.0, 0.0, -3.0, 0.0, 0.0, 0.5, UNLOADING, 2e-4];
         m.force::<TotalLimit>(
             &coefficients(1e-4),
             &mut h,
@@ -428,8 +425,7 @@ mod tests {
             10.0,
             1e-6,
         );
-        assert_eq!(&h[..8], &[-1.0, 0.0, 0.0, -1.5, 0.0, 0.0, 0.25, UNLOADING]);
-        assert_eq!(&h[8..], &[1e-4, 10.0]);
+        assert_eq!(h, [-1.0, 0.0, 0.0, -1.5, 0.0, 0.0, 0.25, UNLOADING, 1e-4]);
     }
 
     #[test]
@@ -447,8 +443,8 @@ mod tests {
         };
         let v = [0.3, -0.1, 0.0];
         let n = [0.0, 0.0, 1.0];
-        let mut h = [0.0; 10];
-        let mut hl = [Lanes::splat(0.0); 10];
+        let mut h = [0.0; REALS];
+        let mut hl = [Lanes::splat(0.0); REALS];
         for _ in 0..5 {
             let f = m.force::<TotalLimit>(&c, &mut h, &n, &v, 1.0, 1e-8);
             let fl = ml.force::<TotalLimit>(
