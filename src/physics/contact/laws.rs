@@ -183,7 +183,7 @@ mod tests {
         let mut h = [0.0; super::super::MAX_HISTORY];
         let w = <HertzWith<Tg, TotalLimit> as ContactLaw<f64>>::HISTORY;
         let mut work = 0.0;
-        let mut step = |overlap: f64, du: f64, h: &mut [f64], work: &mut f64| {
+        let step = |overlap: f64, du: f64, h: &mut [f64], work: &mut f64| {
             let touch = Touch {
                 n,
                 overlap,
