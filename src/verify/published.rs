@@ -167,6 +167,11 @@ pub struct Curve {
     pub ordinate: Ordinate,
     /// The digitised points (abscissa, ordinate), in increasing abscissa.
     pub points: &'static [(f64, f64)],
+    /// How well the digitised ordinates can be read, in the ordinate's units: a bound on the
+    /// deviation of the curve's gross-sliding points from the closed form there, which the
+    /// unit tests assert (docs/verification.md §1, "The micro-slip references"). A comparison
+    /// cannot be held closer than this.
+    pub reading: f64,
 }
 
 /// How far from a digitised point a run's abscissa may lie and still be that point, as a share
@@ -389,6 +394,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::IncidenceAngle,
         ordinate: Ordinate::TangentialRestitution,
         points: &TEST4_TANGENTIAL_RESTITUTION,
+        reading: 0.003,
     },
     Curve {
         name: "chung_ooi_test4_rebound_spin",
@@ -397,6 +403,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::IncidenceAngle,
         ordinate: Ordinate::ReboundSpin,
         points: &TEST4_REBOUND_SPIN,
+        reading: 3.5,
     },
     Curve {
         name: "chung_ooi_test4_rebound_angle",
@@ -405,6 +412,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::IncidenceAngle,
         ordinate: Ordinate::ReboundAngle,
         points: &TEST4_REBOUND_ANGLE,
+        reading: 0.6,
     },
     Curve {
         name: "chung_ooi_test5_rebound_spin",
@@ -413,6 +421,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::TangentialSpeedRatio,
         ordinate: Ordinate::ScaledReboundSpin,
         points: &TEST5_REBOUND_SPIN,
+        reading: 0.01,
     },
     Curve {
         name: "chung_ooi_test5_rebound_spin_fem",
@@ -421,6 +430,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::TangentialSpeedRatio,
         ordinate: Ordinate::ScaledReboundSpin,
         points: &TEST5_REBOUND_SPIN_FEM,
+        reading: 0.06,
     },
     Curve {
         name: "chung_ooi_test5_rebound_surface_velocity",
@@ -432,6 +442,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::TangentialSpeedRatio,
         ordinate: Ordinate::ScaledReboundSlip,
         points: &TEST5_REBOUND_SURFACE_VELOCITY,
+        reading: 0.015,
     },
     Curve {
         name: "chung_ooi_test6_beta",
@@ -440,6 +451,7 @@ pub static CURVES: [Curve; 7] = [
         abscissa: Abscissa::SpinRatio,
         ordinate: Ordinate::ContactPointRestitution,
         points: &TEST6_BETA,
+        reading: 0.008,
     },
 ];
 
@@ -454,6 +466,49 @@ pub const NAMES: [&str; 7] = [
     "chung_ooi_test6_beta",
 ];
 
+/// The paper's nominal abscissae: test 4's incidence angles (13 of 5° … 85°), test 5's
+/// tangential speeds over μ v_n = 1.5 m/s (steel) or tan(5°k)/μ (FEM), test 6's x at
+/// ω₀ = v_n tan(5°k)/R, x = 2.1 cot(5°k).
+const TEST4_ANGLES: [f64; 13] = [
+    5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0,
+];
+const TEST5_STEEL_SPEEDS: [f64; 16] = [
+    0.1, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.5, 5.0, 6.0, 7.5, 9.0, 15.0, 19.5, 30.0,
+];
+
+fn steel_psi(keep: impl Fn(f64) -> bool) -> Vec<f64> {
+    TEST5_STEEL_SPEEDS
+        .iter()
+        .map(|v| v / 1.5)
+        .filter(|&p| keep(p))
+        .collect()
+}
+
+fn fem_psi() -> Vec<f64> {
+    (0..17)
+        .map(|k| (5.0 * k as f64).to_radians().tan() / 0.3)
+        .collect()
+}
+
+fn test6_x() -> Vec<f64> {
+    (1..=17)
+        .rev()
+        .map(|k| 2.1 / (5.0 * k as f64).to_radians().tan())
+        .collect()
+}
+
+/// Each curve's nominal abscissae, in the order of its points: the runs the paper made, which a
+/// comparison repeats ([`Curve::at_nominal`] finds each one's point).
+pub fn nominal(c: &Curve) -> Vec<f64> {
+    match c.name {
+        "chung_ooi_test5_rebound_spin" => steel_psi(|p| (p - 13.0).abs() > 1e-9),
+        "chung_ooi_test5_rebound_surface_velocity" => steel_psi(|p| p < 14.0),
+        "chung_ooi_test5_rebound_spin_fem" => fem_psi(),
+        "chung_ooi_test6_beta" => test6_x(),
+        _ => TEST4_ANGLES.to_vec(),
+    }
+}
+
 /// The curve of that name.
 pub fn curve(name: &str) -> Option<&'static Curve> {
     CURVES.iter().find(|c| c.name == name)
@@ -462,48 +517,6 @@ pub fn curve(name: &str) -> Option<&'static Curve> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The paper's nominal abscissae: test 4's incidence angles (13 of 5° … 85°), test 5's
-    /// tangential speeds over μ v_n = 1.5 m/s (steel) or tan(5°k)/μ (FEM), test 6's x at
-    /// ω₀ = v_n tan(5°k)/R, x = 2.1 cot(5°k).
-    const TEST4_ANGLES: [f64; 13] = [
-        5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0,
-    ];
-    const TEST5_STEEL_SPEEDS: [f64; 16] = [
-        0.1, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.5, 5.0, 6.0, 7.5, 9.0, 15.0, 19.5, 30.0,
-    ];
-
-    fn steel_psi(keep: impl Fn(f64) -> bool) -> Vec<f64> {
-        TEST5_STEEL_SPEEDS
-            .iter()
-            .map(|v| v / 1.5)
-            .filter(|&p| keep(p))
-            .collect()
-    }
-
-    fn fem_psi() -> Vec<f64> {
-        (0..17)
-            .map(|k| (5.0 * k as f64).to_radians().tan() / 0.3)
-            .collect()
-    }
-
-    fn test6_x() -> Vec<f64> {
-        (1..=17)
-            .rev()
-            .map(|k| 2.1 / (5.0 * k as f64).to_radians().tan())
-            .collect()
-    }
-
-    /// Each curve's nominal abscissae, in the order of its points.
-    fn nominal(c: &Curve) -> Vec<f64> {
-        match c.name {
-            "chung_ooi_test5_rebound_spin" => steel_psi(|p| (p - 13.0).abs() > 1e-9),
-            "chung_ooi_test5_rebound_surface_velocity" => steel_psi(|p| p < 14.0),
-            "chung_ooi_test5_rebound_spin_fem" => fem_psi(),
-            "chung_ooi_test6_beta" => test6_x(),
-            _ => TEST4_ANGLES.to_vec(),
-        }
-    }
 
     /// The largest |digitised − limit| over the points of `name` whose nominal abscissa is in
     /// the sliding range, and how many there are; the limit at the nominal abscissa, as
@@ -607,9 +620,14 @@ mod tests {
                 .atan()
                 .to_degrees()
         });
-        for (what, (dev, n), bound) in [("e_t", et, 0.003), ("ω′", w, 3.5), ("θ′", th, 0.6)] {
-            assert_eq!(n, 7, "{what}: sliding points");
-            assert!(dev <= bound, "{what}: {dev} from the sliding limit");
+        for (name, (dev, n)) in [
+            ("chung_ooi_test4_tangential_restitution", et),
+            ("chung_ooi_test4_rebound_spin", w),
+            ("chung_ooi_test4_rebound_angle", th),
+        ] {
+            assert_eq!(n, 7, "{name}: sliding points");
+            let bound = curve(name).unwrap().reading;
+            assert!(dev <= bound, "{name}: {dev} from the sliding limit");
         }
     }
 
@@ -624,13 +642,14 @@ mod tests {
         let slip = sliding_deviation("chung_ooi_test5_rebound_surface_velocity", sliding, |p| {
             p - 7.0
         });
-        for (what, (dev, n), points, bound) in [
-            ("steel Rω′/(μ v_n)", spin, 2, 0.01),
-            ("FEM Rω′/(μ v_n)", fem, 4, 0.06),
-            ("steel Ψ′", slip, 2, 0.015),
+        for (name, (dev, n), points) in [
+            ("chung_ooi_test5_rebound_spin", spin, 2),
+            ("chung_ooi_test5_rebound_spin_fem", fem, 4),
+            ("chung_ooi_test5_rebound_surface_velocity", slip, 2),
         ] {
-            assert_eq!(n, points, "{what}: sliding points");
-            assert!(dev <= bound, "{what}: {dev} from the sliding limit");
+            assert_eq!(n, points, "{name}: sliding points");
+            let bound = curve(name).unwrap().reading;
+            assert!(dev <= bound, "{name}: {dev} from the sliding limit");
         }
     }
 
@@ -660,7 +679,10 @@ mod tests {
     fn test6_tends_to_the_sliding_limit() {
         let (dev, n) = sliding_deviation("chung_ooi_test6_beta", |x| x < 1.0, |x| x - 1.0);
         assert_eq!(n, 5);
-        assert!(dev <= 0.008, "{dev}");
+        assert!(
+            dev <= curve("chung_ooi_test6_beta").unwrap().reading,
+            "{dev}"
+        );
     }
 
     #[test]

@@ -32,10 +32,10 @@ use demx::trajectory::Probe;
 /// A material of the benchmark.
 #[derive(Clone, Copy)]
 pub(crate) struct Mat {
-    name: &'static str,
-    youngs: f64,
-    poisson: f64,
-    density: f64,
+    pub(crate) name: &'static str,
+    pub(crate) youngs: f64,
+    pub(crate) poisson: f64,
+    pub(crate) density: f64,
 }
 
 pub(crate) const GLASS: Mat = Mat {

@@ -10,17 +10,9 @@
 //! `cargo test --release --test all lammps_mindlin -- --nocapture` prints the values.
 
 use crate::chung_ooi::{plane_case, AL_OXIDE, STEEL};
+use crate::chung_ooi_micro_slip::with_tangential;
 use crate::common;
 use crate::lammps_impacts::{compare, lammps_or_skip, lammps_rules};
-
-/// The case text with `[contact] tangential = { model = "<model>" }`.
-pub(crate) fn with_tangential(toml: &str, model: &str) -> String {
-    toml.replacen(
-        "[contact]\n",
-        &format!("[contact]\ntangential = {{ model = \"{model}\" }}\n"),
-        1,
-    )
-}
 
 /// Test 4 at 5°, 15° and 60° (stick, partial slip, sliding) and test 5 at Ψ = 0.6, 2.3 and 9.
 fn cases() -> Vec<(String, String)> {

@@ -18,6 +18,7 @@ mod calibrate_fit;
 mod calibrate_translate;
 mod checkpoint;
 mod chung_ooi;
+mod chung_ooi_micro_slip;
 mod concurrency;
 mod determinism;
 mod energy;
