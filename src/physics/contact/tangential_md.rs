@@ -21,10 +21,9 @@
 //! Thornton's rules also add (−1)^k μΔN (1 − θ) to T while the normal force grows, the slip
 //! annulus's traction following μp. That term is left out: at a held tangential displacement it
 //! raises T for no work, and unloading gives it back at the higher stiffness, so the law would
-//! create energy over a loop (the energy test of src/physics/contact/laws.rs measures 1.4 times
-//! the spring's energy created per cycle with it). Without it the law dissipates over every
-//! loop, and Chung & Ooi's test 5 (FEM series) is closer: 2.3 % aggregate error against 3.8 %
-//! (docs/verification.md §1, "Micro-slip").
+//! create energy over a loop of overlap and displacement. Without it the law dissipates over
+//! every loop (the energy test of src/physics/contact/laws.rs; docs/verification.md §1,
+//! "Micro-slip: what the models give").
 //!
 //! In three dimensions the branches act along the turning point's axis (or T's, or the
 //! increment's where there is none yet); an increment across that axis adds at the branch's
