@@ -675,6 +675,7 @@ fn calibrate_command(
     };
     let c = crate::calibrate::calibrate(spec, &opts)?;
     let r = &c.report;
+    print!("{}", crate::calibrate::report::choice_table(r));
     for p in &r.parameters {
         let sigma = p.sigma.map_or("—".to_string(), |s| format!("{s:.3e}"));
         println!(
@@ -692,6 +693,9 @@ fn calibrate_command(
     }
     if let Some(points) = &r.confirmation {
         print!("{}", crate::calibrate::confirm::table(points));
+    }
+    for line in crate::calibrate::report::refusals(r) {
+        println!("{line}");
     }
     println!("{}", r.statement);
     println!("{}", c.out.join("calibration.json").display());

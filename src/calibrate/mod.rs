@@ -16,6 +16,7 @@
 //! by how much, and which parameters ended at a bound, writes the best point all the same, and
 //! exits 1: never a false success.
 
+pub mod choice;
 pub mod confirm;
 pub mod objective;
 pub mod optimise;
@@ -30,8 +31,8 @@ use std::time::Duration;
 pub use spec::Spec;
 
 use crate::error::{Error, Result};
-use objective::{Evaluation, Objective};
-use report::{Fitted, Report};
+use objective::{Evaluation, Objective, PointValue};
+use report::{ChoiceFit, Fitted, Report};
 
 /// How to run a calibration.
 #[derive(Clone, Debug)]
@@ -61,7 +62,20 @@ pub struct Calibration {
 /// Fraction of the range within which a value counts as at its bound.
 const AT_BOUND: f64 = 1e-3;
 
-/// Runs a calibration and writes its outputs into `opts.out`.
+/// One continuous fit, under one selection of the spec's choices.
+struct Fit<'a> {
+    objective: Objective<'a>,
+    best: Evaluation,
+    evaluations: Vec<Evaluation>,
+    sensitivity: Option<uncertainty::Sensitivity>,
+    parameters: Vec<Fitted>,
+    termination: String,
+    reached: bool,
+    statement: String,
+}
+
+/// Runs a calibration and writes its outputs into `opts.out`: one fit per combination of the
+/// choices' values (one fit without choices), the lowest χ² chosen.
 pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
     let spec = Spec::load(spec_path)?;
     let budget = opts.budget.unwrap_or(spec.file.fit.budget);
@@ -78,62 +92,182 @@ pub fn calibrate(spec_path: &Path, opts: &Options) -> Result<Calibration> {
     crate::progress::silence();
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::io(&opts.out, e))?;
     let jobs = opts.jobs.min(crate::verify::execute::free_cores()).max(1);
-    let objective = Objective::new(&spec, &opts.out, jobs, opts.quiet)?;
+    let selections = choice::selections(&spec.file.choices);
     if !opts.quiet {
         crate::progress::line(&format!(
-            "calibrate {} ({}): {n} parameters, {} target points, budget {budget} evaluations, {jobs} job(s)",
+            "calibrate {} ({}): {n} parameters, {} target points, budget {budget} evaluations per fit, {} fit(s), {jobs} job(s)",
             spec.file.name,
             spec.path.display(),
             spec.file.targets.iter().map(|t| t.points()).sum::<usize>(),
+            selections.len(),
         ));
     }
-    let search = optimise::search(&spec, &objective, budget)?;
+    let mut fits = Vec::new();
+    for s in selections {
+        let dir = if s.0.is_empty() {
+            opts.out.clone()
+        } else {
+            opts.out.join("choices").join(s.dir_name())
+        };
+        fits.push(fit(&spec, s, &dir, jobs, budget, opts.quiet)?);
+    }
+    let chosen = (0..fits.len())
+        .min_by(|&a, &b| fits[a].best.chi2.total_cmp(&fits[b].best.chi2))
+        .unwrap_or(0);
+    let choices = if spec.file.choices.is_empty() {
+        Vec::new()
+    } else {
+        fits.iter()
+            .enumerate()
+            .map(|(k, f)| choice_fit(&spec, f, k == chosen))
+            .collect()
+    };
+    let fit = fits.swap_remove(chosen);
+    let report = write_outputs(&spec, opts, jobs, fit, choices)?;
+    Ok(Calibration {
+        report,
+        out: opts.out.clone(),
+    })
+}
+
+/// The continuous fit under `selection`: the search, the sensitivity at its best point, the
+/// fitted values and the verdict; its runs go into `dir/evals`.
+fn fit<'a>(
+    spec: &'a Spec,
+    selection: choice::Selection,
+    dir: &Path,
+    jobs: usize,
+    budget: usize,
+    quiet: bool,
+) -> Result<Fit<'a>> {
+    let objective = Objective::new(spec, selection, dir, jobs, quiet)?;
+    let search = optimise::search(spec, &objective, budget)?;
     let best = search.evaluations[search.best].clone();
     let mut evaluations = search.evaluations;
     let sensitivity = if best.chi2.is_finite() {
-        let (s, runs) = uncertainty::sensitivity(&spec, &objective, &best);
+        let (s, runs) = uncertainty::sensitivity(spec, &objective, &best);
         evaluations.extend(runs);
         Some(s)
     } else {
         None
     };
-    let parameters = fitted_parameters(&spec, &best, sensitivity.as_ref());
+    let parameters = fitted_parameters(spec, &best, sensitivity.as_ref());
     let (reached, statement) = verdict(
-        &spec,
+        spec,
         &best,
         &parameters,
         &search.termination,
         search.converged,
     );
-    let fitted_cases = report::write_fitted(&spec, &objective, &best.values, &opts.out)?;
-    let confirmation = opts
-        .confirm
-        .then(|| confirm::confirm(&spec, &objective, &best, &opts.out, jobs, opts.time_limit));
-    let points = best.targets.iter().map(Vec::len).sum::<usize>();
+    Ok(Fit {
+        objective,
+        best,
+        evaluations,
+        sensitivity,
+        parameters,
+        termination: search.termination,
+        reached,
+        statement,
+    })
+}
+
+/// One line of the per-choice table: what the fit under a selection found.
+fn choice_fit(spec: &Spec, f: &Fit, chosen: bool) -> ChoiceFit {
+    let accept = spec.file.fit.accept;
+    let (reached_points, missed_points): (Vec<_>, Vec<_>) = spec
+        .file
+        .targets
+        .iter()
+        .zip(&f.best.targets)
+        .flat_map(|(t, points)| {
+            points
+                .iter()
+                .map(move |p| (point_name(t, p), within(p, accept)))
+        })
+        .partition(|(_, ok)| *ok);
+    ChoiceFit {
+        choice: f.objective.selection().clone(),
+        chosen,
+        reached: f.reached,
+        chi2: f.best.chi2,
+        parameters: f.parameters.clone(),
+        reached_points: reached_points.into_iter().map(|(n, _)| n).collect(),
+        missed_points: missed_points.into_iter().map(|(n, _)| n).collect(),
+        evaluations: f.evaluations.len(),
+        termination: f.termination.clone(),
+    }
+}
+
+/// Writes the chosen fit's cases, translations, plots and calibration.json (with `--confirm`,
+/// after running the fitted set in LIGGGHTS and YADE).
+fn write_outputs(
+    spec: &Spec,
+    opts: &Options,
+    jobs: usize,
+    fit: Fit,
+    choices: Vec<ChoiceFit>,
+) -> Result<Report> {
+    let n = spec.file.parameters.len();
+    let chosen = fit.objective.selection().clone();
+    let statement = if choices.is_empty() {
+        fit.statement
+    } else {
+        format!(
+            "{} chosen (the lowest χ² of {} fits): {}",
+            chosen.label(),
+            choices.len(),
+            fit.statement
+        )
+    };
+    let fitted_cases = report::write_fitted(spec, &fit.objective, &fit.best.values, &opts.out)?;
+    let confirmation = opts.confirm.then(|| {
+        confirm::confirm(
+            spec,
+            &fit.objective,
+            &fit.best,
+            &opts.out,
+            jobs,
+            opts.time_limit,
+        )
+    });
+    let points = fit.best.targets.iter().map(Vec::len).sum::<usize>();
     let report = Report {
         name: spec.file.name.clone(),
         spec: spec.path.clone(),
-        reached,
+        reached: fit.reached,
         statement,
-        termination: search.termination,
-        parameters,
-        chi2: best.chi2,
+        termination: fit.termination,
+        chosen,
+        choices,
+        parameters: fit.parameters,
+        chi2: fit.best.chi2,
         points,
-        chi2_per_dof: (points > n).then(|| best.chi2 / (points - n) as f64),
-        best: best.clone(),
-        sensitivity,
-        evaluations,
+        chi2_per_dof: (points > n).then(|| fit.best.chi2 / (points - n) as f64),
+        best: fit.best,
+        sensitivity: fit.sensitivity,
+        evaluations: fit.evaluations,
         fitted_cases,
         confirmation,
     };
-    for p in report::write_plots(&opts.out, &spec, &report.evaluations, &best) {
+    for p in report::write_plots(&opts.out, spec, &report.evaluations, &report.best) {
         crate::progress::line(&format!("not drawn: {p}"));
     }
     report::write_json(&opts.out.join("calibration.json"), &report)?;
-    Ok(Calibration {
-        report,
-        out: opts.out.clone(),
-    })
+    Ok(report)
+}
+
+/// A target point's name in reports: `restitution` or `restitution [v_n = -1]`.
+fn point_name(target: &spec::Target, p: &PointValue) -> String {
+    if p.label.is_empty() {
+        target.name.clone()
+    } else {
+        format!("{} [{}]", target.name, p.label)
+    }
+}
+
+/// Whether a target point is reached: its model value within `accept`·σ of the measurement.
+fn within(p: &PointValue, accept: f64) -> bool {
+    p.model.is_some() && p.pull.is_some_and(|r| r.abs() <= accept)
 }
 
 /// Each parameter's fitted value with its bounds, start, whether it sits at a bound, and its
@@ -181,11 +315,7 @@ fn verdict(
     let mut missed = Vec::new();
     for (t, target) in spec.file.targets.iter().enumerate() {
         for p in &best.targets[t] {
-            let name = if p.label.is_empty() {
-                target.name.clone()
-            } else {
-                format!("{} [{}]", target.name, p.label)
-            };
+            let name = point_name(target, p);
             match (p.model, p.pull) {
                 (Some(m), Some(r)) if r.abs() > accept => missed.push(format!(
                     "target {name} = {:.6e} ± {:.3e} not reached: best {m:.6e} ({r:+.2}σ, more than {accept}σ)",

@@ -29,13 +29,14 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use super::choice::Selection;
 use super::spec::Spec;
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::verify::engines::Engine;
 use crate::verify::execute::{self, Outcome, Variant};
 use crate::verify::measure::{self, lookup, Missing, MILL_REVOLUTIONS};
-use crate::verify::suite::{load_case_doc, number, read_case_doc, set_key};
+use crate::verify::suite::{load_case_doc, read_case_doc, set_key};
 
 /// One target point of one candidate.
 #[derive(Clone, Debug, Serialize)]
@@ -87,6 +88,7 @@ impl Evaluation {
 /// A spec's cases, ready to be run at any candidate.
 pub struct Objective<'a> {
     spec: &'a Spec,
+    selection: Selection,
     docs: BTreeMap<String, toml::Value>,
     out: PathBuf,
     jobs: usize,
@@ -109,14 +111,22 @@ struct Task {
 type PlannedRun = (Task, std::result::Result<toml::Value, String>);
 
 impl<'a> Objective<'a> {
-    /// The objective of `spec`, running into `out/evals` on up to `jobs` parallel runs.
-    pub fn new(spec: &'a Spec, out: &Path, jobs: usize, quiet: bool) -> Result<Objective<'a>> {
+    /// The objective of `spec` under one value of each of its choices, running into
+    /// `out/evals` on up to `jobs` parallel runs.
+    pub fn new(
+        spec: &'a Spec,
+        selection: Selection,
+        out: &Path,
+        jobs: usize,
+        quiet: bool,
+    ) -> Result<Objective<'a>> {
         let mut docs = BTreeMap::new();
         for name in spec.file.cases.keys() {
             docs.insert(name.clone(), read_case_doc(&spec.case_path(name))?);
         }
         Ok(Objective {
             spec,
+            selection,
             docs,
             out: out.to_path_buf(),
             jobs: jobs.max(1),
@@ -131,9 +141,18 @@ impl<'a> Objective<'a> {
         self.next.load(Ordering::SeqCst)
     }
 
-    /// The case document `case` with the candidate's values written into its keys.
+    /// The choices' values this objective runs under.
+    pub fn selection(&self) -> &Selection {
+        &self.selection
+    }
+
+    /// The case document `case` with the selected choices and the candidate's values written
+    /// into its keys.
     pub fn case_doc(&self, case: &str, values: &[f64]) -> Result<toml::Value> {
         let mut doc = self.docs[case].clone();
+        self.selection
+            .apply(&self.spec.file.choices, case, &mut doc)
+            .map_err(|m| Error::input(&self.spec.path, format!("choice.keys.{case}"), m))?;
         for (k, p) in self.spec.file.parameters.iter().enumerate() {
             for path in p.keys.get(case).into_iter().flatten() {
                 set_key(&mut doc, path, toml::Value::Float(values[k])).map_err(|m| {
@@ -305,8 +324,13 @@ impl<'a> Objective<'a> {
         let why = problems
             .first()
             .map_or(String::new(), |p| format!(" — {p}"));
+        let under = if self.selection.0.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", self.selection.label())
+        };
         crate::progress::line(&format!(
-            "calibrate: evaluation {} ({}): {}: χ² = {:.4e} (best {:.4e}), {:.1} s{why}",
+            "calibrate{under}: evaluation {} ({}): {}: χ² = {:.4e} (best {:.4e}), {:.1} s{why}",
             e.index,
             e.purpose,
             values.join(", "),
@@ -340,10 +364,7 @@ impl<'a> Objective<'a> {
         let v = Variant {
             entry: task.target,
             point: task.point,
-            sweep_value: target
-                .sweep
-                .as_ref()
-                .and_then(|s| number(&s.values[task.point])),
+            sweep_value: target.abscissa(task.point),
             label: target.label(task.point),
             seed: task.seed,
             case,
@@ -420,7 +441,7 @@ fn point_value(
     };
     PointValue {
         label: target.label(p),
-        x: target.sweep.as_ref().and_then(|s| number(&s.values[p])),
+        x: target.abscissa(p),
         measured,
         sigma,
         model,

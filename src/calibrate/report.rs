@@ -13,11 +13,12 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::choice::Selection;
 use super::confirm::ConfirmPoint;
 use super::objective::{Evaluation, Objective};
 use super::spec::Spec;
 use super::uncertainty::Sensitivity;
-use crate::engine::{liggghts, yade};
+use crate::engine::{lammps, liggghts, yade};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
 use crate::plot::{line_chart, Series};
@@ -55,6 +56,32 @@ pub struct FittedCase {
     pub liggghts: std::result::Result<PathBuf, String>,
     /// The YADE script's folder, or why the writer refused.
     pub yade: std::result::Result<PathBuf, String>,
+    /// The LAMMPS deck's folder, or why the writer refused.
+    pub lammps: std::result::Result<PathBuf, String>,
+}
+
+/// What the fit under one combination of the choices' values found (`choices` in
+/// calibration.json, one per combination).
+#[derive(Clone, Debug, Serialize)]
+pub struct ChoiceFit {
+    /// Choice name → value.
+    pub choice: Selection,
+    /// Whether this combination has the lowest χ² (the report's fitted values are its own).
+    pub chosen: bool,
+    /// Whether every target point is within `accept`·σ under it.
+    pub reached: bool,
+    /// χ² at its best point.
+    pub chi2: f64,
+    /// Its fitted values.
+    pub parameters: Vec<Fitted>,
+    /// The target points within `accept`·σ (`name` or `name [label]`).
+    pub reached_points: Vec<String>,
+    /// The others.
+    pub missed_points: Vec<String>,
+    /// Its evaluations, search and Jacobian.
+    pub evaluations: usize,
+    /// Why its search stopped.
+    pub termination: String,
 }
 
 /// `calibration.json`.
@@ -70,6 +97,10 @@ pub struct Report {
     pub statement: String,
     /// Why the search stopped.
     pub termination: String,
+    /// The chosen value of each choice (empty without choices).
+    pub chosen: Selection,
+    /// One fit per combination of the choices' values (empty without choices).
+    pub choices: Vec<ChoiceFit>,
     /// The fitted values.
     pub parameters: Vec<Fitted>,
     /// χ² at the fitted values.
@@ -154,6 +185,7 @@ pub fn write_fitted(
         .map_err(|e| Error::io(&file, e))?;
         let ldir = dir.join("liggghts").join(name);
         let ydir = dir.join("yade").join(name);
+        let mdir = dir.join("lammps").join(name);
         all.push(FittedCase {
             case: name.clone(),
             file,
@@ -163,9 +195,56 @@ pub fn write_fitted(
             yade: yade::generate(&case, &ydir)
                 .map(|_| ydir)
                 .map_err(|e| e.to_string()),
+            lammps: lammps::generate(&case, &mdir)
+                .map(|_| mdir)
+                .map_err(|e| e.to_string()),
         });
     }
     Ok(all)
+}
+
+/// The per-choice table `demx calibrate` prints: per combination χ², the target points
+/// reached and the fitted values, the chosen one marked (empty without choices).
+pub fn choice_table(report: &Report) -> String {
+    let mut s = String::new();
+    for c in &report.choices {
+        let values: Vec<String> = c
+            .parameters
+            .iter()
+            .map(|p| format!("{} = {:.6e}", p.name, p.value))
+            .collect();
+        s += &format!(
+            "{:<40} χ² = {:<11.4e} {:>3}/{} points reached  {}{}\n",
+            c.choice.label(),
+            c.chi2,
+            c.reached_points.len(),
+            c.reached_points.len() + c.missed_points.len(),
+            values.join(", "),
+            if c.chosen { "  ← chosen" } else { "" }
+        );
+    }
+    s
+}
+
+/// One line per fitted case and engine whose writer refused the fitted set (an engine that
+/// cannot express a chosen model), so the refusal is read, not found missing.
+pub fn refusals(report: &Report) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in &report.fitted_cases {
+        for (engine, r) in [
+            ("LIGGGHTS", &f.liggghts),
+            ("YADE", &f.yade),
+            ("LAMMPS", &f.lammps),
+        ] {
+            if let Err(why) = r {
+                out.push(format!(
+                    "fitted case {}: no {engine} translation: {why}",
+                    f.case
+                ));
+            }
+        }
+    }
+    out
 }
 
 /// Writes `calibration.json`.

@@ -40,8 +40,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::choice::Choice;
 use crate::error::{Error, Result};
-use crate::verify::suite::{load_case_doc, number, read_case_doc, set_key, Sweep};
+use crate::verify::suite::{load_case_doc, number, read_case_doc, set_creating, set_key, Sweep};
 
 /// A calibration spec file.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -62,6 +63,9 @@ pub struct SpecFile {
     /// The measurements to match.
     #[serde(rename = "target")]
     pub targets: Vec<Target>,
+    /// Discrete choices (a tangential model), each value fitted in turn.
+    #[serde(rename = "choice", default)]
+    pub choices: Vec<Choice>,
     /// How the fit runs and stops.
     #[serde(default)]
     pub fit: FitOptions,
@@ -159,11 +163,17 @@ impl Target {
         self.seeds.as_ref().map_or(1, |s| s.values.len())
     }
 
-    /// The label of point k (`v_n = -1`), empty without a sweep.
+    /// The label of point k (`v_n = -1`; with the sweep's `at`, its abscissa), empty without
+    /// a sweep.
     pub fn label(&self, k: usize) -> String {
-        self.sweep.as_ref().map_or(String::new(), |s| {
-            format!("{} = {}", s.label.as_deref().unwrap_or(&s.key), s.values[k])
-        })
+        self.sweep
+            .as_ref()
+            .map_or(String::new(), |s| s.point_label(k))
+    }
+
+    /// The abscissa of point k: the sweep's `at`, or its value when that is a number.
+    pub fn abscissa(&self, k: usize) -> Option<f64> {
+        self.sweep.as_ref().and_then(|s| s.abscissa(k))
     }
 }
 
@@ -347,8 +357,124 @@ impl Spec {
         let docs = self.read_cases()?;
         self.check_parameters(&docs)?;
         self.check_targets(&docs)?;
+        self.check_choices(&docs)?;
         self.check_cases(&docs)?;
         self.check_fit()
+    }
+
+    /// Every discrete choice: a name no parameter or other choice uses, distinct non-empty
+    /// values, and keys in the spec's cases (each set by one choice only).
+    fn check_choices(&self, docs: &BTreeMap<String, toml::Value>) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let f = &self.file;
+        let mut names: HashSet<&str> = f.parameters.iter().map(|p| p.name.as_str()).collect();
+        let mut taken = HashSet::new();
+        for (k, c) in f.choices.iter().enumerate() {
+            let key = |s: &str| format!("choice[{k}].{s}");
+            if !is_name(&c.name, &[]) {
+                return Err(err(
+                    key("name"),
+                    format!("{:?}: use letters, digits and '_'", c.name),
+                ));
+            }
+            if !names.insert(&c.name) {
+                return Err(err(
+                    key("name"),
+                    format!("{:?} is used twice (by a parameter or a choice)", c.name),
+                ));
+            }
+            if c.values.is_empty() {
+                return Err(err(
+                    key("values"),
+                    "is empty: name the values to try".into(),
+                ));
+            }
+            let mut seen = HashSet::new();
+            if let Some(v) = c.values.iter().find(|v| v.is_empty() || !seen.insert(*v)) {
+                return Err(err(key("values"), format!("{v:?} is empty or given twice")));
+            }
+            if c.keys.values().all(Vec::is_empty) {
+                return Err(err(key("keys"), "sets no case key".into()));
+            }
+            for (case, paths) in &c.keys {
+                let Some(doc) = docs.get(case) else {
+                    return Err(err(
+                        key(&format!("keys.{case}")),
+                        format!("no case {case:?} in [cases]"),
+                    ));
+                };
+                for path in paths {
+                    if !taken.insert((case, path)) {
+                        return Err(err(
+                            key(&format!("keys.{case}")),
+                            format!("{path:?} is set by another choice too"),
+                        ));
+                    }
+                    self.check_choice_key(k, c, case, path, doc)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One key of the `k`th choice in `case` (its document `doc`): it holds a string or nothing
+    /// yet (the case's default), no parameter or target sweep sets it, and the case accepts
+    /// every value there.
+    fn check_choice_key(
+        &self,
+        k: usize,
+        c: &Choice,
+        case: &str,
+        path: &str,
+        doc: &toml::Value,
+    ) -> Result<()> {
+        let err = |key: String, msg: String| Error::input(&self.path, key, msg);
+        let key = format!("choice[{k}].keys.{case}");
+        if let Some(v) = value_at(doc, path).filter(|v| !v.is_str()) {
+            return Err(err(
+                key,
+                format!(
+                    "{path:?} holds {v}, not a string: a choice sets a named value (a number is a [[parameter]]'s)"
+                ),
+            ));
+        }
+        let f = &self.file;
+        if let Some(p) = f.parameters.iter().find(|p| {
+            p.keys
+                .get(case)
+                .is_some_and(|ps| ps.iter().any(|q| q == path))
+        }) {
+            return Err(err(
+                key,
+                format!(
+                    "{path:?} is also parameter {:?}'s key: a key is fitted or chosen, not both",
+                    p.name
+                ),
+            ));
+        }
+        if let Some(t) = f.targets.iter().find(|t| {
+            t.case == case
+                && [&t.sweep, &t.seeds]
+                    .iter()
+                    .any(|s| s.as_ref().is_some_and(|s| s.key == path))
+        }) {
+            return Err(err(
+                key,
+                format!("{path:?} is also target {:?}'s sweep or seeds key", t.name),
+            ));
+        }
+        for v in &c.values {
+            let mut d = doc.clone();
+            set_creating(&mut d, path, toml::Value::String(v.clone()))
+                .map_err(|m| err(key.clone(), m))?;
+            load_case_doc(&self.case_path(case), &d).map_err(|e| {
+                err(
+                    format!("choice[{k}].values"),
+                    format!("{v:?} at {path:?} of case {case:?} is refused: {e}"),
+                )
+            })?;
+        }
+        Ok(())
     }
 
     /// Every named case: its name, its file, read as a TOML document (name → document).
@@ -525,11 +651,24 @@ impl Spec {
                         .into(),
                 ));
             }
-            if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
+            if let Some(at) = sw.at.as_ref().filter(|_| what == "sweep") {
+                if at.len() != sw.values.len() || at.iter().any(|x| !x.is_finite()) {
+                    return Err(err(
+                        key("sweep.at"),
+                        format!(
+                            "needs one finite abscissa per value ({} values, {} given)",
+                            sw.values.len(),
+                            at.len()
+                        ),
+                    ));
+                }
+            } else if what == "sweep" && sw.values.iter().any(|v| number(v).is_none()) {
                 return Err(err(
                     key("sweep.values"),
-                    "sweep values must be numbers".into(),
+                    "sweep values must be numbers, or give each its abscissa in `at`".into(),
                 ));
+            } else if what == "seeds" && sw.at.is_some() {
+                return Err(err(key("seeds.at"), "is a sweep's key".into()));
             }
             let mut d = doc.clone();
             set_key(&mut d, &sw.key, sw.values[0].clone())

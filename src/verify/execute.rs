@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use super::engines::{Engine, Refusal};
-use super::suite::{load_case_doc, read_case_doc, set_key, Suite};
+use super::suite::{load_case_doc, set_key, Suite};
 use crate::case::Case;
 use crate::engine::native;
 use crate::error::{Error, Result};
@@ -71,7 +71,7 @@ fn variant_dir(out: &Path, entry: &str, point: usize, seed: usize) -> PathBuf {
 pub fn case_at(suite: &Suite, k: usize, value: f64) -> Result<Case> {
     let e = &suite.file.entries[k];
     let path = suite.case_path(e);
-    let mut doc = read_case_doc(&path)?;
+    let mut doc = suite.case_doc(k)?;
     if let Some(sw) = &e.sweep {
         set_key(&mut doc, &sw.key, toml::Value::Float(value))
             .map_err(|m| Error::input(&suite.path, format!("entry[{k}].sweep.key"), m))?;
@@ -148,7 +148,7 @@ pub fn variants(
             continue;
         }
         let path = suite.case_path(e);
-        let doc = read_case_doc(&path)?;
+        let doc = suite.case_doc(k)?;
         let points: Vec<Option<&toml::Value>> = match &e.sweep {
             Some(s) => s.values.iter().map(Some).collect(),
             None => vec![None],

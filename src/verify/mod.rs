@@ -22,6 +22,7 @@ pub mod references;
 pub mod report;
 pub mod report_html;
 pub mod report_plots;
+pub mod report_published;
 pub mod stats;
 pub mod suite;
 pub mod told;
@@ -193,6 +194,11 @@ fn write_reports(
         &curve,
     )?);
     figures.extend(report_plots::bulk_figures(&opts.out, suite, runs)?);
+    figures.extend(report_published::published_figures(
+        &opts.out,
+        suite,
+        comparisons,
+    )?);
     report::write_summary(
         &opts.out.join("summary.json"),
         suite,

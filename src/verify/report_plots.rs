@@ -26,7 +26,8 @@ pub struct Figure {
 }
 
 impl Figure {
-    fn single(entry: &str, caption: String, rel: String) -> Figure {
+    /// One picture.
+    pub(super) fn single(entry: &str, caption: String, rel: String) -> Figure {
         Figure {
             entry: entry.to_string(),
             panels: vec![(caption.clone(), rel)],
@@ -48,7 +49,8 @@ pub fn file_stem(s: &str) -> String {
         .collect()
 }
 
-fn draw_line_chart(
+/// Draws a line chart into `out/rel`, creating its folder.
+pub(super) fn draw_line_chart(
     out: &Path,
     rel: &str,
     title: &str,
@@ -101,7 +103,7 @@ type Chart = (String, String, String, Vec<Series>);
 
 /// The points of engine (or reference) `label` in a check's comparisons: (sweep value, metric),
 /// the first comparison's at each sweep value, by sweep value.
-fn sweep_points(cs: &[&Comparison], label: &str) -> Vec<(f64, f64)> {
+pub(super) fn sweep_points(cs: &[&Comparison], label: &str) -> Vec<(f64, f64)> {
     let mut seen = Vec::new();
     for c in cs {
         if let (Some(x), Some(Some(y))) = (c.sweep_value, c.values.get(label)) {

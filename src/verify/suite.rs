@@ -8,6 +8,8 @@
 //! name = "plane_linear"
 //! case = "cases/impact_plane_linear.toml"     # relative to the suite file
 //! engines = ["native", "liggghts", "yade"]
+//! # Optional: case keys set before the sweep (dotted paths; missing tables are created).
+//! set = { "contact.tangential.model" = "mindlin_deresiewicz" }
 //! # Optional: one run per value, the case's key set to it (a dotted path, numbers index arrays).
 //! sweep = { key = "interaction.0.restitution", values = [0.1, 0.5, 0.9], label = "target e" }
 //! # A sweep over values that are not numbers (a velocity vector) gives each its abscissa in
@@ -64,6 +66,10 @@ pub struct Entry {
     pub case: String,
     /// The engines that run it.
     pub engines: Vec<Engine>,
+    /// Case keys set before the sweep (dotted paths, missing tables created), to run one case
+    /// under a value its file does not give: `{ "contact.tangential.model" = "mindlin_deresiewicz" }`.
+    #[serde(default)]
+    pub set: toml::Table,
     /// One run per value of a case key.
     pub sweep: Option<Sweep>,
     /// Repeats over packings (seeds) for chaotic flows.
@@ -235,6 +241,33 @@ impl Suite {
             .join(&entry.case)
     }
 
+    /// Entry `k`'s case as a TOML document with its `set` keys applied (before any sweep).
+    pub fn case_doc(&self, k: usize) -> Result<toml::Value> {
+        let e = &self.file.entries[k];
+        let mut doc = read_case_doc(&self.case_path(e))?;
+        for (key, value) in set_paths(&e.set) {
+            set_creating(&mut doc, &key, value)
+                .map_err(|m| self.err(format!("entry[{k}].set.{key:?}"), m))?;
+        }
+        Ok(doc)
+    }
+
+    /// Entry `k`'s `set`: each key reachable, and the case with them set still a case (a
+    /// misspelt key or a value the case file refuses is an error naming the entry, not the case).
+    fn check_set(&self, k: usize, e: &Entry) -> Result<()> {
+        if e.set.is_empty() {
+            return Ok(());
+        }
+        let doc = self.case_doc(k)?;
+        let path = self.case_path(e);
+        load_case_doc(&path, &doc).map(|_| ()).map_err(|err| {
+            self.err(
+                format!("entry[{k}].set"),
+                format!("{} with these keys set is refused: {err}", path.display()),
+            )
+        })
+    }
+
     /// An input error at `key` of the suite file.
     fn err(&self, key: String, msg: String) -> Error {
         Error::input(&self.path, key, msg)
@@ -283,6 +316,7 @@ impl Suite {
                 format!("{} does not exist", self.case_path(e).display()),
             ));
         }
+        self.check_set(k, e)?;
         if e.engines.is_empty() {
             return Err(err(key("engines"), "names no engine".into()));
         }
@@ -492,6 +526,75 @@ pub fn set_key(
     Ok(())
 }
 
+/// The keys `set` gives, as (dotted path, value): a table value sets its keys one by one, so
+/// `{ contact.tangential.model = … }` (TOML's nested tables) and
+/// `{ "contact.tangential.model" = … }` are the same.
+pub fn set_paths(set: &toml::Table) -> Vec<(String, toml::Value)> {
+    let mut out = Vec::new();
+    for (key, value) in set {
+        match value {
+            toml::Value::Table(t) => out.extend(
+                set_paths(t)
+                    .into_iter()
+                    .map(|(k, v)| (format!("{key}.{k}"), v)),
+            ),
+            v => out.push((key.clone(), v.clone())),
+        }
+    }
+    out
+}
+
+/// Sets `key` (a dotted path; numbers index arrays) in a parsed case file to `value`, creating
+/// the tables it names that the case lacks (`contact.tangential` for `contact.tangential.model`:
+/// the case file still checks every key when loaded). It refuses to create array elements or
+/// to walk through a value that is not a table, which would change what the case means.
+pub fn set_creating(
+    doc: &mut toml::Value,
+    key: &str,
+    value: toml::Value,
+) -> std::result::Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("{key:?} is not a dotted path"));
+    }
+    let mut at = doc;
+    for (n, part) in parts.iter().enumerate() {
+        let here = parts[..n].join(".");
+        let last = n + 1 == parts.len();
+        at = match at {
+            toml::Value::Table(t) if last => {
+                t.insert(part.to_string(), value);
+                return Ok(());
+            }
+            toml::Value::Table(t) => t
+                .entry(part.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            toml::Value::Array(a) => {
+                let len = a.len();
+                part.parse::<usize>()
+                    .ok()
+                    .and_then(|i| a.get_mut(i))
+                    .ok_or_else(|| {
+                        format!(
+                            "the case's {here} is an array of {len}: it has no element {part:?}"
+                        )
+                    })?
+            }
+            v => {
+                return Err(format!(
+                    "the case's {here} is a {}, not a table: it has no {part:?}",
+                    v.type_str()
+                ))
+            }
+        };
+        if last {
+            *at = value;
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -614,6 +717,69 @@ mod tests {
             "{e}"
         );
         assert!(test4_suite("", SPIN_CHECK).1.is_ok());
+    }
+
+    /// `set` creates the tables the case lacks, and is applied before the sweep, so each
+    /// point of the sweep runs under the model set.
+    #[test]
+    fn set_runs_the_case_under_a_key_it_does_not_give() {
+        let sweep = format!("set = {{ \"contact.tangential.model\" = \"mindlin_deresiewicz\" }}\nsweep = {{ key = \"particles.0.spheres.0.velocity\", {VELOCITIES}, at = [5, 10] }}");
+        let (dir, suite) = test4_suite(&sweep, SPIN_CHECK);
+        let suite = suite.unwrap();
+        let doc = suite.case_doc(0).unwrap();
+        assert_eq!(
+            doc["contact"]["tangential"]["model"].as_str(),
+            Some("mindlin_deresiewicz")
+        );
+        assert_eq!(doc["contact"]["law"].as_str(), Some("hertz"));
+        let plan = super::super::execute::Plan::initial(&suite);
+        let variants = super::super::execute::variants(&suite, dir.path(), &plan).unwrap();
+        assert_eq!(variants.len(), 2);
+        let nested = "set = { contact.tangential.model = \"mindlin_rescale\" }";
+        let suite = test4_suite(nested, SPIN_CHECK).1.unwrap();
+        assert_eq!(
+            set_paths(&suite.file.entries[0].set),
+            vec![(
+                "contact.tangential.model".to_string(),
+                toml::Value::String("mindlin_rescale".into())
+            )]
+        );
+    }
+
+    /// A `set` path through a missing array element or a value that is not a table, or a
+    /// value the case file refuses, is an error naming the suite file and the entry's key.
+    #[test]
+    fn set_refuses_paths_and_values_the_case_cannot_take() {
+        for (set, key, says) in [
+            (
+                "\"particles.3.radius\" = 1.0",
+                "entry[0].set.\"particles.3.radius\"",
+                "particles is an array of 1: it has no element \"3\"",
+            ),
+            (
+                "\"contact.law.kind\" = 1.0",
+                "entry[0].set.\"contact.law.kind\"",
+                "contact.law is a string, not a table",
+            ),
+            (
+                "\"contact.tangential.model\" = \"mindlin\"",
+                "entry[0].set",
+                "chung_ooi_test4.toml with these keys set is refused",
+            ),
+            (
+                "\"contact.tangentail.model\" = \"history\"",
+                "entry[0].set",
+                "with these keys set is refused",
+            ),
+        ] {
+            let (dir, suite) = test4_suite(&format!("set = {{ {set} }}"), SPIN_CHECK);
+            let e = suite.unwrap_err().to_string();
+            let file = dir.path().join("suite.toml").display().to_string();
+            assert!(
+                e.contains(&file) && e.contains(key) && e.contains(says),
+                "{e}"
+            );
+        }
     }
 
     #[test]

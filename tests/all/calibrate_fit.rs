@@ -327,7 +327,7 @@ fn bad_spec_files_are_refused_with_file_key_and_problem() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert!(files.len() >= 18, "the corpus shrank: {}", files.len());
+    assert!(files.len() >= 22, "the corpus shrank: {}", files.len());
     let mut problems = Vec::new();
     for f in &files {
         let text = std::fs::read_to_string(f).unwrap();

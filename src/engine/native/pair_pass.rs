@@ -664,6 +664,32 @@ fn gather_law<L: PerLane>(pp: &[L], q: [usize; LANES]) -> L::Lanes {
     }
 }
 
+/// The `w` reals of history of each lane's pair.
+#[inline(always)]
+fn gather_history(shear: &[f64], at: &[Found; LANES], w: usize) -> [Lanes; MAX_HISTORY] {
+    let pairs = at.map(|c| c.pair as usize * w);
+    let mut spring = [Lanes::splat(0.0); MAX_HISTORY];
+    for (k, lanes) in spring[..w].iter_mut().enumerate() {
+        *lanes = Lanes(pairs.map(|p| shear[p + k]));
+    }
+    spring
+}
+
+/// The torques on i and j of each lane's contact: the tangential force's about the lever arms,
+/// and the rolling resistance's, opposite on j.
+#[inline(always)]
+fn lane_torques(o: &Outcome<Lanes>) -> ([Lanes; 3], [Lanes; 3]) {
+    let (mut ti, mut tj) = (
+        o.forces.nft.map(|x| o.ci * x),
+        o.forces.nft.map(|x| o.cj * x),
+    );
+    if let Some(r) = o.forces.rolling {
+        add_to(&mut ti, &r);
+        tj = sub(&tj, &r);
+    }
+    (ti, tj)
+}
+
 /// The found contacts' forces, [`LANES`] at a time, each lane with [`scalar`]'s operations.
 #[inline(always)]
 fn compute<L: PairLaw>(
@@ -718,11 +744,7 @@ fn compute<L: PairLaw>(
         let q = std::array::from_fn(|l| material[i[l]] as usize * nm + material[j[l]] as usize);
         let law = gather_law(pp, q);
         let w = <L as ContactLaw<f64>>::HISTORY;
-        let pairs = at.map(|c| c.pair as usize * w);
-        let mut spring = [Lanes::splat(0.0); MAX_HISTORY];
-        for (k, lanes) in spring[..w].iter_mut().enumerate() {
-            *lanes = Lanes(pairs.map(|p| shear[p + k]));
-        }
+        let mut spring = gather_history(shear, at, w);
         let o = pair_contact(
             &approach,
             &law,
@@ -732,14 +754,7 @@ fn compute<L: PairLaw>(
             ctx.attraction,
         );
         let rmin = Lanes(std::array::from_fn(|l| ri.0[l].min(rj.0[l])));
-        let (mut ti, mut tj) = (
-            o.forces.nft.map(|x| o.ci * x),
-            o.forces.nft.map(|x| o.cj * x),
-        );
-        if let Some(r) = o.forces.rolling {
-            add_to(&mut ti, &r);
-            tj = sub(&tj, &r);
-        }
+        let (ti, tj) = lane_torques(&o);
         let overlap = o.touch.overlap;
         for (given, lanes) in out.shear[..w].iter_mut().zip(&spring) {
             *given = lanes.0;
