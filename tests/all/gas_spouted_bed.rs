@@ -66,6 +66,14 @@ fn spouted_in(case: &str, jet: f64, tag: &str) -> (SpoutMetrics, f64, f64, f64) 
     let folder = RunFolder::create(&run, true).unwrap();
     let (_, stats) = native::run(&case, &folder, 1).unwrap_or_else(|e| panic!("run failed: {e}"));
     drop(folder);
+    // The run log's counters (gas steps: what the k–ε model's step limit costs).
+    let log = std::fs::read_to_string(run.join("run.log")).unwrap();
+    for line in log
+        .lines()
+        .filter(|l| l.starts_with("gas: ") && l.contains("advances"))
+    {
+        println!("{tag}: {line}");
+    }
     let packing = demx::io::packing::read_packing(&run.join("packing.csv")).unwrap();
     let mut tops: Vec<f64> = packing.iter().map(|s| s.position[2] + s.radius).collect();
     tops.sort_by(f64::total_cmp);
