@@ -196,7 +196,7 @@ fn chung_ooi_micro_slip_tests_4_to_6_for_every_tangential_model() {
             .map(|(m, run)| Series::line(*m, run.iter().map(|&(x, v, _)| (x, v)).collect()))
             .collect();
         series.push(Series::points(
-            &format!("{} (digitised)", curve.series),
+            format!("{} (digitised)", curve.series),
             runs[0].iter().map(|&(x, _, r)| (x, r)).collect(),
         ));
         let png = dir.join(format!("{}.png", curve.name));
