@@ -634,8 +634,8 @@ pub struct GasTurbulence {
     pub intensity: Option<f64>,
     /// The inflow's turbulence length scale, m (k_epsilon).
     pub length_scale: Option<f64>,
-    /// The largest gas step as a fraction of the shortest time scale of k's sinks (k_epsilon;
-    /// default 0.05).
+    /// The largest gas step as a fraction of the turbulence's shortest time scale k/ε
+    /// (k_epsilon; default 0.05).
     pub time_step_fraction: Option<f64>,
 }
 

@@ -21,17 +21,45 @@
 //! S_k = −2 β k [1 − exp(−B τ_p/τ_e)] for particles whose response time τ_p is long against the
 //! eddies' τ_e (9 mm polystyrene in air: τ_p ~ 1 s against τ_e = k/ε_d ~ 10 ms), which then do not
 //! follow the fluctuations (v′ ≈ 0). β per cell is the mean of the coupling's per-face β over the
-//! cell's six faces. It is a sink in both equations, treated implicitly.
+//! cell's six faces. It is a sink in both equations, integrated exactly over each step (below).
 //!
-//! **Discretisation.** Each gas step, after the projection, advances k and ε_d explicitly in
-//! first-order upwind advection (with the projected face fluxes, in the form that subtracts
-//! continuity: Σ_in F (φ_N − φ_P)) and diffusion, and implicitly in the sinks (Patankar 1980,
-//! §7.2: the sink's coefficient ε_d/k is taken from the old step, the value from the new), so that
-//! both stay positive: under [`KEpsilon::stable_dt`] every new value is a positive combination of
-//! old ones plus positive sources. The time integration is first-order: in decaying homogeneous
-//! turbulence the relative error of k after a few k0/ε0 is ≈ 0.9 times the step's fraction of
-//! the sinks' time scale 1/(ε_d/k + 2β/(ερ)) ([`KEpsilon::step_fraction`]). A steady state does
-//! not depend on the step.
+//! **Discretisation.** Each gas step, after the projection, advances k and ε_d in first-order
+//! upwind advection (with the projected face fluxes, in the form that subtracts continuity:
+//! Σ_in F (φ_N − φ_P)) and diffusion, explicit, and in the sinks exactly for coefficients frozen
+//! over the step. Divided by the cell's gas mass ερV, each cell's k then obeys
+//!
+//! ```text
+//! dk/dt = S − λ k,   S = [Σ w (φ_N − φ_P) + V ε P_k]/(ερV),   λ = ε_d/k + a,   a = 2β/(ερ)
+//! ```
+//!
+//! (w the advection and diffusion coefficients of each face, φ_N the neighbour's value; ε_d's
+//! equation alike, with S = [Σ w (φ_N − φ_P) + V ε C1 (ε_d/k) P_k]/(ερV) and
+//! λ = C2 ε_d/k + C3 a), with S, ε_d/k and β taken from the old step. Its exact solution over Δt is the exponential Euler step
+//! (ETD1 of Cox & Matthews 2002, J. Comput. Phys. 176, 430; Hochbruck & Ostermann 2010, Acta
+//! Numerica 19, 209): kⁿ⁺¹ = k∞ + (kⁿ − k∞) e^{−λΔt}, k∞ = S/λ. Where S < 0 (the transport takes
+//! more than inflow and production bring) it is a sink in k, Patankar's rule (1980, §7.2):
+//! S → 0 and λ → λ − S/kⁿ, so that kⁿ⁺¹ > 0 at any step. A steady state is the discrete balance
+//! Σ w (φ_N − k) + V ε P_k = V (ερ ε_d/k + 2β) k whatever the step (k∞ is its solution).
+//!
+//! **Why the drag does not cap the step.** In a packed bed a = 2β/(ερ) reaches ~10³/s (the
+//! Ergun branch of Gidaspow's β, 150 μ (1 − ε)²/(ε d²) + 1.75 ρ (1 − ε) |u − v|/d, is
+//! 170 kg/(m³·s) for 9 mm spheres at ε = 0.4 and 1 m/s of slip: a = 710/s), far above the
+//! turbulence's own rate ε_d/k and the flow's. The step above integrates −a k exactly, because
+//! β is constant over the step: the coupling sets it once per gas advance, from the particles as
+//! they are then, for all the advance's steps ([`super::coupling`]). So e^{−aΔt} is the sink's
+//! exact factor at any aΔt, and the fast relaxation of k to its local balance S/λ is resolved
+//! whatever the step. What is not exact is the freezing of ω = ε_d/k within the step: with no
+//! source, ln kⁿ⁺¹ − ln k_exact = −∫₀^Δt (ωⁿ − ω(t)) dt. The drag changes ω too,
+//! dω/dt = −(C2 − 1) ω² − (C3 − 1) a ω (homogeneous), so at aΔt ≫ 1 ω falls steeply within the
+//! step; but as it falls and stays positive, 0 < ω(t) ≤ ωⁿ, the error is below ωⁿ Δt, which the
+//! cap Δt ≤ f k/ε_d ([`KEpsilon::step_fraction`]) holds at f. The cap is therefore on the
+//! turbulence's own time scale k/ε_d only, and the integration is first order in f: in decaying
+//! homogeneous turbulence k after 5 k0/ε0 is ≈ 0.4 f low; among particles whose a is comparable
+//! with ε_d/k, ≈ 0.55 f low (`tests/all/gas_k_epsilon.rs`; the implicit step
+//! kⁿ⁺¹ = (kⁿ + S Δt)/(1 + λΔt) used before had 0.9 f and needed the cap f/(ε_d/k + a), which
+//! took ten times the laminar gas steps in a spouted bed). The explicit transport keeps its own
+//! limit, 0.8 of the upwind scheme's (Σ w Δt ≤ 0.8 ερV cell by cell: the transport then makes
+//! no new extrema).
 //!
 //! **Boundaries.** The inlet brings k = 3/2 (I u)² and ε_d = C_μ^¾ k^{3/2}/ℓ (I the intensity, ℓ
 //! the length scale, u the interstitial inflow velocity of each face), by advection; the outlet is
@@ -119,7 +147,7 @@ impl Inflow {
     }
 }
 
-/// The default of [`KEpsilon::step_fraction`]: a decaying transient's k is then ≈ 4.5 % low
+/// The default of [`KEpsilon::step_fraction`]: a decaying transient's k is then ≈ 2 % low
 /// after 5 k/ε_d (the error is first order); steady states do not depend on it.
 pub const DEFAULT_STEP_FRACTION: f64 = 0.05;
 
@@ -140,6 +168,22 @@ fn cell_drag(s: &GasSolver, idx: [usize; 3]) -> f64 {
     beta / 6.0
 }
 
+/// φ after `dt` of dφ/dt = S − λφ from `phi` > 0, with the source S (`source`) and the rate
+/// λ ≥ 0 (`rate`) constant: the exact φ∞ + (φ − φ∞) e^{−λΔt}, φ∞ = S/λ, written as
+/// φ e^{−λΔt} + S Δt (1 − e^{−λΔt})/(λΔt) so that λ → 0 is the explicit step. A negative S is
+/// taken as the sink −(S/φ) φ (Patankar 1980, §7.2), so the result is positive at any `dt`.
+fn relax(phi: f64, source: f64, rate: f64, dt: f64) -> f64 {
+    let (source, rate) = if source < 0.0 {
+        (0.0, rate - source / phi)
+    } else {
+        (source, rate)
+    };
+    let x = rate * dt;
+    // (1 − e^{−x})/x, 1 at x = 0 (no dissipation nor drag nor outflow).
+    let growth = if x > 0.0 { -(-x).exp_m1() / x } else { 1.0 };
+    phi * (-x).exp() + source * dt * growth
+}
+
 /// The k–ε fields and their step.
 #[derive(Clone, Debug)]
 pub struct KEpsilon {
@@ -147,8 +191,8 @@ pub struct KEpsilon {
     pub constants: Constants,
     /// What the inlet brings.
     pub inflow: Inflow,
-    /// The largest step as a fraction of the shortest time scale of k's sinks,
-    /// 1/(ε_d/k + 2β/(ερ)) (the time integration's accuracy).
+    /// The largest step as a fraction of the turbulence's shortest time scale k/ε_d (the time
+    /// integration's accuracy; the particles' sink is exact at any step, see the module doc).
     pub step_fraction: f64,
     /// Turbulent kinetic energy per cell, m²/s².
     pub k: Vec<f64>,
@@ -287,9 +331,10 @@ impl KEpsilon {
         out
     }
 
-    /// The largest step that keeps k and ε_d positive (0.8 of the explicit advection and
-    /// diffusion's limit, cell by cell) and accurate ([`KEpsilon::step_fraction`] of the shortest
-    /// time scale of k's sinks, 1/(ε_d/k + 2β/(ερ))), s.
+    /// The largest step that keeps the explicit transport bounded (0.8 of the explicit advection
+    /// and diffusion's limit, cell by cell) and the frozen ε_d/k accurate
+    /// ([`KEpsilon::step_fraction`] of the shortest k/ε_d), s. The drag's time scale ερ/(2β) does
+    /// not enter: [`KEpsilon::advance`] integrates the particles' sink exactly.
     pub fn stable_dt(&self, s: &GasSolver) -> f64 {
         let g = &s.grid;
         let n = g.n;
@@ -299,14 +344,9 @@ impl KEpsilon {
             for j in 0..n[1] {
                 for i in 0..n[0] {
                     let c = g.cell(i, j, k);
-                    let out = self
-                        .outflow_coefficients(s, [i, j, k], self.constants.sigma_k)
-                        .max(self.outflow_coefficients(s, [i, j, k], self.constants.sigma_eps));
+                    let out = self.outflow_coefficients(s, [i, j, k]);
                     rate = rate.max(out / (s.eps[c] * s.rho * g.cell_volume()));
-                    // k's sinks: dissipation at ε_d/k and the particles' drag at 2β/(ερ).
-                    let sinks = self.dissipation[c] / self.k[c]
-                        + 2.0 * cell_drag(s, [i, j, k]) / (s.eps[c] * s.rho);
-                    time_scale = time_scale.min(1.0 / sinks);
+                    time_scale = time_scale.min(self.k[c] / self.dissipation[c]);
                 }
             }
         }
@@ -318,27 +358,32 @@ impl KEpsilon {
         positive.min(self.step_fraction * time_scale)
     }
 
-    /// Σ of the inflow and diffusion coefficients of cell `idx` (kg/s), for Prandtl number σ.
-    fn outflow_coefficients(&self, s: &GasSolver, idx: [usize; 3], sigma: f64) -> f64 {
-        let mut sum = 0.0;
-        self.neighbours(s, idx, sigma, |w, _| sum += w);
-        sum
+    /// Σ of the inflow and diffusion coefficients of cell `idx` (kg/s), the larger of k's and
+    /// ε_d's.
+    fn outflow_coefficients(&self, s: &GasSolver, idx: [usize; 3]) -> f64 {
+        let mut sum = [0.0; 2];
+        self.neighbours(s, idx, |w, _| {
+            sum[0] += w[0];
+            sum[1] += w[1];
+        });
+        sum[0].max(sum[1])
     }
 
-    /// Calls `f(w, neighbour)` for each face of cell `idx` through which φ enters it by
-    /// advection or diffusion, with w (kg/s) the coefficient of φ_N − φ_P and `neighbour` the
-    /// neighbouring cell (None: the inlet's value).
+    /// Calls `f(w, neighbour)` for each face of cell `idx` through which k and ε_d enter it by
+    /// advection or diffusion, with w (kg/s) the coefficients of φ_N − φ_P for k and for ε_d
+    /// (Prandtl numbers σ_k and σ_ε) and `neighbour` the neighbouring cell (None: the inlet's
+    /// value).
     fn neighbours(
         &self,
         s: &GasSolver,
         idx: [usize; 3],
-        sigma: f64,
-        mut f: impl FnMut(f64, Option<usize>),
+        mut f: impl FnMut([f64; 2], Option<usize>),
     ) {
         let g = &s.grid;
         let n = g.n;
         let c = g.cell(idx[0], idx[1], idx[2]);
-        let gamma = |cell: usize| s.mu + self.mu_t[cell] / sigma;
+        let sigma = [self.constants.sigma_k, self.constants.sigma_eps];
+        let gamma = |cell: usize, d: usize| s.mu + self.mu_t[cell] / sigma[d];
         for a in 0..3 {
             let area = g.face_area(a);
             for side in [0usize, 1] {
@@ -350,7 +395,7 @@ impl KEpsilon {
                         // The inlet: its superficial velocity carries the inflow's k and ε_d in.
                         let q = s.inlet[idx[0] + n[0] * idx[1]] * area;
                         if q > 0.0 {
-                            f(s.rho * q, None);
+                            f([s.rho * q; 2], None);
                         }
                     }
                     // Walls take no flux; the outlet is zero-gradient.
@@ -367,8 +412,8 @@ impl KEpsilon {
                 // Flux out of the cell through this face; what enters carries the neighbour's φ.
                 let out = e * s.vel[a][f_idx] * area * if side == 0 { -1.0 } else { 1.0 };
                 let adv = if out < 0.0 { -s.rho * out } else { 0.0 };
-                let diff = e * 0.5 * (gamma(c) + gamma(nb)) * area / g.h[a];
-                f(adv + diff, Some(nb));
+                let diff = |d| e * 0.5 * (gamma(c, d) + gamma(nb, d)) * area / g.h[a];
+                f([adv + diff(0), adv + diff(1)], Some(nb));
             }
         }
     }
@@ -499,11 +544,13 @@ impl KEpsilon {
                         self.production[cell] = self.wall_production[cell];
                         continue;
                     }
+                    let grad: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                        std::array::from_fn(|b| self.gradient(s, [i, j, k], a, b))
+                    });
                     let mut s2 = 0.0;
-                    for a in 0..3 {
-                        for b in 0..3 {
-                            let t = self.gradient(s, [i, j, k], a, b)
-                                + self.gradient(s, [i, j, k], b, a);
+                    for (a, row) in grad.iter().enumerate() {
+                        for (b, g) in row.iter().enumerate() {
+                            let t = g + grad[b][a];
                             s2 += 0.5 * t * t;
                         }
                     }
@@ -522,26 +569,26 @@ impl KEpsilon {
                     let cell = g.cell(i, j, k);
                     let (kp, ep) = (self.k[cell], self.dissipation[cell]);
                     let eps = s.eps[cell];
-                    let mass = eps * rho * vol / dt;
-                    let (k_in, e_in) = inlet(i, j, self);
-                    let (mut rk, mut re) = (mass * kp, mass * ep);
-                    self.neighbours(s, [i, j, k], c.sigma_k, |w, nb| {
-                        rk += w * (nb.map_or(k_in, |m| self.k[m]) - kp);
+                    let mass = eps * rho * vol;
+                    let (mut tk, mut te) = (0.0, 0.0);
+                    self.neighbours(s, [i, j, k], |w, nb| {
+                        let (kn, en) = match nb {
+                            Some(m) => (self.k[m], self.dissipation[m]),
+                            None => inlet(i, j, self),
+                        };
+                        tk += w[0] * (kn - kp);
+                        te += w[1] * (en - ep);
                     });
-                    self.neighbours(s, [i, j, k], c.sigma_eps, |w, nb| {
-                        re += w * (nb.map_or(e_in, |m| self.dissipation[m]) - ep);
-                    });
+                    // dk/dt = S − λ k per unit gas mass (the module doc), each coefficient from
+                    // the old step: ε ρ ε_d = ε ρ (ε_d/k) k and S_k,p = −2 β k in k's λ,
+                    // C2 ε ρ ε_d²/k and C3 (ε_d/k) 2 β k = 2 C3 β ε_d in ε_d's.
                     let ratio = ep / kp;
                     let p = self.production[cell];
-                    let beta = self.beta[cell];
-                    // Sources explicit, sinks implicit: ε ρ ε_d = ε ρ (ε_d/k)ⁿ kⁿ⁺¹ and
-                    // S_k,p = −2 β kⁿ⁺¹; C2 ε ρ ε_d²/k and C3 (ε_d/k) 2 β k likewise in ε_d.
-                    rk += vol * eps * p;
-                    re += vol * eps * c.c1 * ratio * p;
-                    let dk = mass + vol * (eps * rho * ratio + 2.0 * beta);
-                    let de = mass + vol * (eps * c.c2 * rho * ratio + 2.0 * c.c3 * beta);
-                    self.k_new[cell] = rk / dk;
-                    self.dissipation_new[cell] = re / de;
+                    let a = 2.0 * self.beta[cell] / (eps * rho);
+                    let sk = (tk + vol * eps * p) / mass;
+                    let se = (te + vol * eps * c.c1 * ratio * p) / mass;
+                    self.k_new[cell] = relax(kp, sk, ratio + a, dt);
+                    self.dissipation_new[cell] = relax(ep, se, c.c2 * ratio + c.c3 * a, dt);
                 }
             }
         }
@@ -582,6 +629,33 @@ mod tests {
         let y = c.y_plus_lam();
         assert!((y - (c.e() * y).ln() / c.kappa).abs() < 1e-12);
         assert!((y - 11.06).abs() < 0.01, "{y}");
+    }
+
+    /// [`relax`] is the exact solution of dφ/dt = S − λφ: e^{−λΔt} with no source, the balance
+    /// S/λ at any step that is long against 1/λ, the explicit step as λ → 0; and with a negative
+    /// source (the transport taking more than it brings) it stays positive at a step where the
+    /// explicit φ + (S − λφ)Δt would be −1.7 φ and the frozen equation's exact solution, S/λ +
+    /// (φ − S/λ) e^{−λt}, crosses zero (at ln 3/λ = 1.1 ms).
+    #[test]
+    fn relax_is_the_exact_solution_and_stays_positive() {
+        let (phi, rate) = (2.0, 1000.0);
+        let decay = relax(phi, 0.0, rate, 5e-3);
+        assert!(
+            (decay / (phi * (-5.0f64).exp()) - 1.0).abs() < 1e-14,
+            "{decay}"
+        );
+        let balance = relax(phi, 3.0, rate, 1.0);
+        assert!((balance / (3.0 / rate) - 1.0).abs() < 1e-14, "{balance}");
+        let explicit = relax(phi, 3.0, 0.0, 0.1);
+        assert!((explicit - (phi + 0.3)).abs() < 1e-15, "{explicit}");
+        let source = -1000.0;
+        assert!(phi + (source - rate * phi) * 1.8e-3 < -1.5 * phi);
+        let positive = relax(phi, source, rate, 1.8e-3);
+        let want = phi * (-(rate - source / phi) * 1.8e-3f64).exp();
+        assert!(
+            positive > 0.0 && (positive / want - 1.0).abs() < 1e-14,
+            "{positive}"
+        );
     }
 
     #[test]

@@ -21,10 +21,12 @@ fn solver(h: [f64; 3], n: [usize; 3], walls: [WallKind; 2]) -> GasSolver {
 
 /// Decaying homogeneous turbulence: with u = 0 and k, ε_d uniform the model reduces to
 /// dk/dt = −ε_d, dε_d/dt = −C2 ε_d²/k, whose solution is (Launder & Spalding 1974; Pope 2000,
-/// *Turbulent Flows*, §10.4.2) k(t) = k0 (1 + (C2 − 1) ε0 t/k0)^(−1/(C2−1)). The sinks are
-/// implicit in the new value with ε_d/k from the old step (first order), so the error of k after
-/// t = 5 k0/ε0 is ≈ 0.9 f with f the step's fraction of k/ε_d: measured −0.45 % at f = 0.005
-/// and −0.22 % at f = 0.0025 (the error halves with the step: first order). Costs < 0.1 s.
+/// *Turbulent Flows*, §10.4.2) k(t) = k0 (1 + (C2 − 1) ε0 t/k0)^(−1/(C2−1)). Each step decays k
+/// and ε_d exactly with ε_d/k frozen at the old step's (first order), so the error of k after
+/// t = 5 k0/ε0 is ≈ 0.4 f with f the step's fraction of k/ε_d: measured −0.20 % at f = 0.005
+/// and −0.10 % at f = 0.0025 (the error halves with the step: first order; ε_d −0.39 % and
+/// −0.20 %). The implicit sinks used until 2026-12-25 gave k −0.45 % and −0.22 % (ε_d −0.04 %
+/// and −0.02 %). Costs < 0.1 s.
 #[test]
 fn homogeneous_decay_follows_the_analytic_power_law() {
     let (k0, e0): (f64, f64) = (0.02, 0.05);
@@ -73,10 +75,12 @@ fn homogeneous_decay_follows_the_analytic_power_law() {
 /// dω/dt = −α ω² − γ ω (α = C2 − 1, γ = (C3 − 1) a), and
 /// k(t) = k0 e^{−a t} [1 + (α ω0/γ)(1 − e^{−γ t})]^{−1/α}. β = 0.5 kg/(m³·s) on every face (the
 /// coupling's per-face drag, averaged per cell) at ε = 0.6 makes a ≈ 1.4/s against ω0 = 2.5/s:
-/// drag and dissipation both matter. The step is capped at a fraction f of the sinks' time scale
-/// 1/(ε_d/k + a): measured, at f = 0.005 and 0.0025, k +0.37 % and +0.18 % off after
-/// t = 5 k0/ε0 (first order). (With the cap on k/ε_d alone, as first written, the drag's a Δt
-/// went unresolved late in the run and k was +1.6 % off.) Costs < 0.1 s.
+/// drag and dissipation both matter. The drag's e^{−aΔt} is exact at any step, and the step is
+/// capped at a fraction f of k/ε_d alone: measured, at f = 0.005 and 0.0025, k −0.28 % and
+/// −0.14 % off after t = 5 k0/ε0 (first order), in 331 and 660 steps. (The implicit sinks used
+/// until 2026-12-25 needed the cap f/(ε_d/k + a): +0.37 % and +0.18 % in 888 and 1772 steps;
+/// with that scheme and the cap on k/ε_d alone the drag's a Δt went unresolved late in the run
+/// and k was +1.6 % off.) Costs < 0.1 s.
 #[test]
 fn particles_drain_the_turbulence_as_the_analytic_sink_gives() {
     let (k0, e0): (f64, f64) = (0.02, 0.05);
@@ -102,15 +106,64 @@ fn particles_drain_the_turbulence_as_the_analytic_sink_gives() {
         let mut t = KEpsilon::new(s.grid.cells(), inflow, f, MU);
         t.set_uniform(RHO, k0, e0);
         s.turbulence = Some(t);
-        s.advance(t_end);
+        let steps = s.advance(t_end).steps;
         let k = s.turbulence.as_ref().unwrap().k[0];
         let err = k / exact - 1.0;
-        println!("f = {f}: k = {k:.6e} against {exact:.6e} ({err:+.3e})");
+        println!("f = {f}: k = {k:.6e} against {exact:.6e} ({err:+.3e}) in {steps} steps");
         errors.push(err);
     }
     assert!(errors[0].abs() < 5e-3, "k off by {:+.3e}", errors[0]);
     let order = errors[0] / errors[1];
     assert!((1.8..2.2).contains(&order), "error ratio {order:.3}, not 2");
+}
+
+/// A packed bed's drag: a = 2β/(ερ) = 1000/s (β = 240 kg/(m³·s) at ε = 0.4, the order of
+/// Ergun's in a bed of 9 mm spheres) against the turbulence's own ε_d/k = 0.1/s. The gas step is
+/// then f k/ε_d (0.5 s at f = 0.05; the transport's and the viscosity's limits, on 20 mm cells
+/// at μ_t = 0.6 μ, are 2.2 s), not
+/// the drag's f/(ε_d/k + a) = 50 μs that it was, and one step of 5/a = 5 ms takes k and ε_d
+/// down by the sink's exact factors, to the closed-form decay of
+/// `particles_drain_the_turbulence_as_the_analytic_sink_gives` within ε_d/k Δt = 5e-4 (the
+/// freezing of ε_d/k over the step, the module doc of `demx::fluid::turbulence`). The implicit
+/// step (1 + aΔt)⁻¹ would leave k at 1/6 of k0 against e⁻⁵ = 0.0067. Measured: k and ε_d within
+/// −2.2e-5 and −5.6e-5 of the closed form.
+#[test]
+fn a_packed_beds_drag_neither_caps_the_step_nor_loses_accuracy() {
+    let (k0, e0): (f64, f64) = (1e-5, 1e-6);
+    let (c2, c3, f): (f64, f64, f64) = (1.92, 1.2, 0.05);
+    let (voidage, a) = (0.4, 1000.0);
+    let beta = a * voidage * RHO / 2.0;
+    let mut s = solver([0.02; 3], [3, 3, 4], [WallKind::FreeSlip; 2]);
+    s.eps.iter_mut().for_each(|e| *e = voidage);
+    for d in s.drag.iter_mut() {
+        d.iter_mut().for_each(|b| *b = beta);
+    }
+    let mut t = KEpsilon::new(s.grid.cells(), inflow(0.05, 0.01), f, MU);
+    t.set_uniform(RHO, k0, e0);
+    s.turbulence = Some(t);
+    let dt = s.stable_dt();
+    println!(
+        "gas step {dt:.4e} s against the drag's 1/a = {:.1e} s",
+        1.0 / a
+    );
+    assert!(
+        (dt / (f * k0 / e0) - 1.0).abs() < 1e-12,
+        "the step {dt} s is not f k/ε_d"
+    );
+    let step = 5.0 / a;
+    let stats = s.advance(step);
+    assert_eq!(stats.steps, 1);
+    // The closed form of the test above: ω = ε_d/k obeys dω/dt = −α ω² − γ ω.
+    let (alpha, gamma, w0) = (c2 - 1.0, (c3 - 1.0) * a, e0 / k0);
+    let factor = 1.0 + alpha * w0 / gamma * (1.0 - (-gamma * step).exp());
+    let exact_k = k0 * (-a * step).exp() * factor.powf(-1.0 / alpha);
+    let exact_w = w0 * (-gamma * step).exp() / factor;
+    let t = s.turbulence.as_ref().unwrap();
+    let ek = t.k[0] / exact_k - 1.0;
+    let ee = t.dissipation[0] / (exact_w * exact_k) - 1.0;
+    println!("one step of 5/a: k {ek:+.2e}, ε_d {ee:+.2e} off the closed form");
+    assert!(ek.abs() < w0 * step, "k off by {ek:+.3e}");
+    assert!(ee.abs() < c2 * w0 * step, "ε_d off by {ee:+.3e}");
 }
 
 /// A plane channel `width` wide (walls at x = 0 and x = width, no-slip, with wall functions),
