@@ -198,16 +198,23 @@ fn assert_spouts(m: &SpoutMetrics, w_a: f64) {
 
 /// The spouting run with the gas's k–ε model on (`turbulence = { model = "k_epsilon", … }`: 5 %
 /// intensity and ℓ = 2 mm, 0.07 of the slot's width, at the inlet; free-slip walls, so no wall
-/// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-14,
-/// before settling ended on the fastest sphere, not rerun since; the laminar run of the same
-/// build in brackets): spout open 91 % (89 %) of 2–4 s, bed 0.190 m
-/// (0.193 m), spout 0.186 m (0.186 m), fountain 0.048 m (0.049 m), particles +0.517 m/s
-/// (+0.512 m/s) up the spout and −0.094 m/s (−0.097 m/s) down the annulus, ΔP = 484 Pa = 0.629 W/A
-/// (487 Pa = 0.632 W/A): the particles' sink −2βk holds k down in the bed, and the turbulence
-/// changes the bed little (μ_t reaches 64 μ in the jet and averages 2 μ over the column at 4 s).
-/// The gas step is capped at 0.05 of the sinks' time scale, which in the bed is the drag's
-/// 1/(2β/(ερ)): 162 135 gas steps against 16 050 laminar, 47 s of CPU against 10.6 s (76 s
-/// against 17 s of wall time on the shared 2-core machine).
+/// functions). It must still spout: the same checks as the laminar run. Measured (2026-12-25,
+/// the laminar run of the same build in brackets): spout open 96 % (79 %) of 2–4 s, bed 0.187 m
+/// (0.195 m), spout 0.186 m (0.182 m), fountain 0.045 m (0.046 m), particles +0.506 m/s
+/// (+0.496 m/s) up the spout and −0.093 m/s (−0.097 m/s) down the annulus, ΔP = 485 Pa =
+/// 0.630 W/A (496 Pa = 0.644 W/A): the particles' sink −2βk holds k down in the bed, and the
+/// turbulence changes the bed little (each metric within 5 % of the laminar run's but the open
+/// fraction, the most sensitive: 79 % laminar, 96 % and 99 % with k–ε under the two time
+/// integrations, below). The particles' sink is integrated exactly over each gas
+/// step (the module doc of `demx::fluid::turbulence`), so only the turbulence's own k/ε_d caps
+/// the step, and here the advection's limit binds first: 16 050 gas steps, as laminar, and
+/// 12.4–13.7 s of CPU against 10.6–14.2 s laminar, 1.0–1.2 times the laminar run of the same
+/// round (user + system time of the test binary, `/usr/bin/time -v`, four rounds at load
+/// 0.1–3 from other jobs on the shared 2-core machine; the wall time is within 0.2 s of the
+/// CPU time). Until 2026-12-25 the sink was implicit and the step capped at 0.05 of
+/// 1/(ε_d/k + 2β/(ερ)), the drag's time scale in the bed: 160 852 gas steps, 40.8–49.0 s of CPU,
+/// and spout open 99 %, bed 0.186 m, spout 0.186 m, fountain 0.050 m, +0.501 and −0.090 m/s,
+/// ΔP = 490 Pa = 0.636 W/A.
 #[test]
 #[ignore = "minutes: run with --ignored"]
 fn stable_spout_with_k_epsilon_turbulence() {
