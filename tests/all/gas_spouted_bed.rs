@@ -16,12 +16,15 @@
 //! default runs sit at 0.6 and 1.8 times it (H the still and the spouting bed's depth), so they
 //! bracket the minimum spouting velocity where the correlation puts it. The spouting run's ΔP
 //! must lie in Mathur & Epstein's band for spouting beds, 0.6–0.8 W/A (docs/verification.md §6).
-//! Measured (2026-12-19, the bed settled on its fastest sphere and a still top): at 0.59 U_ms
+//! Measured (2026-12-25, the bed settled on its fastest sphere and a still top): at 0.59 U_ms
 //! (H = 0.136 m) no spout (open 0 %), fountain 0.0086 m, annulus still, ΔP = 0.251 W/A; at
-//! 1.81 U_ms the spout is open 99 % of 2–4 s, spout 0.189 m in a 0.189 m bed, fountain
-//! 0.047 m, particles +0.521 m/s up the spout and −0.097 m/s down the annulus, ΔP = 483 Pa =
-//! 0.628 W/A. The two default runs take 57 s of CPU, 89 s of wall time on the shared 2-core
-//! machine: `cargo test --release --test all gas_spouted_bed:: -- --nocapture`. The sweep of
+//! 1.78 U_ms the spout is open 79 % of 2–4 s, spout 0.182 m in a 0.195 m bed, fountain
+//! 0.046 m, particles +0.496 m/s up the spout and −0.097 m/s down the annulus, ΔP = 496 Pa =
+//! 0.644 W/A. On 2026-12-19 the same run gave open 99 %, spout 0.189 m in a 0.189 m bed, ΔP
+//! 0.628 W/A: the spouting run is one packing of a chaotic flow, and a change of its last bits
+//! since then (not bisected) moved it; the open fraction is near its 75 % threshold on this
+//! packing. The two default runs take 11 s of wall time on the 2-core machine:
+//! `cargo test --release --test all gas_spouted_bed:: -- --nocapture`. The sweep of
 //! the onset and the k–ε run are `#[ignore]`d (minutes): add `--ignored`.
 
 use crate::common;
