@@ -4,20 +4,14 @@
 //!
 //! The case is Chung & Ooi's test 4 (verification/cases/chung_ooi_test4.toml: an aluminium-oxide
 //! sphere, R = 2.5 mm, at 3.9 m/s on a rigid plane), whose oblique impacts separate the models
-//! in micro-slip (θ ≤ 20°) and pin μ in gross sliding (θ = 40°: e_t = 1 − μ(1 + e) cot θ ... as
+//! in micro-slip (θ ≤ 20°) and pin μ in gross sliding (θ = 40°: e_t = 1 − μ(1 + e) cot θ, as
 //! tests/all/chung_ooi.rs checks), docs/verification.md §1.
 
+use crate::calibrate_fit::{calibrate, repo};
 use crate::chung_ooi_micro_slip::with_tangential;
 use crate::common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
 use common::{edit, run_toml};
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
 
 /// The committed test 4 case's velocity, as its file writes it.
 const VELOCITY: &str = "velocity = [0.339907397, 0.0, -3.885159323]";
@@ -26,24 +20,6 @@ const VELOCITY: &str = "velocity = [0.339907397, 0.0, -3.885159323]";
 fn velocity(deg: f64) -> [f64; 3] {
     let th = deg.to_radians();
     [3.9 * th.sin(), 0.0, -3.9 * th.cos()]
-}
-
-/// Runs `demx calibrate` and returns (exit code, stdout + stderr).
-fn calibrate(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_demx"))
-        .arg("calibrate")
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("the demx binary runs");
-    (
-        out.status.code(),
-        format!(
-            "{}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        ),
-    )
 }
 
 /// A spec fitting μ of test 4 under `models`, to e_t and ω′ `measured` at `angles`.

@@ -12,7 +12,7 @@ use std::process::Command;
 
 use common::{edit, run_toml};
 
-fn repo(rel: &str) -> PathBuf {
+pub(crate) fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
@@ -21,7 +21,7 @@ fn case_text(name: &str) -> String {
 }
 
 /// Runs `demx calibrate` and returns (exit code, stdout + stderr).
-fn calibrate(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+pub(crate) fn calibrate(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_demx"))
         .arg("calibrate")
         .args(args)

@@ -284,7 +284,8 @@ fn plane_rebound(p: &Probe) -> PlaneRebound {
     }
 }
 
-fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) {
+/// Writes `rows` under `header` as CSV (9 significant digits).
+pub(crate) fn write_csv(path: &Path, header: &str, rows: &[Vec<f64>]) {
     write_atomic(path, |w| {
         writeln!(w, "{header}")?;
         for r in rows {

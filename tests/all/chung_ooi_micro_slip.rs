@@ -21,11 +21,8 @@
 //!
 //! `cargo test --release --test all chung_ooi_micro_slip -- --nocapture` prints them.
 
-use std::io::Write;
-
-use crate::chung_ooi::{plane_case, AL_ALLOY, AL_OXIDE, STEEL};
+use crate::chung_ooi::{plane_case, write_csv, AL_ALLOY, AL_OXIDE, STEEL};
 use crate::common;
-use demx::io::atomic::write_atomic;
 use demx::metrics::impact::ImpactMetrics;
 use demx::plot::{line_chart, Series};
 use demx::verify::published::{self, Curve, Ordinate};
@@ -128,18 +125,6 @@ fn sweep(curve: &Curve, model: &str) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-fn write_csv(path: &std::path::Path, rows: &[Vec<f64>], header: &str) {
-    write_atomic(path, |w| {
-        writeln!(w, "{header}")?;
-        for r in rows {
-            let line: Vec<String> = r.iter().map(|x| format!("{x:.9e}")).collect();
-            writeln!(w, "{}", line.join(","))?;
-        }
-        Ok(())
-    })
-    .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
-}
-
 #[test]
 fn chung_ooi_micro_slip_tests_4_to_6_for_every_tangential_model() {
     let dir = common::artefact_dir("chung_ooi_micro_slip");
@@ -187,8 +172,8 @@ fn chung_ooi_micro_slip_tests_4_to_6_for_every_tangential_model() {
         println!("{errors}");
         write_csv(
             &dir.join(format!("{}.csv", curve.name)),
-            &rows,
             &format!("x,paper,{}", MODELS.join(",")),
+            &rows,
         );
         let mut series: Vec<Series> = MODELS
             .iter()

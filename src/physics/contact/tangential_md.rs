@@ -41,7 +41,8 @@
 
 use super::coulomb::CoulombRule;
 use super::law::{NormalPart, TangentialModel};
-use super::{checked, compliance, BadParameter, Coefficients};
+use super::tangential_mindlin::mindlin_stiffness;
+use super::{checked, BadParameter, Coefficients};
 use crate::physics::real::{per_lane, Lanes, Real, LANES};
 
 /// The effective shear modulus of one material pair.
@@ -241,8 +242,7 @@ impl TangentialModel<f64> for MindlinDeresiewicz<f64> {
 
     #[inline(always)]
     fn stiffness(&self, normal: &NormalPart<f64>) -> (f64, f64) {
-        let s_t = 8.0 * self.g_star * normal.radius;
-        (s_t, compliance(s_t))
+        mindlin_stiffness(self.g_star, normal)
     }
 
     #[inline(always)]
@@ -283,8 +283,7 @@ impl TangentialModel<Lanes> for MindlinDeresiewicz<Lanes> {
 
     #[inline(always)]
     fn stiffness(&self, normal: &NormalPart<Lanes>) -> (Lanes, Lanes) {
-        let s_t = Lanes::splat(8.0) * self.g_star * normal.radius;
-        (s_t, compliance(s_t))
+        mindlin_stiffness(self.g_star, normal)
     }
 
     fn force<R: CoulombRule>(
@@ -344,6 +343,7 @@ impl TangentialModel<Lanes> for MindlinDeresiewicz<Lanes> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::compliance;
     use super::super::coulomb::TotalLimit;
     use super::*;
 

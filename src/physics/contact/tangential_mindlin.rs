@@ -27,6 +27,15 @@ impl MindlinSpring {
     }
 }
 
+/// Mindlin's no-slip stiffness S_t = 8G*a of the contact radius a and its compliance: every
+/// Hertz tangential model's (the total spring's, the rescaled ones' and Mindlin–Deresiewicz's
+/// before the stick zone shrinks).
+#[inline(always)]
+pub fn mindlin_stiffness<T: Real>(g_star: T, normal: &NormalPart<T>) -> (T, T) {
+    let s_t = T::splat(8.0) * g_star * normal.radius;
+    (s_t, compliance(s_t))
+}
+
 impl<T: Real> TangentialModel<T> for MindlinSpring<T> {
     /// The spring ξ.
     const HISTORY: usize = 3;
@@ -34,8 +43,7 @@ impl<T: Real> TangentialModel<T> for MindlinSpring<T> {
 
     #[inline(always)]
     fn stiffness(&self, normal: &NormalPart<T>) -> (T, T) {
-        let s_t = T::splat(8.0) * self.g_star * normal.radius;
-        (s_t, compliance(s_t))
+        mindlin_stiffness(self.g_star, normal)
     }
 
     /// None: S_t vanishes with the overlap, and the spring's energy with it.

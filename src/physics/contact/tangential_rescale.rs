@@ -24,7 +24,8 @@
 
 use super::coulomb::CoulombRule;
 use super::law::{NormalPart, TangentialModel};
-use super::{checked, compliance, BadParameter, Coefficients};
+use super::tangential_mindlin::mindlin_stiffness;
+use super::{checked, BadParameter, Coefficients};
 use crate::physics::real::{per_lane, Real};
 
 /// Mindlin's spring with the unloading rescale (`mindlin_rescale`).
@@ -85,8 +86,7 @@ impl<T: Real> TangentialModel<T> for RescaledSpring<T> {
 
     #[inline(always)]
     fn stiffness(&self, normal: &NormalPart<T>) -> (T, T) {
-        let s_t = T::splat(8.0) * self.g_star * normal.radius;
-        (s_t, compliance(s_t))
+        mindlin_stiffness(self.g_star, normal)
     }
 
     #[inline(always)]
@@ -121,8 +121,7 @@ impl<T: Real> TangentialModel<T> for RescaledForce<T> {
 
     #[inline(always)]
     fn stiffness(&self, normal: &NormalPart<T>) -> (T, T) {
-        let s_t = T::splat(8.0) * self.g_star * normal.radius;
-        (s_t, compliance(s_t))
+        mindlin_stiffness(self.g_star, normal)
     }
 
     #[inline(always)]
@@ -197,6 +196,7 @@ fn force_history<T: Real, R: CoulombRule>(
 
 #[cfg(test)]
 mod tests {
+    use super::super::compliance;
     use super::super::coulomb::{TotalLessDashpotLimit, TotalLimit};
     use super::*;
 
