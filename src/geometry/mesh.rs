@@ -14,7 +14,7 @@ use std::collections::HashMap;
 
 use nalgebra::Vector3;
 
-use super::triangle::{closest_point_on_triangle, TriFeature};
+use super::triangle::{closest_point_with_sizes, TriFeature, TriangleSizes};
 
 type Vec3 = Vector3<f64>;
 
@@ -28,7 +28,7 @@ const WELD_REL_TOL: f64 = 1e-9;
 /// points on the same edge are taken to be the same point.
 ///
 /// It is much larger than the snapping tolerance of
-/// [`closest_point_on_triangle`] so that triangles of different sizes sharing
+/// [`closest_point_on_triangle`](super::triangle::closest_point_on_triangle) so that triangles of different sizes sharing
 /// an edge still agree on whether a point is at the vertex.
 const FEATURE_REL_TOL: f64 = 1e-9;
 
@@ -41,6 +41,10 @@ const DEGENERATE_REL_TOL: f64 = 1e-12;
 /// `centre − a` is rounded by up to ε·M, and the normal's direction by a few ε, which moves the
 /// plane by that angle times |centre − a| ≤ √3·M.
 const PLANE_ROUNDING_ULPS: f64 = 8.0;
+
+/// Triangles a grid query keeps free of repeats as it collects them; beyond this it collects
+/// repeats and sorts them out once.
+const SHORT_LIST: usize = 32;
 
 /// Most grid cells along one axis of a [`TriangleGrid`].
 const GRID_MAX_CELLS_PER_AXIS: usize = 256;
@@ -105,6 +109,10 @@ pub struct TriMesh {
     /// Unit face normal of each triangle, from its corner order (right-hand
     /// rule).
     pub normals: Vec<Vec3>,
+    /// Each triangle's edge lengths, area and corner magnitude, kept so that the closest-point
+    /// test (at every step, for every candidate of every sphere near the mesh) does not take
+    /// four square roots anew.
+    sizes: Vec<TriangleSizes>,
 }
 
 /// Index of a welding-grid cell.
@@ -283,7 +291,13 @@ impl TriMesh {
             }
             normals.push(n / len);
         }
-
+        let sizes = triangles
+            .iter()
+            .map(|tri| {
+                let [a, b, c] = tri.map(|i| vertices[i as usize]);
+                TriangleSizes::of(&a, &b, &c)
+            })
+            .collect();
         Ok(TriMesh {
             vertices,
             triangles,
@@ -292,6 +306,7 @@ impl TriMesh {
             edge_triangles,
             vertex_triangles,
             normals,
+            sizes,
         })
     }
 
@@ -357,6 +372,24 @@ impl TriMesh {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Whether `p` is surely `reach` or more from triangle `t` because it is that far from the
+    /// triangle's plane: no point of the triangle is nearer than its plane. The test costs one
+    /// dot product where the closest point costs a dozen, and it settles most candidates of a
+    /// sphere beside a mesh wall. The margin, twice the bound of the plane distance's rounding
+    /// ([`PLANE_ROUNDING_ULPS`]), covers the rounding of the distance the closest point would
+    /// give as well, so no triangle that test would have kept is dropped. `false` for an
+    /// out-of-range `t` (the closest point rejects it).
+    fn beyond_plane(&self, t: u32, p: &Vec3, reach: f64) -> bool {
+        let (Some(tri), Some(sizes)) = (self.triangles.get(t as usize), self.sizes.get(t as usize))
+        else {
+            return false;
+        };
+        let a = self.vertices[tri[0] as usize];
+        let s = (p - a).dot(&self.normals[t as usize]);
+        let rounding = 2.0 * PLANE_ROUNDING_ULPS * f64::EPSILON * p.amax().max(sizes.corner_max);
+        s.abs() >= reach + rounding
+    }
+
     /// Closest point of triangle `t` to `p` with its feature mapped to global
     /// ids, canonicalised so that every triangle sharing an edge or vertex
     /// reports it identically: a point on an edge within
@@ -366,7 +399,7 @@ impl TriMesh {
         let tri = self.triangles.get(t as usize)?;
         let te = self.triangle_edges.get(t as usize)?;
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
-        let (q, f) = closest_point_on_triangle(p, &a, &b, &c);
+        let (q, f) = closest_point_with_sizes(p, &a, &b, &c, &self.sizes[t as usize]);
         Some(match f {
             TriFeature::Face => (q, Feature::Face(t)),
             TriFeature::Vertex(k) => {
@@ -540,6 +573,9 @@ pub fn sphere_mesh_contacts(
         return;
     }
     for &t in candidates {
+        if mesh.beyond_plane(t, centre, radius) {
+            continue;
+        }
         let Some((q, f)) = mesh.closest_feature(t, centre) else {
             continue;
         };
@@ -792,26 +828,35 @@ impl TriangleGrid {
         let Some(range) = self.cell_range(&(centre - r), &(centre + r)) else {
             return;
         };
+        // A triangle spans many cells (a bin's side strips run its whole height), so the cells
+        // repeat the few triangles near a sphere many times over: a short list is kept free of
+        // repeats as it grows, which beats sorting out a hundred copies; a long one (a fine
+        // mesh) is sorted once at the end.
         self.for_each_cell(&range, |c| {
             if let (Some(&s), Some(&e)) = (self.cell_start.get(c), self.cell_start.get(c + 1)) {
-                if let Some(ts) = self.cell_tris.get(s..e) {
-                    out.extend_from_slice(ts);
+                for &t in self.cell_tris.get(s..e).unwrap_or(&[]) {
+                    if out.len() >= SHORT_LIST || !out.contains(&t) {
+                        out.push(t);
+                    }
                 }
             }
         });
         out.sort_unstable();
         out.dedup();
-        out.retain(|&t| match mesh.triangle(t) {
-            Some([a, b, c]) => {
-                let (q, _) = closest_point_on_triangle(centre, &a, &b, &c);
+        out.retain(|&t| match (mesh.triangle(t), mesh.sizes.get(t as usize)) {
+            (Some([a, b, c]), Some(sizes)) => {
                 // Widened by the rounding of q (a few ulps of the coordinates: 0.1 m on a
                 // triangle reaching 1e15 m), so that no triangle within reach is dropped; the
                 // contact routine decides on the exact distance.
-                let scale = centre.amax().max(a.amax()).max(b.amax()).max(c.amax());
+                let scale = centre.amax().max(sizes.corner_max);
                 let r = reach + PLANE_ROUNDING_ULPS * f64::EPSILON * scale;
+                if mesh.beyond_plane(t, centre, r) {
+                    return false;
+                }
+                let (q, _) = closest_point_with_sizes(centre, &a, &b, &c, sizes);
                 (centre - q).norm_squared() < r * r
             }
-            None => false,
+            _ => false,
         });
     }
 }
@@ -819,6 +864,7 @@ impl TriangleGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::triangle::closest_point_on_triangle;
 
     fn v(x: f64, y: f64, z: f64) -> Vec3 {
         Vec3::new(x, y, z)

@@ -100,18 +100,6 @@ fn closest_on_degenerate(p: &Vec3, corners: [&Vec3; 3], tol: f64) -> (Vec3, TriF
     }
 }
 
-/// The distance within which a closest point is snapped onto an edge or a vertex of a
-/// triangle (`corners`, longest edge `lmax`) for the point `p`.
-#[inline]
-fn snap_tolerance(p: &Vec3, corners: [&Vec3; 3], lmax: f64) -> f64 {
-    let [a, b, c] = corners;
-    // The second term covers meshes far from the origin (or points far from
-    // the triangle), where the rounding of the differences `p - a` etc.
-    // exceeds the size-relative term.
-    let scale = p.amax().max(a.amax()).max(b.amax()).max(c.amax());
-    SNAP_REL_TOL * lmax + SNAP_ABS_ULPS * f64::EPSILON * scale
-}
-
 /// Closest point on triangle `abc` to point `p`, with the feature it lies on.
 ///
 /// This is the Voronoi-region method of Ericson, *Real-Time Collision
@@ -133,18 +121,57 @@ fn snap_tolerance(p: &Vec3, corners: [&Vec3; 3], lmax: f64) -> f64 {
 /// point over the three edges is returned instead. Non-finite inputs give
 /// non-finite outputs.
 pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> (Vec3, TriFeature) {
+    closest_point_with_sizes(p, a, b, c, &TriangleSizes::of(a, b, c))
+}
+
+/// What [`closest_point_on_triangle`] needs of a triangle besides its corners and can compute
+/// once for a mesh that does not change: its edge lengths (ab, bc, ca), twice its area and its
+/// corners' largest coordinate magnitude. Each is the very expression the function would
+/// evaluate, so a closest point from stored sizes is bitwise the one computed afresh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleSizes {
+    /// Lengths of edges ab, bc and ca.
+    pub len: [f64; 3],
+    /// Twice the area, |ab × ac|.
+    pub area2: f64,
+    /// The largest |coordinate| of the three corners.
+    pub corner_max: f64,
+}
+
+impl TriangleSizes {
+    /// The sizes of triangle `abc`.
+    pub fn of(a: &Vec3, b: &Vec3, c: &Vec3) -> TriangleSizes {
+        let (ab, ac) = (b - a, c - a);
+        TriangleSizes {
+            len: [ab.norm(), (c - b).norm(), ac.norm()],
+            area2: ab.cross(&ac).norm(),
+            corner_max: a.amax().max(b.amax()).max(c.amax()),
+        }
+    }
+}
+
+/// [`closest_point_on_triangle`] with the triangle's `sizes` given.
+pub fn closest_point_with_sizes(
+    p: &Vec3,
+    a: &Vec3,
+    b: &Vec3,
+    c: &Vec3,
+    sizes: &TriangleSizes,
+) -> (Vec3, TriFeature) {
     let corners = [a, b, c];
     let ab = b - a;
     let ac = c - a;
     let bc = c - b;
-    let len_ab = ab.norm();
-    let len_bc = bc.norm();
-    let len_ca = ac.norm();
+    let [len_ab, len_bc, len_ca] = sizes.len;
     let lmax = len_ab.max(len_bc).max(len_ca);
-    let tol = snap_tolerance(p, corners, lmax);
+    // The distance within which the closest point is snapped onto an edge or a vertex. The
+    // second term covers meshes far from the origin (or points far from the triangle), where
+    // the rounding of the differences `p - a` etc. exceeds the size-relative term.
+    let scale = p.amax().max(sizes.corner_max);
+    let tol = SNAP_REL_TOL * lmax + SNAP_ABS_ULPS * f64::EPSILON * scale;
 
     // Twice the area; the barycentric denominators below are its square.
-    let area2 = ab.cross(&ac).norm();
+    let area2 = sizes.area2;
     if area2.is_nan() || area2 <= SNAP_REL_TOL * lmax * lmax {
         return closest_on_degenerate(p, corners, tol);
     }

@@ -270,6 +270,22 @@ impl WallBody {
         }
     }
 
+    /// The wall with a mesh's contact grid coarsened, where it is finer, to cells of `reach`:
+    /// the reach of the spheres that will query it (radius and skin). The grid made with the
+    /// mesh knows nothing of the spheres; a query spans 2·reach, and cells of a 64th of the
+    /// mesh's diagonal made it visit 64 cells or more for each sphere at each neighbour build
+    /// (the hopper bin: 1.5 mm cells against a 2.4 mm reach), most holding the same few long
+    /// triangles. The candidates found are the same on any grid.
+    pub fn gridded_for(&self, reach: f64) -> WallBody {
+        let mut wall = self.clone();
+        if let WallGeometry::Mesh { mesh, grid, .. } = &mut wall.geometry {
+            if reach.is_finite() && grid.cell_size() < reach {
+                *grid = Arc::new(TriangleGrid::new(mesh, reach));
+            }
+        }
+        wall
+    }
+
     /// Whether the wall is gone at run time t.
     pub fn removed_by(&self, t: f64) -> bool {
         self.removed_at.is_some_and(|r| t >= r)
@@ -545,6 +561,51 @@ mod tests {
             },
             motion,
         )
+    }
+
+    #[test]
+    fn a_coarser_grid_finds_the_same_candidates() {
+        // Tall strips, as a bin's side: each spans many cells of the mesh's own grid.
+        let v = Vec3::new;
+        let tris: Vec<[Vec3; 3]> = (0..8)
+            .flat_map(|k| {
+                let (x0, x1) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
+                [
+                    [v(x0, 0.0, 0.0), v(x1, 0.0, 0.0), v(x1, 0.0, 0.2)],
+                    [v(x0, 0.0, 0.0), v(x1, 0.0, 0.2), v(x0, 0.0, 0.2)],
+                ]
+            })
+            .collect();
+        let source = MeshSource::File(PathBuf::from("strips.stl"));
+        let fine = WallBody::new(
+            "strips".into(),
+            0,
+            WallGeometry::mesh(&tris, source).expect("a valid mesh"),
+            WallMotion::Fixed,
+        );
+        let reach = 0.012;
+        let coarse = fine.gridded_for(reach);
+        let cell = |w: &WallBody| match &w.geometry {
+            WallGeometry::Mesh { grid, .. } => grid.cell_size(),
+            _ => unreachable!("a mesh wall"),
+        };
+        assert!(cell(&fine) < reach && cell(&coarse) >= reach);
+        // A grid already coarser is kept.
+        assert_eq!(cell(&coarse.gridded_for(0.5 * reach)), cell(&coarse));
+        let (mut a, mut b, mut hits) = (Vec::new(), Vec::new(), 0);
+        for k in 0..400 {
+            let f = k as f64;
+            let c = v(
+                0.09 * (0.37 * f).sin().abs(),
+                0.02 * (0.61 * f).cos(),
+                0.2 * (0.13 * f).sin().abs(),
+            );
+            let hit = fine.candidates(0.0, &c, reach, &mut a);
+            assert_eq!(hit, coarse.candidates(0.0, &c, reach, &mut b));
+            assert_eq!(a, b, "centre {c:?}");
+            hits += usize::from(hit);
+        }
+        assert!(hits > 100, "{hits} of 400 centres within reach");
     }
 
     #[test]

@@ -164,15 +164,18 @@ pub fn build(grid: &CellGrid, pos: &[[f64; 3]], radius: &[f64], skin: f64) -> Pa
                 let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
                 let pi = pos[i];
                 let ri = radius[i] + skin;
+                // Each j is written and kept by advancing the length, not by a branch: whether
+                // a j in the stencil lies within the cut is a coin toss in a dense bed, and a
+                // mispredicted branch waits for the distance (the pair pass does the same).
                 let visit = |cell: usize, from: usize, js: &mut Vec<u32>| {
                     for j in from.max(cell_start[cell] as usize)..cell_start[cell + 1] as usize {
                         let dx = pos[j][0] - pi[0];
                         let dy = pos[j][1] - pi[1];
                         let dz = pos[j][2] - pi[2];
                         let cut = ri + radius[j];
-                        if dx * dx + dy * dy + dz * dz < cut * cut {
-                            js.push(j as u32);
-                        }
+                        let within = dx * dx + dy * dy + dz * dz < cut * cut;
+                        js.push(j as u32);
+                        js.truncate(js.len() - usize::from(!within));
                     }
                 };
                 visit(c, i + 1, &mut js);

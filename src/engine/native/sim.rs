@@ -186,12 +186,15 @@ impl Simulation {
     pub fn new(case: &Case) -> Simulation {
         let law = LawState::of(case);
         let pairs = PairContacts::new(law.history, law.swap);
+        let rmax = case.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
         Simulation {
             particles: Particles::new(
                 &case.spheres,
                 &case.materials.iter().map(|m| m.density).collect::<Vec<_>>(),
             ),
-            walls: case.walls.clone(),
+            walls: (case.walls.iter())
+                .map(|w| w.gridded_for(rmax + case.skin))
+                .collect(),
             time: 0.0,
             step: 0,
             dt: case.dt,

@@ -195,6 +195,10 @@ impl WallContacts {
                     let before = cands.len();
                     let c = Vec3::new(at.pos[i][0], at.pos[i][1], at.pos[i][2]);
                     for (w, wall) in at.walls.iter().enumerate() {
+                        // A wall gone by now (a gate) does not come back.
+                        if wall.removed_by(at.t) {
+                            continue;
+                        }
                         if wall.candidates(at.t, &c, at.radius[i] + at.skin, &mut found) {
                             let start = tris.len() as u32;
                             tris.extend_from_slice(&found);
