@@ -66,6 +66,43 @@ fn discharged_mass_is_linear_in_time() {
     assert!(m.discharge_r2 > 0.99, "R² = {}", m.discharge_r2);
 }
 
+/// The straight line is a property of the flow, not of one packing's luck: hopper_quick filled
+/// from three other insertion seeds (other packings, other arches) discharges linearly too,
+/// R² > 0.99 over each steady window. Measured (2026-12-25): seeds 2, 3, 4: W = 0.1637,
+/// 0.1648, 0.1753 kg/s (seed 1: 0.1627), R² = 0.99912, 0.99925, 0.99944 over 32–34 points; the
+/// rate's spread between packings, up to 8 %, is why engines' rates are compared as ensembles
+/// (docs/verification.md §4, the quick suite's `hopper` entry); the line is straight in each.
+#[test]
+fn discharge_is_linear_for_other_packings() {
+    for seed in [2, 3, 4] {
+        let toml = common::edit(QUICK, "seed = 1", &format!("seed = {seed}"));
+        let toml = common::edit(
+            &toml,
+            "snapshot_interval = 0.01",
+            "snapshot_interval = 0.005",
+        );
+        let d = discharge(&toml);
+        let m = &d.metrics;
+        println!(
+            "seed {seed}: W = {:.4} kg/s, R² = {:.5} over {:.3}–{:.3} s ({} points)",
+            m.discharge_rate_kg_s,
+            m.discharge_r2,
+            m.window_start_s,
+            m.window_end_s,
+            d.steady.points
+        );
+        assert!(
+            d.steady.points >= 10,
+            "seed {seed}: too few points in the window"
+        );
+        assert!(
+            m.discharge_r2 > 0.99,
+            "seed {seed}: R² = {}",
+            m.discharge_r2
+        );
+    }
+}
+
 /// hopper_quick's bin (W = 48 mm = 12 d) with its orifice at D₀ = 5 d (20 mm, where these rates
 /// were measured), filled with `count` spheres: the bin raised to 0.4 m and the insertion
 /// cylinder to 0.36 m, settled for up to 1 s.
