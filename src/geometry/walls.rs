@@ -194,6 +194,78 @@ pub enum WallMotion {
     },
 }
 
+/// Where a wall stands at one time: what [`WallBody::to_body`], [`WallBody::to_world`] and
+/// [`WallBody::direction_to_world`] need, computed once. A turning wall's sine and cosine are
+/// then taken once a step, not three times for each sphere near it (they were 8 % of a mill's
+/// step); each transform is the very arithmetic of [`rotate`], so the results are bitwise the
+/// same.
+#[derive(Clone, Copy, Debug)]
+pub enum Pose {
+    /// Where it started.
+    Fixed,
+    /// Moved by `offset`.
+    Moved {
+        /// velocity · t, m.
+        offset: Vec3,
+    },
+    /// Turned about the axis through `origin`: by ωt (`forward`, sine and cosine) to the
+    /// world, by −ωt (`back`) to the body.
+    Turned {
+        /// A point on the axis.
+        origin: Vec3,
+        /// Unit axis.
+        axis: Vec3,
+        /// sin and cos of ωt.
+        forward: (f64, f64),
+        /// sin and cos of −ωt.
+        back: (f64, f64),
+    },
+}
+
+/// Rodrigues' formula with the angle's sine and cosine given.
+#[inline]
+fn rotate_by(v: &Vec3, axis: &Vec3, (s, c): (f64, f64)) -> Vec3 {
+    v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
+}
+
+impl Pose {
+    /// World point → body frame.
+    #[inline]
+    pub fn to_body(&self, p: &Vec3) -> Vec3 {
+        match self {
+            Pose::Fixed => *p,
+            Pose::Moved { offset } => p - offset,
+            Pose::Turned {
+                origin, axis, back, ..
+            } => rotate_by(&(p - origin), axis, *back) + origin,
+        }
+    }
+
+    /// Body-frame point → world.
+    #[inline]
+    pub fn to_world(&self, p: &Vec3) -> Vec3 {
+        match self {
+            Pose::Fixed => *p,
+            Pose::Moved { offset } => p + offset,
+            Pose::Turned {
+                origin,
+                axis,
+                forward,
+                ..
+            } => rotate_by(&(p - origin), axis, *forward) + origin,
+        }
+    }
+
+    /// Body-frame direction → world.
+    #[inline]
+    pub fn direction_to_world(&self, d: &Vec3) -> Vec3 {
+        match self {
+            Pose::Turned { axis, forward, .. } => rotate_by(d, axis, *forward),
+            _ => *d,
+        }
+    }
+}
+
 /// A contact between a sphere and a wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallContact {
@@ -245,8 +317,17 @@ where
 
 /// Rotates `v` about the unit `axis` by `angle` (Rodrigues' formula).
 pub fn rotate(v: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
-    let (s, c) = angle.sin_cos();
-    v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
+    rotate_by(v, axis, angle.sin_cos())
+}
+
+/// A contact found in the body frame (point, normal, overlap), taken to the world at `pose`.
+fn world_contact(pose: &Pose, (point, normal, overlap): Hit, key: u64) -> WallContact {
+    WallContact {
+        point: pose.to_world(&point),
+        normal: pose.direction_to_world(&normal),
+        overlap,
+        key,
+    }
 }
 
 /// Encodes a mesh feature as a history key.
@@ -325,38 +406,39 @@ impl WallBody {
         matches!(self.geometry, WallGeometry::Mesh { .. })
     }
 
-    /// World point → body frame at time t.
-    pub fn to_body(&self, t: f64, p: &Vec3) -> Vec3 {
+    /// Where the wall stands at time t.
+    pub fn pose(&self, t: f64) -> Pose {
         match &self.motion {
-            WallMotion::Fixed => *p,
-            WallMotion::Translate { velocity } => p - velocity * t,
+            WallMotion::Fixed => Pose::Fixed,
+            WallMotion::Translate { velocity } => Pose::Moved {
+                offset: velocity * t,
+            },
             WallMotion::Rotate {
                 origin,
                 axis,
                 omega,
-            } => rotate(&(p - origin), axis, -omega * t) + origin,
+            } => Pose::Turned {
+                origin: *origin,
+                axis: *axis,
+                forward: (omega * t).sin_cos(),
+                back: (-omega * t).sin_cos(),
+            },
         }
+    }
+
+    /// World point → body frame at time t.
+    pub fn to_body(&self, t: f64, p: &Vec3) -> Vec3 {
+        self.pose(t).to_body(p)
     }
 
     /// Body-frame point → world at time t.
     pub fn to_world(&self, t: f64, p: &Vec3) -> Vec3 {
-        match &self.motion {
-            WallMotion::Fixed => *p,
-            WallMotion::Translate { velocity } => p + velocity * t,
-            WallMotion::Rotate {
-                origin,
-                axis,
-                omega,
-            } => rotate(&(p - origin), axis, omega * t) + origin,
-        }
+        self.pose(t).to_world(p)
     }
 
     /// Body-frame direction → world at time t.
     pub fn direction_to_world(&self, t: f64, d: &Vec3) -> Vec3 {
-        match &self.motion {
-            WallMotion::Rotate { axis, omega, .. } => rotate(d, axis, omega * t),
-            _ => *d,
-        }
+        self.pose(t).direction_to_world(d)
     }
 
     /// Velocity of the wall's surface at world point p.
@@ -430,15 +512,28 @@ impl WallBody {
         scratch: &mut Vec<MeshContact>,
         out: &mut Vec<WallContact>,
     ) {
+        self.contacts_at(&self.pose(t), centre, radius, triangles, scratch, out);
+    }
+
+    /// [`WallBody::contacts`] with the wall at `pose` ([`WallBody::pose`]).
+    pub fn contacts_at(
+        &self,
+        pose: &Pose,
+        centre: &Vec3,
+        radius: f64,
+        triangles: &[u32],
+        scratch: &mut Vec<MeshContact>,
+        out: &mut Vec<WallContact>,
+    ) {
         out.clear();
-        let c = self.to_body(t, centre);
+        let c = pose.to_body(centre);
         match &self.geometry {
             WallGeometry::Mesh { mesh, .. } => {
                 sphere_mesh_contacts(mesh, &c, radius, triangles, scratch);
                 for m in scratch.iter() {
                     out.push(WallContact {
-                        point: self.to_world(t, &m.point),
-                        normal: -self.direction_to_world(t, &m.normal),
+                        point: pose.to_world(&m.point),
+                        normal: -pose.direction_to_world(&m.normal),
                         overlap: radius - m.distance,
                         key: feature_key(m.feature),
                     });
@@ -447,25 +542,15 @@ impl WallBody {
             WallGeometry::Exact { parts, .. } => {
                 for (k, part) in parts.iter().enumerate() {
                     if let Some(hit) = part.contact(&c, radius) {
-                        out.push(self.world_contact(t, hit, k as u64));
+                        out.push(world_contact(pose, hit, k as u64));
                     }
                 }
             }
             primitive => {
                 if let Some(hit) = primitive.as_surface().and_then(|s| s.contact(&c, radius)) {
-                    out.push(self.world_contact(t, hit, 0));
+                    out.push(world_contact(pose, hit, 0));
                 }
             }
-        }
-    }
-
-    /// A contact found in the body frame (point, normal, overlap), taken to the world at t.
-    fn world_contact(&self, t: f64, (point, normal, overlap): Hit, key: u64) -> WallContact {
-        WallContact {
-            point: self.to_world(t, &point),
-            normal: self.direction_to_world(t, &normal),
-            overlap,
-            key,
         }
     }
 

@@ -14,7 +14,7 @@ use super::neighbor::BLOCK;
 use super::pair_contacts::stored_energy;
 use super::sim::{worse, Touching, WallLoad, Worst};
 use crate::geometry::mesh::MeshContact;
-use crate::geometry::walls::{WallBody, WallContact, WallMotion};
+use crate::geometry::walls::{Pose, WallBody, WallContact, WallMotion};
 use crate::geometry::Vec3;
 use crate::io::checkpoint::WallSpring;
 use crate::particles::Particles;
@@ -272,6 +272,7 @@ impl WallContacts {
         let ctx = WallCtx {
             p,
             walls,
+            poses: walls.iter().map(|w| w.pose(step.t)).collect(),
             pw: &laws.wall,
             nm: law.n_materials,
             attraction: law.attraction,
@@ -347,6 +348,8 @@ pub(super) struct WallStep {
 struct WallCtx<'a, L> {
     p: &'a Particles,
     walls: &'a [WallBody],
+    /// Where each wall stands at the step's time, taken once for the pass.
+    poses: Vec<Pose>,
     pw: &'a [L],
     nm: usize,
     attraction: bool,
@@ -437,7 +440,8 @@ impl<L: PairLaw> WallCtx<'_, L> {
                 continue;
             }
             let tris = &self.contacts.cand_tris[cand.start as usize..cand.end as usize];
-            wall.contacts(t, &centre, ri, tris, &mut s.mesh, &mut s.found);
+            let pose = &self.poses[cand.wall as usize];
+            wall.contacts_at(pose, &centre, ri, tris, &mut s.mesh, &mut s.found);
             let law = &law_row[wall.material as usize];
             let carry = EdgeCarry {
                 before: &hist[..],
