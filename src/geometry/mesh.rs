@@ -42,10 +42,6 @@ const DEGENERATE_REL_TOL: f64 = 1e-12;
 /// plane by that angle times |centre − a| ≤ √3·M.
 const PLANE_ROUNDING_ULPS: f64 = 8.0;
 
-/// Triangles a grid query keeps free of repeats as it collects them; beyond this it collects
-/// repeats and sorts them out once.
-const SHORT_LIST: usize = 32;
-
 /// Most grid cells along one axis of a [`TriangleGrid`].
 const GRID_MAX_CELLS_PER_AXIS: usize = 256;
 
@@ -655,6 +651,8 @@ pub struct TriangleGrid {
     cell_start: Vec<usize>,
     /// Triangle ids, grouped by cell.
     cell_tris: Vec<u32>,
+    /// The first cell (lowest x, y, z indices) each triangle is listed in.
+    first_cell: Vec<[u32; 3]>,
 }
 
 /// The cell size and the number of cells along each axis for a grid over a box of `extent`:
@@ -706,6 +704,7 @@ impl TriangleGrid {
                 dims: [1, 1, 1],
                 cell_start: vec![0, 0],
                 cell_tris: Vec::new(),
+                first_cell: Vec::new(),
             };
         }
         // A small margin so that triangles on the boundary faces of the box
@@ -721,6 +720,7 @@ impl TriangleGrid {
             dims,
             cell_start: Vec::new(),
             cell_tris: Vec::new(),
+            first_cell: Vec::new(),
         };
         grid.bin_triangles(mesh);
         grid
@@ -769,6 +769,13 @@ impl TriangleGrid {
         }
         self.cell_start = counts;
         self.cell_tris = cell_tris;
+        self.first_cell = ranges
+            .iter()
+            .map(|r| {
+                r.as_ref()
+                    .map_or([u32::MAX; 3], |r| r.clone().map(|a| *a.start() as u32))
+            })
+            .collect();
     }
 
     /// The cell size actually used (at least the requested one).
@@ -829,20 +836,31 @@ impl TriangleGrid {
             return;
         };
         // A triangle spans many cells (a bin's side strips run its whole height), so the cells
-        // repeat the few triangles near a sphere many times over: a short list is kept free of
-        // repeats as it grows, which beats sorting out a hundred copies; a long one (a fine
-        // mesh) is sorted once at the end.
-        self.for_each_cell(&range, |c| {
-            if let (Some(&s), Some(&e)) = (self.cell_start.get(c), self.cell_start.get(c + 1)) {
-                for &t in self.cell_tris.get(s..e).unwrap_or(&[]) {
-                    if out.len() >= SHORT_LIST || !out.contains(&t) {
-                        out.push(t);
+        // list the few triangles near a sphere many times over: each is taken only in the
+        // first cell it shares with the query box, the one whose indices are the larger of the
+        // box's lowest and the triangle's lowest on each axis. The cell indices fit in u32:
+        // at most 256 along an axis.
+        let [rx, ry, rz] = range;
+        let low = [*rx.start(), *ry.start(), *rz.start()].map(|a| a as u32);
+        for z in rz {
+            for y in ry.clone() {
+                for x in rx.clone() {
+                    let c = (z * self.dims[1] + y) * self.dims[0] + x;
+                    let (Some(&s), Some(&e)) = (self.cell_start.get(c), self.cell_start.get(c + 1))
+                    else {
+                        continue;
+                    };
+                    let here = [x as u32, y as u32, z as u32];
+                    for &t in self.cell_tris.get(s..e).unwrap_or(&[]) {
+                        let first = self.first_cell[t as usize];
+                        if (0..3).all(|k| here[k] == first[k].max(low[k])) {
+                            out.push(t);
+                        }
                     }
                 }
             }
-        });
+        }
         out.sort_unstable();
-        out.dedup();
         out.retain(|&t| match (mesh.triangle(t), mesh.sizes.get(t as usize)) {
             (Some([a, b, c]), Some(sizes)) => {
                 // Widened by the rounding of q (a few ulps of the coordinates: 0.1 m on a
