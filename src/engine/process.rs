@@ -12,6 +12,9 @@
 //!
 //! While the code runs, a [`Heartbeat`] reads the last step it logged and says how far it got,
 //! so a run of minutes is never silent.
+//!
+//! The child is reaped with wait4(2), which also gives the peak resident set of its process tree
+//! ([`Memory`]): `demx bench` reports it beside each engine's speed.
 
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
@@ -26,13 +29,118 @@ const GRACE: Duration = Duration::from_secs(2);
 /// How often the child is polled.
 const POLL: Duration = Duration::from_millis(20);
 
+/// How often the resident sets of the child's process tree are read (see [`Memory`]).
+pub const SAMPLE: Duration = Duration::from_millis(100);
+
 /// How a run of an external code ended.
 #[derive(Clone, Copy, Debug)]
 pub enum Ended {
-    /// It exited by itself (successfully or not, or killed by a signal it did not expect).
-    Exited(ExitStatus),
+    /// It exited by itself (successfully or not, or killed by a signal it did not expect), and
+    /// what memory its processes took.
+    Exited(ExitStatus, Memory),
     /// It ran past its time limit; its whole process group was stopped.
     TimedOut,
+}
+
+/// The memory a run's processes took: the child, and what it started (mpirun's ranks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Memory {
+    /// The peak resident set of the run's largest single process, bytes: `ru_maxrss` of
+    /// wait4(2) on the child, which the kernel keeps as the largest of the child's own peak
+    /// and those of the descendants it waited for. Exact, but for two MPI ranks it is one rank.
+    pub largest_bytes: u64,
+    /// The sum of the peak resident sets of every process of the run (the child and its
+    /// descendants: `mpirun` and its ranks), bytes, each its `VmHWM` as last read while it
+    /// lived (every [`SAMPLE`]; a process grows little in its last tenth of a second), and never
+    /// less than [`Memory::largest_bytes`]. For a run of one process it is that process's peak.
+    pub total_bytes: u64,
+    /// The processes seen: 1 for a run of one process, 1 + ranks under `mpirun`.
+    pub processes: usize,
+}
+
+/// The peak resident sets of a process tree as read from `/proc` while it runs.
+#[derive(Default)]
+struct Peaks {
+    /// Per process id, the largest `VmHWM` read, bytes.
+    by_pid: std::collections::HashMap<libc::pid_t, u64>,
+}
+
+impl Peaks {
+    /// Reads the `VmHWM` of `root` and of every process below it.
+    fn sample(&mut self, root: libc::pid_t) {
+        let mut todo = vec![root];
+        while let Some(pid) = todo.pop() {
+            if let Some(hwm) = vm_hwm(pid) {
+                let peak = self.by_pid.entry(pid).or_default();
+                *peak = (*peak).max(hwm);
+            }
+            todo.extend(children(pid));
+        }
+    }
+
+    /// The run's memory, given the exact peak of its largest process.
+    fn memory(&self, largest_bytes: u64) -> Memory {
+        let sum: u64 = self.by_pid.values().sum();
+        Memory {
+            largest_bytes,
+            total_bytes: sum.max(largest_bytes),
+            processes: self.by_pid.len().max(1),
+        }
+    }
+}
+
+/// A process's peak resident set (`VmHWM` of `/proc/PID/status`), bytes; `None` once it has
+/// exited (a zombie has no memory left to report) or where `/proc` cannot say.
+fn vm_hwm(pid: libc::pid_t) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// The children of a process, from every one of its threads (a child belongs to the thread that
+/// forked it, and `mpirun` forks from more than its main thread).
+fn children(pid: libc::pid_t) -> Vec<libc::pid_t> {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return Vec::new();
+    };
+    tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("children")).ok())
+        .flat_map(|c| {
+            c.split_whitespace()
+                .filter_map(|p| p.parse().ok())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Reaps `child` once it has exited (`block`: waits until it has): its exit status and the
+/// peak resident set of the largest process of its tree, bytes (`ru_maxrss`, in kB on Linux).
+/// wait4(2) rather than `Child::try_wait`, which gives no resource usage; the child must not
+/// be waited for through `Child` afterwards.
+fn reap(child: &Child, block: bool) -> std::io::Result<Option<(ExitStatus, u64)>> {
+    let mut status: libc::c_int = 0;
+    // SAFETY: `rusage` is plain integers, for which all zeros is a valid value.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let flags = if block { 0 } else { libc::WNOHANG };
+    loop {
+        // SAFETY: wait4 writes only into `status` and `usage`, which outlive the call.
+        let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, flags, &mut usage) };
+        match pid {
+            0 => return Ok(None),
+            -1 => {
+                let e = std::io::Error::last_os_error();
+                if e.kind() != std::io::ErrorKind::Interrupted {
+                    return Err(e);
+                }
+            }
+            _ => {
+                let kb = u64::try_from(usage.ru_maxrss).unwrap_or(0);
+                return Ok(Some((ExitStatus::from_raw(status), kb * 1024)));
+            }
+        }
+    }
 }
 
 /// Starts `cmd` as the leader of a new process group.
@@ -95,7 +203,8 @@ impl Heartbeat<'_> {
 /// Waits for `child` (started by [`spawn`]) for at most `limit` from `start`; past it, stops the
 /// child's whole process group and reaps the child. Whatever else of the group is left when the
 /// child exits (a rank or a background job it did not wait for) is killed: nothing the external
-/// code started outlives its run. `heartbeat`, if any, speaks meanwhile.
+/// code started outlives its run. `heartbeat`, if any, speaks meanwhile; the memory of the
+/// child's process tree is read every [`SAMPLE`].
 pub fn wait(
     child: &mut Child,
     start: Instant,
@@ -104,15 +213,21 @@ pub fn wait(
 ) -> std::io::Result<Ended> {
     let every = heartbeat.map_or(Duration::MAX, |h| h.every);
     let mut next_beat = every;
+    let mut peaks = Peaks::default();
+    let mut next_sample = Duration::ZERO;
     loop {
-        if let Some(s) = child.try_wait()? {
+        if let Some((s, largest)) = reap(child, false)? {
             signal_group(child.id() as libc::pid_t, libc::SIGKILL);
-            return Ok(Ended::Exited(s));
+            return Ok(Ended::Exited(s, peaks.memory(largest)));
         }
         let elapsed = start.elapsed();
         if elapsed > limit {
             stop_group(child)?;
             return Ok(Ended::TimedOut);
+        }
+        if elapsed >= next_sample {
+            peaks.sample(child.id() as libc::pid_t);
+            next_sample = elapsed + SAMPLE;
         }
         if elapsed >= next_beat {
             if let Some(h) = heartbeat {
@@ -131,7 +246,7 @@ fn stop_group(child: &mut Child) -> std::io::Result<()> {
     signal_group(group, libc::SIGTERM);
     let t = Instant::now();
     while t.elapsed() < GRACE {
-        if child.try_wait()?.is_some() {
+        if reap(child, false)?.is_some() {
             // The leader is gone; its group may not be (a rank that ignores SIGTERM).
             signal_group(group, libc::SIGKILL);
             return Ok(());
@@ -139,7 +254,7 @@ fn stop_group(child: &mut Child) -> std::io::Result<()> {
         std::thread::sleep(POLL);
     }
     signal_group(group, libc::SIGKILL);
-    child.wait().map(|_| ())
+    reap(child, true).map(|_| ())
 }
 
 fn signal_group(group: libc::pid_t, signal: libc::c_int) {
@@ -258,7 +373,7 @@ mod tests {
             every: Duration::from_millis(400),
         };
         let ended = wait(&mut child, Instant::now(), GRACE * 5, Some(&heartbeat)).unwrap();
-        assert!(matches!(ended, Ended::Exited(s) if s.success()));
+        assert!(matches!(ended, Ended::Exited(s, _) if s.success()));
         drop(folder);
         let run_log = std::fs::read_to_string(dir.path().join("run/run.log")).unwrap();
         let beats: Vec<&str> = run_log
@@ -278,5 +393,31 @@ mod tests {
                 .contains(": step 700 of 1000 (70 %), "),
             "{run_log}"
         );
+    }
+
+    /// One process holding 40 MB: its exact peak; two such processes under a shell: the largest
+    /// is one of them, the sum (read from /proc while they live) both.
+    #[test]
+    fn the_memory_of_one_process_and_of_a_tree_is_measured() {
+        // dd fills a 40 MB buffer, then blocks writing it into a pipe that sleep never reads:
+        // it holds the memory until sleep exits.
+        let holder = "dd if=/dev/zero bs=40M count=1 status=none | sleep 0.6";
+        let run = |script: &str| {
+            let mut cmd = Command::new("sh");
+            cmd.arg("-c").arg(script);
+            let mut child = spawn(&mut cmd).unwrap();
+            match wait(&mut child, Instant::now(), GRACE * 5, None).unwrap() {
+                Ended::Exited(s, m) if s.success() => m,
+                e => panic!("{e:?}"),
+            }
+        };
+        let mb = |b: u64| b as f64 / 1e6;
+        let one = run("exec dd if=/dev/zero bs=40M count=1 status=none of=/dev/null");
+        assert!((40.0..60.0).contains(&mb(one.largest_bytes)), "{one:?}");
+        assert_eq!(one.total_bytes, one.largest_bytes, "{one:?}");
+        let two = run(&format!("{holder} & {holder}; wait"));
+        assert!((40.0..60.0).contains(&mb(two.largest_bytes)), "{two:?}");
+        assert!(mb(two.total_bytes) >= 80.0, "{two:?}");
+        assert!(two.processes >= 3, "{two:?}");
     }
 }

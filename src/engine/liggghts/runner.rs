@@ -50,10 +50,18 @@ pub use crate::engine::process::{on_path, tail};
 pub struct Finished {
     /// Wall-clock time of the process, s.
     pub wall_time_s: f64,
-    /// LIGGGHTS' own `Loop time of T`, s, when logged.
+    /// LIGGGHTS' own `Loop time of T`, s, when logged: the sum over the deck's `run` commands
+    /// (one per wall removal, and the timing deck's `run 0` after the timed run).
     pub loop_time_s: Option<f64>,
+    /// The steps those `Loop time of T on P procs for N steps with A atoms` lines count, summed:
+    /// what the run did, which `demx bench` checks against the case's steps.
+    pub loop_steps: Option<u64>,
+    /// The atoms of the last such line.
+    pub atoms: Option<u64>,
     /// `Dangerous builds = N` (neighbour lists rebuilt too late), when logged.
     pub dangerous_builds: Option<u64>,
+    /// The memory of its processes (`mpirun` and the ranks with several ranks).
+    pub memory: crate::engine::process::Memory,
 }
 
 /// What differs between the codes of the LAMMPS family this runner starts: LIGGGHTS 3.8 and
@@ -108,8 +116,8 @@ impl Runner {
         let mut child = process::spawn(&mut cmd).map_err(|e| self.spawn_error(code, program, e))?;
         let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", program.display())))?;
-        let status = match ended {
-            Ended::Exited(s) => s,
+        let (status, memory) = match ended {
+            Ended::Exited(s, m) => (s, m),
             Ended::TimedOut => {
                 return Err(Error::Run(format!(
                     "{name} ({}) ran past its time limit of {:.0} s (--time-limit) and was \
@@ -126,6 +134,8 @@ impl Runner {
         let LogFacts {
             error_line,
             loop_time_s,
+            loop_steps,
+            atoms,
             dangerous_builds,
         } = scan_log(&log_path);
         // LIGGGHTS (and LAMMPS) can exit 0 after `ERROR:` on some paths; treat either as a
@@ -150,7 +160,10 @@ impl Runner {
         Ok(Finished {
             wall_time_s,
             loop_time_s,
+            loop_steps,
+            atoms,
             dangerous_builds,
+            memory,
         })
     }
 
@@ -236,13 +249,37 @@ pub fn step_of(line: &str) -> Option<u64> {
     t.next().is_none().then_some(step)
 }
 
-/// The lines of LIGGGHTS' log that matter: the first `ERROR`, `Loop time of T` and
-/// `Dangerous builds = N`.
+/// The lines of LIGGGHTS' log that matter: the first `ERROR`, every `Loop time of T on P procs
+/// for N steps with A atoms` (T and N summed, A the last) and `Dangerous builds = N`.
 #[derive(Debug, Default, PartialEq)]
 struct LogFacts {
     error_line: Option<String>,
     loop_time_s: Option<f64>,
+    loop_steps: Option<u64>,
+    atoms: Option<u64>,
     dangerous_builds: Option<u64>,
+}
+
+/// T, N and A of a line `Loop time of T on P procs for N steps with A atoms` (N and A where the
+/// line has them).
+fn loop_line(line: &str) -> Option<(f64, Option<u64>, Option<u64>)> {
+    let words: Vec<&str> = line
+        .strip_prefix("Loop time of ")?
+        .split_whitespace()
+        .collect();
+    let after = |key: &str| {
+        let at = words.iter().position(|w| *w == key)?;
+        words.get(at + 1)?.parse().ok()
+    };
+    Some((words.first()?.parse().ok()?, after("for"), after("with")))
+}
+
+/// `a + b` where either is known.
+fn add<T: std::ops::Add<Output = T>>(a: Option<T>, b: Option<T>) -> Option<T> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a + b),
+        (a, b) => a.or(b),
+    }
 }
 
 /// Scans the log a line at a time: the log of a long run can reach hundreds of megabytes, and
@@ -259,11 +296,10 @@ fn scan_log(path: &Path) -> LogFacts {
         if facts.error_line.is_none() && l.starts_with("ERROR") {
             facts.error_line = Some(l.trim_end().to_string());
         }
-        if facts.loop_time_s.is_none() {
-            facts.loop_time_s = l
-                .strip_prefix("Loop time of ")
-                .and_then(|r| r.split_whitespace().next())
-                .and_then(|t| t.parse().ok());
+        if let Some((t, steps, atoms)) = loop_line(&l) {
+            facts.loop_time_s = add(facts.loop_time_s, Some(t));
+            facts.loop_steps = add(facts.loop_steps, steps);
+            facts.atoms = atoms.or(facts.atoms);
         }
         if facts.dangerous_builds.is_none() {
             facts.dangerous_builds = l
@@ -303,8 +339,23 @@ mod tests {
                 error_line: Some("ERROR: x".into()),
                 loop_time_s: Some(1.5),
                 dangerous_builds: Some(3),
+                ..LogFacts::default()
             }
         );
+        // A run in pieces (walls removed on the way, the timing deck's `run 0`): the pieces add.
+        std::fs::write(
+            &p,
+            "Loop time of 1.5 on 2 procs for 300 steps with 5000 atoms\n\
+             Loop time of 0.5 on 2 procs for 200 steps with 4990 atoms\n\
+             Loop time of 1e-06 on 2 procs for 0 steps with 4990 atoms\n",
+        )
+        .unwrap();
+        let facts = scan_log(&p);
+        assert_eq!(
+            (facts.loop_steps, facts.atoms, facts.error_line),
+            (Some(500), Some(4990), None)
+        );
+        assert!((facts.loop_time_s.unwrap() - 2.000001).abs() < 1e-12);
         assert_eq!(scan_log(&dir.path().join("none")), LogFacts::default());
     }
 }

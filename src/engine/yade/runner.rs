@@ -50,10 +50,18 @@ pub use crate::engine::process::{on_path, tail};
 pub struct Finished {
     /// Wall-clock time of the process (start-up included, several seconds), s.
     pub wall_time_s: f64,
-    /// YADE's own `O.realtime` after the run, s (from the script's completion file).
+    /// YADE's own `O.realtime` after the run, s (from the script's completion file): the time
+    /// since YADE started, its start-up and the script's building of the bodies included.
     pub realtime_s: Option<f64>,
+    /// The time of the `O.run` calls alone, s, where the script measures it (the timing script
+    /// of `demx bench`).
+    pub loop_s: Option<f64>,
+    /// `O.iter` after the run (the full script's last recording iteration makes it steps + 1).
+    pub iterations: Option<u64>,
     /// Threads YADE was given.
     pub threads: usize,
+    /// The memory of its processes.
+    pub memory: crate::engine::process::Memory,
 }
 
 impl Runner {
@@ -80,8 +88,8 @@ impl Runner {
         let mut child = self.spawn(dir, script, threads, log, err)?;
         let ended = process::wait(&mut child, start, self.timeout, heartbeat)
             .map_err(|e| Error::Run(format!("waiting for {}: {e}", self.binary.display())))?;
-        let status = match ended {
-            Ended::Exited(s) => s,
+        let (status, memory) = match ended {
+            Ended::Exited(s, m) => (s, m),
             Ended::TimedOut => {
                 return Err(Error::Run(format!(
                     "YADE ({}) ran past its time limit of {:.0} s (--time-limit) and was stopped \
@@ -99,13 +107,16 @@ impl Runner {
         if !status.success() || done_text.is_none() {
             return Err(self.unfinished(dir, &log_path, status, done_text.is_some()));
         }
-        let realtime_s = done_text
+        let done = done_text
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|v| v["realtime"].as_f64());
+            .unwrap_or_default();
         Ok(Finished {
             wall_time_s,
-            realtime_s,
+            realtime_s: done["realtime"].as_f64(),
+            loop_s: done["loop_s"].as_f64(),
+            iterations: done["iterations"].as_u64(),
             threads,
+            memory,
         })
     }
 
