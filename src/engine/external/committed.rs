@@ -19,7 +19,7 @@ pub fn expected<T: Translator>(t: &T, path: &Path) -> Result<Vec<(String, Vec<u8
     let case = Case::load(path)?;
     let unsupported = t.unsupported(&case);
     let (mut files, reasons): (Vec<_>, Vec<String>) = if unsupported.is_empty() {
-        let inputs = t.generate(&case, None)?;
+        let inputs = t.generate(&case, None, super::Purpose::Full)?;
         let reasons = inputs.not_comparable().to_vec();
         (inputs.files().to_vec(), reasons)
     } else {

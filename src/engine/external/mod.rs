@@ -16,7 +16,21 @@ use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
 
 pub use capabilities::{expressible, Capabilities, Support, Unsupported, EXACT_SURFACES_AS_MESH};
-pub use run::{run, Outcome};
+pub use run::{run, time, Outcome};
+
+/// What a translation's inputs are for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Purpose {
+    /// A run whose results are read back and compared: the dumps, probes, wall loads and series
+    /// the reader needs (the committed inputs are these).
+    #[default]
+    Full,
+    /// `demx bench`'s timing: the same physics (particles, walls, contact parameters, time
+    /// step, neighbour settings, integration), nothing computed or written inside the timed
+    /// run but a progress line every tenth of it (which the heartbeat reads), and the final
+    /// state written after it, outside the engine's loop time.
+    Timing,
+}
 
 /// The files one translation writes (a deck or a script with its data and STL files), all plain
 /// names in one folder, the engine's main input first.
@@ -84,8 +98,14 @@ pub trait Translator {
         expressible(self.capabilities(), case)
     }
 
-    /// The inputs of an expressible case, for `runner` (`None`: the committed inputs' settings).
-    fn generate(&self, case: &Case, runner: Option<&Self::Runner>) -> Result<Self::Inputs>;
+    /// The inputs of an expressible case for `purpose`, for `runner` (`None`: the committed
+    /// inputs' settings).
+    fn generate(
+        &self,
+        case: &Case,
+        runner: Option<&Self::Runner>,
+        purpose: Purpose,
+    ) -> Result<Self::Inputs>;
 
     /// Logs what a run of `inputs` is about to do.
     fn log_start(

@@ -2,14 +2,15 @@
 //! natively (so every engine starts from the same packing), refuse what the engine cannot
 //! express, write the inputs into `RUN/ENGINE/`, remove stale outputs, run with progress
 //! reports, read the outputs back and write the same series, snapshots and VTK files as a
-//! native run folder.
+//! native run folder. A timing of `demx bench` ([`time`]) writes the engine's timing inputs
+//! instead, launches them the same way, and reads nothing back.
 
 use crate::case::Case;
 use crate::error::{Error, Result};
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
 
-use super::{Inputs, Translator, Unsupported};
+use super::{Inputs, Purpose, Translator, Unsupported};
 
 /// How a run of an external engine ended, when it did not fail.
 pub enum Outcome<R> {
@@ -53,25 +54,8 @@ pub fn run<T: Translator>(
     drop(unsettled);
     let mut case = crate::engine::native::settle(case, folder)?;
     case.settle = None;
+    let (inputs, finished) = launch(t, &case, folder, runner, Purpose::Full)?;
     let dir = folder.dir.join(T::SUBDIR);
-    let inputs = t.generate(&case, Some(runner))?;
-    inputs.write_to(&dir)?;
-    t.log_start(&case, &inputs, runner, folder);
-    // Outputs of an earlier run in this folder must not pass for this run's, should the engine
-    // end without writing its own.
-    for f in T::OUTPUTS {
-        crate::engine::process::remove_stale(&dir.join(f))?;
-    }
-    let heartbeat = crate::engine::process::Heartbeat {
-        engine: T::NAME,
-        log: dir.join(T::LOG),
-        step_of: T::step_of,
-        steps: case.steps,
-        folder,
-        every: crate::engine::process::BEAT,
-    };
-    let finished = t.launch(&dir, runner, &heartbeat)?;
-    t.log_finished(&finished, folder);
     let (traj, measured) = t.read(&case, &inputs, &dir).map_err(|e| {
         let log = dir.join(T::LOG);
         Error::Run(format!(
@@ -87,4 +71,60 @@ pub fn run<T: Translator>(
     crate::engine::outputs::write_trajectory(&case, folder, &traj)?;
     let report = t.report(inputs, finished, measured, folder);
     Ok(Outcome::Ran(Box::new(traj), report))
+}
+
+/// Times `case` in the engine of `t` in `folder` (`demx bench`): the engine's timing inputs
+/// ([`Purpose::Timing`]) written into `RUN/ENGINE/` and run with progress reports; nothing is
+/// read back, since they write nothing but the final state, and the engine's report of the
+/// process (its loop time, the steps it logged, its memory) is the result. `case` must start
+/// from its settled packing already: bench settles once for every engine, so that all of them
+/// step the identical particles. A case the engine cannot express is an input error.
+pub fn time<T: Translator>(
+    t: &T,
+    case: &Case,
+    folder: &RunFolder,
+    runner: &T::Runner,
+) -> Result<T::Finished> {
+    if case.settle.is_some() {
+        return Err(Error::Run(format!(
+            "{}: a timing starts from a settled packing, but the case asks to settle",
+            T::NAME
+        )));
+    }
+    if let Some(u) = t.unsupported(case).into_iter().next() {
+        return Err(u.into_error(case));
+    }
+    folder.write("case.toml", case.source.as_bytes())?;
+    launch(t, case, folder, runner, Purpose::Timing).map(|(_, finished)| finished)
+}
+
+/// Writes the inputs for `purpose` into `RUN/ENGINE/`, removes stale outputs and runs the
+/// engine with progress reports: the inputs and the engine's report of the process.
+fn launch<T: Translator>(
+    t: &T,
+    case: &Case,
+    folder: &RunFolder,
+    runner: &T::Runner,
+    purpose: Purpose,
+) -> Result<(T::Inputs, T::Finished)> {
+    let dir = folder.dir.join(T::SUBDIR);
+    let inputs = t.generate(case, Some(runner), purpose)?;
+    inputs.write_to(&dir)?;
+    t.log_start(case, &inputs, runner, folder);
+    // Outputs of an earlier run in this folder must not pass for this run's, should the engine
+    // end without writing its own.
+    for f in T::OUTPUTS {
+        crate::engine::process::remove_stale(&dir.join(f))?;
+    }
+    let heartbeat = crate::engine::process::Heartbeat {
+        engine: T::NAME,
+        log: dir.join(T::LOG),
+        step_of: T::step_of,
+        steps: case.steps,
+        folder,
+        every: crate::engine::process::BEAT,
+    };
+    let finished = t.launch(&dir, runner, &heartbeat)?;
+    t.log_finished(&finished, folder);
+    Ok((inputs, finished))
 }

@@ -29,7 +29,7 @@
 use std::fmt::Write as _;
 
 use crate::case::{Case, LawKind, PairParams};
-use crate::engine::external::Unsupported;
+use crate::engine::external::{Purpose, Unsupported};
 use crate::engine::liggghts::deck::{self as lig, axis_index, comment, num, Layout, LOADS};
 use crate::error::Result;
 use crate::geometry::surfaces::Surface;
@@ -256,17 +256,23 @@ fn placeholder<'a>(case: &'a Case, layout: &Layout) -> Option<&'a PairParams> {
 }
 
 /// Writes the deck of a case for `ranks` MPI ranks. The deck is its sections in order: header,
-/// contact law, walls and their loads, gravity, integration and dumps, the run.
-pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
+/// contact law, walls and their loads, gravity, integration and dumps, the run; the timing deck
+/// ([`Purpose::Timing`]) writes the same sections without what exists only to be read back
+/// (the walls' `contacts` and loads, the probe and particle dumps), then dumps the final state
+/// after the run, as LIGGGHTS' timing deck does.
+pub fn generate_for(case: &Case, ranks: usize, purpose: Purpose) -> Result<Deck> {
     if let Some(u) = super::translator::refusals(case).into_iter().next() {
         return Err(u.into_error(case));
     }
     let layout = layout_of(case, ranks);
-    let mut d = header_section(case, &layout);
+    let mut d = header_section(case, &layout, purpose);
     d.push_str(&contact_section(case, &layout).map_err(|u| u.into_error(case))?);
-    d.push_str(&wall_section(case, &layout).map_err(|u| u.into_error(case))?);
-    d.push_str(&lig::dump_section(case, &layout, "format line"));
+    d.push_str(&wall_section(case, &layout, purpose).map_err(|u| u.into_error(case))?);
+    d.push_str(&lig::dump_section(case, &layout, "format line", purpose));
     out!(d, "run {}", case.steps);
+    if purpose == Purpose::Timing {
+        d.push_str(&lig::final_section("format line"));
+    }
     let data = lig::data_file(case, &layout, "LAMMPS data file written by demx");
     Ok(Deck {
         files: vec![
@@ -315,12 +321,12 @@ pub fn parameters(case: &Case) -> std::result::Result<String, Unsupported> {
 
 /// Writes the deck of a case for one MPI rank.
 pub fn generate(case: &Case) -> Result<Deck> {
-    generate_for(case, 1)
+    generate_for(case, 1, Purpose::Full)
 }
 
 /// The deck's header: where it comes from, the contact rules, the case's notes, the box, the
 /// data file, the atom types and the neighbour list.
-fn header_section(case: &Case, layout: &Layout) -> String {
+fn header_section(case: &Case, layout: &Layout, purpose: Purpose) -> String {
     let mut d = String::new();
     out!(
         d,
@@ -328,6 +334,9 @@ fn header_section(case: &Case, layout: &Layout) -> String {
         env!("CARGO_PKG_VERSION"),
         comment(case.name())
     );
+    if purpose == Purpose::Timing {
+        lig::timing_note(&mut d, case);
+    }
     out!(d, "# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
     for note in &case.notes {
         out!(d, "# {}", comment(note));
@@ -437,8 +446,13 @@ fn contact_section(case: &Case, layout: &Layout) -> std::result::Result<String, 
 
 /// The walls: per wall and particle type a `fix wall/gran` with the pair's coefficients and
 /// `contacts`, then per wall the variables of its load, and the `fix print` of [`LOADS`] with
-/// the particle–particle contact count and the energies.
-fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Unsupported> {
+/// the particle–particle contact count and the energies (a timing deck: the fixes without
+/// `contacts`, and gravity).
+fn wall_section(
+    case: &Case,
+    layout: &Layout,
+    purpose: Purpose,
+) -> std::result::Result<String, Unsupported> {
     let mut d = String::new();
     let mut fields: Vec<String> = Vec::new();
     for (k, w) in case.walls.iter().enumerate() {
@@ -456,9 +470,13 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
             fields.extend(std::iter::repeat_n("0".to_string(), 9));
             continue;
         }
-        fields.extend(wall_fixes(&mut d, case, layout, k, w)?);
+        fields.extend(wall_fixes(&mut d, case, layout, k, w, purpose)?);
     }
     lig::gravity(&mut d, case);
+    if purpose == Purpose::Timing {
+        out!(d, "");
+        return Ok(d);
+    }
     out!(
         d,
         "# wall loads (force on the wall, torque about the origin, the origin), the number of"
@@ -484,13 +502,14 @@ fn wall_section(case: &Case, layout: &Layout) -> std::result::Result<String, Uns
 
 /// Wall `k`'s fixes (per particle type and surface: one `fix wall/gran`, or a drum's
 /// `wall/gran/region` per region) and the variables of its load; its nine fields of the
-/// [`LOADS`] line.
+/// [`LOADS`] line (a timing deck: the fixes alone, without `contacts`).
 fn wall_fixes(
     d: &mut String,
     case: &Case,
     layout: &Layout,
     k: usize,
     w: &WallBody,
+    purpose: Purpose,
 ) -> std::result::Result<Vec<String>, Unsupported> {
     let mut fields = Vec::new();
     let surfaces = match &w.geometry {
@@ -513,17 +532,28 @@ fn wall_fixes(
             } else {
                 format!("w{k}_{j}_{}", t + 1)
             };
+            let coefficients = coefficients(case, p)?;
+            if purpose == Purpose::Timing {
+                out!(
+                    d,
+                    "fix {id} t{} {fix} granular {coefficients} {style}",
+                    t + 1
+                );
+                continue;
+            }
             // contacts: per particle 1 if touching, the force on it (2-4), its nearest point
             // on the wall (5-7) and its radius (8).
             out!(
                 d,
-                "fix {id} t{} {fix} granular {} {style} contacts",
-                t + 1,
-                coefficients(case, p)?
+                "fix {id} t{} {fix} granular {coefficients} {style} contacts",
+                t + 1
             );
             d.push_str(&load_lines(&id, case.file.contact.wall_lever(), &origin));
             sums.push(id);
         }
+    }
+    if purpose == Purpose::Timing {
+        return Ok(fields);
     }
     // The force on the wall is minus the sum of its forces on the particles; the torques
     // are already of −f.
@@ -762,5 +792,47 @@ mod tests {
             Some("zplane NULL 2.5e-1")
         );
         assert_eq!(wall_style(&plane(Vec3::new(0.6, 0.0, 0.8))), None);
+    }
+
+    #[test]
+    fn the_timing_deck_is_the_full_decks_physics_without_its_outputs() {
+        use crate::engine::liggghts::deck::tests::{physics, text, walled_case};
+        // LAMMPS' contact rules, and a drum about the z axis beside the floor.
+        let rules = "coulomb_limit = \"total_less_dashpot\"\nlever_arm = \"midpoint_torque\"\nwall_lever_arm = \"radius\"";
+        let drum = "[[wall]]\nname = \"drum\"\nmaterial = \"steel\"\nshape = { type = \"cylinder\", point = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0], radius = 0.05, side = \"inner\" }";
+        let case = walled_case(rules, drum);
+        for ranks in [1, 2] {
+            let full = generate_for(&case, ranks, Purpose::Full).unwrap();
+            let timing = generate_for(&case, ranks, Purpose::Timing).unwrap();
+            let (f, t) = (text(&full.files), text(&timing.files));
+            for output in [
+                " contacts\n",
+                "fix loads all print",
+                "dump d_probes",
+                "dump d_all",
+                "compute ",
+                "variable ",
+            ] {
+                assert!(f.contains(output), "{output} not in the full deck");
+                assert!(!t.contains(output), "{output} in the timing deck:\n{t}");
+            }
+            // `contacts` (the per-particle wall force and nearest point, for the loads) is the
+            // full deck's only output option on a physics line.
+            let full_physics: Vec<String> = physics(&f)
+                .into_iter()
+                .map(|l| {
+                    l.strip_suffix(" contacts")
+                        .map_or(l.clone(), str::to_string)
+                })
+                .collect();
+            let mut tp = physics(&t);
+            assert_eq!(tp.pop().as_deref(), Some("run 0"), "{t}");
+            assert_eq!(tp, full_physics);
+            assert!(tp.iter().any(|l| l.contains("wall/gran granular hooke")));
+            assert!(tp.iter().any(|l| l.ends_with("zcylinder 5e-2")), "{tp:?}");
+            assert_eq!(timing.files[1..], full.files[1..]);
+            assert!(t.rfind("dump d_final").unwrap() > t.rfind("run 100").unwrap());
+            assert!(t.contains("thermo 10\n") && f.contains("thermo 10\n"));
+        }
     }
 }

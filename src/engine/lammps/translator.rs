@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::case::{Case, LawKind};
-use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
+use crate::engine::external::{self, Capabilities, Purpose, Support, Translator, Unsupported};
 use crate::engine::liggghts::runner::{self, Finished, Runner};
 use crate::error::Result;
 use crate::geometry::shapes::Shape;
@@ -284,8 +284,8 @@ impl Translator for Lammps {
         refusals(case)
     }
 
-    fn generate(&self, case: &Case, runner: Option<&Runner>) -> Result<Deck> {
-        deck::generate_for(case, runner.map_or(1, |r| r.ranks))
+    fn generate(&self, case: &Case, runner: Option<&Runner>, purpose: Purpose) -> Result<Deck> {
+        deck::generate_for(case, runner.map_or(1, |r| r.ranks), purpose)
     }
 
     fn log_start(&self, case: &Case, _: &Deck, runner: &Runner, folder: &RunFolder) {

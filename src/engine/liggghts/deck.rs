@@ -18,7 +18,7 @@
 use std::fmt::Write as _;
 
 use crate::case::{Case, LawKind, PairParams};
-use crate::engine::external::{self, Unsupported};
+use crate::engine::external::{self, Purpose, Unsupported};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
 use crate::geometry::walls::{WallBody, WallGeometry, WallMotion};
@@ -38,6 +38,8 @@ pub const PARTICLE_DUMP: &str = "particles.dump";
 /// not one of [`PARTICLE_DUMP`]'s (native's last snapshot is the last step, whatever its
 /// remainder).
 pub const LAST_DUMP: &str = "particles_last.dump";
+/// The timing deck's dump of all particles after the timed run (`demx bench`), at the last step.
+pub const FINAL_DUMP: &str = "final.dump";
 /// The wall loads, contact counts and energies (`fix print`, every `series_every` steps): the
 /// step, nine numbers per wall (force on the wall, torque about the reference point, the
 /// reference point), the number of particle–particle contacts, then the translational,
@@ -333,9 +335,9 @@ fn wall_command(case: &Case, k: usize) -> WallCmd {
     }
 }
 
-/// Writes the deck of a case for one MPI rank.
+/// Writes the full deck of a case for one MPI rank.
 pub fn generate(case: &Case) -> Result<Deck> {
-    generate_for(case, 1)
+    generate_for(case, 1, Purpose::Full)
 }
 
 /// Writes one line into a deck section (`writeln!` into a String cannot fail).
@@ -343,8 +345,11 @@ macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
 
 /// Writes the deck of a case for `ranks` MPI ranks (`processors * * *` before `read_data` when
 /// more than one; LIGGGHTS then splits the box among them). The deck is its sections in order:
-/// header, contact law, walls, gravity and loads, integration and dumps, the run.
-pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
+/// header, contact law, walls, gravity and loads, integration and dumps, the run; the timing
+/// deck ([`Purpose::Timing`]) writes the same sections without what exists only to be read
+/// back (`store_force`, the mesh walls' stress module, the loads, the probe and particle
+/// dumps), then dumps the final state after the run.
+pub fn generate_for(case: &Case, ranks: usize, purpose: Purpose) -> Result<Deck> {
     if let Some(u) = external::expressible(&CAPABILITIES, case)
         .into_iter()
         .next()
@@ -354,13 +359,16 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
     let mut layout = Layout::of(case);
     layout.ranks = ranks.max(1);
     let contact = contact_section(case, &layout)?;
-    let walls = wall_section(case, &layout, &contact)?;
-    let mut d = header_section(case, &layout);
+    let walls = wall_section(case, &layout, &contact, purpose)?;
+    let mut d = header_section(case, &layout, purpose);
     d.push_str(&contact.text);
     d.push_str(&walls.text);
     d.push_str(&loads_section(case, &layout, &walls));
-    d.push_str(&dump_section(case, &layout, "format"));
+    d.push_str(&dump_section(case, &layout, "format", purpose));
     d.push_str(&run_section(case, &walls, &contact));
+    if purpose == Purpose::Timing {
+        d.push_str(&final_section("format"));
+    }
     let mut files = vec![
         (DECK.to_string(), d.into_bytes()),
         (
@@ -374,7 +382,7 @@ pub fn generate_for(case: &Case, ranks: usize) -> Result<Deck> {
 
 /// The deck's header: where it comes from, the contact rules it keeps, the case's notes, the
 /// box, the data file, the atom types and the neighbour list.
-fn header_section(case: &Case, layout: &Layout) -> String {
+fn header_section(case: &Case, layout: &Layout, purpose: Purpose) -> String {
     let mut d = String::new();
     out!(
         d,
@@ -382,6 +390,9 @@ fn header_section(case: &Case, layout: &Layout) -> String {
         env!("CARGO_PKG_VERSION"),
         comment(case.name())
     );
+    if purpose == Purpose::Timing {
+        timing_note(&mut d, case);
+    }
     out!(d, "# Generated: edit the case, not this file. Every derived number has its derivation beside it.");
     out!(d, "# Contact rules: Coulomb limit on the tangential spring only, contact point in the middle of");
     out!(d, "# the overlap (the case asks for coulomb_limit = \"spring\", lever_arm = \"overlap_midpoint\").");
@@ -430,8 +441,18 @@ fn header_section(case: &Case, layout: &Layout) -> String {
     d
 }
 
+/// The header lines of a timing deck (LAMMPS' deck writes the same).
+pub fn timing_note(d: &mut String, case: &Case) {
+    out!(d, "# TIMING deck (demx bench): the full deck's physics, with nothing computed or written in the");
+    out!(d, "# run but thermo every {} steps (no per-particle wall forces, wall loads, probe or particle", thermo_every(case));
+    out!(d, "# dumps). The final state goes into {FINAL_DUMP} after the timed run, by a `run 0` outside its");
+    out!(d, "# Loop time.");
+}
+
 /// The walls' part of a deck, and what the later sections need to know of them.
 struct WallSection {
+    /// What the deck is for: a timing deck has no load variables.
+    purpose: Purpose,
     /// The wall fixes, their motions and the one `wall/gran` fix of all meshes.
     text: String,
     /// The STL files of the mesh walls.
@@ -448,8 +469,14 @@ struct WallSection {
 
 /// The walls of a case: primitives for fixed axis-aligned planes and cylinders, meshes for the
 /// rest (see [`wall_command`]).
-fn wall_section(case: &Case, layout: &Layout, contact: &ContactSection) -> Result<WallSection> {
+fn wall_section(
+    case: &Case,
+    layout: &Layout,
+    contact: &ContactSection,
+    purpose: Purpose,
+) -> Result<WallSection> {
     let mut ws = WallSection {
+        purpose,
         text: String::new(),
         stl: Vec::new(),
         meshes: Vec::new(),
@@ -521,6 +548,13 @@ fn primitive_wall(
     ws: &mut WallSection,
 ) {
     let (model, opts) = (&contact.model, &contact.opts);
+    if ws.purpose == Purpose::Timing {
+        out!(
+            ws.text,
+            "fix w{k} all wall/gran {model} primitive type {t} {primitive} {opts}"
+        );
+        return;
+    }
     // store_force: the per-particle wall force, summed into the wall's load below.
     out!(
         ws.text,
@@ -555,22 +589,12 @@ fn mesh_wall(
     write_stl_ascii(&mut bytes, &format!("wall_{k}"), tris)
         .map_err(|e| Error::Run(format!("wall {}: cannot write its STL: {e}", wall.name)))?;
     ws.stl.push((file.clone(), bytes));
-    // The stress module sums the force on the mesh and its torque about reference_point
-    // (f_wK[1–3], [4–6], the point itself in [7–9]).
-    let rp = torque_point(wall);
-    out!(
-        ws.text,
-        "fix w{k} all mesh/surface/stress file {file} type {t} reference_point {} {} {}",
-        num(rp.x),
-        num(rp.y),
-        num(rp.z)
-    );
-    for i in 1..=9 {
-        ws.load_lines
-            .push(format!("variable L{k}_{i} equal f_w{k}[{i}]"));
+    if ws.purpose == Purpose::Timing {
+        // The same mesh without the stress module, which only sums its load.
+        out!(ws.text, "fix w{k} all mesh/surface file {file} type {t}");
+    } else {
+        mesh_stress(k, &file, t, wall, ws);
     }
-    ws.load_fields
-        .push(std::array::from_fn(|i| format!("${{L{k}_{}}}", i + 1)));
     match &wall.motion {
         WallMotion::Fixed => {}
         WallMotion::Translate { velocity } => {
@@ -606,6 +630,25 @@ fn mesh_wall(
     }
     ws.meshes.push(k);
     Ok(())
+}
+
+/// A mesh wall's fix with the stress module, which sums the force on the mesh and its torque
+/// about reference_point (f_wK[1–3], [4–6], the point itself in [7–9]), and its load fields.
+fn mesh_stress(k: usize, file: &str, t: usize, wall: &WallBody, ws: &mut WallSection) {
+    let rp = torque_point(wall);
+    out!(
+        ws.text,
+        "fix w{k} all mesh/surface/stress file {file} type {t} reference_point {} {} {}",
+        num(rp.x),
+        num(rp.y),
+        num(rp.z)
+    );
+    for i in 1..=9 {
+        ws.load_lines
+            .push(format!("variable L{k}_{i} equal f_w{k}[{i}]"));
+    }
+    ws.load_fields
+        .push(std::array::from_fn(|i| format!("${{L{k}_{}}}", i + 1)));
 }
 
 /// One wall/gran fix for all meshes, so a contact on a shared edge is counted once.
@@ -664,10 +707,14 @@ pub fn series_variables(d: &mut String, case: &Case) {
 }
 
 /// Gravity, and the `fix print` of [`LOADS`]: the wall loads, the particle–particle contact
-/// count and the energies, every series step.
+/// count and the energies, every series step (a timing deck has gravity alone).
 fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
     let mut d = String::new();
     gravity(&mut d, case);
+    if ws.purpose == Purpose::Timing {
+        out!(d, "");
+        return d;
+    }
     out!(
         d,
         "# wall loads (force on the wall, torque about the reference point, the point) and the"
@@ -693,15 +740,41 @@ fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
     d
 }
 
-/// The integrator and time step, the probe and particle dumps, and the thermo output.
-/// `format` is the `dump_modify` keyword that sets a whole line's format: `format` in
-/// LIGGGHTS 3.8, `format line` in LAMMPS (src/engine/lammps/deck.rs).
-pub fn dump_section(case: &Case, layout: &Layout, format: &str) -> String {
+/// The steps between thermo lines: a tenth of the run, for the progress reports.
+fn thermo_every(case: &Case) -> u64 {
+    (case.steps / 10).max(1)
+}
+
+/// The `dump custom` columns and format of all particles.
+const PARTICLE_COLUMNS: &str = "id type radius x y z vx vy vz omegax omegay omegaz";
+
+/// The `dump_modify` format of a line of [`PARTICLE_COLUMNS`].
+fn particle_format() -> String {
+    format!("\"%d %d{}\"", " %.17g".repeat(10))
+}
+
+/// The integrator and time step, the probe and particle dumps (none in a timing deck), and the
+/// thermo output. `format` is the `dump_modify` keyword that sets a whole line's format:
+/// `format` in LIGGGHTS 3.8, `format line` in LAMMPS (src/engine/lammps/deck.rs).
+pub fn dump_section(case: &Case, layout: &Layout, format: &str, purpose: Purpose) -> String {
     let mut d = String::new();
     out!(d, "# velocity Verlet, as demx's velocity_verlet");
     out!(d, "fix integrate all nve/sphere");
     out!(d, "timestep {}", num(case.dt));
     out!(d, "");
+    if purpose == Purpose::Full {
+        d.push_str(&dumps(case, layout, format));
+    }
+    out!(d, "thermo_style custom step atoms ke");
+    out!(d, "thermo {}", thermo_every(case));
+    // Flushed, so that demx can report the step reached while the run goes on.
+    out!(d, "thermo_modify flush yes");
+    d
+}
+
+/// The full deck's probe and particle dumps.
+fn dumps(case: &Case, layout: &Layout, format: &str) -> String {
+    let mut d = String::new();
     let fmt = |cols: usize| format!("\"%d{}\"", " %.17g".repeat(cols));
     let every = layout.series_every;
     if !layout.probe_ids.is_empty() {
@@ -710,10 +783,10 @@ pub fn dump_section(case: &Case, layout: &Layout, format: &str) -> String {
         out!(d, "dump d_probes probes custom {every} {PROBE_DUMP} id x y z vx vy vz omegax omegay omegaz fx fy fz");
         out!(d, "dump_modify d_probes sort id {format} {}", fmt(12));
     }
-    let particle_format = format!("\"%d %d{}\"", " %.17g".repeat(10));
+    let particle_format = particle_format();
     out!(
         d,
-        "dump d_all all custom {} {PARTICLE_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+        "dump d_all all custom {} {PARTICLE_DUMP} {PARTICLE_COLUMNS}",
         layout.particle_every
     );
     out!(d, "dump_modify d_all sort id {format} {particle_format}");
@@ -724,15 +797,33 @@ pub fn dump_section(case: &Case, layout: &Layout, format: &str) -> String {
         );
         out!(
             d,
-            "dump d_last all custom {} {LAST_DUMP} id type radius x y z vx vy vz omegax omegay omegaz",
+            "dump d_last all custom {} {LAST_DUMP} {PARTICLE_COLUMNS}",
             case.steps
         );
         out!(d, "dump_modify d_last sort id {format} {particle_format}");
     }
-    out!(d, "thermo_style custom step atoms ke");
-    out!(d, "thermo {}", (case.steps / 10).max(1));
-    // Flushed, so that demx can report the step reached while the run goes on.
-    out!(d, "thermo_modify flush yes");
+    d
+}
+
+/// A timing deck's last lines: the final state dumped into [`FINAL_DUMP`] by a `run 0`, after
+/// the timed run and outside its `Loop time` (LIGGGHTS 3.8 has no `write_dump`; a dump defined
+/// before the run would write inside it). `format` as in [`dump_section`].
+pub fn final_section(format: &str) -> String {
+    let mut d = String::new();
+    out!(
+        d,
+        "# after the timed run: the final state, which shows what the run did"
+    );
+    out!(
+        d,
+        "dump d_final all custom 1 {FINAL_DUMP} {PARTICLE_COLUMNS}"
+    );
+    out!(
+        d,
+        "dump_modify d_final sort id {format} {}",
+        particle_format()
+    );
+    out!(d, "run 0");
     d
 }
 
@@ -769,7 +860,7 @@ fn run_section(case: &Case, ws: &WallSection, contact: &ContactSection) -> Strin
             .filter(|&k| ws.removal[k] == Some(s))
             .collect();
         for &k in &gone {
-            remove_wall(&mut d, case, k, s, meshes.contains(&k));
+            remove_wall(&mut d, case, k, s, meshes.contains(&k), ws.purpose);
         }
         let before = meshes.len();
         meshes.retain(|k| !gone.contains(k));
@@ -793,8 +884,19 @@ fn run_section(case: &Case, ws: &WallSection, contact: &ContactSection) -> Strin
 }
 
 /// Wall k taken out after step s: its loads read 0 (a mesh's reference point stays), and a
-/// primitive's fix and compute go.
-fn remove_wall(d: &mut String, case: &Case, k: usize, s: u64, mesh: bool) {
+/// primitive's fix and compute go (a timing deck has no loads: the fix alone).
+fn remove_wall(d: &mut String, case: &Case, k: usize, s: u64, mesh: bool, purpose: Purpose) {
+    if purpose == Purpose::Timing {
+        out!(
+            d,
+            "# step {s}: wall {k} ({}) removed",
+            comment(&case.walls[k].name)
+        );
+        if !mesh {
+            out!(d, "unfix w{k}");
+        }
+        return;
+    }
     out!(
         d,
         "# step {s}: wall {k} ({}) removed; its loads read 0 from here",
@@ -1089,4 +1191,180 @@ pub fn data_file(case: &Case, layout: &Layout, title: &str) -> String {
         let _ = writeln!(s, "{} {vx} {vy} {vz} {wx} {wy} {wz}", sp.id);
     }
     s
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// LIGGGHTS' contact rules.
+    pub(crate) const RULES: &str = r#"coulomb_limit = "spring"
+lever_arm = "overlap_midpoint""#;
+
+    /// Two spheres on a primitive floor under the contact `rules`, with `walls` besides; a
+    /// probe, series every 10 of the 100 steps.
+    pub(crate) fn walled_case(rules: &str, walls: &str) -> Case {
+        let toml = format!(
+            r#"
+version = 1
+name = "timing"
+[simulation]
+duration = 1.0e-3
+dt = 1.0e-5
+gravity = [0.0, 0.0, -9.81]
+[contact]
+law = "linear"
+{rules}
+attraction = false
+[[material]]
+name = "glass"
+density = 2500.0
+[[material]]
+name = "steel"
+density = 7800.0
+[[interaction]]
+materials = ["glass", "glass"]
+friction = 0.5
+kn = 1.0e4
+restitution = 0.5
+[[interaction]]
+materials = ["glass", "steel"]
+friction = 0.3
+kn = 1.0e4
+restitution = 0.5
+[[particles]]
+kind = "list"
+material = "glass"
+spheres = [{{ id = 1, radius = 0.002, position = [0.0, 0.0, 0.01] }}, {{ id = 2, radius = 0.002, position = [0.005, 0.0, 0.01] }}]
+[output]
+series_interval = 1.0e-4
+probes = [1]
+[[wall]]
+name = "floor"
+material = "steel"
+shape = {{ type = "plane", point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }}
+{walls}
+"#
+        );
+        Case::from_str(std::path::Path::new("timing.toml"), &toml).unwrap()
+    }
+
+    /// A gate (a primitive plane) removed halfway, and a tilted plane LIGGGHTS takes as a mesh.
+    pub(crate) const GATE_AND_RAMP: &str = r#"[[wall]]
+name = "gate"
+material = "steel"
+shape = { type = "plane", point = [-0.01, 0.0, 0.0], normal = [1.0, 0.0, 0.0] }
+remove_at = 5.0e-4
+[[wall]]
+name = "ramp"
+material = "steel"
+shape = { type = "plane", point = [0.05, 0.0, 0.0], normal = [-0.6, 0.0, 0.8] }"#;
+
+    /// The deck's text.
+    pub(crate) fn text(files: &[(String, Vec<u8>)]) -> String {
+        String::from_utf8(files[0].1.clone()).unwrap()
+    }
+
+    /// A deck's physics: its commands that set up or step the particles, walls and contacts,
+    /// in order (comments, outputs and the variables and computes of outputs left out).
+    pub(crate) fn physics(deck: &str) -> Vec<String> {
+        const COMMANDS: [&str; 17] = [
+            "units",
+            "atom_style",
+            "atom_modify",
+            "boundary",
+            "newton",
+            "communicate",
+            "processors",
+            "read_data",
+            "neighbor",
+            "neigh_modify",
+            "soft_particles",
+            "hard_particles",
+            "pair_style",
+            "pair_coeff",
+            "timestep",
+            "region",
+            "run",
+        ];
+        const FIXES: [&str; 6] = [
+            "property/global",
+            "wall/gran",
+            "move/mesh",
+            "nve/sphere",
+            "gravity",
+            "wall/gran/region",
+        ];
+        deck.lines()
+            .filter(|l| {
+                let w: Vec<&str> = l.split_whitespace().collect();
+                match w.first() {
+                    // fix ID GROUP STYLE …
+                    Some(&"fix") => w
+                        .get(3)
+                        .is_some_and(|s| FIXES.contains(s) || s.starts_with("mesh/surface")),
+                    Some(&"unfix") => true,
+                    Some(c) => COMMANDS.contains(c),
+                    None => false,
+                }
+            })
+            .map(str::to_string)
+            .collect()
+    }
+
+    /// The full deck's physics with its two output-only options taken out: `store_force yes`
+    /// (the per-particle wall force kept for the loads) and the stress module of a mesh
+    /// (`mesh/surface/stress … reference_point X Y Z`, which only sums the mesh's load).
+    fn without_outputs(full: Vec<String>) -> Vec<String> {
+        full.into_iter()
+            .map(|l| {
+                let l = l.replace(" store_force yes", "");
+                match l.split_once(" reference_point ") {
+                    Some((head, _)) => head.replace("mesh/surface/stress", "mesh/surface"),
+                    None => l,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_timing_deck_is_the_full_decks_physics_without_its_outputs() {
+        let case = walled_case(RULES, GATE_AND_RAMP);
+        for ranks in [1, 2] {
+            let full = text(&generate_for(&case, ranks, Purpose::Full).unwrap().files);
+            let timing = generate_for(&case, ranks, Purpose::Timing).unwrap();
+            let t = text(&timing.files);
+            // What exists only to be read back is in the full deck, not in the timing deck.
+            for output in [
+                "store_force yes",
+                "mesh/surface/stress",
+                "fix loads all print",
+                "dump d_probes",
+                "dump d_all",
+                "compute ",
+                "variable ",
+            ] {
+                assert!(full.contains(output), "{output} not in the full deck");
+                assert!(!t.contains(output), "{output} in the timing deck:\n{t}");
+            }
+            // The same physics, in the same order, and the timing deck's `run 0` after it.
+            let mut tp = physics(&t);
+            assert_eq!(tp.pop().as_deref(), Some("run 0"), "{t}");
+            assert_eq!(tp, without_outputs(physics(&full)));
+            assert!(tp.iter().any(|l| l == "unfix w1"), "the gate goes: {tp:?}");
+            assert!(tp
+                .iter()
+                .any(|l| l.contains("mesh/surface file wall_2.stl")));
+            // The data file and the meshes are the same files.
+            let full_files = generate_for(&case, ranks, Purpose::Full).unwrap().files;
+            assert_eq!(timing.files[1..], full_files[1..]);
+            // Thermo as in the full deck; the final dump after the timed run.
+            for line in ["thermo_style custom step atoms ke", "thermo 10\n"] {
+                assert!(t.contains(line) && full.contains(line), "{line}");
+            }
+            let last_run = t.rfind("run 100 upto").unwrap();
+            assert!(t.rfind("dump d_final all custom 1 final.dump").unwrap() > last_run);
+            assert!(t.trim_end().ends_with("run 0"));
+        }
+    }
 }

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::case::Case;
-use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
+use crate::engine::external::{self, Capabilities, Purpose, Support, Translator, Unsupported};
 use crate::error::Result;
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
@@ -67,6 +67,7 @@ impl Translator for Liggghts {
         deck::LAST_DUMP,
         deck::PROBE_DUMP,
         deck::LOADS,
+        deck::FINAL_DUMP,
     ];
     const REFUSAL_FILE: &'static str = super::UNSUPPORTED;
     const REFUSAL_PREFIX: &'static str = "";
@@ -87,8 +88,8 @@ impl Translator for Liggghts {
         out
     }
 
-    fn generate(&self, case: &Case, runner: Option<&Runner>) -> Result<Deck> {
-        deck::generate_for(case, runner.map_or(1, |r| r.ranks))
+    fn generate(&self, case: &Case, runner: Option<&Runner>, purpose: Purpose) -> Result<Deck> {
+        deck::generate_for(case, runner.map_or(1, |r| r.ranks), purpose)
     }
 
     fn log_start(&self, case: &Case, _: &Deck, runner: &Runner, folder: &RunFolder) {

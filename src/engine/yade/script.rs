@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use serde_json::json;
 
 use crate::case::{Case, LawKind};
-use crate::engine::external::{self, Unsupported};
+use crate::engine::external::{self, Purpose, Unsupported};
 use crate::error::{Error, Result};
 use crate::geometry::stl::write_stl_ascii;
 use crate::geometry::walls::WallBody;
@@ -262,10 +262,16 @@ pub fn slot_pairs<'a>(case: &'a Case, layout: &Layout) -> Vec<SlotPair<'a>> {
 /// Writes one line into a script section (`writeln!` into a String cannot fail).
 macro_rules! out { ($d:expr, $($t:tt)*) => { let _ = writeln!($d, $($t)*); } }
 
+/// The full script, data and STL files of a case.
+pub fn generate(case: &Case) -> Result<Script> {
+    generate_for(case, Purpose::Full)
+}
+
 /// The script, data and STL files of a case. The data file holds everything the script builds
 /// (materials, spheres, walls, outputs); the script is its header of derivations followed by the
-/// fixed Python.
-pub fn generate(case: &Case) -> Result<Script> {
+/// fixed Python: the full script's recorders, or the timing script's progress line and timed
+/// run ([`Purpose`]). The data file is the same for both.
+pub fn generate_for(case: &Case, purpose: Purpose) -> Result<Script> {
     if let Some(u) = external::expressible(&CAPABILITIES, case)
         .into_iter()
         .next()
@@ -290,10 +296,8 @@ pub fn generate(case: &Case) -> Result<Script> {
         not_comparable,
     };
     let data = data_file(case, &layout, &tr, &walls, &notes)?;
-    let mut s = header_section(case, &layout, &tr, &walls, &notes);
-    s.push_str(PY_HEAD);
-    s.push_str(PY_MATERIALS);
-    s.push_str(PY_BODY);
+    let mut s = header_section(case, &layout, &tr, &walls, &notes, purpose);
+    s.extend(python(purpose));
     let mut files = vec![
         (SCRIPT.to_string(), s.into_bytes()),
         (DATA.to_string(), data),
@@ -305,6 +309,23 @@ pub fn generate(case: &Case) -> Result<Script> {
         caveats: notes.caveats,
         not_comparable: notes.not_comparable,
     })
+}
+
+/// The script's fixed Python after its header, for `purpose`: every script builds the same
+/// bodies, walls and motion engines and removes walls the same way.
+fn python(purpose: Purpose) -> [&'static str; 6] {
+    let (engines, run) = match purpose {
+        Purpose::Full => (PY_RECORDERS, PY_RECORDED_RUN),
+        Purpose::Timing => (PY_TIMED_ENGINES, PY_TIMED_RUN),
+    };
+    [
+        PY_HEAD,
+        PY_MATERIALS,
+        PY_BUILD,
+        engines,
+        PY_RUN_HELPERS,
+        run,
+    ]
 }
 
 /// Where the comparison needs care, and why it may not be comparable at all.
@@ -527,6 +548,7 @@ fn header_section(
     tr: &materials::Translation,
     walls: &WallSection,
     notes: &Notes,
+    purpose: Purpose,
 ) -> String {
     let mut s = String::new();
     out!(s, "# -*- coding: utf-8 -*-");
@@ -555,7 +577,10 @@ fn header_section(
     for w in &walls.lines {
         out!(s, "# {}", comment(w));
     }
-    s.push_str(&recording_lines(case, layout));
+    match purpose {
+        Purpose::Full => s.push_str(&recording_lines(case, layout)),
+        Purpose::Timing => s.push_str(&timing_lines(case)),
+    }
     for c in &notes.not_comparable {
         out!(s, "# NOT COMPARABLE: {}", comment(c));
     }
@@ -600,6 +625,16 @@ fn recording_lines(case: &Case, layout: &Layout) -> String {
         s,
         "# (A PyRunner first in O.engines would see the previous step's forces.)"
     );
+    s
+}
+
+/// The timing script's header lines on the integrator and what it computes besides the steps.
+fn timing_lines(case: &Case) -> String {
+    let mut s = String::new();
+    let g = Vec3::from(case.gravity);
+    out!(s, "# Integrator: NewtonIntegrator(damping=0), gravity = ({}, {}, {}) m/s², O.dt = {} s fixed, {} iterations.", num(g.x), num(g.y), num(g.z), num(case.dt), case.steps);
+    out!(s, "# TIMING script (demx bench): the full script's bodies, walls and engines without its recorders,");
+    out!(s, "# a progress line every {} steps; the O.run calls are timed (loop_s) and {DONE} written after them.", (case.steps / 10).max(1));
     s
 }
 
@@ -731,8 +766,9 @@ else:
     law = Law2_ScGeom_MindlinPhys_Mindlin()
 "#;
 
-/// The fixed part of the script after [`PY_MATERIALS`].
-const PY_BODY: &str = r#"
+/// The fixed part of the script after [`PY_MATERIALS`]: the bodies, the walls and their motion
+/// engines, as every script builds them.
+const PY_BUILD: &str = r#"
 body = {}        # case id -> YADE body id
 sphere_rows = []  # (case id, case material, radius, body id)
 for s in D['spheres']:
@@ -771,7 +807,10 @@ for k, w in enumerate(D['walls']):
                                         zeroPoint=Vector3(*m['origin']))
     if wall_motion[k] is not None:
         motion.append(wall_motion[k])
-sphere_rows.sort()  # ids increasing, as a frame's
+"#;
+
+/// The full script's recorders and engines (after [`PY_BUILD`]).
+const PY_RECORDERS: &str = r#"sphere_rows.sort()  # ids increasing, as a frame's
 facet_wall = {i: k for k, ids in enumerate(wall_ids) for i in ids}
 # Two contacts of one sphere with one wall whose normals agree within 30 degrees touch one
 # physical surface twice: coplanar facets meeting at an edge or a vertex, a convex edge, or
@@ -875,7 +914,10 @@ O.engines = [
              label='demx_snapshots'),
     NewtonIntegrator(damping=0.0, gravity=GRAVITY),
 ]
+"#;
 
+/// The steps to a wall's removal, and the removal (after the engines).
+const PY_RUN_HELPERS: &str = r#"
 def remove_walls(ks):
     # Between two steps: the next force evaluation no longer sees these walls.
     for k in ks:
@@ -888,7 +930,10 @@ def remove_walls(ks):
 def run_to(step):
     if step > O.iter:
         O.run(step - O.iter, True)
+"#;
 
+/// The full script's run: the steps, the last step recorded, the completion file.
+const PY_RECORDED_RUN: &str = r#"
 # Steps 0 .. steps-1 (with the walls removed on their steps), then step `steps` itself recorded
 # whatever its remainder (as native).
 for step in sorted(removals):
@@ -904,3 +949,91 @@ with open(out['done'], 'w') as f:
     json.dump({'steps': D['steps'], 'iterations': O.iter, 'realtime': O.realtime}, f)
 print('demx: YADE finished %d steps in %.3f s' % (D['steps'], O.realtime))
 "#;
+
+/// The timing script's engines (after [`PY_BUILD`]): the full script's without its recorders.
+const PY_TIMED_ENGINES: &str = r#"
+GRAVITY = Vector3(*D['gravity'])
+NOTE_EVERY = max(1, D['steps'] // 10)
+
+def demx_progress():
+    # Read by demx while the run goes on (its progress lines): flushed at once.
+    print('demx: step %d of %d' % (O.iter, D['steps']), flush=True)
+
+# The full script's engines without its recorders, a progress line every tenth of the run.
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()]),
+    InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()], [physics], [law]),
+] + motion + [
+    PyRunner(command='demx_progress()', iterPeriod=NOTE_EVERY, label='demx_progress'),
+    NewtonIntegrator(damping=0.0, gravity=GRAVITY),
+]
+"#;
+
+/// The timing script's run: the steps, timed, then the completion file with the iterations
+/// done and the spheres left (what `demx bench` checks).
+const PY_TIMED_RUN: &str = r#"
+# Steps 0 .. steps-1 with the walls removed on their steps, timed here: O.realtime counts from
+# YADE's start, its start-up and the building above included.
+import time
+start = time.perf_counter()
+for step in sorted(removals):
+    run_to(step)
+    remove_walls(removals[step])
+run_to(D['steps'])
+loop_s = time.perf_counter() - start
+spheres = sum(1 for b in O.bodies if isinstance(b.shape, Sphere))
+with open(D['outputs']['done'], 'w') as f:
+    json.dump({'steps': D['steps'], 'iterations': O.iter, 'realtime': O.realtime,
+               'loop_s': loop_s, 'spheres': spheres}, f)
+print('demx: YADE finished %d steps in %.3f s' % (D['steps'], loop_s))
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::liggghts::deck::tests::{text, walled_case, GATE_AND_RAMP, RULES};
+
+    #[test]
+    fn the_timing_script_builds_the_full_scripts_bodies_and_engines_without_its_recorders() {
+        let case = walled_case(RULES, GATE_AND_RAMP);
+        let full = generate_for(&case, Purpose::Full).unwrap();
+        let timing = generate_for(&case, Purpose::Timing).unwrap();
+        let (f, t) = (text(&full.files), text(&timing.files));
+        // The same data (bodies, materials, walls) and STL files.
+        assert_eq!(timing.files[1..], full.files[1..]);
+        for recorder in [
+            "demx_record()",
+            "demx_snapshot()",
+            "f_parts = open",
+            "O.forces.f(i, sync=True)",
+        ] {
+            assert!(f.contains(recorder), "{recorder} not in the full script");
+            assert!(!t.contains(recorder), "{recorder} in the timing script");
+        }
+        // The bodies, walls, motion, removal and every engine but the recorders are the full
+        // script's, line for line.
+        for shared in [PY_HEAD, PY_MATERIALS, PY_BUILD, PY_RUN_HELPERS] {
+            assert!(f.contains(shared) && t.contains(shared));
+        }
+        let engines = |s: &str| -> Vec<String> {
+            let from = s.find("O.engines = [").unwrap();
+            let to = from + s[from..].find("\n]\n").unwrap();
+            s[from..to]
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("PyRunner") && !l.contains("label="))
+                .map(str::to_string)
+                .collect()
+        };
+        assert_eq!(engines(&t), engines(&f));
+        assert!(t.contains("PyRunner(command='demx_progress()', iterPeriod=NOTE_EVERY"));
+        // The full script runs one iteration more to record the last step; the timing script
+        // runs the case's steps, timed, and writes what it did after them.
+        assert!(f.contains("run_to(D['steps'] + 1)") && !t.contains("run_to(D['steps'] + 1)"));
+        let timed = t.find("start = time.perf_counter()").unwrap();
+        assert!(
+            t[timed..].find("run_to(D['steps'])").unwrap() < t[timed..].find("loop_s =").unwrap()
+        );
+        assert!(t.contains("'loop_s': loop_s, 'spheres': spheres"));
+    }
+}

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::case::Case;
-use crate::engine::external::{self, Capabilities, Support, Translator, Unsupported};
+use crate::engine::external::{self, Capabilities, Purpose, Support, Translator, Unsupported};
 use crate::error::{Error, Result};
 use crate::run_folder::RunFolder;
 use crate::trajectory::Trajectory;
@@ -111,8 +111,8 @@ impl Translator for Yade {
         out
     }
 
-    fn generate(&self, case: &Case, _: Option<&Runner>) -> Result<Script> {
-        script::generate(case)
+    fn generate(&self, case: &Case, _: Option<&Runner>, purpose: Purpose) -> Result<Script> {
+        script::generate_for(case, purpose)
     }
 
     fn log_start(&self, case: &Case, s: &Script, _: &Runner, folder: &RunFolder) {
