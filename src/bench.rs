@@ -2,19 +2,32 @@
 //! 2 threads, LIGGGHTS and LAMMPS on 1 and 2 MPI ranks, YADE on 1 thread — from one packing
 //! settled natively, so every engine steps the identical particles. Speeds are particle-steps
 //! per second of the time loop alone (native's stepping time, LIGGGHTS' and LAMMPS' `Loop
-//! time`, YADE's `O.realtime`), and ratios are to native on one thread. An engine that cannot
-//! express a case gets no figure, and its row says why. Runs go one after another; the load
-//! of the machine before each is recorded, since a busy core makes any figure meaningless.
+//! time`, the YADE script's own timing of its `O.run` calls), and ratios are to native on one
+//! thread. An engine that cannot express a case gets no figure, and its row says why. Runs go
+//! one after another; the load of the machine before each is recorded, since a busy core makes
+//! any figure meaningless.
+//!
+//! Every engine runs the same physics with no output in its timed loop beyond a progress line:
+//! the external engines their timing inputs ([`external::Purpose::Timing`]: no per-particle wall forces,
+//! wall loads, probe or particle dumps, the final state written after the loop), native with
+//! its outputs at the first and the last step only ([`timing_outputs`]), its guards kept. The
+//! table says what each computed besides the steps, checks from each engine's own report that
+//! it ran every step, and gives the peak resident set of each run's processes: native runs in
+//! a `demx` process of its own ([`native_child`]) so that the settling's memory is not counted.
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::case::Case;
+use crate::engine::external;
+use crate::engine::process::{self, Ended, Memory};
 use crate::engine::{lammps, liggghts, native, yade};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic;
+use crate::io::packing::{read_packing, write_packing};
 use crate::run_folder::RunFolder;
 use crate::verify::execute::load_average;
 use crate::verify::suite::{load_case_doc, read_case_doc, set_key};
@@ -57,6 +70,15 @@ pub struct Timing {
     pub particle_steps_per_s: Option<f64>,
     /// Ratio to native on one thread in the same round.
     pub ratio_to_native_1: Option<f64>,
+    /// What the engine computed in its timed loop besides the steps (and what it wrote after).
+    pub outputs: String,
+    /// The peak resident set of the run's processes, MB (10⁶ bytes): [`Memory::total_bytes`].
+    pub peak_rss_mb: Option<f64>,
+    /// That peak per particle, bytes.
+    pub rss_bytes_per_particle: Option<f64>,
+    /// The memory in detail: the largest process's peak (exact), the sum over the processes,
+    /// how many there were.
+    pub memory: Option<Memory>,
     /// The round (0-based).
     pub round: usize,
     /// One-minute load average just before the run.
@@ -147,6 +169,7 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
         table.push('\n');
         table.push_str(&summary_table(&summary));
     }
+    table.push_str(RSS_NOTE);
     let p = opts.out.join("bench.md");
     write_atomic(&p, |f| std::io::Write::write_all(f, table.as_bytes()))
         .map_err(|e| Error::io(&p, e))?;
@@ -154,8 +177,9 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
     Ok(all)
 }
 
-/// One case's timings: the case settled natively once (in `out/NAME/settle`), then timed on
-/// every engine configuration from the same packing, each compared with native on one thread.
+/// One case's timings: the case settled natively once (in `out/NAME/settle`, its packing kept as
+/// `out/NAME/packing.csv` for native's timings in their own process), then timed on every
+/// engine configuration from the same packing, each compared with native on one thread.
 fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
     let case = load(path, opts.particles, opts.steps)?;
     let name = case.name().to_string();
@@ -168,6 +192,14 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
         .map_err(|e| Error::Run(e.to_string()))?;
     let case = pool.install(|| native::settle(&case, &settle))?;
     drop(settle);
+    let packing = base.join("packing.csv");
+    write_packing(&packing, &case.spheres).map_err(|e| Error::io(&packing, e))?;
+    let source = Source {
+        path,
+        particles: opts.particles,
+        steps: opts.steps,
+        packing,
+    };
     let configs: Vec<(&str, usize)> = if opts.native_only {
         vec![("native", 1), ("native", 2)]
     } else {
@@ -185,7 +217,7 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
     for round in 0..opts.repeat.max(1) {
         let mut this: Vec<Timing> = Vec::new();
         for &(engine, k) in &configs {
-            let mut t = time_engine(&case, &name, &base, engine, k)?;
+            let mut t = time_engine(&case, &source, &base, engine, k);
             t.round = round;
             this.push(t);
         }
@@ -193,6 +225,15 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
         timings.extend(this);
     }
     Ok(timings)
+}
+
+/// Where native's timing process finds the settled case: the case file and what bench loads
+/// it with, and the settled packing.
+struct Source<'a> {
+    path: &'a Path,
+    particles: Option<usize>,
+    steps: u64,
+    packing: PathBuf,
 }
 
 /// Each timing's ratio to native on one thread among `round`'s timings.
@@ -301,19 +342,32 @@ pub fn summary_table(summary: &[Summary]) -> String {
     s
 }
 
+/// The limit of one timed run.
+const LIMIT: Duration = Duration::from_secs(3600);
+
 /// One engine on `k` threads or ranks, run into `base/ENGINE-k`: its speed in particle-steps
-/// per second of its time loop, or a note saying why there is none.
-fn time_engine(case: &Case, name: &str, base: &Path, engine: &str, k: usize) -> Result<Timing> {
-    let n = case.spheres.len();
+/// per second of its time loop, what it computed there and its memory, or a note saying why
+/// there is no figure.
+fn time_engine(case: &Case, src: &Source, base: &Path, engine: &str, k: usize) -> Timing {
+    let (name, n) = (case.name(), case.spheres.len());
     let load_before = load_average().unwrap_or(f64::NAN);
-    let dir = base.join(format!("{engine}-{k}"));
-    let folder = RunFolder::create(&dir, true)?;
     eprintln!("{name}: {engine} on {k} (load {load_before:.2}) …");
-    let result = loop_seconds(case, &folder, engine, k);
-    let (loop_s, note) = match result {
-        Ok(Some(t)) => (Some(t), String::new()),
-        Ok(None) => (None, "the engine reported no loop time".into()),
+    let (measured, note) = match measure(case, src, &base.join(format!("{engine}-{k}")), engine, k)
+    {
+        Ok(m) => {
+            let note = shortfall(&m, case).unwrap_or_default();
+            (Some(m), note)
+        }
         Err(e) => (None, e.to_string()),
+    };
+    // A run that did not do every step has no figure; its memory is still what it took.
+    let loop_s = measured
+        .as_ref()
+        .filter(|_| note.is_empty())
+        .and_then(|m| m.loop_s);
+    let note = match (&measured, loop_s) {
+        (Some(_), None) if note.is_empty() => "the engine reported no loop time".to_string(),
+        _ => note,
     };
     let speed = loop_s.map(|t| n as f64 * case.steps as f64 / t);
     eprintln!(
@@ -323,7 +377,13 @@ fn time_engine(case: &Case, name: &str, base: &Path, engine: &str, k: usize) -> 
             s / 1e6
         ))
     );
-    Ok(Timing {
+    // What a run that never happened computed is nothing.
+    let outputs = measured
+        .as_ref()
+        .map_or("—".to_string(), |_| outputs(case, engine));
+    let memory = measured.map(|m| m.memory);
+    let total = memory.map(|m| m.total_bytes as f64);
+    Timing {
         case: name.to_string(),
         engine: engine.to_string(),
         parallel: k,
@@ -332,42 +392,96 @@ fn time_engine(case: &Case, name: &str, base: &Path, engine: &str, k: usize) -> 
         loop_s,
         particle_steps_per_s: speed,
         ratio_to_native_1: None,
+        outputs,
+        peak_rss_mb: total.map(|b| b / 1e6),
+        rss_bytes_per_particle: total.map(|b| b / n.max(1) as f64),
+        memory,
         round: 0,
         load_before,
         note,
-    })
+    }
 }
 
-/// The seconds one engine's time loop took on `k` threads or ranks (an hour at most), as the
-/// engine reports them; an engine that is not installed is an error.
-fn loop_seconds(case: &Case, folder: &RunFolder, engine: &str, k: usize) -> Result<Option<f64>> {
-    let limit = Duration::from_secs(3600);
+/// What one timed run reports.
+struct Measured {
+    /// Its time loop, s.
+    loop_s: Option<f64>,
+    /// The steps it says it did, where it says.
+    steps: Option<u64>,
+    /// The particles it says it ended with, where it says.
+    particles: Option<u64>,
+    /// Its processes' memory.
+    memory: Memory,
+}
+
+/// Why a run's figure cannot stand: it did not say how many steps it did, or did fewer or more
+/// than the case's. A different final particle count is noted, the figure kept (the steps are
+/// what was timed).
+fn shortfall(m: &Measured, case: &Case) -> Option<String> {
+    let n = case.spheres.len() as u64;
+    match (m.steps, m.particles) {
+        (None, _) => Some("the engine did not report how many steps it ran".into()),
+        (Some(s), _) if s != case.steps => Some(format!("ran {s} of {} steps", case.steps)),
+        (_, Some(p)) if p != n => Some(format!("{p} particles at the end, of {n}")),
+        _ => None,
+    }
+}
+
+/// What an engine computes in its timed loop besides the steps, and what it writes after.
+fn outputs(case: &Case, engine: &str) -> String {
+    let every = liggghts::deck::thermo_every(case);
     match engine {
-        "native" => native::run(case, folder, k)
-            .map(|(_, s)| Some(s.particles as f64 * s.steps as f64 / s.particle_steps_per_s)),
+        "native" => format!(
+            "guards; energies, wall loads and a frame at steps 0 and {} (timed)",
+            case.steps
+        ),
+        "yade" => format!("progress line every {every} steps; done.json after the loop"),
+        _ => format!("thermo every {every} steps; final dump after the loop"),
+    }
+}
+
+/// Times one engine configuration into `dir`; an engine that is not installed is an error.
+fn measure(case: &Case, src: &Source, dir: &Path, engine: &str, k: usize) -> Result<Measured> {
+    if engine == "native" {
+        return time_native(src, dir, k);
+    }
+    let folder = RunFolder::create(dir, true)?;
+    let lig = |f: liggghts::Finished| Measured {
+        loop_s: f.loop_time_s,
+        steps: f.loop_steps,
+        particles: f.atoms,
+        memory: f.memory,
+    };
+    match engine {
         "liggghts" if liggghts::runner::available() => {
             let runner = liggghts::Runner {
-                timeout: limit,
+                timeout: LIMIT,
                 ranks: k,
                 ..liggghts::Runner::default()
             };
-            liggghts::run(case, folder, &runner).map(|(_, f)| f.loop_time_s)
+            external::time(&liggghts::Liggghts, case, &folder, &runner).map(lig)
         }
         "lammps" if lammps::available() => {
             let runner = liggghts::Runner {
-                timeout: limit,
+                timeout: LIMIT,
                 ranks: k,
                 ..lammps::runner()
             };
-            lammps::run(case, folder, &runner).map(|(_, f)| f.loop_time_s)
+            external::time(&lammps::Lammps, case, &folder, &runner).map(lig)
         }
         "yade" if yade::runner::available() => {
             let runner = yade::Runner {
-                timeout: limit,
+                timeout: LIMIT,
                 threads: k,
                 ..yade::Runner::default()
             };
-            yade::run(case, folder, &runner).map(|(_, r)| r.finished.realtime_s)
+            let f = external::time(&yade::Yade, case, &folder, &runner)?;
+            Ok(Measured {
+                loop_s: f.loop_s,
+                steps: f.iterations,
+                particles: None,
+                memory: f.memory,
+            })
         }
         _ => Err(Error::Run(format!(
             "{engine} is not installed (apt-get install {engine})"
@@ -375,15 +489,146 @@ fn loop_seconds(case: &Case, folder: &RunFolder, engine: &str, k: usize) -> Resu
     }
 }
 
+/// Native on `k` threads, timed in a `demx` process of its own (`demx bench-native`, hidden):
+/// its peak resident set is then the run's alone, where in this process the settling (and
+/// every earlier timing) has left its high-water mark, which the kernel never lowers.
+fn time_native(src: &Source, dir: &Path, k: usize) -> Result<Measured> {
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::Run(format!("cannot find demx's own executable: {e}")))?;
+    let mut cmd = Command::new(&exe);
+    cmd.arg("bench-native")
+        .arg(src.path)
+        .arg("--packing")
+        .arg(&src.packing)
+        .arg("--steps")
+        .arg(src.steps.to_string())
+        .arg("--threads")
+        .arg(k.to_string())
+        .arg("--out")
+        .arg(dir)
+        .stdin(Stdio::null());
+    if let Some(n) = src.particles {
+        cmd.arg("--particles").arg(n.to_string());
+    }
+    let mut child = process::spawn(&mut cmd)
+        .map_err(|e| Error::Run(format!("cannot start {}: {e}", exe.display())))?;
+    let ended = process::wait(&mut child, Instant::now(), LIMIT, None)
+        .map_err(|e| Error::Run(format!("waiting for {}: {e}", exe.display())))?;
+    let memory = match ended {
+        Ended::Exited(s, m) if s.success() => m,
+        Ended::Exited(s, _) => {
+            return Err(Error::Run(format!(
+                "native's timing process {}; its run folder is {}",
+                process::describe(s),
+                dir.display()
+            )))
+        }
+        Ended::TimedOut => {
+            return Err(Error::Run(format!(
+                "native's timing process ran past {} s",
+                LIMIT.as_secs()
+            )))
+        }
+    };
+    let p = dir.join(NATIVE_TIMING);
+    let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
+    let t: NativeTiming =
+        serde_json::from_str(&text).map_err(|e| Error::Run(format!("{}: {e}", p.display())))?;
+    Ok(Measured {
+        loop_s: Some(t.wall_time_s),
+        steps: Some(t.steps),
+        particles: Some(t.particles),
+        memory,
+    })
+}
+
+/// The file native's timing process writes into its run folder.
+const NATIVE_TIMING: &str = "bench_native.json";
+
+/// What native's timing process reports.
+#[derive(Debug, Deserialize, Serialize)]
+struct NativeTiming {
+    /// The stepping's wall time, s ([`native::RunStats::wall_time_s`]).
+    wall_time_s: f64,
+    /// Steps run.
+    steps: u64,
+    /// Particles at the end.
+    particles: u64,
+}
+
+/// What `demx bench-native` (the process of one native timing) is given: its command line.
+#[derive(Clone, Debug, clap::Args)]
+pub struct NativeChild {
+    /// The bench case file.
+    pub case: PathBuf,
+    /// `--particles` of the bench.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Steps to time.
+    #[arg(long)]
+    pub steps: u64,
+    /// The settled packing (the bench's `NAME/packing.csv`).
+    #[arg(long)]
+    pub packing: PathBuf,
+    /// Threads.
+    #[arg(long)]
+    pub threads: usize,
+    /// The run folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// One native timing in this process (`demx bench-native`): the bench case loaded as bench
+/// loads it, its particles the settled packing's (each sphere's material from the case, by id:
+/// the packing has none), the outputs of [`timing_outputs`]; the run's figures go into
+/// [`NATIVE_TIMING`] in its run folder.
+pub fn native_child(c: &NativeChild) -> Result<()> {
+    let mut case = load(&c.case, c.particles, c.steps)?;
+    let bad = |m: String| Error::Run(format!("{}: {m}", c.packing.display()));
+    let mut spheres = read_packing(&c.packing).map_err(bad)?;
+    for s in &mut spheres {
+        s.material = case
+            .spheres
+            .iter()
+            .find(|o| o.id == s.id)
+            .ok_or_else(|| bad(format!("particle {} is not in the case", s.id)))?
+            .material;
+    }
+    case.spheres = spheres;
+    case.settle = None;
+    timing_outputs(&mut case);
+    let folder = RunFolder::create(&c.out, true)?;
+    let (_, stats) = native::run(&case, &folder, c.threads)?;
+    let t = NativeTiming {
+        wall_time_s: stats.wall_time_s,
+        steps: stats.steps,
+        particles: stats.particles as u64,
+    };
+    folder.write_json(NATIVE_TIMING, &t).map(|_| ())
+}
+
+/// Native's outputs in a timing: the series (energies, wall loads, probes) and the snapshots at
+/// the first and the last step only, no files of snapshots or VTK, no checkpoints. The recorder
+/// cannot do with less: step 0 is recorded before the loop and the last step at its end (both
+/// inside native's timer), one series row and one frame each, which the run needs to finish.
+fn timing_outputs(case: &mut Case) {
+    let o = &mut case.file.output;
+    o.series_interval = case.steps as f64 * case.dt;
+    o.snapshot_interval = 0.0;
+    o.vtk = false;
+    o.hdf5 = false;
+    o.checkpoint_interval = 0.0;
+}
+
 /// The Markdown table of the timings.
 pub fn table(timings: &[Timing]) -> String {
     let mut s = String::from(
-        "| case | engine | threads/ranks | particles | steps | loop s | M particle-steps/s | × native (1 thread) | load before | note |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| case | engine | threads/ranks | particles | steps | loop s | M particle-steps/s | × native (1 thread) | computed in the timed loop | peak RSS MB | RSS bytes/particle | load before | note |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for t in timings {
         let f = |v: Option<f64>, d: usize| v.map_or("—".to_string(), |v| format!("{v:.d$}"));
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |\n",
             t.case,
             t.engine,
             t.parallel,
@@ -392,12 +637,18 @@ pub fn table(timings: &[Timing]) -> String {
             f(t.loop_s, 2),
             f(t.particle_steps_per_s.map(|v| v / 1e6), 3),
             f(t.ratio_to_native_1, 2),
+            t.outputs,
+            f(t.peak_rss_mb, 1),
+            f(t.rss_bytes_per_particle, 0),
             t.load_before,
             t.note.replace('|', "/").replace('\n', " ")
         ));
     }
     s
 }
+
+/// What the memory columns measure, under the tables of `bench.md`.
+const RSS_NOTE: &str = "\nPeak RSS: the peak resident set of each run's processes together, in MB of 10⁶ bytes: for one process its exact ru_maxrss; for several (mpirun and its ranks, or the orted that Open MPI starts beside LIGGGHTS or LAMMPS on one rank) the sum of each one's VmHWM as last read (every 0.1 s), bench.json's memory giving the largest process alone. It includes each engine's binary, libraries and interpreter (YADE's Python), which dominate the bytes per particle of a small case. Native runs in a demx process of its own, so its settling is not counted.\n";
 
 #[cfg(test)]
 mod tests {
@@ -413,6 +664,10 @@ mod tests {
             loop_s: speed.map(|s| 1e4 / s),
             particle_steps_per_s: speed,
             ratio_to_native_1: None,
+            outputs: String::new(),
+            peak_rss_mb: None,
+            rss_bytes_per_particle: None,
+            memory: None,
             round,
             load_before: 1.0,
             note: String::new(),
@@ -449,5 +704,65 @@ mod tests {
         assert!(table.contains("| bed | native | 1 | 3 | 10.000 | 8.000–12.000 | 1.00 |"));
         assert!(table.contains("| bed | yade | 1 | 0 | — | — | — |"));
         assert_eq!(median(vec![3.0, 1.0, 2.0, 4.0]), Some(2.5));
+    }
+
+    #[test]
+    fn a_run_that_did_not_do_every_step_has_no_figure() {
+        let case = load(Path::new("benches/dense-bed/bed.toml"), None, 200).unwrap();
+        let n = case.spheres.len() as u64;
+        let run = |steps, particles| Measured {
+            loop_s: Some(1.0),
+            steps,
+            particles,
+            memory: Memory::default(),
+        };
+        assert_eq!(shortfall(&run(Some(200), Some(n)), &case), None);
+        assert_eq!(shortfall(&run(Some(200), None), &case), None);
+        assert_eq!(
+            shortfall(&run(Some(150), Some(n)), &case).as_deref(),
+            Some("ran 150 of 200 steps")
+        );
+        assert!(shortfall(&run(None, Some(n)), &case)
+            .unwrap()
+            .contains("did not report"));
+        assert_eq!(
+            shortfall(&run(Some(200), Some(n - 1)), &case),
+            Some(format!("{} particles at the end, of {n}", n - 1))
+        );
+        // What each engine computes in its loop, a tenth of the run apart.
+        assert_eq!(
+            outputs(&case, "liggghts"),
+            "thermo every 20 steps; final dump after the loop"
+        );
+        assert!(outputs(&case, "native").starts_with("guards; "));
+        assert!(outputs(&case, "yade").starts_with("progress line every 20 steps"));
+    }
+
+    #[test]
+    fn the_table_gives_what_each_engine_computed_and_its_memory() {
+        let mut t = timing("liggghts", 2, 0, Some(4e6));
+        t.outputs = "thermo every 1 steps; final dump after the loop".into();
+        t.peak_rss_mb = Some(86.34);
+        t.rss_bytes_per_particle = Some(86_340.0);
+        let table = table(&[t, timing("yade", 1, 0, None)]);
+        assert!(table.contains("| computed in the timed loop | peak RSS MB | RSS bytes/particle |"));
+        assert!(
+            table.contains(
+                "| thermo every 1 steps; final dump after the loop | 86.3 | 86340 | 1.00 |"
+            ),
+            "{table}"
+        );
+        assert!(table.contains("|  | — | — | 1.00 |"), "{table}");
+    }
+
+    #[test]
+    fn natives_timing_records_at_the_first_and_last_step_only() {
+        let mut case = load(Path::new("benches/dense-bed/bed.toml"), None, 500).unwrap();
+        timing_outputs(&mut case);
+        let o = &case.file.output;
+        let every = |i: f64| (i / case.dt).round() as u64;
+        assert_eq!(every(o.series_interval), 500);
+        assert_eq!(crate::trajectory::particle_dump_every(&case), 500);
+        assert!(!o.vtk && !o.hdf5 && o.checkpoint_interval == 0.0);
     }
 }

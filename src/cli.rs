@@ -148,6 +148,10 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         repeat: usize,
     },
+    /// One native timing of `demx bench`, in a process of its own so that its peak resident set
+    /// is the run's alone (started by `demx bench`, not by hand).
+    #[command(hide = true)]
+    BenchNative(crate::bench::NativeChild),
     /// Calibrate contact parameters.
     ///
     /// `demx calibrate SPEC`: fit contact parameters to measured targets (a calibration spec)
@@ -316,6 +320,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             native_only,
             repeat,
         } => bench_command(cases, particles, steps, out, native_only, repeat),
+        Command::BenchNative(c) => crate::bench::native_child(&c),
         Command::Calibrate {
             spec,
             from_targets,

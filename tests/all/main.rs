@@ -14,6 +14,7 @@ mod yade_common;
 mod acceptance;
 mod architecture;
 mod bad_input;
+mod bench;
 mod calibrate_choice;
 mod calibrate_fit;
 mod calibrate_translate;

@@ -741,7 +741,7 @@ fn loads_section(case: &Case, layout: &Layout, ws: &WallSection) -> String {
 }
 
 /// The steps between thermo lines: a tenth of the run, for the progress reports.
-fn thermo_every(case: &Case) -> u64 {
+pub fn thermo_every(case: &Case) -> u64 {
     (case.steps / 10).max(1)
 }
 
