@@ -78,13 +78,20 @@ impl Peaks {
         }
     }
 
-    /// The run's memory, given the exact peak of its largest process.
+    /// The run's memory, given the exact peak of its largest process (the whole figure of a run
+    /// of one process: its sampled `VmHWM` can differ from `ru_maxrss` by the kernel's per-CPU
+    /// counting, some 0.1 MB).
     fn memory(&self, largest_bytes: u64) -> Memory {
+        let processes = self.by_pid.len().max(1);
         let sum: u64 = self.by_pid.values().sum();
         Memory {
             largest_bytes,
-            total_bytes: sum.max(largest_bytes),
-            processes: self.by_pid.len().max(1),
+            total_bytes: if processes == 1 {
+                largest_bytes
+            } else {
+                sum.max(largest_bytes)
+            },
+            processes,
         }
     }
 }
