@@ -586,13 +586,14 @@ pub fn native_child(c: &NativeChild) -> Result<()> {
     let mut case = load(&c.case, c.particles, c.steps)?;
     let bad = |m: String| Error::Run(format!("{}: {m}", c.packing.display()));
     let mut spheres = read_packing(&c.packing).map_err(bad)?;
+    // By id through a map: a search of the case's list for each sphere is quadratic, minutes
+    // at the 320,000 spheres of a growth series.
+    let material: std::collections::HashMap<u64, _> =
+        case.spheres.iter().map(|o| (o.id, o.material)).collect();
     for s in &mut spheres {
-        s.material = case
-            .spheres
-            .iter()
-            .find(|o| o.id == s.id)
-            .ok_or_else(|| bad(format!("particle {} is not in the case", s.id)))?
-            .material;
+        s.material = *material
+            .get(&s.id)
+            .ok_or_else(|| bad(format!("particle {} is not in the case", s.id)))?;
     }
     case.spheres = spheres;
     case.settle = None;
