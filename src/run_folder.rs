@@ -102,6 +102,7 @@ const OUTPUTS: &[&str] = &[
     "discharge.png",
     "occupancy.csv",
     "occupancy.png",
+    "bench_native.json",
 ];
 
 /// The temporaries [`crate::io::atomic`] leaves when a writer is killed: `.NAME.tmp-…` and

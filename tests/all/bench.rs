@@ -187,7 +187,7 @@ fn demx_bench_times_every_engine_on_its_timing_inputs() {
     let run = Command::new(env!("CARGO_BIN_EXE_demx"))
         .arg("bench")
         .args([&a, &b])
-        .args(["--steps", "50", "--out"])
+        .args(["--steps", "50", "--repeat", "2", "--out"])
         .arg(&out)
         .env("DEMX_QUIET", "1")
         .output()
@@ -200,7 +200,8 @@ fn demx_bench_times_every_engine_on_its_timing_inputs() {
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
     let timings = json["timings"].as_array().unwrap();
-    assert_eq!(timings.len(), 14);
+    // Two rounds, the second in the first's run folders.
+    assert_eq!(timings.len(), 28);
     // Who runs which case: LAMMPS refuses LIGGGHTS' rules, LIGGGHTS and YADE LAMMPS'.
     let runs = |case: &str, engine: &str| match case {
         "bench_box" => engine != "lammps",
