@@ -45,14 +45,14 @@ pub enum Ended {
 /// The memory a run's processes took: the child, and what it started (mpirun's ranks).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Memory {
-    /// The peak resident set of the run's largest single process, bytes: `ru_maxrss` of
-    /// wait4(2) on the child, which the kernel keeps as the largest of the child's own peak
-    /// and those of the descendants it waited for. Exact, but for two MPI ranks it is one rank.
+    /// The peak resident set of the run's largest single process, bytes: the largest `VmHWM`
+    /// read (below), or wait4(2)'s `ru_maxrss` for a child gone before the first read. For two
+    /// MPI ranks it is one rank.
     pub largest_bytes: u64,
     /// The sum of the peak resident sets of every process of the run (the child and its
     /// descendants: `mpirun` and its ranks), bytes, each its `VmHWM` as last read while it
-    /// lived (every [`SAMPLE`]; a process grows little in its last tenth of a second), and never
-    /// less than [`Memory::largest_bytes`]. For a run of one process it is that process's peak.
+    /// lived (every [`SAMPLE`]; a process grows little in its last tenth of a second). For a
+    /// run of one process it is that process's peak.
     pub total_bytes: u64,
     /// The processes seen: 1 for a run of one process, 1 + ranks under `mpirun`.
     pub processes: usize,
@@ -63,11 +63,14 @@ pub struct Memory {
 struct Peaks {
     /// Per process id, the largest `VmHWM` read, bytes.
     by_pid: std::collections::HashMap<libc::pid_t, u64>,
+    /// The reads of the tree so far.
+    reads: usize,
 }
 
 impl Peaks {
     /// Reads the `VmHWM` of `root` and of every process below it.
     fn sample(&mut self, root: libc::pid_t) {
+        self.reads += 1;
         let mut todo = vec![root];
         while let Some(pid) = todo.pop() {
             if let Some(hwm) = vm_hwm(pid) {
@@ -78,19 +81,28 @@ impl Peaks {
         }
     }
 
-    /// The run's memory, given the exact peak of its largest process (the whole figure of a run
-    /// of one process: its sampled `VmHWM` can differ from `ru_maxrss` by the kernel's per-CPU
-    /// counting, some 0.1 MB).
-    fn memory(&self, largest_bytes: u64) -> Memory {
+    /// The run's memory from the `VmHWM`s read, or `ru_maxrss` (`wait4_bytes`) for a process
+    /// gone before the second read (the first, at the start, may find it before its exec).
+    /// `ru_maxrss` is not used where reads exist: Linux carries a
+    /// process's high-water mark across exec, so a child starts from the resident set of the
+    /// process that spawned it — `demx bench`'s own, 105 MB after settling 20,000 spheres, which
+    /// it reported for every engine's run — while `VmHWM` belongs to the new image alone.
+    fn memory(&self, wait4_bytes: u64) -> Memory {
         let processes = self.by_pid.len().max(1);
         let sum: u64 = self.by_pid.values().sum();
+        let largest = match self.by_pid.values().copied().max() {
+            Some(hwm) if self.reads >= 2 => hwm,
+            _ => {
+                return Memory {
+                    largest_bytes: wait4_bytes,
+                    total_bytes: wait4_bytes,
+                    processes,
+                }
+            }
+        };
         Memory {
-            largest_bytes,
-            total_bytes: if processes == 1 {
-                largest_bytes
-            } else {
-                sum.max(largest_bytes)
-            },
+            largest_bytes: largest,
+            total_bytes: sum.max(largest),
             processes,
         }
     }
@@ -422,6 +434,12 @@ mod tests {
         let one = run("exec dd if=/dev/zero bs=40M count=1 status=none of=/dev/null");
         assert!((40.0..60.0).contains(&mb(one.largest_bytes)), "{one:?}");
         assert_eq!(one.total_bytes, one.largest_bytes, "{one:?}");
+        // A child's figure is its own, not the spawning process's: with 200 MB held here, a
+        // shell that sleeps is still a few MB.
+        let held = vec![1u8; 200_000_000];
+        let small = run("sleep 0.5");
+        assert!(mb(small.largest_bytes) < 20.0, "{small:?}");
+        drop(std::hint::black_box(held));
         let two = run(&format!("{holder} & {holder}; wait"));
         assert!((40.0..60.0).contains(&mb(two.largest_bytes)), "{two:?}");
         assert!(mb(two.total_bytes) >= 80.0, "{two:?}");
