@@ -649,7 +649,7 @@ pub fn table(timings: &[Timing]) -> String {
 }
 
 /// What the memory columns measure, under the tables of `bench.md`.
-const RSS_NOTE: &str = "\nPeak RSS: the peak resident set of each run's processes together, in MB of 10⁶ bytes: for one process its exact ru_maxrss; for several (mpirun and its ranks, or the orted that Open MPI starts beside LIGGGHTS or LAMMPS on one rank) the sum of each one's VmHWM as last read (every 0.1 s), bench.json's memory giving the largest process alone. It includes each engine's binary, libraries and interpreter (YADE's Python), which dominate the bytes per particle of a small case. Native runs in a demx process of its own, so its settling is not counted.\n";
+const RSS_NOTE: &str = "\nPeak RSS: the peak resident set of each run's processes together, in MB of 10⁶ bytes: each process's VmHWM as last read (every 0.1 s), summed over a run of several (mpirun and its ranks, or the orted that Open MPI starts beside LIGGGHTS or LAMMPS on one rank), bench.json's memory giving the largest process alone. It includes each engine's binary, libraries and interpreter (YADE's Python), which dominate the bytes per particle of a small case. Native runs in a demx process of its own, so its settling is not counted.\n";
 
 #[cfg(test)]
 mod tests {
