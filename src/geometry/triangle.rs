@@ -222,18 +222,31 @@ pub fn closest_point_with_sizes(
         return classify_on_edge(1, w, len_bc, tol, corners, b + bc * w);
     }
 
-    // Inside the face: barycentric coordinates (u, v, w) of a, b, c.
+    // Inside the face: barycentric coordinates (v, w) of b and c.
     let denom = 1.0 / (va + vb + vc);
-    let v = vb * denom;
-    let w = vc * denom;
-    let u = 1.0 - v - w;
-    let q = a + ab * v + ac * w;
+    let (v, w) = (vb * denom, vc * denom);
+    inside_face(p, corners, sizes, (v, w), tol)
+}
 
+/// The closest point inside the face at barycentric coordinates `(v, w)` of b and c, snapped
+/// onto the edges within `tol` of it ([`snap_face_point`]).
+#[inline]
+fn inside_face(
+    p: &Vec3,
+    corners: [&Vec3; 3],
+    sizes: &TriangleSizes,
+    (v, w): (f64, f64),
+    tol: f64,
+) -> (Vec3, TriFeature) {
+    let [a, b, c] = corners;
+    let u = 1.0 - v - w;
+    let q = a + (b - a) * v + (c - a) * w;
     // Distance from the projection to each edge: the barycentric coordinate of
     // the opposite vertex times the altitude onto that edge (= area2 / len).
-    let dist_ab = w * area2 / len_ab;
-    let dist_bc = u * area2 / len_bc;
-    let dist_ca = v * area2 / len_ca;
+    let [len_ab, len_bc, len_ca] = sizes.len;
+    let dist_ab = w * sizes.area2 / len_ab;
+    let dist_bc = u * sizes.area2 / len_bc;
+    let dist_ca = v * sizes.area2 / len_ca;
     let near = [dist_ab <= tol, dist_bc <= tol, dist_ca <= tol];
     snap_face_point(p, corners, q, near, tol)
 }
