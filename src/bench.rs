@@ -586,8 +586,8 @@ pub fn native_child(c: &NativeChild) -> Result<()> {
     let mut case = load(&c.case, c.particles, c.steps)?;
     let bad = |m: String| Error::Run(format!("{}: {m}", c.packing.display()));
     let mut spheres = read_packing(&c.packing).map_err(bad)?;
-    // By id through a map: a search of the case's list for each sphere is quadratic, minutes
-    // at the 320,000 spheres of a growth series.
+    // By id through a map: a search of the case's list for each sphere would be quadratic in
+    // the spheres, which a growth series takes to hundreds of thousands.
     let material: std::collections::HashMap<u64, _> =
         case.spheres.iter().map(|o| (o.id, o.material)).collect();
     for s in &mut spheres {

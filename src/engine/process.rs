@@ -85,8 +85,8 @@ impl Peaks {
     /// gone before the second read (the first, at the start, may find it before its exec).
     /// `ru_maxrss` is not used where reads exist: Linux carries a
     /// process's high-water mark across exec, so a child starts from the resident set of the
-    /// process that spawned it — `demx bench`'s own, 105 MB after settling 20,000 spheres, which
-    /// it reported for every engine's run — while `VmHWM` belongs to the new image alone.
+    /// process that spawned it (`demx bench`'s own, after its settling), while `VmHWM` belongs
+    /// to the new image alone (docs/performance.md, "Memory").
     fn memory(&self, wait4_bytes: u64) -> Memory {
         let processes = self.by_pid.len().max(1);
         let sum: u64 = self.by_pid.values().sum();

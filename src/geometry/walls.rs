@@ -196,9 +196,9 @@ pub enum WallMotion {
 
 /// Where a wall stands at one time: what [`WallBody::to_body`], [`WallBody::to_world`] and
 /// [`WallBody::direction_to_world`] need, computed once. A turning wall's sine and cosine are
-/// then taken once a step, not three times for each sphere near it (they were 8 % of a mill's
-/// step); each transform is the very arithmetic of [`rotate`], so the results are bitwise the
-/// same.
+/// then taken once a step, not three times for each sphere near it (docs/performance.md, "The
+/// mesh walls made cheaper"); each transform is the very arithmetic of [`rotate`], so the
+/// results are bitwise the same.
 #[derive(Clone, Copy, Debug)]
 pub enum Pose {
     /// Where it started.
