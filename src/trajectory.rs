@@ -81,8 +81,13 @@ pub struct Trajectory {
     /// Snapshots of every particle in time order (`output.snapshot_interval`; the first and
     /// the last included).
     pub frames: Vec<Frame>,
+}
+
+impl Trajectory {
     /// The last snapshot.
-    pub last: Option<Frame>,
+    pub fn last(&self) -> Option<&Frame> {
+        self.frames.last()
+    }
 }
 
 /// The snapshot period in steps for `snapshot_interval` (0: none but the first and the last),

@@ -32,19 +32,53 @@ pub struct Frame {
     pub spin: Vec<[f64; 3]>,
 }
 
+/// What a snapshot holds of particles kept in some other order (the particle store's, or a
+/// copy of it): a slice per quantity, entry `i` of each describing the same particle.
+pub struct State<'a> {
+    /// Particle ids.
+    pub id: &'a [u64],
+    /// Material indices.
+    pub material: &'a [u32],
+    /// Radii, m.
+    pub radius: &'a [f64],
+    /// Centres, m.
+    pub position: &'a [[f64; 3]],
+    /// Velocities, m/s.
+    pub velocity: &'a [[f64; 3]],
+    /// Angular velocities, rad/s.
+    pub spin: &'a [[f64; 3]],
+}
+
 impl Frame {
     /// A snapshot of the particle store, sorted by id (independent of its internal order).
     pub fn of_particles(p: &Particles, step: u64, time: f64) -> Frame {
-        let idx = p.by_id();
+        Frame::of_state(
+            &State {
+                id: &p.id,
+                material: &p.material,
+                radius: &p.radius,
+                position: &p.pos,
+                velocity: &p.vel,
+                spin: &p.omega,
+            },
+            step,
+            time,
+        )
+    }
+
+    /// A snapshot of particles in any order, sorted by id.
+    pub fn of_state(s: &State<'_>, step: u64, time: f64) -> Frame {
+        let mut idx: Vec<usize> = (0..s.id.len()).collect();
+        idx.sort_unstable_by_key(|&k| s.id[k]);
         Frame {
             step,
             time,
-            id: idx.iter().map(|&k| p.id[k]).collect(),
-            material: idx.iter().map(|&k| p.material[k]).collect(),
-            radius: idx.iter().map(|&k| p.radius[k]).collect(),
-            position: idx.iter().map(|&k| p.pos[k]).collect(),
-            velocity: idx.iter().map(|&k| p.vel[k]).collect(),
-            spin: idx.iter().map(|&k| p.omega[k]).collect(),
+            id: idx.iter().map(|&k| s.id[k]).collect(),
+            material: idx.iter().map(|&k| s.material[k]).collect(),
+            radius: idx.iter().map(|&k| s.radius[k]).collect(),
+            position: idx.iter().map(|&k| s.position[k]).collect(),
+            velocity: idx.iter().map(|&k| s.velocity[k]).collect(),
+            spin: idx.iter().map(|&k| s.spin[k]).collect(),
         }
     }
 

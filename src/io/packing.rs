@@ -100,6 +100,9 @@ pub fn read_packing(path: &Path) -> Result<Vec<InitialSphere>, String> {
             spin: [v[7], v[8], v[9]],
         });
     }
+    // The spheres are kept as long as the case is: without the growth's slack (up to half the
+    // list's capacity).
+    out.shrink_to_fit();
     Ok(out)
 }
 

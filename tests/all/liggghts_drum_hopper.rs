@@ -154,7 +154,7 @@ fn both(
             );
         }
     }
-    let last = l.traj.last.as_ref().expect("a last frame");
+    let last = l.traj.last().expect("a last frame");
     assert_eq!(last.id.len(), packing.len(), "{label}: particles lost");
     // The last dump is the last multiple of the series step: the run reached its end.
     let every = deck::Layout::of(&l.case).series_every;
@@ -224,7 +224,7 @@ fn liggghts_rotating_drum_runs_from_the_native_packing() {
     let files = [mesh, ("packing.csv", packing)];
     let (n, l) = both("drum", &run, &files);
     // Every particle stays inside the drum.
-    let last = l.traj.last.as_ref().unwrap();
+    let last = l.traj.last().unwrap();
     for (p, r) in last.position.iter().zip(&last.radius) {
         let rho = (p[0] * p[0] + p[2] * p[2]).sqrt();
         assert!(
@@ -295,10 +295,7 @@ fn liggghts_hopper_discharges_from_the_native_packing() {
     let files = [("hopper.stl", hopper_mesh(true)), ("packing.csv", packing)];
     let (n, l) = both("hopper", &run, &files);
     let out = |f: &demx::io::frame::Frame| f.position.iter().filter(|p| p[2] < 0.0).count();
-    let (on, ol) = (
-        out(n.traj.last.as_ref().unwrap()),
-        out(l.traj.last.as_ref().unwrap()),
-    );
+    let (on, ol) = (out(n.traj.last().unwrap()), out(l.traj.last().unwrap()));
     println!("hopper: discharged after 0.12 s: native {on}, LIGGGHTS {ol} of 250");
     assert!(
         ol > 10 && on > 10,

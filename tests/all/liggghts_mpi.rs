@@ -103,7 +103,7 @@ fn liggghts_two_ranks_agree_with_one() {
         log2.contains("on 2 procs"),
         "the 2-rank log does not say 2 procs"
     );
-    let (fa, fb) = (a.last.unwrap(), b.last.unwrap());
+    let (fa, fb) = (a.last().unwrap(), b.last().unwrap());
     assert_eq!(fa.id, fb.id);
     let dx = fa
         .position

@@ -171,7 +171,7 @@ fn liggghts_runs_on_after_removing_a_gate_and_a_plane() {
         );
     }
     let below = |f: &demx::io::frame::Frame, z: f64| f.position.iter().filter(|p| p[2] < z).count();
-    let (nl, ll) = (n.traj.last.as_ref().unwrap(), l.traj.last.as_ref().unwrap());
+    let (nl, ll) = (n.traj.last().unwrap(), l.traj.last().unwrap());
     let (on, ol) = (below(nl, 0.0), below(ll, 0.0));
     let (fn_, fl) = (below(nl, -0.05), below(ll, -0.05));
     println!(
@@ -237,7 +237,7 @@ shape = { type = "mill", centre = [0.0, 0.0, 0.0], diameter = 0.1, length = 0.02
 "#;
     let n = common::run_toml(&toml, 1);
     let l = liggghts_common::run_liggghts(&toml, &[]);
-    let last = l.traj.last.as_ref().unwrap();
+    let last = l.traj.last().unwrap();
     assert_eq!(last.id.len(), 250, "particles lost");
     let late = |s: &[demx::trajectory::WallSample]| {
         let v: Vec<f64> = s

@@ -63,7 +63,7 @@ fn a_rotating_drum_runs_in_yade_and_reads_back() {
     }
     let y = yade_common::run_yade(DRUM, &[]);
     let n = common::run_toml(DRUM, 1);
-    let last = y.traj.last.as_ref().expect("a last frame");
+    let last = y.traj.last().expect("a last frame");
     assert_eq!(last.id, vec![1, 2, 3]);
     assert!(
         (last.time - y.case.steps as f64 * y.case.dt).abs() < 1e-12,

@@ -113,7 +113,7 @@ fn yade_hopper_discharges_from_the_native_packing() {
         n.traj.frames[0].position, first.position,
         "native's packing"
     );
-    let last = y.traj.last.as_ref().expect("a last frame");
+    let last = y.traj.last().expect("a last frame");
     assert_eq!(last.id.len(), packing.len(), "particles lost");
     assert!(
         (last.time - y.case.steps as f64 * y.case.dt).abs() < 1e-12,
@@ -130,7 +130,7 @@ fn yade_hopper_discharges_from_the_native_packing() {
         "the gate carries a load in YADE"
     );
     let out = |f: &demx::io::frame::Frame| f.position.iter().filter(|p| p[2] < 0.0).count();
-    let (on, oy) = (out(n.traj.last.as_ref().unwrap()), out(last));
+    let (on, oy) = (out(n.traj.last().unwrap()), out(last));
     println!(
         "hopper: {} particles, {} steps of {:.3e} s, YADE run (native settling included) {yade_s:.1} s; discharged after 0.12 s: native {on}, YADE {oy} of 250",
         packing.len(),

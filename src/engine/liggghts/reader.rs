@@ -305,7 +305,6 @@ pub fn read_as(case: &Case, layout: &Layout, dir: &Path, engine: &str) -> Result
             .map(|w| w.name.clone())
             .zip(wall_samples)
             .collect(),
-        last: frames.last().cloned(),
         frames,
     })
 }

@@ -30,7 +30,7 @@ use crate::case::Case;
 use crate::geometry::walls::WallMotion;
 use crate::geometry::Vec3;
 use crate::io::checkpoint::GuardState;
-use crate::io::frame::Frame;
+use crate::io::frame::{Frame, State};
 use crate::particles::Particles;
 
 /// Steps between the checks that scan every particle.
@@ -66,9 +66,46 @@ pub struct Guard {
     controlling: String,
     wall_names: Vec<String>,
     energy_checked: bool,
-    good: Particles,
+    good: Kept,
     good_step: u64,
     good_time: f64,
+}
+
+/// The last state that passed every check: what its snapshot needs, in the particle store's
+/// order (sorted by id only when a run stops). Each check copies into the same arrays, so
+/// keeping it costs one allocation per quantity in the whole run, and never a second copy of
+/// the store beside the first.
+#[derive(Default)]
+struct Kept {
+    id: Vec<u64>,
+    material: Vec<u32>,
+    radius: Vec<f64>,
+    pos: Vec<[f64; 3]>,
+    vel: Vec<[f64; 3]>,
+    omega: Vec<[f64; 3]>,
+}
+
+impl Kept {
+    fn keep(&mut self, p: &Particles) {
+        self.id.clone_from(&p.id);
+        self.material.clone_from(&p.material);
+        self.radius.clone_from(&p.radius);
+        self.pos.clone_from(&p.pos);
+        self.vel.clone_from(&p.vel);
+        self.omega.clone_from(&p.omega);
+    }
+
+    fn frame(&self, step: u64, time: f64) -> Frame {
+        let state = State {
+            id: &self.id,
+            material: &self.material,
+            radius: &self.radius,
+            position: &self.pos,
+            velocity: &self.vel,
+            spin: &self.omega,
+        };
+        Frame::of_state(&state, step, time)
+    }
 }
 
 /// Why a run was stopped, and the last state that passed every check.
@@ -148,6 +185,8 @@ impl Guard {
     pub fn resume(case: &Case, sim: &mut Simulation, limits: Limits, state: GuardState) -> Guard {
         sim.overlap_limit = limits.max_overlap;
         sim.domain = Some(state.domain);
+        let mut good = Kept::default();
+        good.keep(&sim.particles);
         Guard {
             state,
             limits,
@@ -156,7 +195,7 @@ impl Guard {
             controlling: case.timestep.controlling.clone(),
             wall_names: case.walls.iter().map(|w| w.name.clone()).collect(),
             energy_checked: sim.coupling.gas().is_none(),
-            good: sim.particles.clone(),
+            good,
             good_step: sim.step,
             good_time: sim.time,
         }
@@ -270,7 +309,7 @@ impl Guard {
     }
 
     fn keep_good(&mut self, sim: &Simulation) {
-        self.good.clone_from(&sim.particles);
+        self.good.keep(&sim.particles);
         self.good_step = sim.step;
         self.good_time = sim.time;
     }
@@ -278,11 +317,7 @@ impl Guard {
     fn stop(&self, message: String) -> Stop {
         Stop {
             message,
-            last_good: Box::new(Frame::of_particles(
-                &self.good,
-                self.good_step,
-                self.good_time,
-            )),
+            last_good: Box::new(self.good.frame(self.good_step, self.good_time)),
         }
     }
 

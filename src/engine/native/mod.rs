@@ -488,13 +488,13 @@ fn run_in_pool(
         .then(|| load_checkpoint(case, folder))
         .transpose()?;
     let settled;
-    let case = match resume {
-        // The checkpoint holds the settled particles.
-        Some(_) => case,
-        None => {
-            settled = settle_with(case, folder, opts.limits)?;
-            &settled
-        }
+    // The checkpoint holds the settled particles; a case that does not settle is run as it is,
+    // not as a copy (its spheres would be a second store of the particles for the whole run).
+    let case = if resume.is_some() || case.settle.is_none() {
+        case
+    } else {
+        settled = settle_with(case, folder, opts.limits)?;
+        &settled
     };
     let mut sim = Simulation::new(case);
     let mut rec = match &resume {

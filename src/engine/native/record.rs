@@ -273,7 +273,6 @@ impl<'a> Recorder<'a> {
                 probes: probes_meta,
                 series,
                 walls: wall_series,
-                last: frames.last().cloned(),
                 frames,
             },
             last_snapshot: resume.and_then(|c| c.snapshots.last()).map(|s| s.0),
@@ -402,8 +401,7 @@ impl<'a> Recorder<'a> {
     fn snapshot(&mut self, sim: &Simulation) -> Result<()> {
         let frame = Frame::of_particles(&sim.particles, sim.step, sim.time);
         self.snapshots.write(self.folder, &frame, &sim.walls)?;
-        self.traj.frames.push(frame.clone());
-        self.traj.last = Some(frame);
+        self.traj.frames.push(frame);
         Ok(())
     }
 
@@ -422,8 +420,9 @@ impl<'a> Recorder<'a> {
         }
         self.snapshots.finish(self.folder)?;
         let mut traj = self.traj;
-        if traj.last.is_none() {
-            traj.last = Some(Frame::of_particles(&sim.particles, sim.step, sim.time));
+        if traj.frames.is_empty() {
+            traj.frames
+                .push(Frame::of_particles(&sim.particles, sim.step, sim.time));
         }
         Ok(traj)
     }

@@ -141,7 +141,6 @@ pub fn read_all(
         probes,
         series,
         walls,
-        last: frames.last().cloned(),
         frames,
     };
     Ok((traj, doubled))
