@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
+use crate::case::stack::{layer_id, stack};
 use crate::case::Case;
 use crate::engine::external;
 use crate::engine::process::{self, Ended, Memory};
@@ -49,6 +50,12 @@ pub struct Options {
     /// Rounds: every engine configuration once per round, the rounds one after another, so
     /// that a change of the machine's load falls on all of them alike.
     pub repeat: usize,
+    /// Layers the bed is built of (1: poured and settled in one go): `particles / layers`
+    /// spheres are settled and that layer stacked `layers` times ([`stack`]), then settled
+    /// again.
+    pub layers: usize,
+    /// External engines not to time, by name (`liggghts`, `yade`, `lammps`).
+    pub exclude: Vec<String>,
 }
 
 /// One timed run.
@@ -181,38 +188,41 @@ pub fn run(opts: &Options) -> Result<Vec<Timing>> {
 /// `out/NAME/packing.csv` for native's timings in their own process), then timed on every
 /// engine configuration from the same packing, each compared with native on one thread.
 fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
-    let case = load(path, opts.particles, opts.steps)?;
+    let layers = opts.layers.max(1);
+    let per_layer = match opts.particles {
+        Some(n) if n % layers != 0 || n < layers => {
+            return Err(Error::usage(
+                "--layers",
+                format!("{layers} layers cannot share --particles {n} equally"),
+            ))
+        }
+        n => n.map(|n| n / layers),
+    };
+    let case = load(path, per_layer, opts.steps)?;
     let name = case.name().to_string();
     let base = opts.out.join(&name);
-    let settle = RunFolder::create(&base.join("settle"), false)?;
-    eprintln!("{name}: settling {} particles natively", case.spheres.len());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .map_err(|e| Error::Run(e.to_string()))?;
-    let case = pool.install(|| native::settle(&case, &settle))?;
-    drop(settle);
+    let case = settled(case, &base, layers)?;
     let packing = base.join("packing.csv");
     write_packing(&packing, &case.spheres).map_err(|e| Error::io(&packing, e))?;
     let source = Source {
         path,
-        particles: opts.particles,
+        particles: per_layer,
+        layers,
         steps: opts.steps,
         packing,
     };
-    let configs: Vec<(&str, usize)> = if opts.native_only {
-        vec![("native", 1), ("native", 2)]
-    } else {
-        vec![
-            ("native", 1),
-            ("native", 2),
-            ("liggghts", 1),
-            ("liggghts", 2),
-            ("yade", 1),
-            ("lammps", 1),
-            ("lammps", 2),
-        ]
-    };
+    let configs: Vec<(&str, usize)> = [
+        ("native", 1),
+        ("native", 2),
+        ("liggghts", 1),
+        ("liggghts", 2),
+        ("yade", 1),
+        ("lammps", 1),
+        ("lammps", 2),
+    ]
+    .into_iter()
+    .filter(|(e, _)| *e == "native" || !(opts.native_only || opts.exclude.iter().any(|x| x == e)))
+    .collect();
     let mut timings: Vec<Timing> = Vec::new();
     for round in 0..opts.repeat.max(1) {
         let mut this: Vec<Timing> = Vec::new();
@@ -227,11 +237,42 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
     Ok(timings)
 }
 
+/// The bench case settled natively on two threads (in `base/settle`): poured in one go, or for
+/// `layers` > 1 a layer poured and settled, stacked ([`stack`]) and the stack settled again
+/// (in `base/settle-stack`) from the drop of each copy onto the one below.
+fn settled(case: Case, base: &Path, layers: usize) -> Result<Case> {
+    let name = case.name().to_string();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| Error::Run(e.to_string()))?;
+    let settle = RunFolder::create(&base.join("settle"), false)?;
+    eprintln!("{name}: settling {} particles natively", case.spheres.len());
+    let layer = pool.install(|| native::settle(&case, &settle))?;
+    drop(settle);
+    if layers == 1 {
+        return Ok(layer);
+    }
+    let (spheres, rise) =
+        stack(&layer.spheres, layers, layer.gravity).map_err(|m| Error::usage("--layers", m))?;
+    let mut tall = layer;
+    tall.spheres = spheres;
+    tall.settle = case.settle.clone();
+    let settle = RunFolder::create(&base.join("settle-stack"), false)?;
+    eprintln!(
+        "{name}: settling {layers} layers of {} particles, each {rise:.4} m above the one below",
+        case.spheres.len()
+    );
+    // A copy's lowest sphere rests at most the layer's height above where it comes to rest.
+    pool.install(|| native::settle_dropped(&tall, &settle, rise))
+}
+
 /// Where native's timing process finds the settled case: the case file and what bench loads
-/// it with, and the settled packing.
+/// it with (its particles per layer, and the layers), and the settled packing.
 struct Source<'a> {
     path: &'a Path,
     particles: Option<usize>,
+    layers: usize,
     steps: u64,
     packing: PathBuf,
 }
@@ -510,6 +551,7 @@ fn time_native(src: &Source, dir: &Path, k: usize) -> Result<Measured> {
     if let Some(n) = src.particles {
         cmd.arg("--particles").arg(n.to_string());
     }
+    cmd.arg("--layers").arg(src.layers.to_string());
     let mut child = process::spawn(&mut cmd)
         .map_err(|e| Error::Run(format!("cannot start {}: {e}", exe.display())))?;
     let ended = process::wait(&mut child, Instant::now(), LIMIT, None)
@@ -561,9 +603,12 @@ struct NativeTiming {
 pub struct NativeChild {
     /// The bench case file.
     pub case: PathBuf,
-    /// `--particles` of the bench.
+    /// The particles per layer of the bench (its `--particles` over its `--layers`).
     #[arg(long)]
     pub particles: Option<usize>,
+    /// The bench's `--layers`: the packing's ids are the layer's, copied ([`stack`]).
+    #[arg(long, default_value_t = 1)]
+    pub layers: usize,
     /// Steps to time.
     #[arg(long)]
     pub steps: u64,
@@ -590,9 +635,15 @@ pub fn native_child(c: &NativeChild) -> Result<()> {
     // the spheres, which a growth series takes to hundreds of thousands.
     let material: std::collections::HashMap<u64, _> =
         case.spheres.iter().map(|o| (o.id, o.material)).collect();
+    let span = case.spheres.iter().map(|o| o.id).max().unwrap_or(0);
     for s in &mut spheres {
+        let id = match c.layers {
+            1 => s.id,
+            _ if span > 0 => layer_id(s.id, span),
+            _ => return Err(bad("the case has no particles to stack".into())),
+        };
         s.material = *material
-            .get(&s.id)
+            .get(&id)
             .ok_or_else(|| bad(format!("particle {} is not in the case", s.id)))?;
     }
     case.spheres = spheres;

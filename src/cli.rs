@@ -147,6 +147,15 @@ pub enum Command {
         /// bench.json then add each configuration's median, range and median ratio to native.
         #[arg(long, default_value_t = 1)]
         repeat: usize,
+        /// Build the dense bed of `--particles` in this many equal layers: one layer is
+        /// settled, copied upward this many times and the stack settled again (a bed too deep
+        /// to settle from one pour: the growth series' 80,000 and 320,000 spheres).
+        #[arg(long, default_value_t = 1)]
+        layers: usize,
+        /// An external engine not to time (`liggghts`, `yade` or `lammps`; repeat the option
+        /// for several): its rows are left out, not failed.
+        #[arg(long, value_parser = ["liggghts", "yade", "lammps"])]
+        exclude: Vec<String>,
     },
     /// One native timing of `demx bench`, in a process of its own so that its peak resident set
     /// is the run's alone (started by `demx bench`, not by hand).
@@ -319,7 +328,18 @@ pub fn execute(cmd: Command) -> Result<()> {
             out,
             native_only,
             repeat,
-        } => bench_command(cases, particles, steps, out, native_only, repeat),
+            layers,
+            exclude,
+        } => bench_command(crate::bench::Options {
+            cases,
+            particles,
+            steps,
+            out,
+            native_only,
+            repeat,
+            layers,
+            exclude,
+        }),
         Command::BenchNative(c) => crate::bench::native_child(&c),
         Command::Calibrate {
             spec,
@@ -499,30 +519,23 @@ fn pack_command(case: &Path, out: &Path, threads: Option<usize>) -> Result<()> {
 }
 
 /// `demx bench`: the dense bed and the hopper unless cases are given, each for `steps` steps.
-fn bench_command(
-    cases: Vec<PathBuf>,
-    particles: Option<usize>,
-    steps: u64,
-    out: PathBuf,
-    native_only: bool,
-    repeat: usize,
-) -> Result<()> {
-    let cases = if cases.is_empty() {
-        vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)]
-    } else {
-        cases
-    };
-    if steps == 0 || particles == Some(0) || repeat == 0 {
-        return Err(Error::usage("--steps/--particles/--repeat", "must be ≥ 1"));
+fn bench_command(mut opts: crate::bench::Options) -> Result<()> {
+    if opts.cases.is_empty() {
+        opts.cases = vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)];
     }
-    crate::bench::run(&crate::bench::Options {
-        cases,
-        particles,
-        steps,
-        out,
-        native_only,
-        repeat,
-    })?;
+    if opts.steps == 0 || opts.particles == Some(0) || opts.repeat == 0 || opts.layers == 0 {
+        return Err(Error::usage(
+            "--steps/--particles/--repeat/--layers",
+            "must be ≥ 1",
+        ));
+    }
+    if opts.layers > 1 && opts.particles.is_none() {
+        return Err(Error::usage(
+            "--layers",
+            "needs --particles (the bed's whole count, shared by its layers)",
+        ));
+    }
+    crate::bench::run(&opts)?;
     Ok(())
 }
 

@@ -11,6 +11,7 @@ pub mod cost;
 pub mod insert;
 pub mod resolve;
 pub mod schema;
+pub mod stack;
 pub mod timestep;
 
 use std::path::{Path, PathBuf};

@@ -238,3 +238,83 @@ fn demx_bench_times_every_engine_on_its_timing_inputs() {
     assert!(md.contains("| computed in the timed loop | peak RSS MB | RSS bytes/particle |"));
     assert!(md.contains("\nPeak RSS: "));
 }
+
+/// `--layers`: a bed of 600 spheres built of two layers of 300, the layer settled, stacked and
+/// the stack settled again, 20 steps in native and LIGGGHTS (`--exclude` leaves YADE's and
+/// LAMMPS' rows out): the timed packing holds both copies (each sphere's id one of the layer's
+/// or that plus the layer's largest), the stack stands about twice as high as the layer, and
+/// both engines run it (native's timing process taking each copy's material from the layer).
+/// Layers that cannot share the count equally are refused, naming the option.
+#[test]
+fn demx_bench_builds_a_deep_bed_of_settled_layers() {
+    if !liggghts::runner::available() {
+        common::engine_missing("liggghts");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let bench = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_demx"))
+            .arg("bench")
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/dense-bed/bed.toml"))
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .env("DEMX_QUIET", "1")
+            .output()
+            .unwrap()
+    };
+    let bad = bench(&["--particles", "601", "--layers", "2", "--native-only"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--layers") && err.contains("601"), "{err}");
+    let run = bench(&[
+        "--particles",
+        "600",
+        "--layers",
+        "2",
+        "--steps",
+        "20",
+        "--exclude",
+        "yade",
+        "--exclude",
+        "lammps",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let read = |p: &Path| demx::io::packing::read_packing(p).unwrap();
+    let layer = read(&out.join("dense_bed/settle/packing.csv"));
+    let stack = read(&out.join("dense_bed/packing.csv"));
+    assert_eq!((layer.len(), stack.len()), (300, 600));
+    let span = layer.iter().map(|s| s.id).max().unwrap();
+    let mut ids: Vec<u64> = stack.iter().map(|s| s.id).collect();
+    ids.sort_unstable();
+    let mut want: Vec<u64> = layer.iter().flat_map(|s| [s.id, s.id + span]).collect();
+    want.sort_unstable();
+    assert_eq!(ids, want);
+    let top = |p: &[demx::particles::InitialSphere]| {
+        p.iter()
+            .map(|s| s.position[2] + s.radius)
+            .fold(0.0, f64::max)
+    };
+    let ratio = top(&stack) / top(&layer);
+    assert!(
+        (1.7..2.1).contains(&ratio),
+        "the stack is {ratio} layers high"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("bench.json")).unwrap()).unwrap();
+    let timings = json["timings"].as_array().unwrap();
+    let engines: Vec<_> = timings
+        .iter()
+        .map(|t| t["engine"].as_str().unwrap())
+        .collect();
+    assert_eq!(engines, ["native", "native", "liggghts", "liggghts"]);
+    for t in timings {
+        assert_eq!(t["particles"], 600);
+        assert!(t["particle_steps_per_s"].as_f64().unwrap() > 0.0, "{t}");
+    }
+}

@@ -134,6 +134,18 @@ pub fn settle(case: &Case, folder: &RunFolder) -> Result<Case> {
 
 /// [`settle`] under the given guard limits.
 pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Case> {
+    settle_for(case, folder, limits, fall_time(case))
+}
+
+/// [`settle`] for particles that start at rest at most `drop` metres above where they come to
+/// rest (a stack of settled layers, each copy a little above the one below), not a whole
+/// packing's height: settling then runs at least the free fall through `drop`.
+pub fn settle_dropped(case: &Case, folder: &RunFolder, drop: f64) -> Result<Case> {
+    settle_for(case, folder, Limits::default(), free_fall(case, drop))
+}
+
+/// [`settle`] under the given guard limits, for at least `min_time` seconds.
+fn settle_for(case: &Case, folder: &RunFolder, limits: Limits, min_time: f64) -> Result<Case> {
     let Some(st) = &case.settle else {
         return Ok(case.clone());
     };
@@ -161,7 +173,6 @@ pub fn settle_with(case: &Case, folder: &RunFolder, limits: Limits) -> Result<Ca
         stop.describe(),
         st.max_time
     ));
-    let min_time = fall_time(case);
     let mut progress = Progress::new("settle", steps, folder);
     let mut settled = false;
     let mut tops = Vec::new();
@@ -229,10 +240,21 @@ fn fall_time(case: &Case) -> f64 {
             (a.min(height(&s.position)), b.max(height(&s.position)))
         });
     if hi > lo {
-        (2.0 * (hi - lo) / g).sqrt() + case.timestep.collision_time
+        free_fall(case, hi - lo)
     } else {
         0.0
     }
+}
+
+/// The time of a free fall from rest through `height` under the case's gravity, plus a
+/// collision (0 without gravity).
+fn free_fall(case: &Case, height: f64) -> f64 {
+    let gv = case.gravity;
+    let g = (gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]).sqrt();
+    if g == 0.0 {
+        return 0.0;
+    }
+    (2.0 * height / g).sqrt() + case.timestep.collision_time
 }
 
 /// Writes the settled packing as `packing.csv` and returns the case starting from it.
