@@ -41,12 +41,14 @@ pub fn write_packing(path: &Path, spheres: &[InitialSphere]) -> std::io::Result<
 
 /// Reads a packing; the material index is left 0 for the caller to set. Errors name the line.
 pub fn read_packing(path: &Path) -> Result<Vec<InitialSphere>, String> {
-    let bytes = crate::io::limited::read(path, crate::io::limited::DATA_LIMIT)
+    // Streamed: the text of a packing is about three times the spheres it describes, and a
+    // growth series' 320,000 spheres would hold 80 MB of it at once.
+    let file = crate::io::limited::open(path, crate::io::limited::DATA_LIMIT)
         .map_err(|e| format!("cannot read: {e}"))?;
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
-        .from_reader(bytes.as_slice());
+        .from_reader(std::io::BufReader::new(file));
     let header: Vec<String> = rd
         .headers()
         .map_err(|e| format!("bad header: {e}"))?
