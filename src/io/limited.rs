@@ -1,8 +1,8 @@
 //! Reading an input file whole, only from a regular file and within a size limit: a path such as
 //! /dev/zero or /dev/urandom would otherwise be read until memory runs out, and a pipe would
 //! block for ever. Every reader of a case, a suite, a calibration spec, a targets file, a packing
-//! or a mesh goes through [`read`], or [`open`] to read it as a stream (a packing: its text can
-//! be several times the size of the particles it describes).
+//! or a mesh goes through [`read`], or [`open`] to read it as a stream (a packing: its text is
+//! about twice the size of the particles it describes).
 
 use std::fs::{self, File};
 use std::io::{self, Read};
