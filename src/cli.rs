@@ -127,36 +127,7 @@ pub enum Command {
     },
     /// Time the same cases in native (1 and 2 threads), LIGGGHTS and LAMMPS (1 and 2 ranks) and
     /// YADE (1 thread) from one natively settled packing; write bench.json and bench.md.
-    Bench {
-        /// The case files (default: the dense bed, benches/dense-bed/bed.toml, and the hopper
-        /// verification/cases/hopper_small.toml).
-        cases: Vec<PathBuf>,
-        /// Particles of the dense bed (default: the case's own count).
-        #[arg(long)]
-        particles: Option<usize>,
-        /// Steps timed in each engine.
-        #[arg(long, default_value_t = 2000)]
-        steps: u64,
-        /// The output folder.
-        #[arg(long, default_value = "runs/bench")]
-        out: PathBuf,
-        /// Time the native engine only.
-        #[arg(long)]
-        native_only: bool,
-        /// Rounds: every engine configuration once per round, round after round; bench.md and
-        /// bench.json then add each configuration's median, range and median ratio to native.
-        #[arg(long, default_value_t = 1)]
-        repeat: usize,
-        /// Build the dense bed of `--particles` in this many equal layers: one layer is
-        /// settled, copied upward this many times and the stack settled again (a bed too deep
-        /// to settle from one pour: the growth series' 80,000 and 320,000 spheres).
-        #[arg(long, default_value_t = 1)]
-        layers: usize,
-        /// An external engine not to time (`liggghts`, `yade` or `lammps`; repeat the option
-        /// for several): its rows are left out, not failed.
-        #[arg(long, value_parser = ["liggghts", "yade", "lammps"])]
-        exclude: Vec<String>,
-    },
+    Bench(BenchArgs),
     /// One native timing of `demx bench`, in a process of its own so that its peak resident set
     /// is the run's alone (started by `demx bench`, not by hand).
     #[command(hide = true)]
@@ -209,6 +180,39 @@ pub enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+}
+
+/// `demx bench`'s command line.
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// The case files (default: the dense bed, benches/dense-bed/bed.toml, and the hopper
+    /// verification/cases/hopper_small.toml).
+    cases: Vec<PathBuf>,
+    /// Particles of the dense bed (default: the case's own count).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Steps timed in each engine.
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
+    /// The output folder.
+    #[arg(long, default_value = "runs/bench")]
+    out: PathBuf,
+    /// Time the native engine only.
+    #[arg(long)]
+    native_only: bool,
+    /// Rounds: every engine configuration once per round, round after round; bench.md and
+    /// bench.json then add each configuration's median, range and median ratio to native.
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
+    /// Build the dense bed of `--particles` in this many equal layers: one layer is
+    /// settled, copied upward this many times and the stack settled again (a bed too deep
+    /// to settle from one pour: the growth series' 80,000 and 320,000 spheres).
+    #[arg(long, default_value_t = 1)]
+    layers: usize,
+    /// An external engine not to time (`liggghts`, `yade` or `lammps`; repeat the option
+    /// for several): its rows are left out, not failed.
+    #[arg(long, value_parser = ["liggghts", "yade", "lammps"])]
+    exclude: Vec<String>,
 }
 
 /// The engines `demx run` can use.
@@ -321,25 +325,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             time_limit,
             quiet,
         } => verify_command(suite, engines, allow_missing, out, jobs, time_limit, quiet),
-        Command::Bench {
-            cases,
-            particles,
-            steps,
-            out,
-            native_only,
-            repeat,
-            layers,
-            exclude,
-        } => bench_command(crate::bench::Options {
-            cases,
-            particles,
-            steps,
-            out,
-            native_only,
-            repeat,
-            layers,
-            exclude,
-        }),
+        Command::Bench(b) => bench_command(b),
         Command::BenchNative(c) => crate::bench::native_child(&c),
         Command::Calibrate {
             spec,
@@ -519,7 +505,17 @@ fn pack_command(case: &Path, out: &Path, threads: Option<usize>) -> Result<()> {
 }
 
 /// `demx bench`: the dense bed and the hopper unless cases are given, each for `steps` steps.
-fn bench_command(mut opts: crate::bench::Options) -> Result<()> {
+fn bench_command(b: BenchArgs) -> Result<()> {
+    let mut opts = crate::bench::Options {
+        cases: b.cases,
+        particles: b.particles,
+        steps: b.steps,
+        out: b.out,
+        native_only: b.native_only,
+        repeat: b.repeat,
+        layers: b.layers,
+        exclude: b.exclude,
+    };
     if opts.cases.is_empty() {
         opts.cases = vec![PathBuf::from(DENSE_BED), PathBuf::from(BENCH_HOPPER)];
     }

@@ -428,3 +428,37 @@ fn fastest(p: &Particles) -> (u64, f64) {
         .map(|i| (p.id[i], Vec3::from(p.vel[i]).norm()))
         .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::InitialSphere;
+
+    #[test]
+    fn the_kept_state_gives_the_snapshot_of_the_store_it_copied() {
+        let sphere = |id: u64, x: f64| InitialSphere {
+            id,
+            material: (id % 2) as u32,
+            radius: 0.001 * id as f64,
+            position: [x, -x, 2.0 * x],
+            velocity: [x, 0.5, -x],
+            spin: [0.0, x, 1.0],
+        };
+        // The store's order is not the ids'.
+        let mut p = Particles::new(
+            &[sphere(9, 0.3), sphere(2, 0.1), sphere(5, 0.2)],
+            &[1.0, 2.0],
+        );
+        let mut kept = Kept::default();
+        kept.keep(&p);
+        assert_eq!(kept.frame(7, 0.5), Frame::of_particles(&p, 7, 0.5));
+        // A later copy into the same arrays replaces the first, whatever moved.
+        p.pos[1] = [4.0, 5.0, 6.0];
+        p.permute(&[2, 0, 1]);
+        kept.keep(&p);
+        let f = kept.frame(8, 0.6);
+        assert_eq!(f, Frame::of_particles(&p, 8, 0.6));
+        assert_eq!(f.id, [2, 5, 9]);
+        assert_eq!(f.position[0], [4.0, 5.0, 6.0]);
+    }
+}
