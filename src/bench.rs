@@ -199,6 +199,17 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
         n => n.map(|n| n / layers),
     };
     let case = load(path, per_layer, opts.steps)?;
+    if layers > 1 && Some(case.spheres.len()) != per_layer {
+        return Err(Error::usage(
+            "--layers",
+            format!(
+                "{} keeps its own {} spheres (--particles sizes only a bed inserted in a box \
+                 region), so it cannot be built of layers",
+                path.display(),
+                case.spheres.len()
+            ),
+        ));
+    }
     let name = case.name().to_string();
     let base = opts.out.join(&name);
     let case = settled(case, &base, layers)?;

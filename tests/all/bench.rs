@@ -244,7 +244,8 @@ fn demx_bench_times_every_engine_on_its_timing_inputs() {
 /// LAMMPS' rows out): the timed packing holds both copies (each sphere's id one of the layer's
 /// or that plus the layer's largest), the stack stands about twice as high as the layer, and
 /// both engines run it (native's timing process taking each copy's material from the layer).
-/// Layers that cannot share the count equally are refused, naming the option.
+/// Layers that cannot share the count equally, or a case whose count `--particles` does not set,
+/// are refused, naming the option.
 #[test]
 fn demx_bench_builds_a_deep_bed_of_settled_layers() {
     if !liggghts::runner::available() {
@@ -268,6 +269,28 @@ fn demx_bench_builds_a_deep_bed_of_settled_layers() {
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("--layers") && err.contains("601"), "{err}");
+    // A case whose count --particles does not set (the hopper's bin) is refused too.
+    let hopper = Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/hopper_quick.toml");
+    let bad = Command::new(env!("CARGO_BIN_EXE_demx"))
+        .arg("bench")
+        .arg(&hopper)
+        .args([
+            "--particles",
+            "600",
+            "--layers",
+            "2",
+            "--native-only",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("--layers") && err.contains("keeps its own 1200 spheres"),
+        "{err}"
+    );
     let run = bench(&[
         "--particles",
         "600",
