@@ -178,6 +178,13 @@ impl Case {
     }
 }
 
+/// The unit vector against `gravity`, `None` without gravity (or with a non-finite one). For
+/// gravity along −z it is exactly (−0, −0, 1), so heights along it are the z coordinates.
+pub fn up(gravity: [f64; 3]) -> Option<[f64; 3]> {
+    let g = (gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]).sqrt();
+    (g > 0.0 && g.is_finite()).then(|| gravity.map(|c| -c / g))
+}
+
 /// Turns a TOML/serde error into one that names the file, the line and the key.
 pub fn toml_error(path: &Path, source: &str, e: toml::de::Error) -> Error {
     let line = e

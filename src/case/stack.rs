@@ -17,14 +17,12 @@ pub fn stack(
     layers: usize,
     gravity: [f64; 3],
 ) -> Result<(Vec<InitialSphere>, f64), String> {
-    let g = (gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]).sqrt();
-    if g == 0.0 || !g.is_finite() {
+    let Some(up) = super::up(gravity) else {
         return Err("a stack of layers needs gravity to say which way is up".into());
-    }
+    };
     if layer.is_empty() {
         return Err("a stack of layers needs a layer with spheres".into());
     }
-    let up = gravity.map(|c| -c / g);
     let height =
         |s: &InitialSphere| s.position[0] * up[0] + s.position[1] * up[1] + s.position[2] * up[2];
     let top = layer

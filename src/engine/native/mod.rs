@@ -223,15 +223,10 @@ fn settle_for(case: &Case, folder: &RunFolder, limits: Limits, min_time: f64) ->
 /// The least time settling runs: the free fall through the packing's height plus a collision.
 fn fall_time(case: &Case) -> f64 {
     // Particles inserted at rest start below any threshold: do not stop before they have had
-    // the time to fall through the packing's height.
-    // The packing's height along −g: for gravity along −z the unit vector is exactly
-    // (−0, −0, 1), so the heights are the z coordinates themselves.
-    let gv = case.gravity;
-    let g = (gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]).sqrt();
-    if g == 0.0 {
+    // the time to fall through the packing's height (along −g).
+    let Some(up) = crate::case::up(case.gravity) else {
         return 0.0;
-    }
-    let up = gv.map(|c| -c / g);
+    };
     let height = |p: &[f64; 3]| p[0] * up[0] + p[1] * up[1] + p[2] * up[2];
     let (lo, hi) = case
         .spheres
@@ -282,13 +277,7 @@ struct SettleStop {
 impl SettleStop {
     /// The criteria of `st`, checked every `interval` s of settling.
     fn new(st: &Settle, gravity: [f64; 3], interval: f64) -> SettleStop {
-        let g =
-            (gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]).sqrt();
-        let up = if g > 0.0 {
-            [-gravity[0] / g, -gravity[1] / g, -gravity[2] / g]
-        } else {
-            [0.0, 0.0, 1.0]
-        };
+        let up = crate::case::up(gravity).unwrap_or([0.0, 0.0, 1.0]);
         SettleStop {
             max_speed: st.max_speed,
             height: st
