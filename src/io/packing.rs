@@ -41,8 +41,8 @@ pub fn write_packing(path: &Path, spheres: &[InitialSphere]) -> std::io::Result<
 
 /// Reads a packing; the material index is left 0 for the caller to set. Errors name the line.
 pub fn read_packing(path: &Path) -> Result<Vec<InitialSphere>, String> {
-    // Streamed: a packing's text takes about 200 bytes a sphere against the 96 of the sphere it
-    // describes (a growth series' 80,000 spheres: 16 MB of text), and would all be held at once.
+    // Streamed: a packing's text is about twice the size of the spheres it describes, and read
+    // whole it would all be held at once beside them (docs/performance.md, "Native's memory").
     let file = crate::io::limited::open(path, crate::io::limited::DATA_LIMIT)
         .map_err(|e| format!("cannot read: {e}"))?;
     let mut rd = csv::ReaderBuilder::new()
