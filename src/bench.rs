@@ -38,8 +38,8 @@ use crate::verify::suite::{load_case_doc, read_case_doc, set_key};
 pub struct Options {
     /// The case files.
     pub cases: Vec<PathBuf>,
-    /// Particles of an inserted case (sets `particles.0.count` and the insertion region's
-    /// height); `None` keeps the case's own count.
+    /// Particles of a case inserted in a box or a cylinder (sets `particles.0.count` and the
+    /// insertion region's height); `None` keeps the case's own count.
     pub particles: Option<usize>,
     /// Steps to time.
     pub steps: u64,
@@ -100,19 +100,19 @@ pub struct Timing {
 /// region at 30 % gave — 20,000 spheres did not fit in 2,000 attempts each.
 const INSERT_FRACTION: f64 = 0.23;
 
-/// Loads a bench case with `steps` steps (and `particles`, for an inserted case in a box region:
-/// the region's height grows with the count so that the spheres fill [`INSERT_FRACTION`] of the
-/// box their centres may take, as in the case's own region).
+/// Loads a bench case with `steps` steps (and `particles`, for a case inserted in a box or a
+/// cylinder region: the region grows upward with the count so that the spheres fill
+/// [`INSERT_FRACTION`] of the room their centres may take, as in the dense bed's own region).
 fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
     let mut doc = read_case_doc(path)?;
-    // `--particles` sizes the box-filled dense bed; other cases (a hopper's cylindrical bin,
-    // particles from a list or a packing file) keep their own count. The document is not
-    // checked yet, so every key is looked up, never indexed (indexing a missing key panics).
-    let at = |v: Option<&toml::Value>, key: &str| v.and_then(|v| v.get(key)).cloned();
+    // Other cases (a mill's charge, particles from a list or a packing file) keep their own
+    // count. The document is not checked yet, so every key is looked up, never indexed
+    // (indexing a missing key panics).
     let first = doc.get("particles").and_then(|p| p.get(0)).cloned();
     let region = at(first.as_ref(), "region");
-    let boxed = at(region.as_ref(), "shape").is_some_and(|s| s.as_str() == Some("box"));
-    if let Some(n) = particles.filter(|_| boxed) {
+    let shape = at(region.as_ref(), "shape").and_then(|s| s.as_str().map(str::to_string));
+    let sized = matches!(shape.as_deref(), Some("box" | "cylinder"));
+    if let Some(n) = particles.filter(|_| sized) {
         let bad = |m: String| Error::input(path, "particles.0", m);
         set_key(
             &mut doc,
@@ -123,34 +123,74 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
         let r = at(at(first.as_ref(), "radius").as_ref(), "value")
             .and_then(|v| v.as_float())
             .ok_or_else(|| bad("--particles needs a constant radius".into()))?;
-        let corner = |key: &str| -> Vec<f64> {
-            at(region.as_ref(), key)
-                .and_then(|v| v.as_array().cloned())
-                .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
-                .unwrap_or_default()
-        };
-        let (min, max) = (corner("min"), corner("max"));
-        if min.len() != 3 || max.len() != 3 {
-            return Err(bad("--particles needs a box insertion region".into()));
-        }
-        // Insertion keeps whole spheres inside the region: the centres lie within r of its
-        // faces, so the centres' box is 2r narrower in each direction.
-        let area = (max[0] - min[0] - 2.0 * r) * (max[1] - min[1] - 2.0 * r);
-        if area <= 0.0 {
-            return Err(bad("--particles needs a region wider than a sphere".into()));
-        }
+        let (key, room) = region_room(region.as_ref(), r).map_err(bad)?;
         let volume = n as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        let top = min[2] + 2.0 * r + volume / (INSERT_FRACTION * area);
-        set_key(
-            &mut doc,
-            "particles.0.region.max.2",
-            toml::Value::Float(top),
-        )
-        .map_err(bad)?;
+        let top = room.bottom + 2.0 * r + volume / (INSERT_FRACTION * room.area);
+        set_key(&mut doc, key, toml::Value::Float(top)).map_err(bad)?;
     }
     let mut case = load_case_doc(path, &doc)?;
     case.steps = steps;
     Ok(case)
+}
+
+/// The value of `key` in the table `v`, if both are there.
+fn at(v: Option<&toml::Value>, key: &str) -> Option<toml::Value> {
+    v.and_then(|v| v.get(key)).cloned()
+}
+
+/// The horizontal room of an insertion region's sphere centres: its cross-section, m², and
+/// where the height the region's top is measured in starts (the box's floor, 0 for a
+/// cylinder's height above its base), m.
+struct Room {
+    area: f64,
+    bottom: f64,
+}
+
+/// The key of the region's top and the room of the centres of spheres of radius `r` in it:
+/// insertion keeps whole spheres inside the region, so the centres stay r from its sides.
+fn region_room(
+    region: Option<&toml::Value>,
+    r: f64,
+) -> std::result::Result<(&'static str, Room), String> {
+    let floats = |key: &str| -> Vec<f64> {
+        at(region, key)
+            .and_then(|v| v.as_array().cloned())
+            .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
+            .unwrap_or_default()
+    };
+    let (key, room) = match at(region, "shape")
+        .and_then(|s| s.as_str().map(str::to_string))
+        .as_deref()
+    {
+        Some("cylinder") => {
+            let radius = at(region, "radius")
+                .and_then(|v| v.as_float())
+                .ok_or("--particles needs the cylinder's radius")?;
+            let inner = radius - r;
+            let room = Room {
+                area: std::f64::consts::PI * inner * inner,
+                bottom: 0.0,
+            };
+            ("particles.0.region.height", (inner > 0.0).then_some(room))
+        }
+        _ => {
+            let (min, max) = (floats("min"), floats("max"));
+            if min.len() != 3 || max.len() != 3 {
+                return Err("--particles needs a box insertion region".into());
+            }
+            let (wx, wy) = (max[0] - min[0] - 2.0 * r, max[1] - min[1] - 2.0 * r);
+            let room = Room {
+                area: wx * wy,
+                bottom: min[2],
+            };
+            (
+                "particles.0.region.max.2",
+                (wx > 0.0 && wy > 0.0).then_some(room),
+            )
+        }
+    };
+    room.map(|room| (key, room))
+        .ok_or_else(|| "--particles needs a region wider than a sphere".into())
 }
 
 /// Runs the benchmark and writes `bench.json` and `bench.md` into `opts.out`.
@@ -204,7 +244,7 @@ fn bench_case(opts: &Options, path: &Path) -> Result<Vec<Timing>> {
             "--layers",
             format!(
                 "{} keeps its own {} spheres (--particles sizes only a bed inserted in a box \
-                 region), so it cannot be built of layers",
+                 or a cylinder region), so it cannot be built of layers",
                 path.display(),
                 case.spheres.len()
             ),
@@ -767,6 +807,40 @@ mod tests {
         assert!(table.contains("| bed | native | 1 | 3 | 10.000 | 8.000–12.000 | 1.00 |"));
         assert!(table.contains("| bed | yade | 1 | 0 | — | — | — |"));
         assert_eq!(median(vec![3.0, 1.0, 2.0, 4.0]), Some(2.5));
+    }
+
+    /// `--particles` raises the top of a box or a cylinder region so that the centres fill
+    /// [`INSERT_FRACTION`] of their room; the count of a mill's charge is its own.
+    #[test]
+    fn particles_size_a_box_or_a_cylinder_region() {
+        let (n, r) = (600, 0.002);
+        let ball = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        let highest = |c: &Case| c.spheres.iter().map(|s| s.position[2]).fold(0.0, f64::max);
+        // hopper_quick: a cylinder of radius 24 mm from z = 0.5 mm; the centres' room is
+        // π (24 − 2)² mm², starting 2 mm above the base.
+        let hopper = load(
+            Path::new("verification/cases/hopper_quick.toml"),
+            Some(n),
+            10,
+        )
+        .unwrap();
+        assert_eq!(hopper.spheres.len(), n);
+        let area = std::f64::consts::PI * 0.022 * 0.022;
+        let top = 0.0005 + 2.0 * r + n as f64 * ball / (INSERT_FRACTION * area);
+        let z = highest(&hopper);
+        assert!(z <= top - r && z > 0.8 * (top - r), "{z} against {top}");
+        for s in &hopper.spheres {
+            assert!(s.position[0].hypot(s.position[1]) <= 0.024 - r + 1e-12);
+        }
+        // The dense bed: a box 0.1206 m square from z = 2.1 mm.
+        let bed = load(Path::new("benches/dense-bed/bed.toml"), Some(n), 10).unwrap();
+        assert_eq!(bed.spheres.len(), n);
+        let room = (0.1206 - 2.0 * r).powi(2);
+        let top = 0.0021 + 2.0 * r + n as f64 * ball / (INSERT_FRACTION * room);
+        let z = highest(&bed);
+        assert!(z <= top - r && z > 0.8 * (top - r), "{z} against {top}");
+        let mill = load(Path::new("verification/cases/mill_quick.toml"), Some(n), 10).unwrap();
+        assert_eq!(mill.spheres.len(), 448);
     }
 
     #[test]

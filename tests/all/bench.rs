@@ -269,11 +269,12 @@ fn demx_bench_builds_a_deep_bed_of_settled_layers() {
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("--layers") && err.contains("601"), "{err}");
-    // A case whose count --particles does not set (the hopper's bin) is refused too.
-    let hopper = Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/hopper_quick.toml");
+    // A case whose count --particles does not set (the mill's charge, a fill fraction of its
+    // drum) is refused too.
+    let mill = Path::new(env!("CARGO_MANIFEST_DIR")).join("verification/cases/mill_quick.toml");
     let bad = Command::new(env!("CARGO_BIN_EXE_demx"))
         .arg("bench")
-        .arg(&hopper)
+        .arg(&mill)
         .args([
             "--particles",
             "600",
@@ -288,7 +289,7 @@ fn demx_bench_builds_a_deep_bed_of_settled_layers() {
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(
-        err.contains("--layers") && err.contains("keeps its own 1200 spheres"),
+        err.contains("--layers") && err.contains("keeps its own 448 spheres"),
         "{err}"
     );
     let run = bench(&[
