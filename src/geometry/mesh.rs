@@ -375,6 +375,7 @@ impl TriMesh {
     /// ([`PLANE_ROUNDING_ULPS`]), covers the rounding of the distance the closest point would
     /// give as well, so no triangle that test would have kept is dropped. `false` for an
     /// out-of-range `t` (the closest point rejects it).
+    #[inline]
     fn beyond_plane(&self, t: u32, p: &Vec3, reach: f64) -> bool {
         let (Some(tri), Some(sizes)) = (self.triangles.get(t as usize), self.sizes.get(t as usize))
         else {
@@ -630,6 +631,7 @@ pub fn sphere_mesh_contacts(
 }
 
 /// The signed distance of `centre` from the plane of face `t` (positive on its normal's side).
+#[inline]
 fn face_plane_distance(mesh: &TriMesh, t: u32, centre: &Vec3) -> f64 {
     let a = mesh.vertices[mesh.triangles[t as usize][0] as usize];
     (centre - a).dot(&mesh.normals[t as usize])

@@ -351,17 +351,18 @@ impl WallBody {
         }
     }
 
-    /// The wall with a mesh's contact grid coarsened, where it is finer, to cells of `reach`:
-    /// the reach of the spheres that will query it (radius and skin). The grid made with the
-    /// mesh knows nothing of the spheres; a query spans 2·reach, and cells of a 64th of the
-    /// mesh's diagonal made it visit 64 cells or more for each sphere at each neighbour build
-    /// (the hopper bin: 1.5 mm cells against a 2.4 mm reach), most holding the same few long
-    /// triangles. The candidates found are the same on any grid.
+    /// The wall with a mesh's contact grid coarsened, where it is finer, to cells of 2·`reach`,
+    /// `reach` being that of the spheres that will query it (radius and skin). The grid made
+    /// with the mesh knows nothing of the spheres; a query spans 2·reach, so on cells that
+    /// wide it visits at most 2 cells along each axis, 8 in all, where cells of a 64th of the
+    /// mesh's diagonal made it visit 64 or more for each sphere at each neighbour build (the
+    /// hopper bin: 1.5 mm cells against a 2.4 mm reach), and cells of `reach` 27, most holding
+    /// the same few long triangles. The candidates found are the same on any grid.
     pub fn gridded_for(&self, reach: f64) -> WallBody {
         let mut wall = self.clone();
         if let WallGeometry::Mesh { mesh, grid, .. } = &mut wall.geometry {
-            if reach.is_finite() && grid.cell_size() < reach {
-                *grid = Arc::new(TriangleGrid::new(mesh, reach));
+            if reach.is_finite() && grid.cell_size() < 2.0 * reach {
+                *grid = Arc::new(TriangleGrid::new(mesh, 2.0 * reach));
             }
         }
         wall
@@ -674,7 +675,7 @@ mod tests {
             WallGeometry::Mesh { grid, .. } => grid.cell_size(),
             _ => unreachable!("a mesh wall"),
         };
-        assert!(cell(&fine) < reach && cell(&coarse) >= reach);
+        assert!(cell(&fine) < reach && cell(&coarse) >= 2.0 * reach);
         // A grid already coarser is kept.
         assert_eq!(cell(&coarse.gridded_for(0.5 * reach)), cell(&coarse));
         let (mut a, mut b, mut hits) = (Vec::new(), Vec::new(), 0);
