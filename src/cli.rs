@@ -188,7 +188,8 @@ pub struct BenchArgs {
     /// The case files (default: the dense bed, benches/dense-bed/bed.toml, and the hopper
     /// verification/cases/hopper_small.toml).
     cases: Vec<PathBuf>,
-    /// Particles of the dense bed (default: the case's own count).
+    /// Particles of a case inserted in a box or a cylinder, the dense bed or a hopper's bin
+    /// (default: the case's own count; a mill's charge keeps its own).
     #[arg(long)]
     particles: Option<usize>,
     /// Steps timed in each engine.
