@@ -14,7 +14,7 @@ use std::collections::HashMap;
 
 use nalgebra::Vector3;
 
-use super::triangle::{closest_point_with_sizes, TriFeature, TriangleSizes};
+use super::triangle::{closest_point_with_sizes, FaceInterior, TriFeature, TriangleSizes};
 
 type Vec3 = Vector3<f64>;
 
@@ -109,6 +109,9 @@ pub struct TriMesh {
     /// test (at every step, for every candidate of every sphere near the mesh) does not take
     /// four square roots anew.
     sizes: Vec<TriangleSizes>,
+    /// Each triangle's shortcut for a point over the middle of its face, which settles most
+    /// closest points of a sphere resting on a mesh wall.
+    interiors: Vec<FaceInterior>,
 }
 
 /// Index of a welding-grid cell.
@@ -287,11 +290,19 @@ impl TriMesh {
             }
             normals.push(n / len);
         }
-        let sizes = triangles
+        let sizes: Vec<TriangleSizes> = triangles
             .iter()
             .map(|tri| {
                 let [a, b, c] = tri.map(|i| vertices[i as usize]);
                 TriangleSizes::of(&a, &b, &c)
+            })
+            .collect();
+        let interiors = triangles
+            .iter()
+            .zip(&sizes)
+            .map(|(tri, sizes)| {
+                let [a, b, c] = tri.map(|i| vertices[i as usize]);
+                FaceInterior::of(&a, &b, &c, sizes)
             })
             .collect();
         Ok(TriMesh {
@@ -303,6 +314,7 @@ impl TriMesh {
             vertex_triangles,
             normals,
             sizes,
+            interiors,
         })
     }
 
@@ -391,12 +403,19 @@ impl TriMesh {
     /// ids, canonicalised so that every triangle sharing an edge or vertex
     /// reports it identically: a point on an edge within
     /// [`FEATURE_REL_TOL`] of an end is that end vertex, and edge/vertex
-    /// points are recomputed from the edge/vertex alone, not the triangle.
+    /// points are recomputed from the edge/vertex alone, not the triangle. A face's point
+    /// is `p`'s projection on its plane where the shortcut ([`FaceInterior`]) settles it, else
+    /// the region tests' (the two agree to rounding; the contact routine takes a face's point
+    /// and distance from its plane either way).
     fn closest_feature(&self, t: u32, p: &Vec3) -> Option<(Vec3, Feature)> {
         let tri = self.triangles.get(t as usize)?;
         let te = self.triangle_edges.get(t as usize)?;
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
-        let (q, f) = closest_point_with_sizes(p, &a, &b, &c, &self.sizes[t as usize]);
+        let sizes = &self.sizes[t as usize];
+        if let Some(q) = self.interiors[t as usize].inside(p, [&a, &b, &c], sizes.corner_max) {
+            return Some((q, Feature::Face(t)));
+        }
+        let (q, f) = closest_point_with_sizes(p, &a, &b, &c, sizes);
         Some(match f {
             TriFeature::Face => (q, Feature::Face(t)),
             TriFeature::Vertex(k) => {

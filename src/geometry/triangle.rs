@@ -150,6 +150,73 @@ impl TriangleSizes {
     }
 }
 
+/// The shortcut that settles most closest points of a sphere resting on a face: where `p`
+/// projects well inside the triangle, [`closest_point_with_sizes`] finds [`TriFeature::Face`],
+/// and three in-plane distances say so for a quarter of the region tests' cost.
+///
+/// The margin covers the region tests' rounding with room to spare. They decide a point
+/// inside the face through differences of products such as v_c = d1 d4 − d3 d2 (magnitude
+/// up to L²R², L the longest edge and R the distance of `p` from the corners), which equal
+/// e·|ab|·2A for a point at in-plane distance e from edge ab (2A twice the area). Each product
+/// is rounded by a few ε of its size, and each coordinate difference by ε·M (M the largest
+/// coordinate magnitude), so with 2A ≥ [`FaceInterior::MIN_SHAPE`] L² and R ≤ 4.2 L (`p` within
+/// four longest edges of the plane), the tests cannot err for e ≥ 10⁻⁶ L + 10⁹ ε M: the
+/// bound is about 10⁻¹² L + 3·10⁸ ε M. A thinner triangle, or a point nearer an edge or
+/// farther from the plane, takes the region tests ([`FaceInterior::inside`] answers `None`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceInterior {
+    /// The unit normal (ab × ac)/|ab × ac|.
+    normal: Vec3,
+    /// Unit vectors in the plane, perpendicular to edges ab, bc and ca, pointing inside.
+    inward: [Vec3; 3],
+    /// The longest edge, m; 0 for a triangle thinner than [`FaceInterior::MIN_SHAPE`], which
+    /// the shortcut never answers for.
+    lmax: f64,
+}
+
+impl FaceInterior {
+    /// Twice the area over the squared longest edge below which the shortcut stays out (an
+    /// angle within 0.06° of 180°, or an edge below 1/1000 of the longest).
+    pub const MIN_SHAPE: f64 = 1e-3;
+
+    /// The shortcut of triangle `abc` with its `sizes`.
+    pub fn of(a: &Vec3, b: &Vec3, c: &Vec3, sizes: &TriangleSizes) -> FaceInterior {
+        let n = (b - a).cross(&(c - a));
+        let normal = n / n.norm();
+        let inward = [(a, b), (b, c), (c, a)].map(|(p0, p1)| {
+            let m = normal.cross(&(p1 - p0));
+            m / m.norm()
+        });
+        let [l0, l1, l2] = sizes.len;
+        let lmax = l0.max(l1).max(l2);
+        let shaped =
+            sizes.area2 >= Self::MIN_SHAPE * lmax * lmax && normal.iter().all(|x| x.is_finite());
+        FaceInterior {
+            normal,
+            inward,
+            lmax: if shaped { lmax } else { 0.0 },
+        }
+    }
+
+    /// The projection of `p` on the face when it surely is the closest point
+    /// ([`closest_point_with_sizes`] would classify it [`TriFeature::Face`]); `None` when the
+    /// region tests must decide. `corners` are the triangle's, `corner_max` its
+    /// [`TriangleSizes::corner_max`].
+    #[inline]
+    pub fn inside(&self, p: &Vec3, corners: [&Vec3; 3], corner_max: f64) -> Option<Vec3> {
+        let [a, b, c] = corners;
+        let l = self.lmax;
+        let s = (p - a).dot(&self.normal);
+        let margin = 1e-6 * l + 1e9 * f64::EPSILON * p.amax().max(corner_max);
+        let inside = l > 0.0
+            && s.abs() <= 4.0 * l
+            && (p - a).dot(&self.inward[0]) > margin
+            && (p - b).dot(&self.inward[1]) > margin
+            && (p - c).dot(&self.inward[2]) > margin;
+        inside.then(|| p - self.normal * s)
+    }
+}
+
 /// [`closest_point_on_triangle`] with the triangle's `sizes` given.
 pub fn closest_point_with_sizes(
     p: &Vec3,
@@ -385,6 +452,86 @@ mod tests {
         let (q, f) = closest_point_on_triangle(&v(0.5, 1.0, 0.0), &a, &a, &a);
         assert_eq!(q, a);
         assert!(matches!(f, TriFeature::Vertex(_)));
+    }
+
+    /// The shortcut answers only where the region tests find the face, and then with the same
+    /// point to rounding: random triangles from equilateral to the thinnest it accepts, 10⁻⁴ to
+    /// 10 m across, up to 10⁴ m from the origin, points placed from just past its margin off
+    /// an edge to the middle, up to four longest edges off the plane.
+    #[test]
+    fn face_interior_shortcut_agrees_with_the_region_tests() {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        let (mut answered, mut central, mut central_answered) = (0, 0, 0);
+        for k in 0..4000 {
+            let size = 10f64.powf(-4.0 + 5.0 * rnd());
+            let offset = if k % 4 == 0 {
+                0.0
+            } else {
+                10f64.powf(4.0 * rnd())
+            };
+            let o = v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 2.0 * offset;
+            let (e1, e2) = (
+                v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+                v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+            );
+            let u = e1.normalize();
+            let w = u.cross(&e2).normalize();
+            // Apex height from the base ab: the shape from 1.01 × the thinnest accepted to
+            // equilateral-like.
+            let h = size * 10f64.powf(-3.0 * rnd()).max(1.01 * FaceInterior::MIN_SHAPE);
+            let a = o;
+            let b = o + u * size;
+            let c = o + u * (size * (1.5 * rnd() - 0.25)) + w * h;
+            let sizes = TriangleSizes::of(&a, &b, &c);
+            let fast = FaceInterior::of(&a, &b, &c, &sizes);
+            for j in 0..50 {
+                // Barycentric (v, w), the point pulled towards an edge for half the samples.
+                let (mut bv, mut bw) = (rnd(), rnd());
+                if bv + bw > 1.0 {
+                    (bv, bw) = (1.0 - bv, 1.0 - bw);
+                }
+                if j % 2 == 0 {
+                    let squeeze = 10f64.powf(-9.0 * rnd());
+                    match j % 6 {
+                        0 => bw *= squeeze,
+                        2 => bv *= squeeze,
+                        _ => {
+                            let u0 = 1.0 - bv - bw;
+                            bv += u0 * (1.0 - squeeze) * 0.5;
+                            bw += u0 * (1.0 - squeeze) * 0.5;
+                        }
+                    }
+                }
+                let n = (b - a).cross(&(c - a)).normalize();
+                let off = (rnd() - 0.5) * 8.0 * size;
+                let p = a + (b - a) * bv + (c - a) * bw + n * off;
+                let (q, f) = closest_point_with_sizes(&p, &a, &b, &c, &sizes);
+                let lmax = sizes.len.iter().cloned().fold(0.0, f64::max);
+                let shaped = sizes.area2 >= FaceInterior::MIN_SHAPE * lmax * lmax;
+                let is_central =
+                    shaped && j % 2 == 1 && bv.min(bw).min(1.0 - bv - bw) > 0.1 && offset == 0.0;
+                central += usize::from(is_central);
+                if let Some(qf) = fast.inside(&p, [&a, &b, &c], sizes.corner_max) {
+                    answered += 1;
+                    central_answered += usize::from(is_central);
+                    assert_eq!(f, TriFeature::Face, "triangle {a} {b} {c}, point {p}");
+                    // The region tests' point a + v·ab + w·ac carries the rounding of (v, w),
+                    // amplified up to (L²/2A)² ≤ 10⁶ times on the thinnest triangles.
+                    let scale = p.amax().max(sizes.corner_max).max(size);
+                    assert!((q - qf).norm() <= 1e-8 * scale, "{q} against {qf}");
+                }
+            }
+        }
+        // Not a test that passes by never answering: the shortcut settles the middle of every
+        // face it accepts near the origin, whatever its height above it.
+        assert!(answered > 10_000, "answered {answered}");
+        assert_eq!(central_answered, central, "{central_answered} of {central}");
     }
 
     #[test]
