@@ -399,6 +399,19 @@ impl TriMesh {
         s.abs() >= reach + rounding
     }
 
+    /// Whether `p` is surely `reach` or more from triangle `t` because its projection lies
+    /// outside an edge ([`FaceInterior::beyond`]): most candidates beside a sphere that rests
+    /// on a neighbouring triangle of the same surface. `false` for an out-of-range `t`.
+    #[inline]
+    fn beyond_edges(&self, t: u32, p: &Vec3, reach: f64) -> bool {
+        let (Some(tri), Some(sizes)) = (self.triangles.get(t as usize), self.sizes.get(t as usize))
+        else {
+            return false;
+        };
+        let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
+        self.interiors[t as usize].beyond(p, [&a, &b, &c], sizes.corner_max, reach)
+    }
+
     /// Closest point of triangle `t` to `p` with its feature mapped to global
     /// ids, canonicalised so that every triangle sharing an edge or vertex
     /// reports it identically: a point on an edge within
@@ -454,8 +467,9 @@ impl TriMesh {
     }
 
     /// Whether every triangle adjacent to edge `e` has its closest point to `p`
-    /// on that edge: the local-minimum test of [`sphere_mesh_contacts`].
-    fn edge_is_local_minimum(&self, e: u32, q: &Vec3, p: &Vec3) -> bool {
+    /// on that edge: the local-minimum test of [`sphere_mesh_contacts`]. Triangle `asker`
+    /// found it there, so it is not asked again.
+    fn edge_is_local_minimum(&self, e: u32, q: &Vec3, p: &Vec3, asker: u32) -> bool {
         let [i, j] = self.edges[e as usize];
         let tol = self.feature_tol(
             (self.vertices[j as usize] - self.vertices[i as usize]).norm(),
@@ -463,6 +477,7 @@ impl TriMesh {
         );
         self.edge_triangles[e as usize]
             .iter()
+            .filter(|&&t| t != asker)
             .all(|&t| match self.closest_feature(t, p) {
                 Some((_, Feature::Edge(e2))) => e2 == e,
                 // Rounding may put a neighbour's answer on an end vertex of
@@ -473,10 +488,11 @@ impl TriMesh {
     }
 
     /// Whether every triangle using vertex `v` has its closest point to `p` at
-    /// that vertex.
-    fn vertex_is_local_minimum(&self, v: u32, p: &Vec3) -> bool {
+    /// that vertex (triangle `asker` found it there).
+    fn vertex_is_local_minimum(&self, v: u32, p: &Vec3, asker: u32) -> bool {
         self.vertex_triangles[v as usize]
             .iter()
+            .filter(|&&t| t != asker)
             .all(|&t| matches!(self.closest_feature(t, p), Some((_, Feature::Vertex(w))) if w == v))
     }
 
@@ -589,7 +605,7 @@ pub fn sphere_mesh_contacts(
         return;
     }
     for &t in candidates {
-        if mesh.beyond_plane(t, centre, radius) {
+        if mesh.beyond_plane(t, centre, radius) || mesh.beyond_edges(t, centre, radius) {
             continue;
         }
         let Some((q, f)) = mesh.closest_feature(t, centre) else {
@@ -607,8 +623,8 @@ pub fn sphere_mesh_contacts(
         }
         let keep = match f {
             Feature::Face(_) => true,
-            Feature::Edge(e) => mesh.edge_is_local_minimum(e, &q, centre),
-            Feature::Vertex(v) => mesh.vertex_is_local_minimum(v, centre),
+            Feature::Edge(e) => mesh.edge_is_local_minimum(e, &q, centre, t),
+            Feature::Vertex(v) => mesh.vertex_is_local_minimum(v, centre, t),
         };
         if !keep {
             continue;

@@ -215,6 +215,25 @@ impl FaceInterior {
             && (p - c).dot(&self.inward[2]) > margin;
         inside.then(|| p - self.normal * s)
     }
+
+    /// Whether `p` is surely `reach` or more from every point of the triangle, by the
+    /// half-plane bound: the triangle lies inside each edge's line, so a point whose projection
+    /// lies e outside an edge, at s from the plane, is at least √(s² + e²) away. With the
+    /// margin of [`FaceInterior::inside`] (the region tests' distance is rounded far less), a
+    /// triangle this rejects is one they would have found `reach` or farther. `false` for a
+    /// triangle the shortcut stays out of.
+    #[inline]
+    pub fn beyond(&self, p: &Vec3, corners: [&Vec3; 3], corner_max: f64, reach: f64) -> bool {
+        let [a, b, c] = corners;
+        let l = self.lmax;
+        let s = (p - a).dot(&self.normal);
+        let outside = (-(p - a).dot(&self.inward[0]))
+            .max(-(p - b).dot(&self.inward[1]))
+            .max(-(p - c).dot(&self.inward[2]))
+            .max(0.0);
+        let r = reach + 1e-6 * l + 1e9 * f64::EPSILON * p.amax().max(corner_max);
+        l > 0.0 && s * s + outside * outside >= r * r
+    }
 }
 
 /// [`closest_point_on_triangle`] with the triangle's `sizes` given.
@@ -454,10 +473,12 @@ mod tests {
         assert!(matches!(f, TriFeature::Vertex(_)));
     }
 
-    /// The shortcut answers only where the region tests find the face, and then with the same
-    /// point to rounding: random triangles from equilateral to the thinnest it accepts, 10⁻⁴ to
-    /// 10 m across, up to 10⁴ m from the origin, points placed from just past its margin off
-    /// an edge to the middle, up to four longest edges off the plane.
+    /// The shortcuts answer only where the region tests agree: `inside` where they find the
+    /// face, with the same point to rounding, and `beyond` where their distance is no less
+    /// than the reach. Random triangles from equilateral to the thinnest accepted, 10⁻⁴ to
+    /// 10 m across, up to 10⁴ m from the origin; points from the middle of the face to just
+    /// past the margin off an edge, and beside the face, up to four longest edges off the
+    /// plane; reaches within 10⁻¹² to 10⁻² of the distance.
     #[test]
     fn face_interior_shortcut_agrees_with_the_region_tests() {
         let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -468,6 +489,7 @@ mod tests {
             ((s >> 11) as f64) / ((1u64 << 53) as f64)
         };
         let (mut answered, mut central, mut central_answered) = (0, 0, 0);
+        let (mut beyond, mut off_face, mut off_face_beyond) = (0, 0, 0);
         for k in 0..4000 {
             let size = 10f64.powf(-4.0 + 5.0 * rnd());
             let offset = if k % 4 == 0 {
@@ -496,7 +518,10 @@ mod tests {
                 if bv + bw > 1.0 {
                     (bv, bw) = (1.0 - bv, 1.0 - bw);
                 }
-                if j % 2 == 0 {
+                if j % 10 == 9 {
+                    // Off the face, beside an edge or a corner.
+                    (bv, bw) = (3.0 * bv - 1.0, 3.0 * bw - 1.0);
+                } else if j % 2 == 0 {
                     let squeeze = 10f64.powf(-9.0 * rnd());
                     match j % 6 {
                         0 => bw *= squeeze,
@@ -509,7 +534,8 @@ mod tests {
                     }
                 }
                 let n = (b - a).cross(&(c - a)).normalize();
-                let off = (rnd() - 0.5) * 8.0 * size;
+                // Up to four longest edges off the plane; beside the face, near the plane.
+                let off = (rnd() - 0.5) * if j % 10 == 9 { 0.1 } else { 8.0 } * size;
                 let p = a + (b - a) * bv + (c - a) * bw + n * off;
                 let (q, f) = closest_point_with_sizes(&p, &a, &b, &c, &sizes);
                 let lmax = sizes.len.iter().cloned().fold(0.0, f64::max);
@@ -517,6 +543,23 @@ mod tests {
                 let is_central =
                     shaped && j % 2 == 1 && bv.min(bw).min(1.0 - bv - bw) > 0.1 && offset == 0.0;
                 central += usize::from(is_central);
+                // Reaches about the region tests' distance, to probe the bound's edge, and
+                // half of it, where it must answer for a point off the face.
+                let d = (p - q).norm();
+                for reach in [
+                    d * (1.0 - 10f64.powf(-2.0 - 10.0 * rnd())),
+                    d * (1.0 + 10f64.powf(-2.0 - 10.0 * rnd())),
+                    0.5 * d,
+                ] {
+                    if fast.beyond(&p, [&a, &b, &c], sizes.corner_max, reach) {
+                        beyond += 1;
+                        assert!(d >= reach, "{d} < {reach}: {a} {b} {c}, point {p}");
+                    }
+                }
+                let is_off = shaped && offset == 0.0 && j % 10 == 9 && f != TriFeature::Face;
+                off_face += usize::from(is_off);
+                off_face_beyond +=
+                    usize::from(is_off && fast.beyond(&p, [&a, &b, &c], sizes.corner_max, 0.5 * d));
                 if let Some(qf) = fast.inside(&p, [&a, &b, &c], sizes.corner_max) {
                     answered += 1;
                     central_answered += usize::from(is_central);
@@ -532,6 +575,11 @@ mod tests {
         // face it accepts near the origin, whatever its height above it.
         assert!(answered > 10_000, "answered {answered}");
         assert_eq!(central_answered, central, "{central_answered} of {central}");
+        assert!(beyond > 10_000, "beyond {beyond}");
+        assert!(
+            2 * off_face_beyond > off_face,
+            "{off_face_beyond} of {off_face}"
+        );
     }
 
     #[test]
