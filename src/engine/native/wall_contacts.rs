@@ -379,6 +379,14 @@ struct Scratch {
     next: Vec<WallHistory>,
 }
 
+/// The wall a particle's contacts are with: its index in the case, the wall, and the law of
+/// the particle's material on it.
+struct OnWall<'a, L> {
+    index: u32,
+    body: &'a WallBody,
+    law: &'a L,
+}
+
 /// Where one particle's wall contacts add up: its force and torque, and its springs now.
 struct Sums<'a> {
     f: &'a mut [f64; 3],
@@ -454,6 +462,11 @@ impl<L: PairLaw> WallCtx<'_, L> {
                 tq: &mut *tq,
                 next: &mut s.next,
             };
+            let on = OnWall {
+                index: cand.wall,
+                body: wall,
+                law,
+            };
             for c in &s.found {
                 out.contacts += 1;
                 if c.overlap > self.step.limit * ri {
@@ -461,7 +474,7 @@ impl<L: PairLaw> WallCtx<'_, L> {
                     out.worst = worse(out.worst, here);
                 }
                 let shear = carry.spring(c.key);
-                self.contact(i, cand.wall, c, law, shear, &mut sums, out);
+                self.contact(i, &on, c, shear, &mut sums, out);
             }
         }
         if self.measuring {
@@ -474,27 +487,26 @@ impl<L: PairLaw> WallCtx<'_, L> {
                 }
             }
         }
-        hist.clear();
-        hist.extend_from_slice(&s.next);
+        // The springs now become the particle's; its old list, emptied, is the next one's
+        // buffer (no copy, no allocation once the buffers have grown).
+        std::mem::swap(hist, &mut s.next);
     }
 
-    /// One contact of particle i with wall `w`, starting from `shear`: its force and torque
+    /// One contact of particle i with the wall `on`, starting from `shear`: its force and torque
     /// into the particle's sums, its spring into the particle's springs now, the reaction into
     /// the wall's load (acting at the contact point), and, when measuring, its dissipation rate
     /// and elastic force.
-    #[allow(clippy::too_many_arguments)]
     fn contact(
         &self,
         i: usize,
-        w: u32,
+        on: &OnWall<L>,
         c: &WallContact,
-        law: &L,
         mut shear: History,
         sums: &mut Sums,
         out: &mut WallBlock,
     ) {
         let p = self.p;
-        let wall = &self.walls[w as usize];
+        let (w, wall, law) = (on.index, on.body, on.law);
         let approach = WallApproach {
             contact: c,
             surface: wall.surface_velocity(&c.point),
@@ -503,7 +515,12 @@ impl<L: PairLaw> WallCtx<'_, L> {
             radius: p.radius[i],
             mass: p.mass[i],
         };
-        let before = shear;
+        // Only a measuring step reads the spring as it was.
+        let before = if self.measuring {
+            shear
+        } else {
+            [0.0; MAX_HISTORY]
+        };
         let dt = self.step.dt;
         let width = <L as ContactLaw<f64>>::HISTORY;
         let o = wall_contact(
