@@ -386,16 +386,17 @@ impl TriMesh {
     /// sphere beside a mesh wall. The margin, twice the bound of the plane distance's rounding
     /// ([`PLANE_ROUNDING_ULPS`]), covers the rounding of the distance the closest point would
     /// give as well, so no triangle that test would have kept is dropped. `false` for an
-    /// out-of-range `t` (the closest point rejects it).
+    /// out-of-range `t` (the closest point rejects it). `pm` is `p.amax()`, taken once for
+    /// all the candidates of a sphere (here and in the two functions below).
     #[inline]
-    fn beyond_plane(&self, t: u32, p: &Vec3, reach: f64) -> bool {
+    fn beyond_plane(&self, t: u32, p: &Vec3, pm: f64, reach: f64) -> bool {
         let (Some(tri), Some(sizes)) = (self.triangles.get(t as usize), self.sizes.get(t as usize))
         else {
             return false;
         };
         let a = self.vertices[tri[0] as usize];
         let s = (p - a).dot(&self.normals[t as usize]);
-        let rounding = 2.0 * PLANE_ROUNDING_ULPS * f64::EPSILON * p.amax().max(sizes.corner_max);
+        let rounding = 2.0 * PLANE_ROUNDING_ULPS * f64::EPSILON * pm.max(sizes.corner_max);
         s.abs() >= reach + rounding
     }
 
@@ -403,13 +404,13 @@ impl TriMesh {
     /// outside an edge ([`FaceInterior::beyond`]): most candidates beside a sphere that rests
     /// on a neighbouring triangle of the same surface. `false` for an out-of-range `t`.
     #[inline]
-    fn beyond_edges(&self, t: u32, p: &Vec3, reach: f64) -> bool {
+    fn beyond_edges(&self, t: u32, p: &Vec3, pm: f64, reach: f64) -> bool {
         let (Some(tri), Some(sizes)) = (self.triangles.get(t as usize), self.sizes.get(t as usize))
         else {
             return false;
         };
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
-        self.interiors[t as usize].beyond(p, [&a, &b, &c], sizes.corner_max, reach)
+        self.interiors[t as usize].beyond(p, [&a, &b, &c], pm.max(sizes.corner_max), reach)
     }
 
     /// Closest point of triangle `t` to `p` with its feature mapped to global
@@ -420,12 +421,13 @@ impl TriMesh {
     /// is `p`'s projection on its plane where the shortcut ([`FaceInterior`]) settles it, else
     /// the region tests' (the two agree to rounding; the contact routine takes a face's point
     /// and distance from its plane either way).
-    fn closest_feature(&self, t: u32, p: &Vec3) -> Option<(Vec3, Feature)> {
+    fn closest_feature(&self, t: u32, p: &Vec3, pm: f64) -> Option<(Vec3, Feature)> {
         let tri = self.triangles.get(t as usize)?;
         let te = self.triangle_edges.get(t as usize)?;
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
         let sizes = &self.sizes[t as usize];
-        if let Some(q) = self.interiors[t as usize].inside(p, [&a, &b, &c], sizes.corner_max) {
+        let magnitude = pm.max(sizes.corner_max);
+        if let Some(q) = self.interiors[t as usize].inside(p, [&a, &b, &c], magnitude) {
             return Some((q, Feature::Face(t)));
         }
         let (q, f) = closest_point_with_sizes(p, &a, &b, &c, sizes);
@@ -470,6 +472,7 @@ impl TriMesh {
     /// on that edge: the local-minimum test of [`sphere_mesh_contacts`]. Triangle `asker`
     /// found it there, so it is not asked again.
     fn edge_is_local_minimum(&self, e: u32, q: &Vec3, p: &Vec3, asker: u32) -> bool {
+        let pm = p.amax();
         let [i, j] = self.edges[e as usize];
         let tol = self.feature_tol(
             (self.vertices[j as usize] - self.vertices[i as usize]).norm(),
@@ -478,7 +481,7 @@ impl TriMesh {
         self.edge_triangles[e as usize]
             .iter()
             .filter(|&&t| t != asker)
-            .all(|&t| match self.closest_feature(t, p) {
+            .all(|&t| match self.closest_feature(t, p, pm) {
                 Some((_, Feature::Edge(e2))) => e2 == e,
                 // Rounding may put a neighbour's answer on an end vertex of
                 // the same edge; accept it if it is the same point.
@@ -490,10 +493,11 @@ impl TriMesh {
     /// Whether every triangle using vertex `v` has its closest point to `p` at
     /// that vertex (triangle `asker` found it there).
     fn vertex_is_local_minimum(&self, v: u32, p: &Vec3, asker: u32) -> bool {
+        let pm = p.amax();
         self.vertex_triangles[v as usize]
             .iter()
             .filter(|&&t| t != asker)
-            .all(|&t| matches!(self.closest_feature(t, p), Some((_, Feature::Vertex(w))) if w == v))
+            .all(|&t| matches!(self.closest_feature(t, p, pm), Some((_, Feature::Vertex(w))) if w == v))
     }
 
     /// Fallback contact normal for a sphere centre lying on the feature itself
@@ -604,11 +608,13 @@ pub fn sphere_mesh_contacts(
     if radius.is_nan() || radius <= 0.0 || !centre.iter().all(|x| x.is_finite()) {
         return;
     }
+    // The centre's largest |coordinate|, which every test's rounding margin reads.
+    let pm = centre.amax();
     for &t in candidates {
-        if mesh.beyond_plane(t, centre, radius) || mesh.beyond_edges(t, centre, radius) {
+        if mesh.beyond_plane(t, centre, pm, radius) || mesh.beyond_edges(t, centre, pm, radius) {
             continue;
         }
-        let Some((q, f)) = mesh.closest_feature(t, centre) else {
+        let Some((q, f)) = mesh.closest_feature(t, centre, pm) else {
             continue;
         };
         // A face's distance is its plane's: `centre − q` also carries the rounding of q's
@@ -905,7 +911,7 @@ impl TriangleGrid {
                 // contact routine decides on the exact distance.
                 let scale = centre.amax().max(sizes.corner_max);
                 let r = reach + PLANE_ROUNDING_ULPS * f64::EPSILON * scale;
-                if mesh.beyond_plane(t, centre, r) {
+                if mesh.beyond_plane(t, centre, centre.amax(), r) {
                     return false;
                 }
                 let (q, _) = closest_point_with_sizes(centre, &a, &b, &c, sizes);

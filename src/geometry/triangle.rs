@@ -200,14 +200,14 @@ impl FaceInterior {
 
     /// The projection of `p` on the face when it surely is the closest point
     /// ([`closest_point_with_sizes`] would classify it [`TriFeature::Face`]); `None` when the
-    /// region tests must decide. `corners` are the triangle's, `corner_max` its
-    /// [`TriangleSizes::corner_max`].
+    /// region tests must decide. `corners` are the triangle's; `magnitude` is M, the largest
+    /// |coordinate| of `p` and the corners (`p.amax()` and [`TriangleSizes::corner_max`]).
     #[inline]
-    pub fn inside(&self, p: &Vec3, corners: [&Vec3; 3], corner_max: f64) -> Option<Vec3> {
+    pub fn inside(&self, p: &Vec3, corners: [&Vec3; 3], magnitude: f64) -> Option<Vec3> {
         let [a, b, c] = corners;
         let l = self.lmax;
         let s = (p - a).dot(&self.normal);
-        let margin = 1e-6 * l + 1e9 * f64::EPSILON * p.amax().max(corner_max);
+        let margin = 1e-6 * l + 1e9 * f64::EPSILON * magnitude;
         let inside = l > 0.0
             && s.abs() <= 4.0 * l
             && (p - a).dot(&self.inward[0]) > margin
@@ -221,9 +221,9 @@ impl FaceInterior {
     /// lies e outside an edge, at s from the plane, is at least √(s² + e²) away. With the
     /// margin of [`FaceInterior::inside`] (the region tests' distance is rounded far less), a
     /// triangle this rejects is one they would have found `reach` or farther. `false` for a
-    /// triangle the shortcut stays out of.
+    /// triangle the shortcut stays out of. `magnitude` as for [`FaceInterior::inside`].
     #[inline]
-    pub fn beyond(&self, p: &Vec3, corners: [&Vec3; 3], corner_max: f64, reach: f64) -> bool {
+    pub fn beyond(&self, p: &Vec3, corners: [&Vec3; 3], magnitude: f64, reach: f64) -> bool {
         let [a, b, c] = corners;
         let l = self.lmax;
         let s = (p - a).dot(&self.normal);
@@ -231,7 +231,7 @@ impl FaceInterior {
             .max(-(p - b).dot(&self.inward[1]))
             .max(-(p - c).dot(&self.inward[2]))
             .max(0.0);
-        let r = reach + 1e-6 * l + 1e9 * f64::EPSILON * p.amax().max(corner_max);
+        let r = reach + 1e-6 * l + 1e9 * f64::EPSILON * magnitude;
         l > 0.0 && s * s + outside * outside >= r * r
     }
 }
@@ -546,12 +546,13 @@ mod tests {
                 // Reaches about the region tests' distance, to probe the bound's edge, and
                 // half of it, where it must answer for a point off the face.
                 let d = (p - q).norm();
+                let magnitude = p.amax().max(sizes.corner_max);
                 for reach in [
                     d * (1.0 - 10f64.powf(-2.0 - 10.0 * rnd())),
                     d * (1.0 + 10f64.powf(-2.0 - 10.0 * rnd())),
                     0.5 * d,
                 ] {
-                    if fast.beyond(&p, [&a, &b, &c], sizes.corner_max, reach) {
+                    if fast.beyond(&p, [&a, &b, &c], magnitude, reach) {
                         beyond += 1;
                         assert!(d >= reach, "{d} < {reach}: {a} {b} {c}, point {p}");
                     }
@@ -559,8 +560,8 @@ mod tests {
                 let is_off = shaped && offset == 0.0 && j % 10 == 9 && f != TriFeature::Face;
                 off_face += usize::from(is_off);
                 off_face_beyond +=
-                    usize::from(is_off && fast.beyond(&p, [&a, &b, &c], sizes.corner_max, 0.5 * d));
-                if let Some(qf) = fast.inside(&p, [&a, &b, &c], sizes.corner_max) {
+                    usize::from(is_off && fast.beyond(&p, [&a, &b, &c], magnitude, 0.5 * d));
+                if let Some(qf) = fast.inside(&p, [&a, &b, &c], magnitude) {
                     answered += 1;
                     central_answered += usize::from(is_central);
                     assert_eq!(f, TriFeature::Face, "triangle {a} {b} {c}, point {p}");
