@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use super::law::{with_law, LawState, PairLaw, Tables};
 use super::measure::Measurement;
 use super::neighbor::{PairList, BLOCK};
-use super::pair_pass::{pair_kernel, PairJob, PairPass, Share};
+use super::pair_pass::{pair_kernel, Batch, PairJob, PairPass, Share};
 use super::sim::{worse, Worst};
 use crate::io::checkpoint::PairSpring;
 use crate::particles::Particles;
@@ -198,7 +198,8 @@ impl PairContacts {
         let kernel = pair_kernel::<L>(measuring);
         let (contacts, power, worst) = jobs
             .into_par_iter()
-            .map(|job| kernel(&ctx, job))
+            // One set of batch buffers per worker's run of blocks, not per block.
+            .map_init(Batch::new, |batch, job| kernel(&ctx, job, batch))
             .collect::<Vec<_>>()
             .into_iter()
             // Summed in block order, so the figure does not depend on the thread count.

@@ -57,9 +57,10 @@ pub(super) struct PairJob<'a> {
     pub torque: &'a mut [[f64; 3]],
 }
 
-/// The kernel of one block of the pair pass. Returns the block's contact count, dissipation
-/// rate (when measuring) and worst overlap.
-pub(super) type PairKernel<L> = fn(&PairPass<L>, PairJob) -> (u64, f64, Worst);
+/// The kernel of one block of the pair pass, with the batch buffers it may use (see
+/// [`Batch`]). Returns the block's contact count, dissipation rate (when measuring) and worst
+/// overlap.
+pub(super) type PairKernel<L> = fn(&PairPass<L>, PairJob, &mut Batch) -> (u64, f64, Worst);
 
 /// The kernel of the law `L` (compiled for it, so that nothing of the law is decided per
 /// contact): the [`scalar`] one on steps that measure the dissipation, the [`batched`] one
@@ -83,16 +84,24 @@ pub(super) fn pair_kernel<L: PairLaw>(measuring: bool) -> PairKernel<L> {
 /// x86-64 CPU, with AVX2 or without.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{batched, scalar, PairJob, PairKernel, PairLaw, PairPass, Worst};
+    use super::{batched, scalar, Batch, PairJob, PairKernel, PairLaw, PairPass, Worst};
 
     #[target_feature(enable = "avx2")]
-    fn scalar_avx2<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
-        scalar::<L>(ctx, job)
+    fn scalar_avx2<L: PairLaw>(
+        ctx: &PairPass<L>,
+        job: PairJob,
+        b: &mut Batch,
+    ) -> (u64, f64, Worst) {
+        scalar::<L>(ctx, job, b)
     }
 
     #[target_feature(enable = "avx2")]
-    fn batched_avx2<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
-        batched::<L>(ctx, job)
+    fn batched_avx2<L: PairLaw>(
+        ctx: &PairPass<L>,
+        job: PairJob,
+        b: &mut Batch,
+    ) -> (u64, f64, Worst) {
+        batched::<L>(ctx, job, b)
     }
 
     /// The AVX2 kernels; only for a CPU that has AVX2.
@@ -102,10 +111,10 @@ mod avx2 {
             // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound when the
             // CPU running it supports AVX2, which the assertion above has just checked; the
             // kernel is otherwise ordinary safe code.
-            |c, j| unsafe { scalar_avx2::<L>(c, j) }
+            |c, j, b| unsafe { scalar_avx2::<L>(c, j, b) }
         } else {
             // SAFETY: as above, AVX2 is present.
-            |c, j| unsafe { batched_avx2::<L>(c, j) }
+            |c, j, b| unsafe { batched_avx2::<L>(c, j, b) }
         }
     }
 }
@@ -187,12 +196,12 @@ fn pair_contact<T: Real, L: ContactLaw<T>>(
 }
 
 /// The contacts of one block of rows, computed one at a time as they are found, under the law
-/// `L`; measures the dissipation when the step asks for it.
+/// `L`; measures the dissipation when the step asks for it. Needs no batch buffers.
 ///
 /// Partners inside the block get their share here, in row order; the others through the
 /// block's share slots and the gather.
 #[inline(always)]
-fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
+fn scalar<L: PairLaw>(ctx: &PairPass<L>, job: PairJob, _: &mut Batch) -> (u64, f64, Worst) {
     let PairJob {
         lo,
         hi,
@@ -378,8 +387,30 @@ fn ended<L: PairLaw>(law: &L, shear: &mut [f64], touch: &mut u8, measuring: bool
 }
 
 /// Contacts a [`batched`] kernel gathers before it computes them: a multiple of [`LANES`]. What
-/// it keeps of them (about 45 KB) stays in the L2 cache.
+/// it keeps of them (about 57 KB, [`Batch`]) stays in the L2 cache.
 const BATCH: usize = 256;
+
+/// Where a [`batched`] kernel keeps one batch: the contacts found, what the distance test
+/// already has of them, and what computing them gives. One per worker of the pass, reused
+/// block after block (zeroing 57 KB for every block was 7 % of the pass's instructions); every
+/// entry a batch reads it has written first, but for the padding lanes of its last group,
+/// whose results are never read.
+pub(super) struct Batch {
+    found: [Found; BATCH],
+    near: [Near; BATCH / LANES],
+    given: [Given; BATCH / LANES],
+}
+
+impl Batch {
+    /// Zeroed buffers, on the heap (too large to move about on the stack).
+    pub(super) fn new() -> Box<Batch> {
+        Box::new(Batch {
+            found: [Found::default(); BATCH],
+            near: [Near::default(); BATCH / LANES],
+            given: [Given::default(); BATCH / LANES],
+        })
+    }
+}
 
 /// A contact the distance test found: its row i, partner j, pair (within the block) and share
 /// slot ([`INSIDE`] when j is in the block).
@@ -456,7 +487,7 @@ impl RowSum {
 /// and rule of [`scalar`], whose forces, springs, shares and guard it gives bit for bit. Never
 /// measures the dissipation (the [`scalar`] kernel does, on the steps that record it).
 #[inline(always)]
-fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
+fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob, batch: &mut Batch) -> (u64, f64, Worst) {
     debug_assert!(!ctx.measuring, "the batched kernel does not measure");
     let PairJob {
         lo,
@@ -474,26 +505,14 @@ fn batched<L: PairLaw>(ctx: &PairPass<L>, job: PairJob) -> (u64, f64, Worst) {
         q: ctx.list.row_start[lo] as usize,
         slots: 0,
     };
-    let mut found = [Found::default(); BATCH];
-    let mut near = [Near::default(); BATCH / LANES];
-    let mut given = [Given::default(); BATCH / LANES];
+    let Batch { found, near, given } = batch;
     let mut sum = RowSum::new(lo);
     let mut contacts = 0u64;
     let mut worst: Worst = None;
     loop {
-        let (m, more) = find(
-            ctx,
-            lo,
-            hi,
-            &mut cursor,
-            touch,
-            shear,
-            share,
-            &mut found,
-            &mut near,
-        );
+        let (m, more) = find(ctx, lo, hi, &mut cursor, touch, shear, share, found, near);
         contacts += m as u64;
-        compute_found(ctx, shear, m, &mut found, &near, &mut given);
+        compute_found(ctx, shear, m, found, near, given);
         for (c, at) in found[..m].iter().enumerate() {
             let (g, l) = (&given[c / LANES], c % LANES);
             let (i, j) = (at.i as usize, at.j as usize);
