@@ -152,17 +152,20 @@ impl TriangleSizes {
 
 /// The shortcut that settles most closest points of a sphere resting on a face: where `p`
 /// projects well inside the triangle, [`closest_point_with_sizes`] finds [`TriFeature::Face`],
-/// and three in-plane distances say so for a quarter of the region tests' cost.
+/// and three in-plane distances say so for a fifth of the region tests' cost.
 ///
 /// The margin covers the region tests' rounding with room to spare. They decide a point
 /// inside the face through differences of products such as v_c = d1 d4 − d3 d2 (magnitude
 /// up to L²R², L the longest edge and R the distance of `p` from the corners), which equal
-/// e·|ab|·2A for a point at in-plane distance e from edge ab (2A twice the area). Each product
-/// is rounded by a few ε of its size, and each coordinate difference by ε·M (M the largest
-/// coordinate magnitude), so with 2A ≥ [`FaceInterior::MIN_SHAPE`] L² and R ≤ 4.2 L (`p` within
-/// four longest edges of the plane), the tests cannot err for e ≥ 10⁻⁶ L + 10⁹ ε M: the
-/// bound is about 10⁻¹² L + 3·10⁸ ε M. A thinner triangle, or a point nearer an edge or
-/// farther from the plane, takes the region tests ([`FaceInterior::inside`] answers `None`).
+/// e·|ab|·2A for a point at in-plane distance e from edge ab (2A twice the area, and
+/// |ab| ≥ 2A/L). A difference of coordinates is rounded by ε of itself, so each product is
+/// rounded by a few ε of its size, about 70 ε L⁴ for R ≤ 4.2 L (`p` within four longest
+/// edges of the plane), which moves e by up to 70 ε L⁵/(2A)²: about 2·10⁻⁸ L with
+/// 2A ≥ [`FaceInterior::MIN_SHAPE`] L². The tests also snap a point onto an edge within
+/// 10⁻¹² L + 64 ε M of it (M the largest coordinate magnitude). The margin, 10⁻⁶ L + 10⁹ ε M,
+/// is fifty times the first and a million times the second. A thinner triangle, or a point
+/// nearer an edge or farther from the plane, takes the region tests
+/// ([`FaceInterior::inside`] answers `None`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceInterior {
     /// The unit normal (ab × ac)/|ab × ac|.
