@@ -476,12 +476,66 @@ mod tests {
         assert!(matches!(f, TriFeature::Vertex(_)));
     }
 
+    /// A random triangle for [`face_interior_shortcut_agrees_with_the_region_tests`]: its
+    /// corners, its size (|ab|, 10⁻⁴ to 10 m) and its distance scale from the origin (0 for
+    /// every fourth, else up to 10⁴ m); the apex from 1.01 × the thinnest accepted to about
+    /// equilateral.
+    fn random_triangle(rnd: &mut impl FnMut() -> f64, k: usize) -> ([Vec3; 3], f64, f64) {
+        let size = 10f64.powf(-4.0 + 5.0 * rnd());
+        let offset = if k.is_multiple_of(4) {
+            0.0
+        } else {
+            10f64.powf(4.0 * rnd())
+        };
+        let o = v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 2.0 * offset;
+        let (e1, e2) = (
+            v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+            v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+        );
+        let u = e1.normalize();
+        let w = u.cross(&e2).normalize();
+        let h = size * 10f64.powf(-3.0 * rnd()).max(1.01 * FaceInterior::MIN_SHAPE);
+        let c = o + u * (size * (1.5 * rnd() - 0.25)) + w * h;
+        ([o, o + u * size, c], size, offset)
+    }
+
+    /// Sample `j` of a triangle: barycentric (v, w) pulled towards an edge for every second
+    /// sample, beside the face (near its plane) for every tenth, and up to four sizes off the
+    /// plane otherwise. Returns the point and (v, w).
+    fn random_point(
+        rnd: &mut impl FnMut() -> f64,
+        j: usize,
+        t: &[Vec3; 3],
+        size: f64,
+    ) -> (Vec3, f64, f64) {
+        let [a, b, c] = t;
+        let (mut bv, mut bw) = (rnd(), rnd());
+        if bv + bw > 1.0 {
+            (bv, bw) = (1.0 - bv, 1.0 - bw);
+        }
+        if j % 10 == 9 {
+            (bv, bw) = (3.0 * bv - 1.0, 3.0 * bw - 1.0);
+        } else if j.is_multiple_of(2) {
+            let squeeze = 10f64.powf(-9.0 * rnd());
+            match j % 6 {
+                0 => bw *= squeeze,
+                2 => bv *= squeeze,
+                _ => {
+                    let u0 = 1.0 - bv - bw;
+                    bv += u0 * (1.0 - squeeze) * 0.5;
+                    bw += u0 * (1.0 - squeeze) * 0.5;
+                }
+            }
+        }
+        let n = (b - a).cross(&(c - a)).normalize();
+        let off = (rnd() - 0.5) * if j % 10 == 9 { 0.1 } else { 8.0 } * size;
+        (a + (b - a) * bv + (c - a) * bw + n * off, bv, bw)
+    }
+
     /// The shortcuts answer only where the region tests agree: `inside` where they find the
     /// face, with the same point to rounding, and `beyond` where their distance is no less
-    /// than the reach. Random triangles from equilateral to the thinnest accepted, 10⁻⁴ to
-    /// 10 m across, up to 10⁴ m from the origin; points from the middle of the face to just
-    /// past the margin off an edge, and beside the face, up to four longest edges off the
-    /// plane; reaches within 10⁻¹² to 10⁻² of the distance.
+    /// than the reach ([`random_triangle`], [`random_point`]; reaches within 10⁻¹² to 10⁻² of
+    /// the distance).
     #[test]
     fn face_interior_shortcut_agrees_with_the_region_tests() {
         let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -494,55 +548,15 @@ mod tests {
         let (mut answered, mut central, mut central_answered) = (0, 0, 0);
         let (mut beyond, mut off_face, mut off_face_beyond) = (0, 0, 0);
         for k in 0..4000 {
-            let size = 10f64.powf(-4.0 + 5.0 * rnd());
-            let offset = if k % 4 == 0 {
-                0.0
-            } else {
-                10f64.powf(4.0 * rnd())
-            };
-            let o = v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 2.0 * offset;
-            let (e1, e2) = (
-                v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
-                v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
-            );
-            let u = e1.normalize();
-            let w = u.cross(&e2).normalize();
-            // Apex height from the base ab: the shape from 1.01 × the thinnest accepted to
-            // equilateral-like.
-            let h = size * 10f64.powf(-3.0 * rnd()).max(1.01 * FaceInterior::MIN_SHAPE);
-            let a = o;
-            let b = o + u * size;
-            let c = o + u * (size * (1.5 * rnd() - 0.25)) + w * h;
+            let (t, size, offset) = random_triangle(&mut rnd, k);
+            let [a, b, c] = t;
             let sizes = TriangleSizes::of(&a, &b, &c);
             let fast = FaceInterior::of(&a, &b, &c, &sizes);
+            let lmax = sizes.len.iter().cloned().fold(0.0, f64::max);
+            let shaped = sizes.area2 >= FaceInterior::MIN_SHAPE * lmax * lmax;
             for j in 0..50 {
-                // Barycentric (v, w), the point pulled towards an edge for half the samples.
-                let (mut bv, mut bw) = (rnd(), rnd());
-                if bv + bw > 1.0 {
-                    (bv, bw) = (1.0 - bv, 1.0 - bw);
-                }
-                if j % 10 == 9 {
-                    // Off the face, beside an edge or a corner.
-                    (bv, bw) = (3.0 * bv - 1.0, 3.0 * bw - 1.0);
-                } else if j % 2 == 0 {
-                    let squeeze = 10f64.powf(-9.0 * rnd());
-                    match j % 6 {
-                        0 => bw *= squeeze,
-                        2 => bv *= squeeze,
-                        _ => {
-                            let u0 = 1.0 - bv - bw;
-                            bv += u0 * (1.0 - squeeze) * 0.5;
-                            bw += u0 * (1.0 - squeeze) * 0.5;
-                        }
-                    }
-                }
-                let n = (b - a).cross(&(c - a)).normalize();
-                // Up to four longest edges off the plane; beside the face, near the plane.
-                let off = (rnd() - 0.5) * if j % 10 == 9 { 0.1 } else { 8.0 } * size;
-                let p = a + (b - a) * bv + (c - a) * bw + n * off;
+                let (p, bv, bw) = random_point(&mut rnd, j, &t, size);
                 let (q, f) = closest_point_with_sizes(&p, &a, &b, &c, &sizes);
-                let lmax = sizes.len.iter().cloned().fold(0.0, f64::max);
-                let shaped = sizes.area2 >= FaceInterior::MIN_SHAPE * lmax * lmax;
                 let is_central =
                     shaped && j % 2 == 1 && bv.min(bw).min(1.0 - bv - bw) > 0.1 && offset == 0.0;
                 central += usize::from(is_central);
@@ -570,7 +584,7 @@ mod tests {
                     assert_eq!(f, TriFeature::Face, "triangle {a} {b} {c}, point {p}");
                     // The region tests' point a + v·ab + w·ac carries the rounding of (v, w),
                     // amplified up to (L²/2A)² ≤ 10⁶ times on the thinnest triangles.
-                    let scale = p.amax().max(sizes.corner_max).max(size);
+                    let scale = magnitude.max(size);
                     assert!((q - qf).norm() <= 1e-8 * scale, "{q} against {qf}");
                 }
             }
