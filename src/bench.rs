@@ -123,7 +123,7 @@ fn load(path: &Path, particles: Option<usize>, steps: u64) -> Result<Case> {
         let r = at(at(first.as_ref(), "radius").as_ref(), "value")
             .and_then(|v| v.as_float())
             .ok_or_else(|| bad("--particles needs a constant radius".into()))?;
-        let (key, room) = region_room(region.as_ref(), r).map_err(bad)?;
+        let (key, room) = region_room(region.as_ref(), shape.as_deref(), r).map_err(bad)?;
         let volume = n as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         let top = room.bottom + 2.0 * r + volume / (INSERT_FRACTION * room.area);
         set_key(&mut doc, key, toml::Value::Float(top)).map_err(bad)?;
@@ -146,10 +146,12 @@ struct Room {
     bottom: f64,
 }
 
-/// The key of the region's top and the room of the centres of spheres of radius `r` in it:
-/// insertion keeps whole spheres inside the region, so the centres stay r from its sides.
+/// The key of the region's top and the room of the centres of spheres of radius `r` in it
+/// (`shape` its shape, a box unless `cylinder`): insertion keeps whole spheres inside the
+/// region, so the centres stay r from its sides.
 fn region_room(
     region: Option<&toml::Value>,
+    shape: Option<&str>,
     r: f64,
 ) -> std::result::Result<(&'static str, Room), String> {
     let floats = |key: &str| -> Vec<f64> {
@@ -158,10 +160,7 @@ fn region_room(
             .map(|a| a.iter().filter_map(toml::Value::as_float).collect())
             .unwrap_or_default()
     };
-    let (key, room) = match at(region, "shape")
-        .and_then(|s| s.as_str().map(str::to_string))
-        .as_deref()
-    {
+    let (key, room) = match shape {
         Some("cylinder") => {
             let radius = at(region, "radius")
                 .and_then(|v| v.as_float())

@@ -299,10 +299,10 @@ impl TriMesh {
             .collect();
         let interiors = triangles
             .iter()
-            .zip(&sizes)
-            .map(|(tri, sizes)| {
+            .zip(sizes.iter().zip(&normals))
+            .map(|(tri, (sizes, n))| {
                 let [a, b, c] = tri.map(|i| vertices[i as usize]);
-                FaceInterior::of(&a, &b, &c, sizes)
+                FaceInterior::of(&a, &b, &c, n, sizes)
             })
             .collect();
         Ok(TriMesh {
@@ -410,7 +410,8 @@ impl TriMesh {
             return false;
         };
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
-        self.interiors[t as usize].beyond(p, [&a, &b, &c], pm.max(sizes.corner_max), reach)
+        let (n, m) = (&self.normals[t as usize], pm.max(sizes.corner_max));
+        self.interiors[t as usize].beyond(p, [&a, &b, &c], n, m, reach)
     }
 
     /// Closest point of triangle `t` to `p` with its feature mapped to global
@@ -427,7 +428,8 @@ impl TriMesh {
         let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
         let sizes = &self.sizes[t as usize];
         let magnitude = pm.max(sizes.corner_max);
-        if let Some(q) = self.interiors[t as usize].inside(p, [&a, &b, &c], magnitude) {
+        let n = &self.normals[t as usize];
+        if let Some(q) = self.interiors[t as usize].inside(p, [&a, &b, &c], n, magnitude) {
             return Some((q, Feature::Face(t)));
         }
         let (q, f) = closest_point_with_sizes(p, &a, &b, &c, sizes);

@@ -168,8 +168,6 @@ impl TriangleSizes {
 /// ([`FaceInterior::inside`] answers `None`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceInterior {
-    /// The unit normal (ab × ac)/|ab × ac|.
-    normal: Vec3,
     /// Unit vectors in the plane, perpendicular to edges ab, bc and ca, pointing inside.
     inward: [Vec3; 3],
     /// The longest edge, m; 0 for a triangle thinner than [`FaceInterior::MIN_SHAPE`], which
@@ -182,10 +180,9 @@ impl FaceInterior {
     /// angle within 0.06° of 180°, or an edge below 1/1000 of the longest).
     pub const MIN_SHAPE: f64 = 1e-3;
 
-    /// The shortcut of triangle `abc` with its `sizes`.
-    pub fn of(a: &Vec3, b: &Vec3, c: &Vec3, sizes: &TriangleSizes) -> FaceInterior {
-        let n = (b - a).cross(&(c - a));
-        let normal = n / n.norm();
+    /// The shortcut of triangle `abc` with its `sizes` and unit normal (ab × ac)/|ab × ac|,
+    /// which the tests take again from their caller (a mesh keeps it already).
+    pub fn of(a: &Vec3, b: &Vec3, c: &Vec3, normal: &Vec3, sizes: &TriangleSizes) -> FaceInterior {
         let inward = [(a, b), (b, c), (c, a)].map(|(p0, p1)| {
             let m = normal.cross(&(p1 - p0));
             m / m.norm()
@@ -195,7 +192,6 @@ impl FaceInterior {
         let shaped =
             sizes.area2 >= Self::MIN_SHAPE * lmax * lmax && normal.iter().all(|x| x.is_finite());
         FaceInterior {
-            normal,
             inward,
             lmax: if shaped { lmax } else { 0.0 },
         }
@@ -203,20 +199,27 @@ impl FaceInterior {
 
     /// The projection of `p` on the face when it surely is the closest point
     /// ([`closest_point_with_sizes`] would classify it [`TriFeature::Face`]); `None` when the
-    /// region tests must decide. `corners` are the triangle's; `magnitude` is M, the largest
-    /// |coordinate| of `p` and the corners (`p.amax()` and [`TriangleSizes::corner_max`]).
+    /// region tests must decide. `corners` and `normal` are the triangle's (the normal it was
+    /// made with); `magnitude` is M, the largest |coordinate| of `p` and the corners
+    /// (`p.amax()` and [`TriangleSizes::corner_max`]).
     #[inline]
-    pub fn inside(&self, p: &Vec3, corners: [&Vec3; 3], magnitude: f64) -> Option<Vec3> {
+    pub fn inside(
+        &self,
+        p: &Vec3,
+        corners: [&Vec3; 3],
+        normal: &Vec3,
+        magnitude: f64,
+    ) -> Option<Vec3> {
         let [a, b, c] = corners;
         let l = self.lmax;
-        let s = (p - a).dot(&self.normal);
+        let s = (p - a).dot(normal);
         let margin = 1e-6 * l + 1e9 * f64::EPSILON * magnitude;
         let inside = l > 0.0
             && s.abs() <= 4.0 * l
             && (p - a).dot(&self.inward[0]) > margin
             && (p - b).dot(&self.inward[1]) > margin
             && (p - c).dot(&self.inward[2]) > margin;
-        inside.then(|| p - self.normal * s)
+        inside.then(|| p - normal * s)
     }
 
     /// Whether `p` is surely `reach` or more from every point of the triangle, by the
@@ -224,12 +227,20 @@ impl FaceInterior {
     /// lies e outside an edge, at s from the plane, is at least √(s² + e²) away. With the
     /// margin of [`FaceInterior::inside`] (the region tests' distance is rounded far less), a
     /// triangle this rejects is one they would have found `reach` or farther. `false` for a
-    /// triangle the shortcut stays out of. `magnitude` as for [`FaceInterior::inside`].
+    /// triangle the shortcut stays out of. `normal` and `magnitude` as for
+    /// [`FaceInterior::inside`].
     #[inline]
-    pub fn beyond(&self, p: &Vec3, corners: [&Vec3; 3], magnitude: f64, reach: f64) -> bool {
+    pub fn beyond(
+        &self,
+        p: &Vec3,
+        corners: [&Vec3; 3],
+        normal: &Vec3,
+        magnitude: f64,
+        reach: f64,
+    ) -> bool {
         let [a, b, c] = corners;
         let l = self.lmax;
-        let s = (p - a).dot(&self.normal);
+        let s = (p - a).dot(normal);
         let outside = (-(p - a).dot(&self.inward[0]))
             .max(-(p - b).dot(&self.inward[1]))
             .max(-(p - c).dot(&self.inward[2]))
@@ -476,6 +487,16 @@ mod tests {
         assert!(matches!(f, TriFeature::Vertex(_)));
     }
 
+    /// Deterministic uniform numbers in [0, 1) from `seed` (a 64-bit LCG's top 53 bits).
+    fn uniform(mut s: u64) -> impl FnMut() -> f64 {
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        }
+    }
+
     /// A random triangle for [`face_interior_shortcut_agrees_with_the_region_tests`]: its
     /// corners, its size (|ab|, 10⁻⁴ to 10 m) and its distance scale from the origin (0 for
     /// every fourth, else up to 10⁴ m); the apex from 1.01 × the thinnest accepted to about
@@ -538,20 +559,15 @@ mod tests {
     /// the distance).
     #[test]
     fn face_interior_shortcut_agrees_with_the_region_tests() {
-        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64) / ((1u64 << 53) as f64)
-        };
+        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         let (mut answered, mut central, mut central_answered) = (0, 0, 0);
         let (mut beyond, mut off_face, mut off_face_beyond) = (0, 0, 0);
         for k in 0..4000 {
             let (t, size, offset) = random_triangle(&mut rnd, k);
             let [a, b, c] = t;
             let sizes = TriangleSizes::of(&a, &b, &c);
-            let fast = FaceInterior::of(&a, &b, &c, &sizes);
+            let n = (b - a).cross(&(c - a)).normalize();
+            let fast = FaceInterior::of(&a, &b, &c, &n, &sizes);
             let lmax = sizes.len.iter().cloned().fold(0.0, f64::max);
             let shaped = sizes.area2 >= FaceInterior::MIN_SHAPE * lmax * lmax;
             for j in 0..50 {
@@ -569,7 +585,7 @@ mod tests {
                     d * (1.0 + 10f64.powf(-2.0 - 10.0 * rnd())),
                     0.5 * d,
                 ] {
-                    if fast.beyond(&p, [&a, &b, &c], magnitude, reach) {
+                    if fast.beyond(&p, [&a, &b, &c], &n, magnitude, reach) {
                         beyond += 1;
                         assert!(d >= reach, "{d} < {reach}: {a} {b} {c}, point {p}");
                     }
@@ -577,8 +593,8 @@ mod tests {
                 let is_off = shaped && offset == 0.0 && j % 10 == 9 && f != TriFeature::Face;
                 off_face += usize::from(is_off);
                 off_face_beyond +=
-                    usize::from(is_off && fast.beyond(&p, [&a, &b, &c], magnitude, 0.5 * d));
-                if let Some(qf) = fast.inside(&p, [&a, &b, &c], magnitude) {
+                    usize::from(is_off && fast.beyond(&p, [&a, &b, &c], &n, magnitude, 0.5 * d));
+                if let Some(qf) = fast.inside(&p, [&a, &b, &c], &n, magnitude) {
                     answered += 1;
                     central_answered += usize::from(is_central);
                     assert_eq!(f, TriFeature::Face, "triangle {a} {b} {c}, point {p}");
@@ -604,13 +620,8 @@ mod tests {
     fn matches_brute_force_distance() {
         // Deterministic LCG; compares the distance with a dense sampling of
         // the triangle, which can only be farther than the true minimum.
-        let mut s: u64 = 12345;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((s >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0
-        };
+        let mut unit = uniform(12345);
+        let mut rnd = || unit() * 4.0 - 2.0;
         let a = v(0.1, -0.2, 0.3);
         let b = v(1.2, 0.1, -0.4);
         let c = v(-0.3, 0.9, 0.2);
