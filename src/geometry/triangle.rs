@@ -152,7 +152,8 @@ impl TriangleSizes {
 
 /// The shortcut that settles most closest points of a sphere resting on a face: where `p`
 /// projects well inside the triangle, [`closest_point_with_sizes`] finds [`TriFeature::Face`],
-/// and three in-plane distances say so for a fifth of the region tests' cost.
+/// and three in-plane distances say so at a fraction of the region tests' cost
+/// (docs/performance.md has the counts).
 ///
 /// The margin covers the region tests' rounding with room to spare. They decide a point
 /// inside the face through differences of products such as v_c = d1 d4 − d3 d2 (magnitude

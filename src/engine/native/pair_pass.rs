@@ -392,9 +392,9 @@ const BATCH: usize = 256;
 
 /// Where a [`batched`] kernel keeps one batch: the contacts found, what the distance test
 /// already has of them, and what computing them gives. One per worker of the pass, reused
-/// block after block (zeroing 57 KB for every block was 7 % of the pass's instructions); every
-/// entry a batch reads it has written first, but for the padding lanes of its last group,
-/// whose results are never read.
+/// block after block, not zeroed for every block (docs/performance.md has what that cost):
+/// every entry a batch reads it has written first, but for the padding lanes of its last
+/// group, whose results are never read.
 pub(super) struct Batch {
     found: [Found; BATCH],
     near: [Near; BATCH / LANES],
